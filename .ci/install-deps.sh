@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs every build and test dependency of posetree on Debian 12 (bookworm) from Debian's packages.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config clang clang-format
+  libeigen3-dev libzmq3-dev cppzmq-dev flatbuffers-compiler libflatbuffers-dev libspdlog-dev
+  catch2 libcli11-dev nlohmann-json3-dev
+  python3 python3-numpy python3-sklearn
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+echo "install-deps: installing ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

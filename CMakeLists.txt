@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.20)
+project(posetree VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(POSETREE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(POSETREE_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(POSETREE_BUILD_BENCHMARKS "Build the benchmark executables" OFF)
+set(POSETREE_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
+    CACHE PATH "Folder with the larger shared CMU data; tests over it are skipped when absent")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(PosetreeWarnings)
+include(PosetreeSanitizers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_subdirectory(index)
+add_subdirectory(tools)
+if(POSETREE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# The README's first command: the main job on the bundled sample in data/.
+add_custom_target(sample
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/sample
+  COMMAND $<TARGET_FILE:posetree-build> import ${CMAKE_CURRENT_SOURCE_DIR}/data
+          --out ${CMAKE_BINARY_DIR}/sample/poses.npy --clips ${CMAKE_BINARY_DIR}/sample/clips.csv
+  DEPENDS posetree-build
+  USES_TERMINAL
+  COMMENT "Importing the bundled sample (data/) into build/sample/")

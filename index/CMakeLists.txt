@@ -1,0 +1,21 @@
+# The offline library: readers, normalization and (later) the index stages. Depends on Eigen only.
+add_library(posetree_index
+  src/amc_reader.cpp
+  src/asf_reader.cpp
+  src/atomic_file.cpp
+  src/bvh_reader.cpp
+  src/joint_detect.cpp
+  src/joint_map.cpp
+  src/motion_importer.cpp
+  src/npy.cpp
+  src/pose_normalizer.cpp
+  src/pose_set.cpp
+  src/raw_clip.cpp
+  src/resampler.cpp
+  src/rotation.cpp
+  src/skeleton16.cpp
+  src/text_input.cpp
+)
+target_include_directories(posetree_index PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(posetree_index PUBLIC Eigen3::Eigen)
+posetree_warnings(posetree_index)

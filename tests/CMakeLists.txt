@@ -1,0 +1,34 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(posetree_test_main STATIC test_main.cpp test_support.cpp)
+target_link_libraries(posetree_test_main PUBLIC Catch2::Catch2 posetree_index)
+target_compile_definitions(posetree_test_main PUBLIC
+  POSETREE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  POSETREE_SHARED_DATA="${POSETREE_SHARED_DATA}")
+posetree_warnings(posetree_test_main)
+
+# Core tests: tiny fixtures and the bundled sample in data/ only.
+add_executable(posetree_tests
+  bad_input_test.cpp
+  bvh_reader_test.cpp
+  asf_amc_reader_test.cpp
+  joint_map_test.cpp
+  motion_importer_test.cpp
+  npy_test.cpp
+  pose_normalizer_test.cpp
+  text_input_test.cpp
+)
+target_link_libraries(posetree_tests PRIVATE posetree_test_main)
+posetree_warnings(posetree_tests)
+catch_discover_tests(posetree_tests TEST_PREFIX "core/")
+
+# Tests over ../shared/data: each exits with 77 (ctest: skipped) when the folder is absent.
+add_executable(posetree_shared_tests shared_data_test.cpp)
+target_link_libraries(posetree_shared_tests PRIVATE posetree_test_main)
+posetree_warnings(posetree_shared_tests)
+catch_discover_tests(posetree_shared_tests TEST_PREFIX "shared/" PROPERTIES SKIP_RETURN_CODE 77)
+
+# The command line: exit codes, --json, and that a failed run leaves earlier outputs whole.
+add_test(NAME cli/import COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_import_test.sh
+         $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,52 @@
+#include "test_support.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+
+namespace posetree::test {
+
+std::string source_path(const std::string& relative) {
+  return std::string(POSETREE_SOURCE_DIR) + "/" + relative;
+}
+
+std::string shared_data_or_skip() {
+  const std::string dir = POSETREE_SHARED_DATA;
+  if (!fs::is_directory(dir + "/cmu")) {
+    std::printf("SKIPPED: shared data not found at %s\n", dir.c_str());
+    std::fflush(stdout);
+    std::_Exit(77);
+  }
+  return dir;
+}
+
+static fs::path temp_root() {
+  static const fs::path root = [] {
+    fs::path p = fs::temp_directory_path() / ("posetree-test-" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+  }();
+  return root;
+}
+
+std::string write_temp_file(const std::string& name, std::string_view text) {
+  const fs::path p = temp_root() / name;
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary).write(text.data(), static_cast<std::streamsize>(text.size()));
+  return p.string();
+}
+
+std::string make_temp_dir(const std::string& name) {
+  const fs::path p = temp_root() / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+}  // namespace posetree::test

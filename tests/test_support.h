@@ -1,0 +1,21 @@
+// Helpers shared by the tests: fixture paths, temporary files, the shared-data gate.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace posetree::test {
+
+// A path inside the project's source tree ("data/cmu/...", "tests/fixtures/...").
+std::string source_path(const std::string& relative);
+
+// The shared CMU data folder; exits the test process with 77 (ctest: skipped) when absent.
+std::string shared_data_or_skip();
+
+// Writes `text` to a fresh file named `name` in a per-process temporary folder; returns its path.
+std::string write_temp_file(const std::string& name, std::string_view text);
+
+// A fresh empty temporary folder.
+std::string make_temp_dir(const std::string& name);
+
+}  // namespace posetree::test

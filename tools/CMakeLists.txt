@@ -1,0 +1,14 @@
+# Command-line tools over the index library.
+add_executable(posetree-build
+  posetree_build.cpp
+  import_command.cpp
+  process_stats.cpp
+)
+target_link_libraries(posetree-build PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
+posetree_warnings(posetree-build)
+
+if(POSETREE_BUILD_BENCHMARKS)
+  add_executable(bench-import bench_import.cpp process_stats.cpp)
+  target_link_libraries(bench-import PRIVATE posetree_index)
+  posetree_warnings(bench-import)
+endif()

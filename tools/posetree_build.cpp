@@ -1,0 +1,13 @@
+// posetree-build: the offline builder's command line.
+#include <CLI/CLI.hpp>
+
+#include "import_command.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"posetree-build: turns motion-capture clips into a posetree index"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  posetree::add_import_command(app, exit_code);
+  CLI11_PARSE(app, argc, argv);
+  return exit_code;
+}
