@@ -71,7 +71,8 @@ TEST_CASE("ASF of CMU subject 01: units, root order, bones, dofs", "[asf]") {
 TEST_CASE("AMC 01_01: frame count and first-frame root position", "[amc]") {
   Result<AsfSkeleton> asf = read_asf(test::source_path("data/cmu/asf-amc/01/01.asf"));
   REQUIRE(asf.ok());
-  Result<RawClip> clip = read_amc(test::source_path("data/cmu/asf-amc/01/01_01.amc"), asf.value(), 120);
+  Result<RawClip> clip =
+      read_amc(test::source_path("data/cmu/asf-amc/01/01_01.amc"), asf.value(), 120);
   REQUIRE(clip.ok());
   const RawClip& c = clip.value();
   CHECK(c.frame_count() == 2751);

@@ -50,15 +50,21 @@ TEST_CASE("BVH: truncated files", "[bad]") {
 
 TEST_CASE("BVH: wrong channel counts", "[bad]") {
   const std::string text = fixture_text();
-  CHECK_THAT(import_error("short_line.bvh", replaced(text, "\n10 100 20 0 0 90", "\n10 100 20 0 0")),
-             Contains("short_line.bvh:136: frame 1 has 74 values, the hierarchy declares 75"));
-  CHECK_THAT(import_error("channels_absurd.bvh", replaced(text, "CHANNELS 6 Xposition", "CHANNELS 7 Xposition")),
-             Contains("channels_absurd.bvh:5: count '7' is absurd (limit 6) (CHANNELS of joint 'Hips')"));
-  CHECK_THAT(import_error("channels_count.bvh", replaced(text, "CHANNELS 3 Zrotation", "CHANNELS 2 Zrotation")),
+  CHECK_THAT(
+      import_error("short_line.bvh", replaced(text, "\n10 100 20 0 0 90", "\n10 100 20 0 0")),
+      Contains("short_line.bvh:136: frame 1 has 74 values, the hierarchy declares 75"));
+  CHECK_THAT(
+      import_error("channels_absurd.bvh",
+                   replaced(text, "CHANNELS 6 Xposition", "CHANNELS 7 Xposition")),
+      Contains("channels_absurd.bvh:5: count '7' is absurd (limit 6) (CHANNELS of joint 'Hips')"));
+  CHECK_THAT(import_error("channels_count.bvh",
+                          replaced(text, "CHANNELS 3 Zrotation", "CHANNELS 2 Zrotation")),
              Contains("channels_count.bvh:9: unexpected 'Yrotation' in the hierarchy"));
-  CHECK_THAT(import_error("channel_name.bvh", replaced(text, "Zrotation Xrotation Yrotation", "Zrotation Xrotation Wrotation")),
+  CHECK_THAT(import_error("channel_name.bvh", replaced(text, "Zrotation Xrotation Yrotation",
+                                                       "Zrotation Xrotation Wrotation")),
              Contains("channel_name.bvh:5: unknown channel 'Wrotation'"));
-  CHECK_THAT(import_error("too_many.bvh", text + kFrame2 + "\n"), Contains("more frame lines than"));
+  CHECK_THAT(import_error("too_many.bvh", text + kFrame2 + "\n"),
+             Contains("more frame lines than"));
 }
 
 TEST_CASE("BVH: non-numeric, NaN and infinite values", "[bad]") {
@@ -75,15 +81,17 @@ TEST_CASE("BVH: non-numeric, NaN and infinite values", "[bad]") {
 
 TEST_CASE("BVH: zero and absurd frame counts and frame times", "[bad]") {
   const std::string text = fixture_text();
-  CHECK_THAT(import_error("zero.bvh", replaced(text, "Frames: 3", "Frames: 0")), Contains("zero.bvh:133: zero frames"));
+  CHECK_THAT(import_error("zero.bvh", replaced(text, "Frames: 3", "Frames: 0")),
+             Contains("zero.bvh:133: zero frames"));
   CHECK_THAT(import_error("absurd.bvh", replaced(text, "Frames: 3", "Frames: 99999999999")),
              Contains("absurd.bvh:133: count '99999999999' is absurd"));
   CHECK_THAT(import_error("claims_more.bvh", replaced(text, "Frames: 3", "Frames: 9999999")),
              Contains("truncated: 'Frames:' says 9999999"));
   CHECK_THAT(import_error("dt_zero.bvh", replaced(text, "Frame Time: 0.0416667", "Frame Time: 0")),
              Contains("dt_zero.bvh:134: absurd Frame Time 0"));
-  CHECK_THAT(import_error("dt_big.bvh", replaced(text, "Frame Time: 0.0416667", "Frame Time: 3600")),
-             Contains("absurd Frame Time 3600"));
+  CHECK_THAT(
+      import_error("dt_big.bvh", replaced(text, "Frame Time: 0.0416667", "Frame Time: 3600")),
+      Contains("absurd Frame Time 3600"));
   CHECK_THAT(import_error("dt_nan.bvh", replaced(text, "Frame Time: 0.0416667", "Frame Time: nan")),
              Contains("NaN or infinite value: 'nan' (Frame Time)"));
 }
@@ -95,7 +103,8 @@ TEST_CASE("BVH: unknown or missing joints", "[bad]") {
   for (const char* from : {"LeftForeArm", "RightForeArm", "LeftHand", "RightHand"}) {
     no_arms = replaced(no_arms, from, std::string("Link_") + from);
   }
-  CHECK_THAT(import_error("no_arms.bvh", no_arms), Contains("cannot place joints l_elbow, l_wrist, r_elbow, r_wrist"));
+  CHECK_THAT(import_error("no_arms.bvh", no_arms),
+             Contains("cannot place joints l_elbow, l_wrist, r_elbow, r_wrist"));
   CHECK_THAT(import_error("dup.bvh", replaced(text, "JOINT Spine1", "JOINT Spine")),
              Contains("dup.bvh:10: duplicate joint name 'Spine'"));
   CHECK_THAT(import_error("two_roots.bvh", replaced(text, "MOTION", "ROOT Other\n{\n}\nMOTION")),
@@ -118,13 +127,19 @@ TEST_CASE("AMC and ASF: bad values, bones and structure", "[bad]") {
     return clip.error().message;
   };
   REQUIRE(import_clip(test::write_temp_file("amc/01_ok.amc", amc), ImportOptions{}).ok());
-  CHECK_THAT(error("01_bone.amc", replaced(amc, "\nlradius ", "\nlradiux ")), Contains("01_bone.amc:21: unknown bone 'lradiux'"));
-  CHECK_THAT(error("01_count.amc", replaced(amc, "\nlradius 136.231", "\nlradius 136.231 4")),
-             Contains("01_count.amc:21: bone 'lradius' has 2 values, its dof list in the ASF has 1"));
-  CHECK_THAT(error("01_nan.amc", replaced(amc, "\nlradius 136.231", "\nlradius NaN")), Contains("01_nan.amc:21: NaN"));
-  CHECK_THAT(error("01_gap.amc", replaced(amc, "\n2\n", "\n7\n")), Contains("frame 7 follows frame 1"));
-  CHECK_THAT(error("01_missing.amc", replaced(amc, "\nlradius 136.231\n", "\n")), Contains("frame 1 lacks bone 'lradius'"));
-  CHECK_THAT(error("01_empty.amc", ":FULLY-SPECIFIED\n:DEGREES\n"), Contains("01_empty.amc: zero frames"));
+  CHECK_THAT(error("01_bone.amc", replaced(amc, "\nlradius ", "\nlradiux ")),
+             Contains("01_bone.amc:21: unknown bone 'lradiux'"));
+  CHECK_THAT(
+      error("01_count.amc", replaced(amc, "\nlradius 136.231", "\nlradius 136.231 4")),
+      Contains("01_count.amc:21: bone 'lradius' has 2 values, its dof list in the ASF has 1"));
+  CHECK_THAT(error("01_nan.amc", replaced(amc, "\nlradius 136.231", "\nlradius NaN")),
+             Contains("01_nan.amc:21: NaN"));
+  CHECK_THAT(error("01_gap.amc", replaced(amc, "\n2\n", "\n7\n")),
+             Contains("frame 7 follows frame 1"));
+  CHECK_THAT(error("01_missing.amc", replaced(amc, "\nlradius 136.231\n", "\n")),
+             Contains("frame 1 lacks bone 'lradius'"));
+  CHECK_THAT(error("01_empty.amc", ":FULLY-SPECIFIED\n:DEGREES\n"),
+             Contains("01_empty.amc: zero frames"));
   CHECK_THAT(error("01_cut.amc", amc.substr(0, amc.size() - 200)), Contains("lacks bone"));
   const std::string orphan = test::write_temp_file("orphan/02_01.amc", amc);
   test::write_temp_file("orphan/02.asf", replaced(asf_text.value(), "lfemur ltibia", "lfemur"));

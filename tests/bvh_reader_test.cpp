@@ -34,9 +34,9 @@ TEST_CASE("BVH hierarchy, channels and motion values of the tiny fixture", "[bvh
   CHECK(f.frame_time == Approx(0.0416667));
   CHECK(f.joints.size() == 27);  // 22 joints + 5 End Sites
   CHECK(f.joints[0].name == "Hips");
-  CHECK(f.joints[0].channels ==
-        std::vector<BvhChannel>{BvhChannel::kXpos, BvhChannel::kYpos, BvhChannel::kZpos,
-                                BvhChannel::kZrot, BvhChannel::kXrot, BvhChannel::kYrot});
+  CHECK(f.joints[0].channels == std::vector<BvhChannel>{BvhChannel::kXpos, BvhChannel::kYpos,
+                                                        BvhChannel::kZpos, BvhChannel::kZrot,
+                                                        BvhChannel::kXrot, BvhChannel::kYrot});
   CHECK(f.joints[6].name == "Head_end");
   CHECK(f.joints[6].end_site);
   CHECK(f.values[1] == 100.0);

@@ -53,11 +53,10 @@ TEST_CASE("auto-detection reads side prefixes and suffixes in several spellings"
   RawClip clip;
   clip.source = "rig.bvh";
   const std::vector<std::pair<std::string, int>> joints = {
-      {"pelvis", -1},      {"spine_01", 0},    {"spine_02", 1},     {"neck_01", 2},
-      {"head", 3},         {"clavicle_l", 2},  {"upperarm_l", 5},   {"lowerarm_l", 6},
-      {"hand_l", 7},       {"clavicle_r", 2},  {"upperarm_r", 9},   {"lowerarm_r", 10},
-      {"hand_r", 11},      {"L_Thigh", 0},     {"L_Calf", 13},      {"L_Foot", 14},
-      {"R_Thigh", 0},      {"R_Calf", 16},     {"R_Foot", 17}};
+      {"pelvis", -1},    {"spine_01", 0},    {"spine_02", 1},   {"neck_01", 2}, {"head", 3},
+      {"clavicle_l", 2}, {"upperarm_l", 5},  {"lowerarm_l", 6}, {"hand_l", 7},  {"clavicle_r", 2},
+      {"upperarm_r", 9}, {"lowerarm_r", 10}, {"hand_r", 11},    {"L_Thigh", 0}, {"L_Calf", 13},
+      {"L_Foot", 14},    {"R_Thigh", 0},     {"R_Calf", 16},    {"R_Foot", 17}};
   for (const auto& [name, parent] : joints) {
     clip.joint_names.push_back(name);
     clip.parents.push_back(parent);

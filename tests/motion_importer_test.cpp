@@ -21,10 +21,13 @@ TEST_CASE("folders are searched recursively for .bvh and .amc only", "[import]")
   REQUIRE(files.value().size() == 2);
   CHECK_THAT(files.value()[0], Contains("tree/a/deep/y.amc"));
   CHECK_THAT(files.value()[1], Contains("tree/b/x.BVH"));
-  CHECK_THAT(find_motion_files({dir + "/a/notes.txt"}).error().message, Contains("not a .bvh or .amc file"));
+  CHECK_THAT(find_motion_files({dir + "/a/notes.txt"}).error().message,
+             Contains("not a .bvh or .amc file"));
   CHECK_THAT(find_motion_files({dir + "/a/skel.asf"}).error().message, Contains("give the .amc"));
-  CHECK_THAT(find_motion_files({dir + "/nope"}).error().message, Contains("no such file or folder"));
-  CHECK_THAT(find_motion_files({test::make_temp_dir("empty")}).error().message, Contains("no .bvh or .amc files"));
+  CHECK_THAT(find_motion_files({dir + "/nope"}).error().message,
+             Contains("no such file or folder"));
+  CHECK_THAT(find_motion_files({test::make_temp_dir("empty")}).error().message,
+             Contains("no .bvh or .amc files"));
 }
 
 TEST_CASE("an AMC finds its ASF beside it", "[import]") {
@@ -34,7 +37,8 @@ TEST_CASE("an AMC finds its ASF beside it", "[import]") {
 }
 
 TEST_CASE("a clip is resampled to 30 fps and every frame normalized", "[import]") {
-  Result<ImportedClip> clip = import_clip(test::source_path("data/cmu/asf-amc/01/01_01.amc"), ImportOptions{});
+  Result<ImportedClip> clip =
+      import_clip(test::source_path("data/cmu/asf-amc/01/01_01.amc"), ImportOptions{});
   REQUIRE(clip.ok());
   const ImportedClip& c = clip.value();
   CHECK(c.skeleton == "CMU ASF");
@@ -47,7 +51,8 @@ TEST_CASE("a clip is resampled to 30 fps and every frame normalized", "[import]"
 }
 
 TEST_CASE("a Z-up source is detected and turned Y-up", "[import]") {
-  Result<ImportedClip> yup = import_clip(test::source_path("tests/fixtures/mixamo_tiny.bvh"), ImportOptions{});
+  Result<ImportedClip> yup =
+      import_clip(test::source_path("tests/fixtures/mixamo_tiny.bvh"), ImportOptions{});
   REQUIRE(yup.ok());
   CHECK(yup.value().up == UpAxis::kPosY);
   CHECK(yup.value().skeleton == "auto");
@@ -64,7 +69,8 @@ TEST_CASE("a Z-up source is detected and turned Y-up", "[import]") {
     if (at != std::string::npos) {
       double x, y, z;
       REQUIRE(std::sscanf(line.c_str() + at + 7, "%lf %lf %lf", &x, &y, &z) == 3);
-      line = line.substr(0, at) + "OFFSET " + std::to_string(x) + " " + std::to_string(-z) + " " + std::to_string(y);
+      line = line.substr(0, at) + "OFFSET " + std::to_string(x) + " " + std::to_string(-z) + " " +
+             std::to_string(y);
     }
     zup += line + "\n";
   }
@@ -81,7 +87,8 @@ TEST_CASE("a Z-up source is detected and turned Y-up", "[import]") {
   REQUIRE(turned.ok());
   CHECK(turned.value().up == UpAxis::kPosZ);
   REQUIRE(turned.value().poses.size() == kPoseFloats);
-  for (int k = 0; k < kPoseFloats; ++k) CHECK(turned.value().poses[k] == Approx(yup.value().poses[k]).margin(1e-5));
+  for (int k = 0; k < kPoseFloats; ++k)
+    CHECK(turned.value().poses[k] == Approx(yup.value().poses[k]).margin(1e-5));
 }
 
 TEST_CASE("importing folders: clip table, repeated names, --skip-bad", "[import]") {

@@ -45,7 +45,8 @@ TEST_CASE("normalized frames: standard bones, root at origin, hip line along +x"
     CHECK(p[0] == 0.0f);
     CHECK(p[1] == 0.0f);
     CHECK(p[2] == 0.0f);
-    for (int j = 1; j < kJointCount; ++j) CHECK(bone_length(p.data(), j) == Approx(kStandardBoneLength[j]).epsilon(1e-6));
+    for (int j = 1; j < kJointCount; ++j)
+      CHECK(bone_length(p.data(), j) == Approx(kStandardBoneLength[j]).epsilon(1e-6));
     CHECK(std::abs(p[3 * kLHip + 2] - p[3 * kRHip + 2]) < 1e-6);
     CHECK(p[3 * kLHip] - p[3 * kRHip] > 0);
   }

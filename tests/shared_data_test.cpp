@@ -23,7 +23,8 @@ ImportedClip import_at(const std::string& path, double fps, std::size_t skip) {
 }
 
 float joint_distance(const float* a, const float* b, int j) {
-  return std::sqrt(std::pow(a[3 * j] - b[3 * j], 2.0f) + std::pow(a[3 * j + 1] - b[3 * j + 1], 2.0f) +
+  return std::sqrt(std::pow(a[3 * j] - b[3 * j], 2.0f) +
+                   std::pow(a[3 * j + 1] - b[3 * j + 1], 2.0f) +
                    std::pow(a[3 * j + 2] - b[3 * j + 2], 2.0f));
 }
 
@@ -111,7 +112,8 @@ TEST_CASE("shared: invariants on every frame of every shared file", "[shared]") 
     ok = ok && std::abs(p[3 * kLHip + 2] - p[3 * kRHip + 2]) < 1e-6f && p[3 * kLHip] > p[3 * kRHip];
     for (int j = 1; j < kJointCount; ++j) {
       const int q = kJointParent[j];
-      const double len = std::sqrt(std::pow(p[3 * j] - p[3 * q], 2.0) + std::pow(p[3 * j + 1] - p[3 * q + 1], 2.0) +
+      const double len = std::sqrt(std::pow(p[3 * j] - p[3 * q], 2.0) +
+                                   std::pow(p[3 * j + 1] - p[3 * q + 1], 2.0) +
                                    std::pow(p[3 * j + 2] - p[3 * q + 2], 2.0));
       if (std::abs(len - kStandardBoneLength[j]) > 1e-6) ++bad_bones;
     }

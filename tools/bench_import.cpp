@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
     best = std::min(best, seconds);
     last = std::move(report.value());
   }
-  std::printf("clips %zu  source frames %lld  output frames %lld (30 fps)\n", last.poses.clips.size(),
-              static_cast<long long>(last.source_frames),
+  std::printf("clips %zu  source frames %lld  output frames %lld (30 fps)\n",
+              last.poses.clips.size(), static_cast<long long>(last.source_frames),
               static_cast<long long>(last.poses.frame_count()));
   std::printf("best of %d: %.3f s  = %.0f source frames/s, %.0f output frames/s\n", kRuns, best,
               last.source_frames / best, last.poses.frame_count() / best);

@@ -28,7 +28,8 @@ struct ImportArgs {
 
 nlohmann::json summary_json(const ImportReport& r, const ImportArgs& a, double seconds) {
   nlohmann::json skipped = nlohmann::json::array();
-  for (const SkippedFile& s : r.skipped) skipped.push_back({{"file", s.path}, {"reason", s.reason}});
+  for (const SkippedFile& s : r.skipped)
+    skipped.push_back({{"file", s.path}, {"reason", s.reason}});
   return {{"clips", r.poses.clips.size()},
           {"frames", r.poses.frame_count()},
           {"fps", a.fps},

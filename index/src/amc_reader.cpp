@@ -29,8 +29,7 @@ void apply_dofs(const std::vector<AsfDof>& dofs, const double* v, double scale,
 
 class AmcParser {
  public:
-  AmcParser(const std::string& path, const AsfSkeleton& asf, double fps)
-      : path_(path), asf_(asf) {
+  AmcParser(const std::string& path, const AsfSkeleton& asf, double fps) : path_(path), asf_(asf) {
     clip_.source = path;
     clip_.format = "asf/amc";
     clip_.fps = fps;
@@ -147,7 +146,8 @@ class AmcParser {
       }
     }
     const std::vector<Eigen::Vector3d> p = frame_positions(false);
-    for (const Eigen::Vector3d& v : p) clip_.positions.insert(clip_.positions.end(), {v.x(), v.y(), v.z()});
+    for (const Eigen::Vector3d& v : p)
+      clip_.positions.insert(clip_.positions.end(), {v.x(), v.y(), v.z()});
     ++frames_;
     return Ok{};
   }

@@ -164,7 +164,8 @@ class AsfParser {
       in_bone_ = false;
       if (bone.name.empty()) return fail("bone without a name");
       for (std::size_t i = 0; i + 1 < asf_.bones.size(); ++i) {
-        if (iequals(asf_.bones[i].name, bone.name)) return fail("duplicate bone '" + bone.name + "'");
+        if (iequals(asf_.bones[i].name, bone.name))
+          return fail("duplicate bone '" + bone.name + "'");
       }
       return Ok{};
     }
@@ -226,12 +227,15 @@ class AsfParser {
       int p = -1;
       if (!iequals(names[0], "root")) {
         p = asf_.find_bone(names[0]);
-        if (p < 0) return Error{where(path_, line) + "unknown bone '" + names[0] + "' in :hierarchy"};
+        if (p < 0)
+          return Error{where(path_, line) + "unknown bone '" + names[0] + "' in :hierarchy"};
       }
       for (std::size_t i = 1; i < names.size(); ++i) {
         const int c = asf_.find_bone(names[i]);
-        if (c < 0) return Error{where(path_, line) + "unknown bone '" + names[i] + "' in :hierarchy"};
-        if (parent[c] != -2) return Error{where(path_, line) + "bone '" + names[i] + "' has two parents"};
+        if (c < 0)
+          return Error{where(path_, line) + "unknown bone '" + names[i] + "' in :hierarchy"};
+        if (parent[c] != -2)
+          return Error{where(path_, line) + "bone '" + names[i] + "' has two parents"};
         parent[c] = p;
       }
     }

@@ -10,7 +10,9 @@
 
 namespace posetree {
 
-static std::string errno_text() { return std::strerror(errno); }
+static std::string errno_text() {
+  return std::strerror(errno);
+}
 
 static std::string parent_dir(const std::string& path) {
   const std::size_t slash = path.find_last_of('/');

@@ -157,7 +157,8 @@ class HierarchyParser {
   Status read_channels(BvhJoint& joint, std::size_t& total) {
     Token t;
     if (joint.end_site) return fail(tokens_.line(), "an End Site cannot have CHANNELS");
-    if (!joint.channels.empty()) return fail(tokens_.line(), "CHANNELS given twice for " + joint.name);
+    if (!joint.channels.empty())
+      return fail(tokens_.line(), "CHANNELS given twice for " + joint.name);
     if (!tokens_.next(t)) return fail(tokens_.line(), "file ends inside CHANNELS");
     Result<long long> n = parse_count(t.text, 6, path_, t.line);
     if (!n) return Error{n.error().message + " (CHANNELS of joint '" + joint.name + "')"};
@@ -166,8 +167,7 @@ class HierarchyParser {
       if (!tokens_.next(t)) return fail(tokens_.line(), "file ends inside CHANNELS");
       if (!parse_channel(t.text, c)) {
         return fail(t.line, "unknown channel '" + std::string(t.text) + "' for joint '" +
-                                joint.name + "' (CHANNELS says " + std::to_string(n.value()) +
-                                ")");
+                                joint.name + "' (CHANNELS says " + std::to_string(n.value()) + ")");
       }
       for (BvhChannel seen : joint.channels) {
         if (seen == c) return fail(t.line, "channel repeated for joint '" + joint.name + "'");
@@ -194,7 +194,8 @@ Status parse_motion_header(LineReader& lines, const std::string& path, BvhFile& 
     return false;
   };
   if (!next_nonblank()) return Error{where(path, lines.number()) + "truncated: no 'Frames:' line"};
-  if (tokens.size() < 2 || !(tokens[0] == "Frames:" || (tokens[0] == "Frames" && tokens.size() == 3))) {
+  if (tokens.size() < 2 ||
+      !(tokens[0] == "Frames:" || (tokens[0] == "Frames" && tokens.size() == 3))) {
     return Error{where(path, lines.number()) + "expected 'Frames: N'"};
   }
   Result<long long> frames = parse_count(tokens.back(), kMaxSourceFrames, path, lines.number());

@@ -36,10 +36,18 @@ const std::vector<JointKeys>& joint_keys() {
       {kRoot, kNoSide, {"hips", "hip", "pelvis", "root", "waist"}},
       {kNeck, kNoSide, {"neck", "lowerneck"}},
       {kHead, kNoSide, {"head"}},
-      {kLShoulder, kLeft, kShoulder},  {kLElbow, kLeft, kElbow}, {kLWrist, kLeft, kWrist},
-      {kRShoulder, kRight, kShoulder}, {kRElbow, kRight, kElbow}, {kRWrist, kRight, kWrist},
-      {kLHip, kLeft, kHip},            {kLKnee, kLeft, kKnee},   {kLAnkle, kLeft, kAnkle},
-      {kRHip, kRight, kHip},           {kRKnee, kRight, kKnee},  {kRAnkle, kRight, kAnkle},
+      {kLShoulder, kLeft, kShoulder},
+      {kLElbow, kLeft, kElbow},
+      {kLWrist, kLeft, kWrist},
+      {kRShoulder, kRight, kShoulder},
+      {kRElbow, kRight, kElbow},
+      {kRWrist, kRight, kWrist},
+      {kLHip, kLeft, kHip},
+      {kLKnee, kLeft, kKnee},
+      {kLAnkle, kLeft, kAnkle},
+      {kRHip, kRight, kHip},
+      {kRKnee, kRight, kKnee},
+      {kRAnkle, kRight, kAnkle},
   };
   return keys;
 }
@@ -72,8 +80,10 @@ NameParts split_name(const std::string& name) {
     }
     if (!word.empty()) {
       const auto prev = static_cast<unsigned char>(s[i - 1]);
-      const bool next_lower = i + 1 < s.size() && std::islower(static_cast<unsigned char>(s[i + 1]));
-      const bool camel = std::isupper(c) && (std::islower(prev) || (std::isupper(prev) && next_lower));
+      const bool next_lower =
+          i + 1 < s.size() && std::islower(static_cast<unsigned char>(s[i + 1]));
+      const bool camel =
+          std::isupper(c) && (std::islower(prev) || (std::isupper(prev) && next_lower));
       const bool digit_edge = (std::isdigit(c) != 0) != (std::isdigit(prev) != 0);
       if (camel || digit_edge) flush();
     }
@@ -120,7 +130,8 @@ int find_by_keys(const RawClip& clip, const std::vector<NameParts>& parts, const
     int best = -1;
     for (std::size_t j = 0; j < parts.size(); ++j) {
       if (parts[j].side != jk.side || parts[j].part != key) continue;
-      if (best < 0 || depth(clip, static_cast<int>(j)) < depth(clip, best)) best = static_cast<int>(j);
+      if (best < 0 || depth(clip, static_cast<int>(j)) < depth(clip, best))
+        best = static_cast<int>(j);
     }
     if (best >= 0) return best;
   }
@@ -177,8 +188,8 @@ Result<JointMap> detect_joint_map(const RawClip& clip) {
     if (clip.joint_names.size() > 60) names += ", ...";
     return Error{clip.source + ": cannot place joints " + missing +
                  " of the 16-joint model (no built-in map fits and auto-detection found no "
-                 "matching names); the file's joints are: " + names +
-                 ". Give a map with --joint-map FILE (format in README)."};
+                 "matching names); the file's joints are: " +
+                 names + ". Give a map with --joint-map FILE (format in README)."};
   }
   return map;
 }

@@ -63,7 +63,8 @@ Result<JointNames> parse_joint_map(std::string_view text, const std::string& pat
                    "' (the 16 joints are root, spine, neck, head, l_/r_shoulder, elbow, wrist, "
                    "hip, knee, ankle)"};
     }
-    if (value.empty()) return Error{where(path, lines.number()) + "no source joint for " + std::string(key)};
+    if (value.empty())
+      return Error{where(path, lines.number()) + "no source joint for " + std::string(key)};
     if (line_of[j] != 0) {
       return Error{where(path, lines.number()) + std::string(key) + " is already mapped on line " +
                    std::to_string(line_of[j])};
@@ -92,9 +93,9 @@ static Status check_structure(const RawClip& clip, const JointMap& map) {
     return Error{clip.source + ": joint map (" + map.origin + ") uses one source joint twice"};
   }
   static constexpr std::pair<int, int> kChains[] = {
-      {kSpine, kNeck},      {kNeck, kHead},       {kSpine, kLShoulder}, {kSpine, kRShoulder},
-      {kLShoulder, kLElbow}, {kLElbow, kLWrist},  {kRShoulder, kRElbow}, {kRElbow, kRWrist},
-      {kLHip, kLKnee},      {kLKnee, kLAnkle},    {kRHip, kRKnee},       {kRKnee, kRAnkle}};
+      {kSpine, kNeck},       {kNeck, kHead},     {kSpine, kLShoulder},  {kSpine, kRShoulder},
+      {kLShoulder, kLElbow}, {kLElbow, kLWrist}, {kRShoulder, kRElbow}, {kRElbow, kRWrist},
+      {kLHip, kLKnee},       {kLKnee, kLAnkle},  {kRHip, kRKnee},       {kRKnee, kRAnkle}};
   for (const auto& [upper, lower] : kChains) {
     if (!is_ancestor(clip, map.index[upper], map.index[lower])) {
       return Error{clip.source + ": joint map (" + map.origin + "): " +
@@ -105,8 +106,8 @@ static Status check_structure(const RawClip& clip, const JointMap& map) {
   }
   for (int j = 1; j < kJointCount; ++j) {
     if (!is_ancestor(clip, map.index[kRoot], map.index[j])) {
-      return Error{clip.source + ": joint map (" + map.origin + "): " +
-                   std::string(kJointNames[j]) + " is not below the root joint"};
+      return Error{clip.source + ": joint map (" + map.origin +
+                   "): " + std::string(kJointNames[j]) + " is not below the root joint"};
     }
   }
   return Ok{};
@@ -121,8 +122,8 @@ static Result<JointMap> apply_names(const RawClip& clip, const JointNames& names
     if (map.index[j] < 0) missing += (missing.empty() ? "'" : ", '") + names.names[j] + "'";
   }
   if (!missing.empty()) {
-    return Error{clip.source + ": joint map " + names.origin + " names joints the file lacks: " +
-                 missing};
+    return Error{clip.source + ": joint map " + names.origin +
+                 " names joints the file lacks: " + missing};
   }
   return map;
 }

@@ -47,7 +47,8 @@ Result<std::vector<std::string>> find_motion_files(const std::vector<std::string
       std::vector<std::string> found;
       fs::recursive_directory_iterator it(input, fs::directory_options::skip_permission_denied, ec);
       for (; !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        if (it->is_regular_file(ec) && is_motion_file(it->path())) found.push_back(it->path().string());
+        if (it->is_regular_file(ec) && is_motion_file(it->path()))
+          found.push_back(it->path().string());
       }
       if (ec) return Error{input + ": cannot list folder: " + ec.message()};
       if (found.empty()) return Error{input + ": no .bvh or .amc files in this folder"};
@@ -56,8 +57,9 @@ Result<std::vector<std::string>> find_motion_files(const std::vector<std::string
     } else if (is_motion_file(input)) {
       files.push_back(input);
     } else if (has_extension(input, ".asf")) {
-      return Error{input + ": give the .amc motion files; their .asf is found beside them or "
-                           "given with --asf"};
+      return Error{input +
+                   ": give the .amc motion files; their .asf is found beside them or "
+                   "given with --asf"};
     } else {
       return Error{input + ": not a .bvh or .amc file"};
     }
@@ -78,7 +80,8 @@ Result<std::string> find_asf_beside(const std::string& amc_path) {
     if (fs::is_regular_file(p, ec)) return p.string();
   }
   std::vector<fs::path> any;
-  for (fs::directory_iterator it(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+  for (fs::directory_iterator it(dir, ec); !ec && it != fs::directory_iterator();
+       it.increment(ec)) {
     if (has_extension(it->path(), ".asf")) any.push_back(it->path());
   }
   if (any.size() == 1) return any[0].string();

@@ -8,9 +8,9 @@ namespace posetree {
 
 Result<UpAxis> parse_up_axis(std::string_view text) {
   static constexpr std::pair<std::string_view, UpAxis> kNames[] = {
-      {"x", UpAxis::kPosX},  {"+x", UpAxis::kPosX}, {"-x", UpAxis::kNegX}, {"y", UpAxis::kPosY},
-      {"+y", UpAxis::kPosY}, {"-y", UpAxis::kNegY}, {"z", UpAxis::kPosZ},  {"+z", UpAxis::kPosZ},
-      {"-z", UpAxis::kNegZ}};
+      {"x", UpAxis::kPosX}, {"+x", UpAxis::kPosX}, {"-x", UpAxis::kNegX},
+      {"y", UpAxis::kPosY}, {"+y", UpAxis::kPosY}, {"-y", UpAxis::kNegY},
+      {"z", UpAxis::kPosZ}, {"+z", UpAxis::kPosZ}, {"-z", UpAxis::kNegZ}};
   for (const auto& [name, axis] : kNames) {
     if (iequals(text, name)) return axis;
   }
@@ -37,12 +37,24 @@ UpAxis detect_up_axis(const RawClip& clip, const JointMap& map) {
 Eigen::Matrix3d rotation_to_y_up(UpAxis axis) {
   Eigen::Matrix3d r;
   switch (axis) {
-    case UpAxis::kPosX: r << 0, -1, 0, 1, 0, 0, 0, 0, 1; break;
-    case UpAxis::kNegX: r << 0, 1, 0, -1, 0, 0, 0, 0, 1; break;
-    case UpAxis::kPosY: r.setIdentity(); break;
-    case UpAxis::kNegY: r << 1, 0, 0, 0, -1, 0, 0, 0, -1; break;
-    case UpAxis::kPosZ: r << 1, 0, 0, 0, 0, 1, 0, -1, 0; break;
-    case UpAxis::kNegZ: r << 1, 0, 0, 0, 0, -1, 0, 1, 0; break;
+    case UpAxis::kPosX:
+      r << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+      break;
+    case UpAxis::kNegX:
+      r << 0, 1, 0, -1, 0, 0, 0, 0, 1;
+      break;
+    case UpAxis::kPosY:
+      r.setIdentity();
+      break;
+    case UpAxis::kNegY:
+      r << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+      break;
+    case UpAxis::kPosZ:
+      r << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+      break;
+    case UpAxis::kNegZ:
+      r << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+      break;
   }
   return r;
 }
@@ -89,7 +101,8 @@ void normalize_frame(const double* in, const double* fallback, FacingState& faci
   out[0] = out[1] = out[2] = 0;
   for (int j = 1; j < kJointCount; ++j) {
     const int p = kJointParent[j];
-    double d[3] = {in[3 * j] - in[3 * p], in[3 * j + 1] - in[3 * p + 1], in[3 * j + 2] - in[3 * p + 2]};
+    double d[3] = {in[3 * j] - in[3 * p], in[3 * j + 1] - in[3 * p + 1],
+                   in[3 * j + 2] - in[3 * p + 2]};
     double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (!(n > 1e-12)) {
       for (int k = 0; k < 3; ++k) d[k] = fallback[3 * j + k] - fallback[3 * p + k];

@@ -129,8 +129,8 @@ Result<PoseSet> read_pose_set(const std::string& poses_path, const std::string& 
     const ClipRecord& c = clips.value()[i];
     if (c.first_frame != next || c.frame_count <= 0) {
       return Error{where(clips_path, static_cast<int>(i) + 2) + "clip '" + c.name +
-                   "' does not start where the previous clip ends (frame " +
-                   std::to_string(next) + ") or is empty"};
+                   "' does not start where the previous clip ends (frame " + std::to_string(next) +
+                   ") or is empty"};
     }
     next += c.frame_count;
   }

@@ -16,12 +16,12 @@ namespace posetree {
 
 struct ImportOptions {
   double target_fps = 30;
-  double amc_fps = 120;                  // AMC files carry no rate; CMU's is 120
-  std::string asf_path;                  // skeleton for every AMC; empty: found beside each
-  std::optional<JointNames> joint_map;   // user map; empty: built-in maps, then auto-detection
-  std::optional<UpAxis> up;              // source up axis; empty: detected per clip
-  std::size_t skip_frames = 0;           // leading source frames dropped (e.g. an added T-pose)
-  bool skip_bad = false;                 // import the rest when a file fails
+  double amc_fps = 120;                 // AMC files carry no rate; CMU's is 120
+  std::string asf_path;                 // skeleton for every AMC; empty: found beside each
+  std::optional<JointNames> joint_map;  // user map; empty: built-in maps, then auto-detection
+  std::optional<UpAxis> up;             // source up axis; empty: detected per clip
+  std::size_t skip_frames = 0;          // leading source frames dropped (e.g. an added T-pose)
+  bool skip_bad = false;                // import the rest when a file fails
 };
 
 // One clip, normalized.

@@ -1,4 +1,5 @@
-// A clip as a reader produced it: the source skeleton's joints and their global positions per frame.
+// A clip as a reader produced it: the source skeleton's joints and their global positions per
+// frame.
 #pragma once
 
 #include <cstddef>
@@ -16,9 +17,9 @@ struct RawClip {
   std::string format;  // "bvh" or "asf/amc"
   double fps = 0;      // source frame rate
   std::vector<std::string> joint_names;
-  std::vector<int> parents;             // -1 for the root; parents precede children
-  std::vector<Eigen::Vector3d> rest;    // joint positions with every rotation at zero
-  std::vector<double> positions;        // frames x joints x 3, global positions
+  std::vector<int> parents;           // -1 for the root; parents precede children
+  std::vector<Eigen::Vector3d> rest;  // joint positions with every rotation at zero
+  std::vector<double> positions;      // frames x joints x 3, global positions
 
   std::size_t joint_count() const { return joint_names.size(); }
   std::size_t frame_count() const {

@@ -31,11 +31,11 @@ enum Joint : int {
 
 // Names as written in joint-map files and messages: "root", "spine", "neck", ...
 constexpr std::array<std::string_view, kJointCount> kJointNames = {
-    "root",    "spine",      "neck",    "head",    "l_shoulder", "l_elbow", "l_wrist", "r_shoulder",
-    "r_elbow", "r_wrist",    "l_hip",   "l_knee",  "l_ankle",    "r_hip",   "r_knee",  "r_ankle"};
+    "root",    "spine",   "neck",  "head",   "l_shoulder", "l_elbow", "l_wrist", "r_shoulder",
+    "r_elbow", "r_wrist", "l_hip", "l_knee", "l_ankle",    "r_hip",   "r_knee",  "r_ankle"};
 
 // Parent of each joint; bone j (j >= 1) runs from kJointParent[j] to j. Parents precede children.
-constexpr std::array<int, kJointCount> kJointParent = {-1, 0, 1, 2, 2, 4, 5, 2,
+constexpr std::array<int, kJointCount> kJointParent = {-1, 0, 1, 2,  2,  4, 5,  2,
                                                        7,  8, 0, 10, 11, 0, 13, 14};
 
 // Standard length in metres of the bone ending at each joint (index 0 unused). See README.

@@ -13,7 +13,8 @@ namespace posetree {
 // Files larger than this are refused before reading (a motion file is megabytes, not gigabytes).
 constexpr std::size_t kMaxTextFileBytes = std::size_t{1} << 30;
 
-// Reads a whole text file; refuses missing, unreadable, oversized and binary (NUL-containing) files.
+// Reads a whole text file; refuses missing, unreadable, oversized and binary (NUL-containing)
+// files.
 Result<std::string> read_text_file(const std::string& path,
                                    std::size_t max_bytes = kMaxTextFileBytes);
 
