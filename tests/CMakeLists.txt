@@ -32,3 +32,13 @@ catch_discover_tests(posetree_shared_tests TEST_PREFIX "shared/" PROPERTIES SKIP
 # The command line: exit codes, --json, and that a failed run leaves earlier outputs whole.
 add_test(NAME cli/import COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_import_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+
+# libFuzzer over the motion readers (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DPOSETREE_FUZZ=ON
+option(POSETREE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(POSETREE_FUZZ)
+  add_executable(fuzz_motion_readers fuzz_motion_readers.cpp)
+  target_compile_options(fuzz_motion_readers PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_motion_readers PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_motion_readers PRIVATE posetree_index)
+  posetree_warnings(fuzz_motion_readers)
+endif()
