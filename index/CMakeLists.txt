@@ -1,6 +1,8 @@
 # The offline library: readers, normalization and (later) the index stages. Depends on Eigen only.
 add_library(posetree_index
+  src/affinity_propagation.cpp
   src/amc_reader.cpp
+  src/ap_kernels.cpp
   src/asf_reader.cpp
   src/atomic_file.cpp
   src/bvh_reader.cpp
@@ -8,8 +10,10 @@ add_library(posetree_index
   src/joint_map.cpp
   src/motion_importer.cpp
   src/npy.cpp
+  src/numpy_random.cpp
   src/pose_normalizer.cpp
   src/pose_set.cpp
+  src/pose_similarity.cpp
   src/raw_clip.cpp
   src/resampler.cpp
   src/rotation.cpp
@@ -19,3 +23,6 @@ add_library(posetree_index
 target_include_directories(posetree_index PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(posetree_index PUBLIC Eigen3::Eigen)
 posetree_warnings(posetree_index)
+# AP must round exactly as numpy does, so no fused multiply-adds even under -march=native.
+set_source_files_properties(src/ap_kernels.cpp src/affinity_propagation.cpp src/pose_similarity.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -10,6 +10,7 @@ posetree_warnings(posetree_test_main)
 
 # Core tests: tiny fixtures and the bundled sample in data/ only.
 add_executable(posetree_tests
+  affinity_propagation_test.cpp
   bad_input_test.cpp
   bvh_reader_test.cpp
   asf_amc_reader_test.cpp

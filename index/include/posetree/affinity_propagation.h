@@ -1,0 +1,66 @@
+// Affinity Propagation (Frey & Dueck 2007) over a dense similarity matrix, as scikit-learn runs it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "posetree/result.h"
+
+namespace posetree {
+
+// One iteration's state, for progress reports on long runs.
+struct ApProgress {
+  int iteration = 0;           // 1-based
+  std::int64_t exemplars = 0;  // points whose a(k,k) + r(k,k) > 0
+  std::int64_t changes = 0;    // points whose exemplar status flipped this iteration
+};
+
+// The precision of the responsibility and availability matrices.
+enum class ApMessages {
+  kDouble,  // as scikit-learn: its labels exactly, on the same float32 similarities (20 B a pair)
+  kFloat,   // 12 B a pair, for larger n; near-ties in the data may then resolve differently
+};
+
+struct ApOptions {
+  double delta = 0.2;                // preference = delta * median of the off-diagonal similarities
+  std::optional<double> preference;  // an absolute preference instead of delta * median
+  double damping = 0.5;              // in [0.5, 1), as scikit-learn
+  int convergence_iter = 15;         // stop once the exemplars stay the same this many iterations
+  int max_iter = 200;
+  int threads = 2;
+  ApMessages messages = ApMessages::kDouble;  // ignored for double similarities (always double)
+  // Adds scikit-learn's tie-breaking noise, drawn as numpy's RandomState(noise_seed) does.
+  bool sklearn_noise = true;
+  std::uint32_t noise_seed = 0;
+  std::function<void(const ApProgress&)> progress;  // called after every iteration when set
+};
+
+// The clustering: every point's exemplar, itself a point.
+struct ApResult {
+  std::vector<std::int64_t> labels;     // per point, the index of its exemplar (-1 if none found)
+  std::vector<std::int64_t> exemplars;  // sorted point indices
+  int iterations = 0;
+  bool converged = false;
+  double preference = 0;  // the preference used
+};
+
+// Checks the options; errors name the field ("damping must be in [0.5, 1), got 1").
+Status validate_ap_options(const ApOptions& options);
+
+// Bytes of the three n x n matrices dense AP keeps over float32 similarities.
+std::uint64_t dense_ap_bytes(std::int64_t n, ApMessages messages);
+
+// Runs AP on a row-major n x n similarity matrix (consumed: its diagonal and noise go in place).
+// Either way the arithmetic is scikit-learn's, in its order, on a matrix of the same dtype; so with
+// double messages the labels equal its labels bit for bit. Results do not depend on thread count.
+Result<ApResult> affinity_propagation(std::vector<float> similarity, std::int64_t n,
+                                      const ApOptions& options);
+Result<ApResult> affinity_propagation(std::vector<double> similarity, std::int64_t n,
+                                      const ApOptions& options);
+
+// Clusters n poses (n x 48 floats): checks them, builds the float32 similarities, runs AP.
+Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOptions& options);
+
+}  // namespace posetree

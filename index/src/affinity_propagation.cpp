@@ -1,0 +1,183 @@
+#include "posetree/affinity_propagation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+#include "ap_kernels.h"
+#include "posetree/numpy_random.h"
+#include "posetree/pose_similarity.h"
+#include "posetree/skeleton16.h"
+
+namespace posetree {
+namespace {
+
+Error bad_option(const std::string& field, const std::string& rule, double got) {
+  char value[64];
+  std::snprintf(value, sizeof value, "%.17g", got);
+  return Error{field + " must be " + rule + ", got " + value};
+}
+
+// scikit-learn's shortcut: with all similarities and preferences equal, AP is not run.
+template <class T>
+bool all_similarities_equal(const std::vector<T>& s, std::int64_t n) {
+  const T first = s[1];
+  for (std::int64_t i = 0; i < n; ++i) {
+    for (std::int64_t k = 0; k < n; ++k) {
+      if (i != k && !(s[i * n + k] == first)) return false;
+    }
+  }
+  return true;
+}
+
+template <class T>
+ApResult shortcut(const std::vector<T>& s, std::int64_t n, double preference) {
+  ApResult out;
+  out.preference = preference;
+  out.converged = true;
+  // As scikit-learn: compare with s(0, n-1); every point is its own exemplar, or all join point 0.
+  const bool all_own = preference >= static_cast<double>(s[n - 1]);
+  for (std::int64_t i = 0; i < n; ++i) out.labels.push_back(all_own ? i : 0);
+  out.exemplars = all_own ? out.labels : std::vector<std::int64_t>{0};
+  return out;
+}
+
+// s += (eps * s + tiny * 100) * N(0, 1), in numpy's precision and draw order.
+template <class T>
+void add_sklearn_noise(std::vector<T>& s, std::uint32_t seed) {
+  LegacyNormal normal(seed);
+  const T eps = std::numeric_limits<T>::epsilon();
+  const T tiny = static_cast<T>(std::numeric_limits<T>::min() * T(100));
+  for (T& v : s) {
+    const double scale = static_cast<double>(static_cast<T>(eps * v) + tiny);
+    v = static_cast<T>(static_cast<double>(v) + scale * normal.next());
+  }
+}
+
+template <class T>
+Status check_similarity(const std::vector<T>& s, std::int64_t n) {
+  if (n < 1 || s.size() != static_cast<std::size_t>(n) * static_cast<std::size_t>(n)) {
+    return Error{"similarity matrix: expected n x n entries for n = " + std::to_string(n) +
+                 ", got " + std::to_string(s.size())};
+  }
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!std::isfinite(s[i])) {
+      return Error{"similarity matrix: entry (" + std::to_string(i / n) + ", " +
+                   std::to_string(i % n) + ") is not finite"};
+    }
+  }
+  return Ok{};
+}
+
+template <class T>
+double preference_of(const std::vector<T>& s, std::int64_t n, const ApOptions& options) {
+  if (options.preference) return *options.preference;
+  std::vector<T> scratch;  // freed before the message matrices exist, so it adds no peak memory
+  return options.delta * off_diagonal_median(s.data(), n, scratch);
+}
+
+template <class S, class M>
+Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOptions& options) {
+  if (Status ok = validate_ap_options(options); !ok) return ok.error();
+  if (Status ok = check_similarity(similarity, n); !ok) return ok.error();
+  ApMatrices<S, M> m;
+  m.n = n;
+  m.s = std::move(similarity);
+  const double preference = preference_of(m.s, n, options);
+  if (n == 1 || all_similarities_equal(m.s, n)) return shortcut(m.s, n, preference);
+  m.r.assign(m.s.size(), M(0));
+  m.a.assign(m.s.size(), M(0));
+  for (std::int64_t k = 0; k < n; ++k) m.s[k * n + k] = static_cast<S>(preference);
+  if (options.sklearn_noise) add_sklearn_noise(m.s, options.noise_seed);
+
+  ApResult out;
+  out.preference = preference;
+  std::vector<char> is_exemplar(static_cast<std::size_t>(n), 0);
+  int unchanged = 0;  // consecutive iterations whose exemplar set equals the previous one's
+  std::int64_t count = 0;
+  for (int it = 0; it < options.max_iter; ++it) {
+    update_responsibilities(m, options.damping, options.threads);
+    update_availabilities(m, options.damping, options.threads);
+    std::int64_t changes = 0;
+    count = 0;
+    for (std::int64_t k = 0; k < n; ++k) {
+      const char e = m.a[k * n + k] + m.r[k * n + k] > 0;
+      changes += e != is_exemplar[k];
+      count += e;
+      is_exemplar[k] = e;
+    }
+    unchanged = changes == 0 ? unchanged + 1 : 0;
+    out.iterations = it + 1;
+    if (options.progress) options.progress(ApProgress{it + 1, count, changes});
+    // scikit-learn's test: from iteration convergence_iter on, the last convergence_iter
+    // exemplar sets (convergence_iter - 1 transitions) are equal and not empty.
+    if (it >= options.convergence_iter && unchanged >= options.convergence_iter - 1 && count > 0) {
+      out.converged = true;
+      break;
+    }
+  }
+  std::vector<std::int64_t> candidates;
+  for (std::int64_t k = 0; k < n; ++k) {
+    if (is_exemplar[k]) candidates.push_back(k);
+  }
+  if (candidates.empty()) {
+    out.labels.assign(static_cast<std::size_t>(n), -1);
+    return out;
+  }
+  out.labels = exemplar_labels(m, candidates, options.threads);
+  out.exemplars = out.labels;
+  std::sort(out.exemplars.begin(), out.exemplars.end());
+  out.exemplars.erase(std::unique(out.exemplars.begin(), out.exemplars.end()), out.exemplars.end());
+  return out;
+}
+
+}  // namespace
+
+Status validate_ap_options(const ApOptions& o) {
+  if (!(o.damping >= 0.5 && o.damping < 1)) return bad_option("damping", "in [0.5, 1)", o.damping);
+  if (o.convergence_iter < 1) {
+    return bad_option("convergence_iter", "at least 1", o.convergence_iter);
+  }
+  if (o.max_iter < 1) return bad_option("max_iter", "at least 1", o.max_iter);
+  if (o.threads < 1) return bad_option("threads", "at least 1", o.threads);
+  if (o.preference) {
+    if (!std::isfinite(*o.preference)) return bad_option("preference", "finite", *o.preference);
+  } else if (!(std::isfinite(o.delta) && o.delta > 0)) {
+    return bad_option("delta", "finite and > 0", o.delta);
+  }
+  return Ok{};
+}
+
+std::uint64_t dense_ap_bytes(std::int64_t n, ApMessages messages) {
+  const std::uint64_t per_pair = sizeof(float) + 2 * (messages == ApMessages::kDouble ? 8 : 4);
+  return per_pair * static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(n);
+}
+
+Result<ApResult> affinity_propagation(std::vector<float> similarity, std::int64_t n,
+                                      const ApOptions& options) {
+  if (options.messages == ApMessages::kFloat) {
+    return run_dense<float, float>(std::move(similarity), n, options);
+  }
+  return run_dense<float, double>(std::move(similarity), n, options);
+}
+
+Result<ApResult> affinity_propagation(std::vector<double> similarity, std::int64_t n,
+                                      const ApOptions& options) {
+  return run_dense<double, double>(std::move(similarity), n, options);
+}
+
+Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOptions& options) {
+  if (Status ok = validate_ap_options(options); !ok) return ok.error();
+  if (n < 1) return Error{"poses: no frames to cluster"};
+  for (std::int64_t i = 0; i < n * kPoseFloats; ++i) {
+    if (!std::isfinite(poses[i])) {
+      return Error{"poses: frame " + std::to_string(i / kPoseFloats) + ", joint " +
+                   std::string(kJointNames[(i % kPoseFloats) / 3]) + " is not finite"};
+    }
+  }
+  return affinity_propagation(similarity_matrix(poses, n, options.threads), n, options);
+}
+
+}  // namespace posetree
