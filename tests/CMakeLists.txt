@@ -11,6 +11,7 @@ posetree_warnings(posetree_test_main)
 # Core tests: tiny fixtures and the bundled sample in data/ only.
 add_executable(posetree_tests
   affinity_propagation_test.cpp
+  ap_invariants_test.cpp
   bad_input_test.cpp
   bvh_reader_test.cpp
   asf_amc_reader_test.cpp
@@ -32,6 +33,8 @@ catch_discover_tests(posetree_shared_tests TEST_PREFIX "shared/" PROPERTIES SKIP
 
 # The command line: exit codes, --json, and that a failed run leaves earlier outputs whole.
 add_test(NAME cli/import COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_import_test.sh
+         $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli/abstract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_abstract_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
 
 # libFuzzer over the motion readers (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DPOSETREE_FUZZ=ON

@@ -1,6 +1,7 @@
 # Command-line tools over the index library.
 add_executable(posetree-build
   posetree_build.cpp
+  abstract_command.cpp
   import_command.cpp
   process_stats.cpp
 )

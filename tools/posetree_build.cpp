@@ -1,6 +1,7 @@
 // posetree-build: the offline builder's command line.
 #include <CLI/CLI.hpp>
 
+#include "abstract_command.h"
 #include "import_command.h"
 
 int main(int argc, char** argv) {
@@ -8,6 +9,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   posetree::add_import_command(app, exit_code);
+  posetree::add_abstract_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <string>
 
@@ -16,7 +17,11 @@ namespace {
 
 Error bad_option(const std::string& field, const std::string& rule, double got) {
   char value[64];
-  std::snprintf(value, sizeof value, "%.17g", got);
+  // The shortest digits that read back as `got`, so 0.4 prints as 0.4.
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(value, sizeof value, "%.*g", digits, got);
+    if (std::strtod(value, nullptr) == got) break;
+  }
   return Error{field + " must be " + rule + ", got " + value};
 }
 
@@ -168,12 +173,13 @@ Result<ApResult> affinity_propagation(std::vector<double> similarity, std::int64
   return run_dense<double, double>(std::move(similarity), n, options);
 }
 
-Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOptions& options) {
+Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOptions& options,
+                                const std::string& source) {
   if (Status ok = validate_ap_options(options); !ok) return ok.error();
-  if (n < 1) return Error{"poses: no frames to cluster"};
+  if (n < 1) return Error{source + ": no frames to cluster"};
   for (std::int64_t i = 0; i < n * kPoseFloats; ++i) {
     if (!std::isfinite(poses[i])) {
-      return Error{"poses: frame " + std::to_string(i / kPoseFloats) + ", joint " +
+      return Error{source + ": frame " + std::to_string(i / kPoseFloats) + ", joint " +
                    std::string(kJointNames[(i % kPoseFloats) / 3]) + " is not finite"};
     }
   }

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "posetree/result.h"
@@ -61,6 +62,8 @@ Result<ApResult> affinity_propagation(std::vector<double> similarity, std::int64
                                       const ApOptions& options);
 
 // Clusters n poses (n x 48 floats): checks them, builds the float32 similarities, runs AP.
-Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOptions& options);
+// Errors name `source` (the poses file) and the frame and joint at fault.
+Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOptions& options,
+                                const std::string& source = "poses");
 
 }  // namespace posetree

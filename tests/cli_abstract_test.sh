@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# posetree-build abstract as a user runs it: outputs, --json, bad parameters and bad poses files.
+set -euo pipefail
+build=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+poses=$src/tests/fixtures/ap_poses.npy
+
+# The fixture's 346 poses: scikit-learn found 216 exemplars in 130 iterations (ap_cases.txt).
+"$build" abstract --poses "$poses" --labels "$tmp/labels.npy" --exemplars "$tmp/exemplars.npy" \
+  --json > "$tmp/summary.json" 2> "$tmp/progress.txt"
+for want in '"n": 346' '"k": 216' '"iterations": 130' '"converged": true' '"messages": "double"'; do
+  grep -q "$want" "$tmp/summary.json" || fail "summary lacks $want: $(cat "$tmp/summary.json")"
+done
+grep -q "iteration 130: 216 exemplars, 0 changes" "$tmp/progress.txt" ||
+  fail "progress: $(cat "$tmp/progress.txt")"
+head -c 6 "$tmp/labels.npy" | grep -q NUMPY || fail "labels.npy is not .npy"
+grep -aq "'descr': '<i8', 'fortran_order': False, 'shape': (346,)" "$tmp/labels.npy" ||
+  fail "labels.npy header"
+grep -aq "'shape': (216,)" "$tmp/exemplars.npy" || fail "exemplars.npy header"
+[ "$(stat -c %s "$tmp/labels.npy")" = $((128 + 346 * 8)) ] || fail "labels.npy size"
+"$build" abstract --poses "$poses" --preference -0.6153824329376221 > "$tmp/text.txt" 2> /dev/null
+grep -q "abstracted 346 poses into 34 exemplars: 23 iterations (converged)" "$tmp/text.txt" ||
+  fail "text summary: $(cat "$tmp/text.txt")"
+
+# Bad parameters and bad files fail with a message naming the field or file; outputs stay whole.
+cp "$tmp/labels.npy" "$tmp/before.npy"
+expect_error() {  # expect_error PATTERN ARGS...: the command fails and stderr matches PATTERN
+  local pattern=$1
+  shift
+  if "$build" abstract "$@" --labels "$tmp/labels.npy" > /dev/null 2> "$tmp/err.txt"; then
+    fail "accepted: $*"
+  fi
+  grep -q -- "$pattern" "$tmp/err.txt" || fail "message for $*: $(cat "$tmp/err.txt")"
+  cmp -s "$tmp/labels.npy" "$tmp/before.npy" || fail "a failed run changed labels.npy: $*"
+}
+expect_error "damping must be in \[0.5, 1), got 1" --poses "$poses" --damping 1
+expect_error "damping must be in \[0.5, 1), got 0.4" --poses "$poses" --damping 0.4
+expect_error "max_iter must be at least 1" --poses "$poses" --max-iter 0
+expect_error "convergence_iter must be at least 1" --poses "$poses" --convergence-iter 0
+expect_error "delta must be finite and > 0" --poses "$poses" --delta -0.2
+expect_error "excludes" --poses "$poses" --delta 0.2 --preference -1
+expect_error "ap_similarity.npy: shape is (346 x 346), expected N x 16 x 3" \
+  --poses "$src/tests/fixtures/ap_similarity.npy"
+expect_error "nothing.npy" --poses "$tmp/nothing.npy"
+expect_error "dtype" --poses "$src/tests/fixtures/ap_labels.npy"
+
+# A NaN in frame 5, joint 2 (neck), y: the float at index 5*48 + 2*3 + 1 after the header.
+header=$(( $(od -An -tu2 -j8 -N2 "$poses" | tr -d ' ') + 10 ))
+cp "$poses" "$tmp/nan.npy"
+printf '\x00\x00\xc0\x7f' | dd of="$tmp/nan.npy" bs=1 seek=$((header + 4 * (5 * 48 + 7))) \
+  conv=notrunc status=none
+expect_error "nan.npy: frame 5, joint neck is not finite" --poses "$tmp/nan.npy"
+echo "cli abstract: all checks passed"

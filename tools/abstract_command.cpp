@@ -1,0 +1,191 @@
+#include "abstract_command.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "posetree/affinity_propagation.h"
+#include "posetree/atomic_file.h"
+#include "posetree/npy.h"
+#include "posetree/pose_similarity.h"
+#include "posetree/skeleton16.h"
+#include "process_stats.h"
+
+namespace posetree {
+namespace {
+
+struct AbstractArgs {
+  std::string poses;
+  std::string labels;
+  std::string exemplars;
+  double delta = 0.2;
+  double preference = NAN;
+  double damping = 0.5;
+  int max_iter = 200;
+  int convergence_iter = 15;
+  int threads = 2;
+  bool dense = false;
+  bool float_messages = false;
+  bool json = false;
+};
+
+double gib(std::uint64_t bytes) {
+  return static_cast<double>(bytes) / (1024.0 * 1024 * 1024);
+}
+
+std::uint64_t physical_memory_bytes() {
+  return static_cast<std::uint64_t>(sysconf(_SC_PHYS_PAGES)) *
+         static_cast<std::uint64_t>(sysconf(_SC_PAGE_SIZE));
+}
+
+// Double messages when they fit in 90 % of RAM, else float messages, else an error.
+Result<ApMessages> choose_messages(std::int64_t n, bool float_messages) {
+  const std::uint64_t room = physical_memory_bytes() / 10 * 9;
+  if (!float_messages && dense_ap_bytes(n, ApMessages::kDouble) <= room) {
+    return ApMessages::kDouble;
+  }
+  if (dense_ap_bytes(n, ApMessages::kFloat) <= room) {
+    if (!float_messages) {
+      std::fprintf(stderr, "note: %.1f GiB of double messages do not fit; using float messages\n",
+                   gib(dense_ap_bytes(n, ApMessages::kDouble)));
+    }
+    return ApMessages::kFloat;
+  }
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "dense AP on n = %lld poses needs %.1f GiB; this machine has %.1f",
+                static_cast<long long>(n), gib(dense_ap_bytes(n, ApMessages::kFloat)),
+                gib(physical_memory_bytes()));
+  return Error{text};
+}
+
+Result<NpyArray<float>> read_poses(const std::string& path) {
+  Result<NpyArray<float>> poses = read_npy_f32(path);
+  if (!poses) return poses;
+  const std::vector<std::int64_t>& shape = poses.value().shape;
+  if (shape.size() != 3 || shape[1] != kJointCount || shape[2] != 3) {
+    std::string got;
+    for (std::int64_t d : shape) got += (got.empty() ? "" : " x ") + std::to_string(d);
+    return Error{path + ": shape is (" + got + "), expected N x 16 x 3 poses"};
+  }
+  return poses;
+}
+
+nlohmann::json summary_json(const ApResult& r, const AbstractArgs& a, std::int64_t n,
+                            ApMessages messages, double seconds) {
+  return {{"n", n},
+          {"k", r.exemplars.size()},
+          {"iterations", r.iterations},
+          {"converged", r.converged},
+          {"preference", r.preference},
+          {"delta", std::isnan(a.preference) ? nlohmann::json(a.delta) : nlohmann::json()},
+          {"damping", a.damping},
+          {"convergence_iter", a.convergence_iter},
+          {"max_iter", a.max_iter},
+          {"method", "dense"},
+          {"messages", messages == ApMessages::kDouble ? "double" : "float"},
+          {"threads", a.threads},
+          {"seconds", seconds},
+          {"peak_rss_mib", peak_rss_mib()},
+          {"labels", a.labels},
+          {"exemplars", a.exemplars}};
+}
+
+// Both outputs are composed before either is written, so a failure leaves no mixed pair.
+Status write_outputs(const ApResult& r, const AbstractArgs& a) {
+  const auto n = static_cast<std::int64_t>(r.labels.size());
+  const auto k = static_cast<std::int64_t>(r.exemplars.size());
+  const std::string labels = encode_npy_i64({n}, r.labels.data());
+  const std::string exemplars = encode_npy_i64({k}, r.exemplars.data());
+  if (!a.labels.empty()) {
+    if (Status ok = write_file_atomically(a.labels, labels); !ok) return ok;
+  }
+  if (!a.exemplars.empty()) {
+    if (Status ok = write_file_atomically(a.exemplars, exemplars); !ok) return ok;
+  }
+  return Ok{};
+}
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "error: %s\n", message.c_str());
+  return 1;
+}
+
+int run_abstract(const AbstractArgs& a) {
+  const Stopwatch clock;
+  ApOptions options;
+  options.delta = a.delta;
+  if (!std::isnan(a.preference)) options.preference = a.preference;
+  options.damping = a.damping;
+  options.max_iter = a.max_iter;
+  options.convergence_iter = a.convergence_iter;
+  options.threads = a.threads;
+  if (Status ok = validate_ap_options(options); !ok) return fail(ok.error().message);
+  Result<NpyArray<float>> poses = read_poses(a.poses);
+  if (!poses) return fail(poses.error().message);
+  const std::int64_t n = poses.value().shape[0];
+  Result<ApMessages> messages = choose_messages(n, a.float_messages);
+  if (!messages) return fail(messages.error().message);
+  options.messages = messages.value();
+  std::fprintf(stderr, "dense AP on %lld poses (%.2f GiB, %s messages)\n",
+               static_cast<long long>(n), gib(dense_ap_bytes(n, options.messages)),
+               options.messages == ApMessages::kDouble ? "double" : "float");
+  options.progress = [](const ApProgress& p) {
+    if (p.iteration % 10 == 0) {
+      std::fprintf(stderr, "iteration %d: %lld exemplars, %lld changes\n", p.iteration,
+                   static_cast<long long>(p.exemplars), static_cast<long long>(p.changes));
+    }
+  };
+  Result<ApResult> result = abstract_poses(poses.value().data.data(), n, options, a.poses);
+  if (!result) return fail(result.error().message);
+  const ApResult& r = result.value();
+  if (r.exemplars.empty()) {
+    return fail("AP found no exemplars in " + std::to_string(r.iterations) +
+                " iterations; try a larger --max-iter or --damping");
+  }
+  if (Status ok = write_outputs(r, a); !ok) return fail(ok.error().message);
+  if (!r.converged) {
+    std::fprintf(stderr, "warning: AP did not converge in %d iterations\n", r.iterations);
+  }
+  if (a.json) {
+    std::cout << summary_json(r, a, n, options.messages, clock.seconds()).dump(2) << "\n";
+  } else {
+    std::printf("abstracted %lld poses into %zu exemplars: %d iterations (%s), %.2f s, %.0f MiB\n",
+                static_cast<long long>(n), r.exemplars.size(), r.iterations,
+                r.converged ? "converged" : "not converged", clock.seconds(), peak_rss_mib());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_abstract_command(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<AbstractArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "abstract", "Cluster poses by Affinity Propagation; write every frame's exemplar frame");
+  cmd->add_option("--poses", args->poses, "Poses (N x 16 x 3 float32 .npy)")->required();
+  cmd->add_option("--labels", args->labels, "Write, per frame, its exemplar's frame (int64 .npy)");
+  cmd->add_option("--exemplars", args->exemplars, "Write the sorted exemplar frames (int64 .npy)");
+  CLI::Option* delta = cmd->add_option("--delta", args->delta,
+                                       "Preference = delta x median similarity (default 0.2)");
+  cmd->add_option("--preference", args->preference, "An absolute preference instead of --delta")
+      ->excludes(delta);
+  cmd->add_option("--damping", args->damping, "Damping, in [0.5, 1)")->capture_default_str();
+  cmd->add_option("--max-iter", args->max_iter, "Most iterations")->capture_default_str();
+  cmd->add_option("--convergence-iter", args->convergence_iter,
+                  "Stop when the exemplars stay the same this many iterations")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "Worker threads")->capture_default_str();
+  cmd->add_flag("--dense", args->dense, "Dense AP (the only method so far)");
+  cmd->add_flag("--float-messages", args->float_messages,
+                "float32 messages: 12 instead of 20 bytes a pair; may differ from scikit-learn");
+  cmd->add_flag("--json", args->json, "Print the summary as JSON");
+  cmd->callback([args, &exit_code]() { exit_code = run_abstract(*args); });
+}
+
+}  // namespace posetree
