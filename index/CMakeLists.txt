@@ -6,19 +6,25 @@ add_library(posetree_index
   src/asf_reader.cpp
   src/atomic_file.cpp
   src/bvh_reader.cpp
+  src/hierarchical_kmeans.cpp
   src/joint_detect.cpp
   src/joint_map.cpp
   src/motion_importer.cpp
+  src/neighbor_joining.cpp
   src/npy.cpp
   src/numpy_random.cpp
+  src/pose_features.cpp
   src/pose_normalizer.cpp
   src/pose_set.cpp
+  src/quartet_maxcut.cpp
+  src/quartets.cpp
   src/pose_similarity.cpp
   src/raw_clip.cpp
   src/resampler.cpp
   src/rotation.cpp
   src/skeleton16.cpp
   src/text_input.cpp
+  src/unrooted_tree.cpp
 )
 target_include_directories(posetree_index PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(posetree_index PUBLIC Eigen3::Eigen)

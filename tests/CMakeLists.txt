@@ -20,6 +20,7 @@ add_executable(posetree_tests
   npy_test.cpp
   pose_normalizer_test.cpp
   text_input_test.cpp
+  tree_stage_test.cpp
 )
 target_link_libraries(posetree_tests PRIVATE posetree_test_main)
 posetree_warnings(posetree_tests)

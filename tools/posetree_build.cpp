@@ -3,6 +3,7 @@
 
 #include "abstract_command.h"
 #include "import_command.h"
+#include "tree_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"posetree-build: turns motion-capture clips into a posetree index"};
@@ -10,6 +11,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   posetree::add_import_command(app, exit_code);
   posetree::add_abstract_command(app, exit_code);
+  posetree::add_tree_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -112,16 +112,44 @@ Status write_pose_set(const PoseSet& set, const std::string& poses_path,
   return Ok{};
 }
 
-Result<PoseSet> read_pose_set(const std::string& poses_path, const std::string& clips_path) {
-  Result<NpyArray<float>> poses = read_npy_f32(poses_path);
+Result<std::vector<float>> read_poses_npy(const std::string& path) {
+  Result<NpyArray<float>> poses = read_npy_f32(path);
   if (!poses) return poses.error();
   const std::vector<std::int64_t>& shape = poses.value().shape;
   if (shape.size() != 3 || shape[1] != kJointCount || shape[2] != 3) {
-    return Error{poses_path + ": poses must have shape (N, 16, 3)"};
+    return Error{path + ": poses must have shape (N, 16, 3)"};
   }
-  for (float v : poses.value().data) {
-    if (!std::isfinite(v)) return Error{poses_path + ": poses hold NaN or infinite values"};
+  const std::vector<float>& data = poses.value().data;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (!std::isfinite(data[i])) {
+      return Error{path + ": NaN or infinite value at pose " + std::to_string(i / kPoseFloats)};
+    }
   }
+  return std::move(poses.value().data);
+}
+
+Result<std::vector<std::int64_t>> read_exemplars_npy(const std::string& path,
+                                                     std::int64_t frame_count) {
+  Result<NpyArray<std::int64_t>> ex = read_npy_i64(path);
+  if (!ex) return ex.error();
+  if (ex.value().shape.size() != 1) return Error{path + ": exemplars must be a 1-D array"};
+  const std::vector<std::int64_t>& v = ex.value().data;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (v[i] < 0 || v[i] >= frame_count) {
+      return Error{path + ": exemplar " + std::to_string(i) + " is frame " + std::to_string(v[i]) +
+                   ", outside the " + std::to_string(frame_count) + " poses"};
+    }
+    if (i > 0 && v[i] <= v[i - 1]) {
+      return Error{path + ": exemplars must be sorted and distinct (entry " + std::to_string(i) + ")"};
+    }
+  }
+  return std::move(ex.value().data);
+}
+
+Result<PoseSet> read_pose_set(const std::string& poses_path, const std::string& clips_path) {
+  Result<std::vector<float>> poses = read_poses_npy(poses_path);
+  if (!poses) return poses.error();
+  const auto frames = static_cast<std::int64_t>(poses.value().size() / kPoseFloats);
   Result<std::vector<ClipRecord>> clips = read_clips_csv(clips_path);
   if (!clips) return clips.error();
   std::int64_t next = 0;
@@ -134,12 +162,12 @@ Result<PoseSet> read_pose_set(const std::string& poses_path, const std::string& 
     }
     next += c.frame_count;
   }
-  if (next != shape[0]) {
+  if (next != frames) {
     return Error{clips_path + ": clips cover " + std::to_string(next) + " frames, " + poses_path +
-                 " holds " + std::to_string(shape[0])};
+                 " holds " + std::to_string(frames)};
   }
   PoseSet set;
-  set.poses = std::move(poses.value().data);
+  set.poses = std::move(poses.value());
   set.clips = std::move(clips.value());
   return set;
 }
