@@ -18,6 +18,19 @@ std::int64_t first_argmax(const T* v, std::int64_t count) {
   return best;
 }
 
+// The largest of v[0, count), -inf when empty; four lanes, since max is exact in any order.
+template <class T>
+T max_of(const T* v, std::int64_t count) {
+  T lane[4];
+  std::fill(lane, lane + 4, -std::numeric_limits<T>::infinity());
+  std::int64_t k = 0;
+  for (; k + 4 <= count; k += 4) {
+    for (int j = 0; j < 4; ++j) lane[j] = v[k + j] > lane[j] ? v[k + j] : lane[j];
+  }
+  for (; k < count; ++k) lane[0] = v[k] > lane[0] ? v[k] : lane[0];
+  return std::max(std::max(lane[0], lane[1]), std::max(lane[2], lane[3]));
+}
+
 // Index into `exemplars` of the one most similar to point i (first on ties, as numpy).
 template <class S, class M>
 std::int64_t nearest(const ApMatrices<S, M>& m, std::int64_t i,
@@ -55,14 +68,13 @@ void update_responsibilities(ApMatrices<S, M>& m, double damping, int threads) {
       const M* a = m.a.data() + i * n;
       M* r = m.r.data() + i * n;
       for (std::int64_t k = 0; k < n; ++k) sum[k] = a[k] + static_cast<M>(s[k]);
-      const std::int64_t best = first_argmax(sum.data(), n);
-      const M y = sum[best];
-      sum[best] = -std::numeric_limits<M>::infinity();
-      const M y2 = n > 1 ? *std::max_element(sum.begin(), sum.end()) : sum[best];
-      for (std::int64_t k = 0; k < n; ++k) {
-        const M fresh = static_cast<M>(s[k]) - (k == best ? y2 : y);
-        r[k] = r[k] * keep + fresh * take;
-      }
+      const M y = max_of(sum.data(), n);
+      const std::int64_t best = std::find(sum.begin(), sum.end(), y) - sum.begin();
+      // The runner-up excludes only position `best`, so a tie for the maximum gives y2 == y.
+      const M y2 = std::max(max_of(sum.data(), best), max_of(sum.data() + best + 1, n - best - 1));
+      const M r_best = r[best];
+      for (std::int64_t k = 0; k < n; ++k) r[k] = r[k] * keep + (static_cast<M>(s[k]) - y) * take;
+      r[best] = r_best * keep + (static_cast<M>(s[best]) - y2) * take;
     }
   });
 }
@@ -75,20 +87,25 @@ void update_availabilities(ApMatrices<S, M>& m, double damping, int threads) {
   parallel_blocks(n, threads, [&](std::int64_t begin, std::int64_t end) {
     // Column sums run down the rows in order, as numpy's axis-0 sum does, for identical rounding.
     std::vector<M> total(static_cast<std::size_t>(end - begin), M(0));
+    M* t = total.data() - begin;  // indexed by column
     for (std::int64_t i = 0; i < n; ++i) {
       const M* r = m.r.data() + i * n;
-      for (std::int64_t k = begin; k < end; ++k) {
-        total[k - begin] += k == i ? r[k] : std::max(r[k], M(0));
-      }
+      const std::int64_t diag = std::clamp(i, begin, end);  // split at the diagonal, if here
+      for (std::int64_t k = begin; k < diag; ++k) t[k] += std::max(r[k], M(0));
+      if (diag == i && i < end) t[i] += r[i];
+      for (std::int64_t k = std::max(diag, i + 1); k < end; ++k) t[k] += std::max(r[k], M(0));
     }
+    // scikit-learn keeps -a_new: max(r+ - total, 0) off the diagonal, r(k,k) - total on it.
     for (std::int64_t i = 0; i < n; ++i) {
       const M* r = m.r.data() + i * n;
       M* a = m.a.data() + i * n;
-      for (std::int64_t k = begin; k < end; ++k) {
-        // scikit-learn keeps -a_new: max(r+ - total, 0) off the diagonal, r(k,k) - total on it.
-        const M minus_new = k == i ? r[k] - total[k - begin]
-                                   : std::max(std::max(r[k], M(0)) - total[k - begin], M(0));
-        a[k] = a[k] * keep - minus_new * take;
+      const std::int64_t diag = std::clamp(i, begin, end);
+      for (std::int64_t k = begin; k < diag; ++k) {
+        a[k] = a[k] * keep - std::max(std::max(r[k], M(0)) - t[k], M(0)) * take;
+      }
+      if (diag == i && i < end) a[i] = a[i] * keep - (r[i] - t[i]) * take;
+      for (std::int64_t k = std::max(diag, i + 1); k < end; ++k) {
+        a[k] = a[k] * keep - std::max(std::max(r[k], M(0)) - t[k], M(0)) * take;
       }
     }
   });
