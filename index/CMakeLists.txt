@@ -11,6 +11,7 @@ add_library(posetree_index
   src/joint_map.cpp
   src/motion_importer.cpp
   src/neighbor_joining.cpp
+  src/neighborhood_eval.cpp
   src/npy.cpp
   src/numpy_random.cpp
   src/pose_features.cpp

@@ -4,6 +4,7 @@
 
 #include "posetree/hierarchical_kmeans.h"
 #include "posetree/neighbor_joining.h"
+#include "posetree/neighborhood_eval.h"
 #include "posetree/pose_features.h"
 #include "posetree/quartet_maxcut.h"
 #include "posetree/quartets.h"
@@ -207,4 +208,35 @@ TEST_CASE("hierarchical 2-means separates well-separated groups first", "[tree]"
   CHECK(displays_quartet(dist, 6, 0, 1, 3, 4));
   CHECK(displays_quartet(dist, 6, 1, 2, 4, 5));
   CHECK(displays_quartet(dist, 6, 0, 2, 3, 5));
+}
+
+TEST_CASE("rank distances and the average deviation D", "[eval]") {
+  // Points on a line at 0, 1, 3, 7: ranks follow the distance order, ties share the lower rank.
+  const std::vector<float> x = {0, 1, 3, 7};
+  const std::vector<int> r = rank_distances(euclidean_distances(x, 1), 4);
+  CHECK(r == std::vector<int>{0, 0, 1, 2, 0, 0, 1, 2, 1, 0, 0, 2, 2, 1, 0, 0});
+  CHECK(average_deviation(r, r, 4, 3) == 0.0);
+  // Reversed order 7, 3, 1, 0 keeps the same neighbours: D is 0 again.
+  const std::vector<float> y = {7, 3, 1, 0};
+  const std::vector<int> ry = rank_distances(euclidean_distances(y, 1), 4);
+  std::vector<int> same(16);
+  for (int p = 0; p < 4; ++p)
+    for (int q = 0; q < 4; ++q) same[p * 4 + q] = ry[(3 - p) * 4 + (3 - q)];
+  CHECK(average_deviation(r, same, 4, 2) == 0.0);
+  // Swapping two points changes ranks: with s = 1 only each point's nearest neighbour counts.
+  const std::vector<float> z = {0, 3, 1, 7};
+  const std::vector<int> rz = rank_distances(euclidean_distances(z, 1), 4);
+  // Checked against a direct Python transcription of Formula 7: D = 1.0 for s = 1 and 2.
+  CHECK(average_deviation(r, rz, 4, 1) == Approx(1.0));
+  CHECK(average_deviation(r, rz, 4, 2) == Approx(1.0));
+  CHECK(average_deviation(r, rz, 4, 1) == Approx(average_deviation(rz, r, 4, 1)));
+}
+
+TEST_CASE("PCA keeps the two directions of largest spread", "[eval]") {
+  // Points spread along x (large) and y (small), none along z.
+  const std::vector<float> x = {-4, 0, 0, 4, 0, 0, 0, -1, 0, 0, 1, 0};
+  const std::vector<float> p = pca_2d(x, 3);
+  CHECK(std::abs(p[0]) == Approx(4));
+  CHECK(std::abs(p[1]) == Approx(0).margin(1e-5));
+  CHECK(std::abs(p[5]) == Approx(1));
 }

@@ -14,3 +14,7 @@ if(POSETREE_BUILD_BENCHMARKS)
   target_link_libraries(bench-import PRIVATE posetree_index)
   posetree_warnings(bench-import)
 endif()
+
+add_executable(posetree-eval posetree_eval.cpp eval_tree_command.cpp process_stats.cpp)
+target_link_libraries(posetree-eval PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
+posetree_warnings(posetree-eval)
