@@ -12,6 +12,7 @@ add_library(posetree_index
   src/motion_importer.cpp
   src/neighbor_joining.cpp
   src/neighborhood_eval.cpp
+  src/newick_reader.cpp
   src/npy.cpp
   src/numpy_random.cpp
   src/pose_features.cpp
@@ -25,6 +26,7 @@ add_library(posetree_index
   src/rotation.cpp
   src/skeleton16.cpp
   src/text_input.cpp
+  src/tree_layout.cpp
   src/unrooted_tree.cpp
 )
 target_include_directories(posetree_index PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -47,3 +47,5 @@ if(POSETREE_FUZZ)
   target_link_libraries(fuzz_motion_readers PRIVATE posetree_index)
   posetree_warnings(fuzz_motion_readers)
 endif()
+add_test(NAME cli/tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tree_test.sh
+         $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})

@@ -8,6 +8,7 @@
 #include "posetree/pose_features.h"
 #include "posetree/quartet_maxcut.h"
 #include "posetree/quartets.h"
+#include "posetree/tree_layout.h"
 
 using namespace posetree;
 
@@ -239,4 +240,50 @@ TEST_CASE("PCA keeps the two directions of largest spread", "[eval]") {
   CHECK(std::abs(p[0]) == Approx(4));
   CHECK(std::abs(p[1]) == Approx(0).margin(1e-5));
   CHECK(std::abs(p[5]) == Approx(1));
+}
+
+TEST_CASE("tree layouts: unit edges, leaves evenly on the circle", "[layout]") {
+  std::mt19937 rng(21);
+  const UnrootedTree t = random_tree(30, rng);
+  const std::vector<Point2> eq = equal_angle_layout(t);
+  for (const auto& [u, v] : t.edges) {
+    CHECK(std::hypot(eq[u].x - eq[v].x, eq[u].y - eq[v].y) == Approx(1.0));
+  }
+  const std::vector<Point2> radial = radial_leaf_layout(t);
+  std::vector<double> angles;
+  for (int leaf = 0; leaf < 30; ++leaf) {
+    CHECK(std::hypot(radial[leaf].x, radial[leaf].y) == Approx(1.0));
+    angles.push_back(std::atan2(radial[leaf].y, radial[leaf].x));
+  }
+  std::sort(angles.begin(), angles.end());
+  for (std::size_t i = 1; i < angles.size(); ++i) CHECK(angles[i] - angles[i - 1] == Approx(2 * 3.14159265358979 / 30));
+  for (int v = 30; v < t.node_count; ++v) CHECK(std::hypot(radial[v].x, radial[v].y) < 1.0);
+}
+
+TEST_CASE("Newick round trip and malformed Newick", "[newick]") {
+  std::mt19937 rng(33);
+  const UnrootedTree t = random_tree(17, rng);
+  std::vector<std::int64_t> labels;
+  for (int i = 0; i < 17; ++i) labels.push_back(1000 + 7 * i);
+  Result<LabelledTree> back = parse_newick(to_newick(t, labels), "t.nwk");
+  REQUIRE(back.ok());
+  REQUIRE(back.value().labels.size() == 17);
+  // Same topology: every quartet agrees (leaves matched through their labels).
+  const std::vector<int> d0 = t.leaf_distances();
+  const std::vector<int> d1 = back.value().tree.leaf_distances();
+  std::vector<int> at(17);
+  for (int i = 0; i < 17; ++i) at[(back.value().labels[i] - 1000) / 7] = i;
+  for (int a = 0; a < 17; ++a)
+    for (int b = 0; b < 17; ++b) CHECK(d0[a * 17 + b] == d1[at[a] * 17 + at[b]]);
+  // Rooted input with branch lengths is unrooted.
+  Result<LabelledTree> rooted = parse_newick("((1:0.5,2:1e-3):2,(3,4)0.9:1);", "r.nwk");
+  REQUIRE(rooted.ok());
+  CHECK(rooted.value().tree.node_count == 6);
+  CHECK(displays_quartet(rooted.value().tree.leaf_distances(), 4, 0, 1, 2, 3));
+  for (const char* bad : {"((1,2),(3,4)", "((1,2),(3,4));;", "(1,,2);", "((1,2),x);", "(1,2,3,(4));", ")1;"}) {
+    INFO(bad);
+    Result<LabelledTree> r = parse_newick(bad, "bad.nwk");
+    CHECK_FALSE(r.ok());
+    if (!r.ok()) CHECK_THAT(r.error().message, Catch::Matchers::Contains("bad.nwk"));
+  }
 }

@@ -4,6 +4,7 @@ add_executable(posetree-build
   abstract_command.cpp
   import_command.cpp
   process_stats.cpp
+  render_tree_command.cpp
   tree_command.cpp
 )
 target_link_libraries(posetree-build PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -3,6 +3,7 @@
 
 #include "abstract_command.h"
 #include "import_command.h"
+#include "render_tree_command.h"
 #include "tree_command.h"
 
 int main(int argc, char** argv) {
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   posetree::add_import_command(app, exit_code);
   posetree::add_abstract_command(app, exit_code);
   posetree::add_tree_command(app, exit_code);
+  posetree::add_render_tree_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "posetree/result.h"
@@ -27,6 +28,16 @@ Status validate_tree(const UnrootedTree& tree);
 
 // Newick text with leaves named by `labels` (rooted for writing at the first inner node).
 std::string to_newick(const UnrootedTree& tree, const std::vector<std::int64_t>& labels);
+
+// A tree with its leaves' labels, as read from Newick.
+struct LabelledTree {
+  UnrootedTree tree;
+  std::vector<std::int64_t> labels;  // label of leaf i
+};
+
+// Parses a binary Newick tree with integer leaf labels (branch lengths are ignored); a rooted
+// tree is unrooted. Errors name `path` and the character offset.
+Result<LabelledTree> parse_newick(std::string_view text, const std::string& path);
 
 // Whether the tree displays ab|cd: the paths a-b and c-d share no node.
 bool displays_quartet(const std::vector<int>& leaf_distances, int n, int a, int b, int c, int d);
