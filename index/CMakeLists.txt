@@ -6,6 +6,7 @@ add_library(posetree_index
   src/asf_reader.cpp
   src/atomic_file.cpp
   src/bvh_reader.cpp
+  src/cluster_agreement.cpp
   src/hierarchical_kmeans.cpp
   src/joint_detect.cpp
   src/joint_map.cpp
@@ -24,7 +25,9 @@ add_library(posetree_index
   src/raw_clip.cpp
   src/resampler.cpp
   src/rotation.cpp
+  src/similarity_graph.cpp
   src/skeleton16.cpp
+  src/sparse_affinity_propagation.cpp
   src/text_input.cpp
   src/tree_layout.cpp
   src/unrooted_tree.cpp

@@ -14,6 +14,7 @@
 #include "posetree/npy.h"
 #include "posetree/pose_similarity.h"
 #include "posetree/skeleton16.h"
+#include "posetree/sparse_affinity_propagation.h"
 #include "process_stats.h"
 
 namespace posetree {
@@ -30,6 +31,7 @@ struct AbstractArgs {
   int convergence_iter = 15;
   int threads = 2;
   bool dense = false;
+  int sparse = 0;  // k of the nearest-neighbour graph; 0: dense when it fits
   bool float_messages = false;
   bool json = false;
 };
@@ -43,18 +45,26 @@ std::uint64_t physical_memory_bytes() {
          static_cast<std::uint64_t>(sysconf(_SC_PAGE_SIZE));
 }
 
-// Double messages when they fit in 90 % of RAM, else float messages, else an error.
-Result<ApMessages> choose_messages(std::int64_t n, bool float_messages) {
+// The neighbours per pose when sparse AP is chosen for the user.
+constexpr int kDefaultSparseK = 64;
+
+// How AP will run: dense (double messages, else float) where it fits in 90 % of RAM, else sparse.
+struct Method {
+  int sparse_k = 0;  // 0: dense
+  ApMessages messages = ApMessages::kDouble;
+};
+
+Result<Method> choose_method(std::int64_t n, const AbstractArgs& a) {
+  if (a.sparse > 0) return Method{a.sparse, ApMessages::kDouble};
   const std::uint64_t room = physical_memory_bytes() / 10 * 9;
-  if (!float_messages && dense_ap_bytes(n, ApMessages::kDouble) <= room) {
-    return ApMessages::kDouble;
+  if (!a.float_messages && dense_ap_bytes(n, ApMessages::kDouble) <= room) return Method{};
+  if (dense_ap_bytes(n, ApMessages::kFloat) <= room && (a.dense || a.float_messages)) {
+    return Method{0, ApMessages::kFloat};
   }
-  if (dense_ap_bytes(n, ApMessages::kFloat) <= room) {
-    if (!float_messages) {
-      std::fprintf(stderr, "note: %.1f GiB of double messages do not fit; using float messages\n",
-                   gib(dense_ap_bytes(n, ApMessages::kDouble)));
-    }
-    return ApMessages::kFloat;
+  if (!a.dense) {
+    std::fprintf(stderr, "note: dense AP would need %.1f GiB; using sparse AP, k = %d\n",
+                 gib(dense_ap_bytes(n, ApMessages::kDouble)), kDefaultSparseK);
+    return Method{kDefaultSparseK, ApMessages::kDouble};
   }
   char text[200];
   std::snprintf(text, sizeof text,
@@ -77,7 +87,7 @@ Result<NpyArray<float>> read_poses(const std::string& path) {
 }
 
 nlohmann::json summary_json(const ApResult& r, const AbstractArgs& a, std::int64_t n,
-                            ApMessages messages, double seconds) {
+                            const Method& m, double seconds) {
   return {{"n", n},
           {"k", r.exemplars.size()},
           {"iterations", r.iterations},
@@ -87,8 +97,9 @@ nlohmann::json summary_json(const ApResult& r, const AbstractArgs& a, std::int64
           {"damping", a.damping},
           {"convergence_iter", a.convergence_iter},
           {"max_iter", a.max_iter},
-          {"method", "dense"},
-          {"messages", messages == ApMessages::kDouble ? "double" : "float"},
+          {"method", m.sparse_k > 0 ? "sparse" : "dense"},
+          {"neighbours", m.sparse_k > 0 ? nlohmann::json(m.sparse_k) : nlohmann::json()},
+          {"messages", m.messages == ApMessages::kDouble ? "double" : "float"},
           {"threads", a.threads},
           {"seconds", seconds},
           {"peak_rss_mib", peak_rss_mib()},
@@ -129,19 +140,28 @@ int run_abstract(const AbstractArgs& a) {
   Result<NpyArray<float>> poses = read_poses(a.poses);
   if (!poses) return fail(poses.error().message);
   const std::int64_t n = poses.value().shape[0];
-  Result<ApMessages> messages = choose_messages(n, a.float_messages);
-  if (!messages) return fail(messages.error().message);
-  options.messages = messages.value();
-  std::fprintf(stderr, "dense AP on %lld poses (%.2f GiB, %s messages)\n",
-               static_cast<long long>(n), gib(dense_ap_bytes(n, options.messages)),
-               options.messages == ApMessages::kDouble ? "double" : "float");
+  Result<Method> method = choose_method(n, a);
+  if (!method) return fail(method.error().message);
+  const Method& m = method.value();
+  options.messages = m.messages;
+  if (m.sparse_k > 0) {
+    std::fprintf(stderr, "sparse AP on %lld poses, %d nearest neighbours each\n",
+                 static_cast<long long>(n), m.sparse_k);
+  } else {
+    std::fprintf(stderr, "dense AP on %lld poses (%.2f GiB, %s messages)\n",
+                 static_cast<long long>(n), gib(dense_ap_bytes(n, m.messages)),
+                 m.messages == ApMessages::kDouble ? "double" : "float");
+  }
   options.progress = [](const ApProgress& p) {
     if (p.iteration % 10 == 0) {
       std::fprintf(stderr, "iteration %d: %lld exemplars, %lld changes\n", p.iteration,
                    static_cast<long long>(p.exemplars), static_cast<long long>(p.changes));
     }
   };
-  Result<ApResult> result = abstract_poses(poses.value().data.data(), n, options, a.poses);
+  const float* data = poses.value().data.data();
+  Result<ApResult> result = m.sparse_k > 0
+                                ? abstract_poses_sparse(data, n, m.sparse_k, options, a.poses)
+                                : abstract_poses(data, n, options, a.poses);
   if (!result) return fail(result.error().message);
   const ApResult& r = result.value();
   if (r.exemplars.empty()) {
@@ -153,7 +173,7 @@ int run_abstract(const AbstractArgs& a) {
     std::fprintf(stderr, "warning: AP did not converge in %d iterations\n", r.iterations);
   }
   if (a.json) {
-    std::cout << summary_json(r, a, n, options.messages, clock.seconds()).dump(2) << "\n";
+    std::cout << summary_json(r, a, n, m, clock.seconds()).dump(2) << "\n";
   } else {
     std::printf("abstracted %lld poses into %zu exemplars: %d iterations (%s), %.2f s, %.0f MiB\n",
                 static_cast<long long>(n), r.exemplars.size(), r.iterations,
@@ -181,7 +201,11 @@ void add_abstract_command(CLI::App& app, int& exit_code) {
                   "Stop when the exemplars stay the same this many iterations")
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "Worker threads")->capture_default_str();
-  cmd->add_flag("--dense", args->dense, "Dense AP (the only method so far)");
+  CLI::Option* dense =
+      cmd->add_flag("--dense", args->dense, "Dense AP even where sparse would be chosen");
+  cmd->add_option("--sparse", args->sparse, "Sparse AP on a graph of each pose's K nearest poses")
+      ->check(CLI::Range(1, 100000))
+      ->excludes(dense);
   cmd->add_flag("--float-messages", args->float_messages,
                 "float32 messages: 12 instead of 20 bytes a pair; may differ from scikit-learn");
   cmd->add_flag("--json", args->json, "Print the summary as JSON");

@@ -173,9 +173,7 @@ Result<ApResult> affinity_propagation(std::vector<double> similarity, std::int64
   return run_dense<double, double>(std::move(similarity), n, options);
 }
 
-Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOptions& options,
-                                const std::string& source) {
-  if (Status ok = validate_ap_options(options); !ok) return ok.error();
+Status check_poses(const float* poses, std::int64_t n, const std::string& source) {
   if (n < 1) return Error{source + ": no frames to cluster"};
   for (std::int64_t i = 0; i < n * kPoseFloats; ++i) {
     if (!std::isfinite(poses[i])) {
@@ -183,6 +181,13 @@ Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOpti
                    std::string(kJointNames[(i % kPoseFloats) / 3]) + " is not finite"};
     }
   }
+  return Ok{};
+}
+
+Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOptions& options,
+                                const std::string& source) {
+  if (Status ok = validate_ap_options(options); !ok) return ok.error();
+  if (Status ok = check_poses(poses, n, source); !ok) return ok.error();
   return affinity_propagation(similarity_matrix(poses, n, options.threads), n, options);
 }
 

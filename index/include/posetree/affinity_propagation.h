@@ -61,6 +61,9 @@ Result<ApResult> affinity_propagation(std::vector<float> similarity, std::int64_
 Result<ApResult> affinity_propagation(std::vector<double> similarity, std::int64_t n,
                                       const ApOptions& options);
 
+// Refuses an empty or non-finite pose array, naming `source`, the frame and the joint.
+Status check_poses(const float* poses, std::int64_t n, const std::string& source);
+
 // Clusters n poses (n x 48 floats): checks them, builds the float32 similarities, runs AP.
 // Errors name `source` (the poses file) and the frame and joint at fault.
 Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOptions& options,

@@ -1,0 +1,25 @@
+// Affinity Propagation on a k-nearest-neighbour similarity graph, for n beyond dense matrices.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "posetree/affinity_propagation.h"
+#include "posetree/result.h"
+#include "posetree/similarity_graph.h"
+
+namespace posetree {
+
+// AP where absent edges have similarity -inf (Frey & Dueck's sparse form): the dense updates
+// restricted to the graph's edges plus the diagonal, double messages, scikit-learn's convergence
+// test. Exemplars are then refined and assigned as scikit-learn does, with exact similarities
+// to every exemplar. `poses` are those the graph was built from; options.messages is ignored.
+Result<ApResult> sparse_affinity_propagation(const float* poses, const SimilarityGraph& graph,
+                                             const ApOptions& options);
+
+// Checks the poses, builds the k-nearest-neighbour graph and the exact median, runs sparse AP.
+Result<ApResult> abstract_poses_sparse(const float* poses, std::int64_t n, int k,
+                                       const ApOptions& options,
+                                       const std::string& source = "poses");
+
+}  // namespace posetree
