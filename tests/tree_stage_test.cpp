@@ -1,6 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <map>
 #include <random>
+#include <set>
+#include <tuple>
 
 #include "posetree/hierarchical_kmeans.h"
 #include "posetree/neighbor_joining.h"
@@ -286,4 +289,37 @@ TEST_CASE("Newick round trip and malformed Newick", "[newick]") {
     CHECK_FALSE(r.ok());
     if (!r.ok()) CHECK_THAT(r.error().message, Catch::Matchers::Contains("bad.nwk"));
   }
+}
+
+TEST_CASE("quartets drawn at random when pairs of pairs are too many to test", "[quartets]") {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::vector<float> x(80 * 3);
+  for (float& v : x) v = u(rng);
+  QuartetOptions options;
+  options.neighbours = 8;
+  QuartetStats exact;
+  const std::vector<Quartet> all = quartets_for_features(x, 3, options, &exact);
+  CHECK_FALSE(exact.estimated);
+  options.exhaustive_limit = 1000;
+  options.max_per_type = exact.reliable / 5;
+  QuartetStats drawn;
+  const std::vector<Quartet> some = quartets_for_features(x, 3, options, &drawn);
+  CHECK(drawn.estimated);
+  CHECK(static_cast<double>(drawn.reliable) == Approx(static_cast<double>(exact.reliable)).epsilon(0.05));
+  CHECK(static_cast<std::int64_t>(some.size()) == options.max_per_type);
+  // Every drawn quartet is one of the exhaustive set, with the same weight, and none twice.
+  std::map<std::tuple<int, int, int, int>, float> known;
+  for (const Quartet& q : all) known[{q.a, q.b, q.c, q.d}] = q.w;
+  std::set<std::tuple<int, int, int, int>> seen;
+  for (const Quartet& q : some) {
+    const auto key = std::make_tuple(q.a, q.b, q.c, q.d);
+    REQUIRE(known.count(key));
+    CHECK(known[key] == q.w);
+    CHECK(seen.insert(key).second);
+  }
+  options.threads = 1;
+  const std::vector<Quartet> again = quartets_for_features(x, 3, options, nullptr);
+  REQUIRE(again.size() == some.size());
+  for (std::size_t i = 0; i < some.size(); ++i) CHECK((again[i].a == some[i].a && again[i].d == some[i].d));
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <random>
+#include <tuple>
 #include <thread>
 
 namespace posetree {
@@ -50,29 +52,132 @@ std::uint64_t quartet_hash(const Quartet& q, std::uint64_t seed) {
   return h;
 }
 
+// Whether candidate pairs x and y (disjoint or not) form a reliable quartet xa,xb|ya,yb.
+bool reliable_quartet(const Pair& x, const Pair& y, const std::vector<float>& d, int n,
+                      double ratio, bool weighted, Quartet& out) {
+  if (y.a == x.a || y.a == x.b || y.b == x.a || y.b == x.b) return false;
+  const auto dist = [&](std::int32_t i, std::int32_t j) {
+    return d[static_cast<std::size_t>(i) * n + j];
+  };
+  const float inner = std::max(x.d, y.d);
+  // The bridge is the smallest cross distance; it must exceed R times both inner ones.
+  const float bridge =
+      std::min(std::min(dist(x.a, y.a), dist(x.a, y.b)), std::min(dist(x.b, y.a), dist(x.b, y.b)));
+  if (!(bridge > ratio * inner)) return false;
+  float w = 1;
+  if (weighted) w = (1 - x.d / bridge) * x.decay + (1 - y.d / bridge) * y.decay;
+  out = x.a < y.a ? Quartet{x.a, x.b, y.a, y.b, w} : Quartet{y.a, y.b, x.a, x.b, w};
+  return true;
+}
+
 // Calls emit(quartet) for every reliable quartet whose first pair has index in [begin, end).
 template <class Emit>
 void scan_pairs(const std::vector<Pair>& pairs, const std::vector<float>& d, int n, double ratio,
                 bool weighted, std::size_t begin, std::size_t end, Emit&& emit) {
-  const auto dist = [&](std::int32_t i, std::int32_t j) {
-    return d[static_cast<std::size_t>(i) * n + j];
-  };
+  Quartet qt{};
   for (std::size_t p = begin; p < end; ++p) {
-    const Pair& x = pairs[p];
     for (std::size_t q = p + 1; q < pairs.size(); ++q) {
-      const Pair& y = pairs[q];
-      if (y.a == x.a || y.a == x.b || y.b == x.a || y.b == x.b) continue;
-      const float inner = std::max(x.d, y.d);
-      // The bridge is the smallest cross distance; it must exceed R times both inner ones.
-      const float bridge =
-          std::min(std::min(dist(x.a, y.a), dist(x.a, y.b)), std::min(dist(x.b, y.a), dist(x.b, y.b)));
-      if (!(bridge > ratio * inner)) continue;
-      float w = 1;
-      if (weighted) w = (1 - x.d / bridge) * x.decay + (1 - y.d / bridge) * y.decay;
-      Quartet qt = x.a < y.a ? Quartet{x.a, x.b, y.a, y.b, w} : Quartet{y.a, y.b, x.a, x.b, w};
-      emit(qt);
+      if (reliable_quartet(pairs[p], pairs[q], d, n, ratio, weighted, qt)) emit(qt);
     }
   }
+}
+
+template <class Work>
+void run_threads(int threads, Work&& work) {
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (std::thread& th : pool) th.join();
+}
+
+// Every pair of pairs tested: exact counts, then a seeded hash keeps a uniform sample.
+std::vector<Quartet> exhaustive_quartets(const std::vector<Pair>& pairs, const std::vector<float>& d,
+                                         int n, const QuartetOptions& options, int threads,
+                                         QuartetStats& st) {
+  // Pairs are split into interleaved blocks so both threads get early (long) rows.
+  const std::size_t block = 64;
+  const std::size_t blocks = (pairs.size() + block - 1) / block;
+  std::vector<std::int64_t> counts(blocks, 0);
+  run_threads(threads, [&](int t) {
+    for (std::size_t b = t; b < blocks; b += threads) {
+      scan_pairs(pairs, d, n, options.ratio, options.weighted, b * block,
+                 std::min(pairs.size(), (b + 1) * block), [&](const Quartet&) { ++counts[b]; });
+    }
+  });
+  st.reliable = std::accumulate(counts.begin(), counts.end(), std::int64_t{0});
+  const bool sample = st.reliable > options.max_per_type;
+  const double keep = sample ? static_cast<double>(options.max_per_type) / st.reliable : 1.0;
+  const auto threshold = static_cast<std::uint64_t>(keep * 18446744073709551615.0);
+  std::vector<std::vector<Quartet>> found(blocks);
+  run_threads(threads, [&](int t) {
+    for (std::size_t b = t; b < blocks; b += threads) {
+      if (!sample) found[b].reserve(static_cast<std::size_t>(counts[b]));
+      scan_pairs(pairs, d, n, options.ratio, options.weighted, b * block,
+                 std::min(pairs.size(), (b + 1) * block), [&](const Quartet& q) {
+                   if (!sample || quartet_hash(q, options.seed) <= threshold) found[b].push_back(q);
+                 });
+    }
+  });
+  std::vector<Quartet> out;
+  for (const std::vector<Quartet>& f : found) out.insert(out.end(), f.begin(), f.end());
+  return out;
+}
+
+// Pairs of pairs drawn uniformly (seeded chunks, so the result does not depend on the thread
+// count) until max_per_type reliable quartets are found; the reliable count is estimated.
+std::vector<Quartet> sampled_quartets(const std::vector<Pair>& pairs, const std::vector<float>& d,
+                                      int n, const QuartetOptions& options, int threads,
+                                      QuartetStats& st) {
+  constexpr int kDrawsPerChunk = 1 << 15;
+  constexpr int kChunksPerRound = 16;
+  const auto target = static_cast<std::size_t>(options.max_per_type);
+  const std::uint64_t p_count = pairs.size();
+  std::vector<Quartet> out;
+  std::int64_t draws = 0, accepted = 0;
+  // Stop also when reliable quartets are too rare to fill the target in reasonable time.
+  const std::int64_t max_draws = std::max<std::int64_t>(200 * options.max_per_type, 1 << 24);
+  for (std::uint64_t round = 0; out.size() < target && draws < max_draws; ++round) {
+    std::vector<std::vector<Quartet>> found(kChunksPerRound);
+    std::vector<std::int64_t> valid(kChunksPerRound, 0);
+    run_threads(threads, [&](int t) {
+      for (int c = t; c < kChunksPerRound; c += threads) {
+        std::mt19937_64 rng(mix(options.seed ^ mix(round * kChunksPerRound + c)));
+        Quartet q{};
+        for (int k = 0; k < kDrawsPerChunk; ++k) {
+          const std::uint64_t x = rng() % p_count, y = rng() % p_count;
+          if (x == y) continue;
+          ++valid[c];
+          if (reliable_quartet(pairs[x], pairs[y], d, n, options.ratio, options.weighted, q)) {
+            found[c].push_back(q);
+          }
+        }
+      }
+    });
+    for (int c = 0; c < kChunksPerRound; ++c) {
+      draws += valid[c];
+      accepted += static_cast<std::int64_t>(found[c].size());
+      out.insert(out.end(), found[c].begin(), found[c].end());
+    }
+  }
+  const double combos = 0.5 * static_cast<double>(p_count) * static_cast<double>(p_count - 1);
+  st.reliable = draws > 0 ? static_cast<std::int64_t>(combos * accepted / draws) : 0;
+  st.estimated = true;
+  // A pair of pairs drawn twice is kept once.
+  std::sort(out.begin(), out.end(), [](const Quartet& x, const Quartet& y) {
+    return std::tie(x.a, x.b, x.c, x.d) < std::tie(y.a, y.b, y.c, y.d);
+  });
+  out.erase(std::unique(out.begin(), out.end(),
+                        [](const Quartet& x, const Quartet& y) {
+                          return x.a == y.a && x.b == y.b && x.c == y.c && x.d == y.d;
+                        }),
+            out.end());
+  if (out.size() > target) {
+    // Keep a seeded subset rather than the smallest taxa, which sorting put first.
+    std::mt19937_64 rng(mix(options.seed + 7));
+    std::shuffle(out.begin(), out.end(), rng);
+    out.resize(target);
+  }
+  return out;
 }
 
 }  // namespace
@@ -116,42 +221,10 @@ std::vector<Quartet> quartets_for_features(const std::vector<float>& features, i
     p.decay = static_cast<float>(std::pow(options.decay, o));
   }
   st.candidate_pairs = static_cast<std::int64_t>(pairs.size());
-
-  // Pairs are split into interleaved blocks so both threads get early (long) rows.
-  const std::size_t block = 64;
-  const std::size_t blocks = (pairs.size() + block - 1) / block;
-  std::vector<std::int64_t> counts(blocks, 0);
-  auto count_blocks = [&](int t) {
-    for (std::size_t b = t; b < blocks; b += threads) {
-      scan_pairs(pairs, d, n, options.ratio, options.weighted, b * block,
-                 std::min(pairs.size(), (b + 1) * block), [&](const Quartet&) { ++counts[b]; });
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(count_blocks, t);
-  count_blocks(0);
-  for (std::thread& th : pool) th.join();
-  pool.clear();
-  st.reliable = std::accumulate(counts.begin(), counts.end(), std::int64_t{0});
-
-  const bool sample = st.reliable > options.max_per_type;
-  const double keep = sample ? static_cast<double>(options.max_per_type) / st.reliable : 1.0;
-  const auto threshold = static_cast<std::uint64_t>(keep * 18446744073709551615.0);
-  std::vector<std::vector<Quartet>> found(blocks);
-  auto collect_blocks = [&](int t) {
-    for (std::size_t b = t; b < blocks; b += threads) {
-      if (!sample) found[b].reserve(static_cast<std::size_t>(counts[b]));
-      scan_pairs(pairs, d, n, options.ratio, options.weighted, b * block,
-                 std::min(pairs.size(), (b + 1) * block), [&](const Quartet& q) {
-                   if (!sample || quartet_hash(q, options.seed) <= threshold) found[b].push_back(q);
-                 });
-    }
-  };
-  for (int t = 1; t < threads; ++t) pool.emplace_back(collect_blocks, t);
-  collect_blocks(0);
-  for (std::thread& th : pool) th.join();
-  std::vector<Quartet> out;
-  for (const std::vector<Quartet>& f : found) out.insert(out.end(), f.begin(), f.end());
+  const double combos = 0.5 * static_cast<double>(pairs.size()) * static_cast<double>(pairs.size() - 1);
+  std::vector<Quartet> out = combos <= static_cast<double>(options.exhaustive_limit)
+                                 ? exhaustive_quartets(pairs, d, n, options, threads, st)
+                                 : sampled_quartets(pairs, d, n, options, threads, st);
   st.kept = static_cast<std::int64_t>(out.size());
   return out;
 }

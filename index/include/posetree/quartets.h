@@ -22,13 +22,17 @@ struct QuartetOptions {
   double decay = 0.95;      // lambda: weight falls with the pair's mutual neighbour rank
   bool weighted = true;     // false: every weight 1 (plain QMC)
   std::int64_t max_per_type = 1'000'000;  // a uniform, seeded sample when more are reliable
+  // Up to this many pairs of candidate pairs every one is tested (exact counts); beyond, pairs
+  // of pairs are drawn at random until max_per_type reliable ones are found (counts estimated).
+  std::int64_t exhaustive_limit = 300'000'000;
   std::uint64_t seed = 1;
   int threads = 2;
 };
 
 struct QuartetStats {
   std::int64_t candidate_pairs = 0;
-  std::int64_t reliable = 0;  // before sampling
+  std::int64_t reliable = 0;  // before sampling (an estimate when `estimated`)
+  bool estimated = false;
   std::int64_t kept = 0;
 };
 
