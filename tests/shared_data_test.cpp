@@ -71,7 +71,7 @@ TEST_CASE("shared: 01_01 from ASF/AMC and from the Motionbuilder BVH agree", "[s
     }
     // Legs: the same bones, only the BVH's 4-5 printed digits differ. Upper body: the BVH
     // collapses the ASF's thorax bone, so the chest-neck direction differs (see README).
-    CHECK(worst_leg < 2e-4f);
+    CHECK(worst_leg < 1e-5f);
     CHECK(worst < 0.031f);
   }
 }
