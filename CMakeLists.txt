@@ -24,6 +24,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(index)
+add_subdirectory(index/encoder)
 add_subdirectory(tools)
 if(POSETREE_BUILD_TESTS)
   enable_testing()

@@ -14,6 +14,10 @@ add_executable(posetree_tests
   ap_invariants_test.cpp
   bad_input_test.cpp
   bvh_reader_test.cpp
+  encoder_codes_test.cpp
+  encoder_gradient_test.cpp
+  encoder_model_file_test.cpp
+  encoder_training_test.cpp
   asf_amc_reader_test.cpp
   joint_map_test.cpp
   motion_importer_test.cpp
@@ -23,7 +27,7 @@ add_executable(posetree_tests
   text_input_test.cpp
   tree_stage_test.cpp
 )
-target_link_libraries(posetree_tests PRIVATE posetree_test_main)
+target_link_libraries(posetree_tests PRIVATE posetree_test_main posetree_encoder_train)
 posetree_warnings(posetree_tests)
 catch_discover_tests(posetree_tests TEST_PREFIX "core/")
 

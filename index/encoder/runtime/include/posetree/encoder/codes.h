@@ -1,0 +1,24 @@
+// Inference: the 128-d code of every frame, and of a stretch of poses a client sends.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "posetree/encoder/forward.h"
+#include "posetree/encoder/segments.h"
+#include "posetree/result.h"
+
+namespace posetree::encoder {
+
+// Codes (frames x code_dim, row-major) for every frame of every clip. Each clip is cut into runs
+// as in training, so a frame's code never depends on another clip. pose_dim must match the model.
+Result<std::vector<float>> encode_frames(const EncoderModel<float>& model, const float* poses,
+                                         std::int64_t frames, int pose_dim,
+                                         const std::vector<ClipSpan>& clips, int threads = 2);
+
+// Codes for each of `frames` poses of one stretch (e.g. a 61-frame window; its centre frame's code
+// is the window's), cut like a clip; `codes` holds frames x code_dim. Reuses `tape`.
+Status encode_stretch(const EncoderModel<float>& model, const float* poses, int frames,
+                      float* codes, ForwardTape<float>& tape);
+
+}  // namespace posetree::encoder

@@ -1,0 +1,54 @@
+// Training the encoder on the CPU: seeded segments and batches, Adam, the seed's learning-rate
+// schedule, several threads, per-epoch progress and resumable checkpoints.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "posetree/encoder/model.h"
+#include "posetree/encoder/segments.h"
+#include "posetree/result.h"
+
+namespace posetree::encoder {
+
+struct TrainOptions {
+  EncoderConfig config;
+  double beta = 1.0;  // weight of the smoothness term; 0 is the seed's ablation
+  int epochs = 100;
+  std::uint64_t seed = 1;
+  int batch_segments = 32;  // segments per Adam step
+  int threads = 2;
+  double lr_start = 1e-3;       // held for the first 10% of epochs (seed: 1000 of 10000) ...
+  double lr_end = 1e-4;         // ... then linear down to this at 80% (seed: epoch 8000)
+  double clip_norm = 5.0;       // global gradient-norm clip; 0 disables
+  std::string checkpoint_path;  // empty: no checkpoints
+  int checkpoint_every = 10;    // epochs between checkpoints (and always after the last)
+  bool resume = false;          // continue from checkpoint_path when it exists
+};
+
+// Refuses bad option values, naming the option.
+Status validate_train_options(const TrainOptions& options);
+
+struct EpochReport {
+  int epoch = 0;  // 1-based
+  int epochs = 0;
+  int steps = 0;
+  double reconstruction = 0;  // mean over the epoch's steps
+  double smoothness = 0;
+  double loss = 0;
+  double lr = 0;
+  double seconds = 0;
+};
+
+// The learning rate of `epoch` (0-based) out of `epochs`.
+double learning_rate(const TrainOptions& options, int epoch);
+
+// Trains on `frames` poses (input_dim floats each) tiled by `clips`; `progress` sees every epoch.
+Result<EncoderModel<float>> train_encoder(const float* poses, std::int64_t frames,
+                                          const std::vector<ClipSpan>& clips,
+                                          const TrainOptions& options,
+                                          const std::function<void(const EpochReport&)>& progress);
+
+}  // namespace posetree::encoder
