@@ -24,7 +24,7 @@ struct QuartetOptions {
   std::int64_t max_per_type = 1'000'000;  // a uniform, seeded sample when more are reliable
   // Up to this many pairs of candidate pairs every one is tested (exact counts); beyond, pairs
   // of pairs are drawn at random until max_per_type reliable ones are found (counts estimated).
-  std::int64_t exhaustive_limit = 300'000'000;
+  std::int64_t exhaustive_limit = 50'000'000;
   std::uint64_t seed = 1;
   int threads = 2;
 };
