@@ -54,3 +54,7 @@ if(POSETREE_FUZZ)
 endif()
 add_test(NAME cli/tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tree_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+
+# posetree-build train and encode: outputs, resume, refusals.
+add_test(NAME cli/encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_encoder_test.sh
+         $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})

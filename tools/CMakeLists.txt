@@ -2,12 +2,15 @@
 add_executable(posetree-build
   posetree_build.cpp
   abstract_command.cpp
+  encode_command.cpp
   import_command.cpp
   process_stats.cpp
   render_tree_command.cpp
+  train_command.cpp
   tree_command.cpp
 )
 target_link_libraries(posetree-build PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(posetree-build PRIVATE posetree_encoder_train)
 posetree_warnings(posetree-build)
 
 if(POSETREE_BUILD_BENCHMARKS)
@@ -17,6 +20,9 @@ if(POSETREE_BUILD_BENCHMARKS)
   add_executable(bench-tree bench_tree.cpp process_stats.cpp)
   target_link_libraries(bench-tree PRIVATE posetree_index)
   posetree_warnings(bench-tree)
+  add_executable(bench-encoder bench_encoder.cpp process_stats.cpp)
+  target_link_libraries(bench-encoder PRIVATE posetree_encoder_train)
+  posetree_warnings(bench-encoder)
 endif()
 
 add_executable(posetree-eval posetree_eval.cpp eval_tree_command.cpp process_stats.cpp)

@@ -2,8 +2,10 @@
 #include <CLI/CLI.hpp>
 
 #include "abstract_command.h"
+#include "encode_command.h"
 #include "import_command.h"
 #include "render_tree_command.h"
+#include "train_command.h"
 #include "tree_command.h"
 
 int main(int argc, char** argv) {
@@ -14,6 +16,8 @@ int main(int argc, char** argv) {
   posetree::add_abstract_command(app, exit_code);
   posetree::add_tree_command(app, exit_code);
   posetree::add_render_tree_command(app, exit_code);
+  posetree::add_train_command(app, exit_code);
+  posetree::add_encode_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -1,0 +1,56 @@
+// bench-encoder: time to code one 61-frame window, and one training step, for a model shape.
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "posetree/encoder/codes.h"
+#include "posetree/encoder/seeded_random.h"
+#include "posetree/encoder/segment_gradient.h"
+#include "process_stats.h"
+
+using namespace posetree;
+using namespace posetree::encoder;
+
+int main(int argc, char** argv) {
+  EncoderConfig c;
+  c.hidden = argc > 1 ? std::atoi(argv[1]) : 128;
+  c.decoder_width = argc > 2 ? std::atoi(argv[2]) : 256;
+  const int batch = argc > 3 ? std::atoi(argv[3]) : 8;
+  if (!validate_config(c).ok() || batch < 1) {
+    std::fprintf(stderr, "usage: bench-encoder [HIDDEN [DECODER_WIDTH [SEGMENTS_PER_THREAD]]]\n");
+    return 1;
+  }
+  const EncoderModel<float> model = init_model<float>(c, 1);
+  SeededRandom rng(2);
+  std::vector<float> poses(static_cast<std::size_t>(batch) * 220 * c.input_dim);
+  for (float& v : poses) v = static_cast<float>(rng.uniform() - 0.5);
+  ForwardTape<float> tape;
+  std::vector<float> codes(61 * c.code_dim);
+  const int reps = 200;
+  (void)encode_stretch(model, poses.data(), 61, codes.data(), tape);
+  const Stopwatch window_clock;
+  for (int r = 0; r < reps; ++r) (void)encode_stretch(model, poses.data(), 61, codes.data(), tape);
+  const double window_ms = window_clock.seconds() / reps * 1e3;
+  std::vector<ClipSpan> clips;
+  std::vector<Segment> segs;
+  for (int b = 0; b < batch; ++b) {
+    clips.push_back({b * 220LL, 220});
+    segs.push_back({b * 220LL, b * 220LL + 220, b * 220LL + 30, b * 220LL + 190, b});
+  }
+  StepWorkspace<float> ws;
+  std::vector<float> grad(model.params.size());
+  const StepCounts counts = count_step(segs.data(), batch, c.output_dim());
+  (void)segment_gradient(model, poses.data(), clips, segs.data(), batch, counts, 1.0, grad, ws);
+  const int steps = 3;
+  const Stopwatch step_clock;
+  for (int r = 0; r < steps; ++r) {
+    (void)segment_gradient(model, poses.data(), clips, segs.data(), batch, counts, 1.0, grad, ws);
+  }
+  const double step_s = step_clock.seconds() / steps;
+  std::printf("hidden %d, decoder %d, %lld weights\n", c.hidden, c.decoder_width,
+              static_cast<long long>(model.params.size()));
+  std::printf("one 61-frame window: %.3f ms (code of every frame, one thread)\n", window_ms);
+  std::printf("forward+backward of %d segments of 220 frames (one thread): %.3f s\n", batch,
+              step_s);
+  return 0;
+}

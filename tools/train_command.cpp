@@ -1,0 +1,139 @@
+#include "train_command.h"
+
+#include <cstdio>
+#include <memory>
+#include <optional>
+
+#include "posetree/encoder/model_file.h"
+#include "posetree/encoder/trainer.h"
+#include "posetree/pose_set.h"
+#include "process_stats.h"
+
+namespace posetree {
+namespace {
+
+struct TrainArgs {
+  std::string poses;
+  std::string clips;
+  std::string model;
+  std::string preset = "default";
+  std::string checkpoint;
+  std::optional<int> hidden;
+  std::optional<int> decoder_width;
+  std::optional<int> epochs;
+  std::optional<int> batch;
+  double beta = 1.0;
+  std::uint64_t seed = 1;
+  int threads = 2;
+  int checkpoint_every = 10;
+  bool resume = false;
+};
+
+// The presets; flags given on the command line override their fields.
+encoder::TrainOptions preset_options(const std::string& preset) {
+  encoder::TrainOptions o;
+  if (preset == "quick") {
+    o.config.hidden = 64;
+    o.config.decoder_width = 128;
+    o.epochs = 60;
+    o.batch_segments = 4;
+  } else {
+    o.config.hidden = 128;
+    o.config.decoder_width = 256;
+    o.epochs = 200;
+    o.batch_segments = 16;
+  }
+  return o;
+}
+
+std::vector<encoder::ClipSpan> clip_spans(const PoseSet& set) {
+  std::vector<encoder::ClipSpan> spans;
+  for (const ClipRecord& c : set.clips) spans.push_back({c.first_frame, c.frame_count});
+  return spans;
+}
+
+int run_train(const TrainArgs& a) {
+  const Stopwatch clock;
+  encoder::TrainOptions o = preset_options(a.preset);
+  if (a.hidden) o.config.hidden = *a.hidden;
+  if (a.decoder_width) o.config.decoder_width = *a.decoder_width;
+  if (a.epochs) o.epochs = *a.epochs;
+  if (a.batch) o.batch_segments = *a.batch;
+  o.beta = a.beta;
+  o.seed = a.seed;
+  o.threads = a.threads;
+  o.checkpoint_path = a.checkpoint.empty() ? a.model + ".ckpt" : a.checkpoint;
+  o.checkpoint_every = a.checkpoint_every;
+  o.resume = a.resume;
+  Result<PoseSet> set = read_pose_set(a.poses, a.clips);
+  if (!set) {
+    std::fprintf(stderr, "error: %s\n", set.error().message.c_str());
+    return 1;
+  }
+  const PoseSet& s = set.value();
+  std::fprintf(stderr,
+               "training on %lld frames of %zu clips: hidden %d, decoder %d, beta %g, %d epochs, "
+               "%d segments a step, seed %llu, %d threads\n",
+               static_cast<long long>(s.frame_count()), s.clips.size(), o.config.hidden,
+               o.config.decoder_width, o.beta, o.epochs, o.batch_segments,
+               static_cast<unsigned long long>(o.seed), o.threads);
+  Result<encoder::EncoderModel<float>> model = encoder::train_encoder(
+      s.poses.data(), s.frame_count(), clip_spans(s), o, [](const encoder::EpochReport& r) {
+        std::fprintf(stderr,
+                     "epoch %d/%d: loss %.5f (reconstruction %.5f, smoothness %.5f), lr %.2e, "
+                     "%d steps, %.2f s\n",
+                     r.epoch, r.epochs, r.loss, r.reconstruction, r.smoothness, r.lr, r.steps,
+                     r.seconds);
+      });
+  if (!model) {
+    std::fprintf(stderr, "error: %s\n", model.error().message.c_str());
+    return 1;
+  }
+  Status written = encoder::write_model(a.model, model.value());
+  if (!written) {
+    std::fprintf(stderr, "error: %s\n", written.error().message.c_str());
+    return 1;
+  }
+  std::printf("wrote %s (%lld weights) in %.1f s, peak memory %.0f MiB\n", a.model.c_str(),
+              static_cast<long long>(model.value().params.size()), clock.seconds(), peak_rss_mib());
+  return 0;
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<TrainArgs>();
+  CLI::App* cmd =
+      app.add_subcommand("train", "Train the pose-context encoder (biLSTM auto-encoder)");
+  cmd->add_option("--poses", args->poses, "Poses from import (N x 16 x 3 float32 .npy)")
+      ->required();
+  cmd->add_option("--clips", args->clips, "Clip table from import (CSV)")->required();
+  cmd->add_option("--model", args->model, "Write the trained model here")->required();
+  cmd->add_option("--preset", args->preset, "quick (sample build) or default")
+      ->check(CLI::IsMember({"quick", "default"}))
+      ->capture_default_str();
+  cmd->add_option("--hidden", args->hidden, "LSTM units per direction (preset: 64 quick, 128)")
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--decoder-width", args->decoder_width, "Units of each decoder hidden layer")
+      ->check(CLI::Range(1, 8192));
+  cmd->add_option("--beta", args->beta, "Weight of the smoothness term (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--epochs", args->epochs, "Epochs (preset: 60 quick, 200)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--batch", args->batch, "Segments per Adam step (preset: 4 quick, 16)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", args->seed, "Seed of weights, segment phases and order")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "Threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--checkpoint", args->checkpoint, "Checkpoint file (default: MODEL.ckpt)");
+  cmd->add_option("--checkpoint-every", args->checkpoint_every, "Epochs between checkpoints")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_flag("--resume", args->resume, "Continue from the checkpoint when it exists");
+  cmd->callback([args, &exit_code]() { exit_code = run_train(*args); });
+}
+
+}  // namespace posetree
