@@ -10,6 +10,7 @@
 #include "posetree/atomic_file.h"
 #include "posetree/hierarchical_kmeans.h"
 #include "posetree/neighbor_joining.h"
+#include "posetree/neighborhood_eval.h"
 #include "posetree/pose_set.h"
 #include "posetree/quartet_maxcut.h"
 #include "process_stats.h"
@@ -45,19 +46,6 @@ Status check_args(const TreeArgs& a) {
   return Ok{};
 }
 
-std::vector<double> coordinate_distances(const std::vector<const float*>& poses) {
-  const int n = static_cast<int>(poses.size());
-  std::vector<double> d(static_cast<std::size_t>(n) * n);
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      double s = 0;
-      for (int k = 0; k < kPoseFloats; ++k) s += (poses[i][k] - poses[j][k]) * static_cast<double>(poses[i][k] - poses[j][k]);
-      d[static_cast<std::size_t>(i) * n + j] = std::sqrt(s);
-    }
-  }
-  return d;
-}
-
 int run_tree(const TreeArgs& a) {
   const Stopwatch clock;
   const auto fail = [](const std::string& message) {
@@ -78,11 +66,11 @@ int run_tree(const TreeArgs& a) {
 
   nlohmann::json summary = {{"n", n}, {"method", a.method}};
   UnrootedTree tree;
+  std::vector<float> points;
+  for (const float* p : ex) points.insert(points.end(), p, p + kPoseFloats);
   if (a.method == "nj") {
-    tree = neighbor_joining_tree(coordinate_distances(ex), n);
+    tree = neighbor_joining_tree(euclidean_distances(points, kPoseFloats), n);
   } else if (a.method == "kmeans") {
-    std::vector<float> points;
-    for (const float* p : ex) points.insert(points.end(), p, p + kPoseFloats);
     tree = hierarchical_kmeans_tree(points, kPoseFloats, a.seed);
   } else {
     QuartetOptions options;
