@@ -45,9 +45,12 @@ std::vector<Quartet> all_quartets(const UnrootedTree& t) {
     for (int b = a + 1; b < n; ++b)
       for (int c = b + 1; c < n; ++c)
         for (int d = c + 1; d < n; ++d) {
-          if (displays_quartet(dist, n, a, b, c, d)) out.push_back({a, b, c, d, 1});
-          else if (displays_quartet(dist, n, a, c, b, d)) out.push_back({a, c, b, d, 1});
-          else out.push_back({a, d, b, c, 1});
+          if (displays_quartet(dist, n, a, b, c, d))
+            out.push_back({a, b, c, d, 1});
+          else if (displays_quartet(dist, n, a, c, b, d))
+            out.push_back({a, c, b, d, 1});
+          else
+            out.push_back({a, d, b, c, 1});
         }
   return out;
 }
@@ -95,7 +98,9 @@ TEST_CASE("wQMC output is a valid tree for any input, and deterministic", "[tree
     std::uniform_int_distribution<int> taxon(0, n - 1);
     for (int i = 0; i < 50 && n >= 4; ++i) {
       int v[4] = {taxon(rng), taxon(rng), taxon(rng), taxon(rng)};
-      if (v[0] == v[1] || v[0] == v[2] || v[0] == v[3] || v[1] == v[2] || v[1] == v[3] || v[2] == v[3]) continue;
+      if (v[0] == v[1] || v[0] == v[2] || v[0] == v[3] || v[1] == v[2] || v[1] == v[3] ||
+          v[2] == v[3])
+        continue;
       q.push_back({v[0], v[1], v[2], v[3], 0.5f});
     }
     const UnrootedTree a = quartet_maxcut_tree(n, q, MaxCutOptions{});
@@ -155,8 +160,8 @@ TEST_CASE("quartet sampling keeps a seeded uniform subset", "[quartets]") {
 
 TEST_CASE("neighbour joining on a textbook matrix", "[tree]") {
   // Saitou & Nei's example as on Wikipedia: a..e.
-  const std::vector<double> d = {0, 5, 9, 9, 8, 5, 0, 10, 10, 9, 9, 10, 0, 8, 7,
-                                 9, 10, 8, 0, 3, 8, 9, 7, 3, 0};
+  const std::vector<double> d = {0, 5, 9, 9,  8, 5, 0, 10, 10, 9, 9, 10, 0,
+                                 8, 7, 9, 10, 8, 0, 3, 8,  9,  7, 3, 0};
   const UnrootedTree t = neighbor_joining_tree(d, 5);
   REQUIRE(validate_tree(t).ok());
   const std::vector<int> dist = t.leaf_distances();
@@ -181,10 +186,11 @@ TEST_CASE("Newick of a known tree", "[tree]") {
 TEST_CASE("pose features of a hand-made pose", "[features]") {
   float pose[kPoseFloats] = {};
   // Arms straight out, legs straight down, torso up (a T-pose facing +z).
-  const float at[kJointCount][3] = {{0, 0, 0},       {0, 0.3f, 0},    {0, 0.5f, 0},   {0, 0.65f, 0},
-                                    {0.19f, 0.5f, 0}, {0.47f, 0.5f, 0}, {0.72f, 0.5f, 0}, {-0.19f, 0.5f, 0},
-                                    {-0.47f, 0.5f, 0}, {-0.72f, 0.5f, 0}, {0.11f, 0, 0},  {0.11f, -0.42f, 0},
-                                    {0.11f, -0.83f, 0}, {-0.11f, 0, 0}, {-0.11f, -0.42f, 0}, {-0.11f, -0.83f, 0}};
+  const float at[kJointCount][3] = {
+      {0, 0, 0},          {0, 0.3f, 0},      {0, 0.5f, 0},        {0, 0.65f, 0},
+      {0.19f, 0.5f, 0},   {0.47f, 0.5f, 0},  {0.72f, 0.5f, 0},    {-0.19f, 0.5f, 0},
+      {-0.47f, 0.5f, 0},  {-0.72f, 0.5f, 0}, {0.11f, 0, 0},       {0.11f, -0.42f, 0},
+      {0.11f, -0.83f, 0}, {-0.11f, 0, 0},    {-0.11f, -0.42f, 0}, {-0.11f, -0.83f, 0}};
   for (int j = 0; j < kJointCount; ++j)
     for (int k = 0; k < 3; ++k) pose[3 * j + k] = at[j][k];
   std::vector<float> f(static_cast<std::size_t>(feature_dimension(FeatureType::kJ2JD)));
@@ -197,7 +203,7 @@ TEST_CASE("pose features of a hand-made pose", "[features]") {
   f.resize(static_cast<std::size_t>(feature_dimension(FeatureType::kB2PA)));
   pose_features(pose, FeatureType::kB2PA, f.data());
   for (float v : f) CHECK(std::abs(v) < 1e-5);  // every bone lies in the frontal plane
-  pose[3 * kLWrist + 2] = 0.25f;                  // the left forearm points forward
+  pose[3 * kLWrist + 2] = 0.25f;                // the left forearm points forward
   pose[3 * kLWrist] = 0.47f;
   pose_features(pose, FeatureType::kB2PA, f.data());
   CHECK(std::abs(f[1]) > 0.5f);
@@ -259,7 +265,8 @@ TEST_CASE("tree layouts: unit edges, leaves evenly on the circle", "[layout]") {
     angles.push_back(std::atan2(radial[leaf].y, radial[leaf].x));
   }
   std::sort(angles.begin(), angles.end());
-  for (std::size_t i = 1; i < angles.size(); ++i) CHECK(angles[i] - angles[i - 1] == Approx(2 * 3.14159265358979 / 30));
+  for (std::size_t i = 1; i < angles.size(); ++i)
+    CHECK(angles[i] - angles[i - 1] == Approx(2 * 3.14159265358979 / 30));
   for (int v = 30; v < t.node_count; ++v) CHECK(std::hypot(radial[v].x, radial[v].y) < 1.0);
 }
 
@@ -283,7 +290,8 @@ TEST_CASE("Newick round trip and malformed Newick", "[newick]") {
   REQUIRE(rooted.ok());
   CHECK(rooted.value().tree.node_count == 6);
   CHECK(displays_quartet(rooted.value().tree.leaf_distances(), 4, 0, 1, 2, 3));
-  for (const char* bad : {"((1,2),(3,4)", "((1,2),(3,4));;", "(1,,2);", "((1,2),x);", "(1,2,3,(4));", ")1;"}) {
+  for (const char* bad :
+       {"((1,2),(3,4)", "((1,2),(3,4));;", "(1,,2);", "((1,2),x);", "(1,2,3,(4));", ")1;"}) {
     INFO(bad);
     Result<LabelledTree> r = parse_newick(bad, "bad.nwk");
     CHECK_FALSE(r.ok());
@@ -306,7 +314,8 @@ TEST_CASE("quartets drawn at random when pairs of pairs are too many to test", "
   QuartetStats drawn;
   const std::vector<Quartet> some = quartets_for_features(x, 3, options, &drawn);
   CHECK(drawn.estimated);
-  CHECK(static_cast<double>(drawn.reliable) == Approx(static_cast<double>(exact.reliable)).epsilon(0.05));
+  CHECK(static_cast<double>(drawn.reliable) ==
+        Approx(static_cast<double>(exact.reliable)).epsilon(0.05));
   CHECK(static_cast<std::int64_t>(some.size()) == options.max_per_type);
   // Every drawn quartet is one of the exhaustive set, with the same weight, and none twice.
   std::map<std::tuple<int, int, int, int>, float> known;
@@ -321,5 +330,6 @@ TEST_CASE("quartets drawn at random when pairs of pairs are too many to test", "
   options.threads = 1;
   const std::vector<Quartet> again = quartets_for_features(x, 3, options, nullptr);
   REQUIRE(again.size() == some.size());
-  for (std::size_t i = 0; i < some.size(); ++i) CHECK((again[i].a == some[i].a && again[i].d == some[i].d));
+  for (std::size_t i = 0; i < some.size(); ++i)
+    CHECK((again[i].a == some[i].a && again[i].d == some[i].d));
 }

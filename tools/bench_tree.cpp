@@ -10,7 +10,8 @@
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench-tree poses.npy [max-quartets] (e.g. from all of ../shared/data)\n");
+    std::fprintf(stderr,
+                 "usage: bench-tree poses.npy [max-quartets] (e.g. from all of ../shared/data)\n");
     return 2;
   }
   posetree::Result<std::vector<float>> poses = posetree::read_poses_npy(argv[1]);
@@ -22,7 +23,8 @@ int main(int argc, char** argv) {
   for (int n : {100, 300, 1000, 3000}) {
     if (n > frames) break;
     std::vector<const float*> ex;
-    for (int i = 0; i < n; ++i) ex.push_back(&poses.value()[(i * frames / n) * posetree::kPoseFloats]);
+    for (int i = 0; i < n; ++i)
+      ex.push_back(&poses.value()[(i * frames / n) * posetree::kPoseFloats]);
     for (double ratio : {1.1, 1.2, 1.5, 2.0}) {
       if (n >= 1000 && ratio != 1.2) continue;  // the R sweep on the small sets keeps this short
       posetree::QuartetOptions options;
@@ -38,8 +40,9 @@ int main(int argc, char** argv) {
       const posetree::Stopwatch tclock;
       const posetree::UnrootedTree tree = posetree::quartet_maxcut_tree(n, std::move(q), {});
       const double ts = tclock.seconds();
-      std::printf("%6d %5.2f %14lld %14lld %10zu %9.2f %9.2f %8.4f %9.1f\n", n, ratio, pairs, reliable,
-                  kept.size(), qs, ts, posetree::satisfied_share(tree, kept), posetree::peak_rss_mib());
+      std::printf("%6d %5.2f %14lld %14lld %10zu %9.2f %9.2f %8.4f %9.1f\n", n, ratio, pairs,
+                  reliable, kept.size(), qs, ts, posetree::satisfied_share(tree, kept),
+                  posetree::peak_rss_mib());
       std::fflush(stdout);
     }
   }

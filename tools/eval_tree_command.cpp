@@ -70,7 +70,8 @@ std::vector<double> max_joint_distances(const std::vector<float>& x) {
 
 std::vector<float> rows(const std::vector<float>& data, const std::vector<std::int64_t>& frames) {
   std::vector<float> out;
-  for (std::int64_t f : frames) out.insert(out.end(), &data[f * kPoseFloats], &data[(f + 1) * kPoseFloats]);
+  for (std::int64_t f : frames)
+    out.insert(out.end(), &data[f * kPoseFloats], &data[(f + 1) * kPoseFloats]);
   return out;
 }
 
@@ -114,13 +115,15 @@ nlohmann::json evaluate_size(const PoseSet& set, const std::vector<float>& veloc
     }
   }
   for (const auto& [x, rank_x] : spaces) {
-    for (const auto& [y, rank_y] : spaces) out["D_between_at_s5"][x][y] = average_deviation(rank_x, rank_y, n, 5);
+    for (const auto& [y, rank_y] : spaces)
+      out["D_between_at_s5"][x][y] = average_deviation(rank_x, rank_y, n, 5);
   }
   return out;
 }
 
 void print_table(const nlohmann::json& r, int s_max) {
-  std::printf("\nn = %d exemplars, %zu weighted quartets\n", r["n"].get<int>(), r["quartets"].get<std::size_t>());
+  std::printf("\nn = %d exemplars, %zu weighted quartets\n", r["n"].get<int>(),
+              r["quartets"].get<std::size_t>());
   for (const auto& [ref, methods] : r["D"].items()) {
     std::printf("D against %s distance (s = 1..%d)\n", ref.c_str(), s_max);
     for (const auto& [name, values] : methods.items()) {
@@ -130,7 +133,8 @@ void print_table(const nlohmann::json& r, int s_max) {
     }
   }
   std::printf("weighted share of the wQMC quartets each tree satisfies:");
-  for (const auto& [name, v] : r["satisfied_weight_share"].items()) std::printf(" %s %.3f", name.c_str(), v.get<double>());
+  for (const auto& [name, v] : r["satisfied_weight_share"].items())
+    std::printf(" %s %.3f", name.c_str(), v.get<double>());
   std::printf("\nD between methods at s = 5:\n         ");
   for (const auto& [name, _] : r["D_between_at_s5"].items()) std::printf(" %7s", name.c_str());
   std::printf("\n");
@@ -147,12 +151,15 @@ int run(const EvalTreeArgs& a) {
   if (!set) return std::fprintf(stderr, "error: %s\n", set.error().message.c_str()), 1;
   Result<std::vector<std::int64_t>> ex = read_exemplars_npy(a.exemplars, set.value().frame_count());
   if (!ex) return std::fprintf(stderr, "error: %s\n", ex.error().message.c_str()), 1;
-  if (a.s_max < 1 || a.s_max > 100) return std::fprintf(stderr, "error: --s-max must be 1..100\n"), 1;
+  if (a.s_max < 1 || a.s_max > 100)
+    return std::fprintf(stderr, "error: --s-max must be 1..100\n"), 1;
   const std::vector<float> velocity = joint_velocities(set.value());
-  nlohmann::json all = {{"exemplars", ex.value().size()}, {"seed", a.seed}, {"results", nlohmann::json::array()}};
+  nlohmann::json all = {
+      {"exemplars", ex.value().size()}, {"seed", a.seed}, {"results", nlohmann::json::array()}};
   for (int size : a.sizes) {
     if (size < 4 || size > static_cast<int>(ex.value().size())) {
-      std::fprintf(stderr, "error: --sizes %d: must be 4..%zu (the exemplars given)\n", size, ex.value().size());
+      std::fprintf(stderr, "error: --sizes %d: must be 4..%zu (the exemplars given)\n", size,
+                   ex.value().size());
       return 1;
     }
     std::vector<std::int64_t> sample = ex.value();
@@ -174,14 +181,17 @@ int run(const EvalTreeArgs& a) {
 
 void add_eval_tree_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<EvalTreeArgs>();
-  CLI::App* cmd = app.add_subcommand("tree", "D (Formula 7) and quartet satisfaction of WQMC, QMC, NJ, KMeans, PCA");
+  CLI::App* cmd = app.add_subcommand(
+      "tree", "D (Formula 7) and quartet satisfaction of WQMC, QMC, NJ, KMeans, PCA");
   cmd->add_option("--poses", args->poses, "Poses (N x 16 x 3 float32 .npy)")->required();
-  cmd->add_option("--clips", args->clips, "Clip table (CSV) for the velocity reference")->required();
+  cmd->add_option("--clips", args->clips, "Clip table (CSV) for the velocity reference")
+      ->required();
   cmd->add_option("--exemplars", args->exemplars, "AP exemplars to sample from (.npy)")->required();
   cmd->add_option("--sizes", args->sizes, "Sample sizes")->delimiter(',')->capture_default_str();
   cmd->add_option("--seed", args->seed, "Sampling and method seed")->capture_default_str();
   cmd->add_option("--s-max", args->s_max, "Largest neighbourhood size s")->capture_default_str();
-  cmd->add_option("--max-quartets", args->max_quartets, "Quartet cap per method")->capture_default_str();
+  cmd->add_option("--max-quartets", args->max_quartets, "Quartet cap per method")
+      ->capture_default_str();
   cmd->add_flag("--json", args->json, "Print the results as JSON");
   cmd->callback([args, &exit_code]() { exit_code = run(*args); });
 }

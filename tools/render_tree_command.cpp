@@ -46,8 +46,11 @@ std::string stick_figure(const float* p, double cx, double cy, double size) {
 }
 
 int run(const RenderArgs& a) {
-  const auto fail = [](const std::string& m) { return std::fprintf(stderr, "error: %s\n", m.c_str()), 1; };
-  if (a.layout != "radial" && a.layout != "equal-angle") return fail("--layout must be radial or equal-angle");
+  const auto fail = [](const std::string& m) {
+    return std::fprintf(stderr, "error: %s\n", m.c_str()), 1;
+  };
+  if (a.layout != "radial" && a.layout != "equal-angle")
+    return fail("--layout must be radial or equal-angle");
   if (!(a.figure >= 8 && a.figure <= 400)) return fail("--figure must be 8..400 pixels");
   Result<std::vector<float>> poses = read_poses_npy(a.poses);
   if (!poses) return fail(poses.error().message);
@@ -59,16 +62,19 @@ int run(const RenderArgs& a) {
   const std::vector<std::int64_t>& labels = parsed.value().labels;
   const auto frames = static_cast<std::int64_t>(poses.value().size() / kPoseFloats);
   for (std::int64_t f : labels) {
-    if (f >= frames) return fail(a.newick + ": leaf " + std::to_string(f) + " is not a frame of " + a.poses);
+    if (f >= frames)
+      return fail(a.newick + ": leaf " + std::to_string(f) + " is not a frame of " + a.poses);
   }
   const int n = tree.leaf_count;
-  std::vector<Point2> pos = a.layout == "radial" ? radial_leaf_layout(tree) : equal_angle_layout(tree);
+  std::vector<Point2> pos =
+      a.layout == "radial" ? radial_leaf_layout(tree) : equal_angle_layout(tree);
   // Scale so that neighbouring leaves sit a figure and a gap apart.
   double scale = std::max(200.0, n * a.figure * 1.15 / (2 * 3.14159265358979));
   if (a.layout == "equal-angle") {
     double nearest = 1e300;
     for (int i = 0; i < n; ++i) {
-      for (int j = i + 1; j < n; ++j) nearest = std::min(nearest, std::hypot(pos[i].x - pos[j].x, pos[i].y - pos[j].y));
+      for (int j = i + 1; j < n; ++j)
+        nearest = std::min(nearest, std::hypot(pos[i].x - pos[j].x, pos[i].y - pos[j].y));
     }
     scale = std::clamp(a.figure * 1.1 / std::max(nearest, 1e-9), 20.0, 400.0);
   }
@@ -81,19 +87,24 @@ int run(const RenderArgs& a) {
   const double width = hi_x - lo_x + 2 * margin, height = hi_y - lo_y + 2 * margin;
   const auto sx = [&](double v) { return v * scale - lo_x + margin; };
   const auto sy = [&](double v) { return v * scale - lo_y + margin; };
-  std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + number(width) + "\" height=\"" +
-                    number(height) + "\" viewBox=\"0 0 " + number(width) + " " + number(height) + "\">\n";
-  svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<g stroke=\"#999\" stroke-width=\"1\">";
+  std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + number(width) +
+                    "\" height=\"" + number(height) + "\" viewBox=\"0 0 " + number(width) + " " +
+                    number(height) + "\">\n";
+  svg +=
+      "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<g stroke=\"#999\" "
+      "stroke-width=\"1\">";
   for (const auto& [u, v] : tree.edges) {
     svg += "<line x1=\"" + number(sx(pos[u].x)) + "\" y1=\"" + number(sy(pos[u].y)) + "\" x2=\"" +
            number(sx(pos[v].x)) + "\" y2=\"" + number(sy(pos[v].y)) + "\"/>";
   }
-  svg += "</g>\n<g stroke-width=\"" + number(std::max(1.0, a.figure / 20)) + "\" stroke-linecap=\"round\">\n";
+  svg += "</g>\n<g stroke-width=\"" + number(std::max(1.0, a.figure / 20)) +
+         "\" stroke-linecap=\"round\">\n";
   for (int leaf = 0; leaf < n; ++leaf) {
     // Figures sit just outside their leaf, away from the centre.
     const double r = std::hypot(pos[leaf].x, pos[leaf].y);
     const double ox = r > 0 ? pos[leaf].x / r : 0, oy = r > 0 ? pos[leaf].y / r : 0;
-    const double cx = sx(pos[leaf].x) + ox * 0.7 * a.figure, cy = sy(pos[leaf].y) + oy * 0.7 * a.figure;
+    const double cx = sx(pos[leaf].x) + ox * 0.7 * a.figure,
+                 cy = sy(pos[leaf].y) + oy * 0.7 * a.figure;
     svg += "<g><title>frame " + std::to_string(labels[leaf]) + "</title>" +
            stick_figure(&poses.value()[labels[leaf] * kPoseFloats], cx, cy, a.figure) + "</g>\n";
   }
@@ -107,11 +118,13 @@ int run(const RenderArgs& a) {
 
 void add_render_tree_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<RenderArgs>();
-  CLI::App* cmd = app.add_subcommand("render-tree", "Draw a tree as SVG with the exemplar poses at its leaves");
+  CLI::App* cmd =
+      app.add_subcommand("render-tree", "Draw a tree as SVG with the exemplar poses at its leaves");
   cmd->add_option("--poses", args->poses, "Poses (N x 16 x 3 float32 .npy)")->required();
   cmd->add_option("--newick", args->newick, "The tree (leaves: frame indices)")->required();
   cmd->add_option("--out", args->out, "SVG file to write")->required();
-  cmd->add_option("--layout", args->layout, "radial (leaves on a circle) or equal-angle")->capture_default_str();
+  cmd->add_option("--layout", args->layout, "radial (leaves on a circle) or equal-angle")
+      ->capture_default_str();
   cmd->add_option("--figure", args->figure, "Stick figure height in pixels")->capture_default_str();
   cmd->callback([args, &exit_code]() { exit_code = run(*args); });
 }

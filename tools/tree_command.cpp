@@ -62,7 +62,8 @@ int run_tree(const TreeArgs& a) {
   const int n = static_cast<int>(labels.size());
   if (n < 2) return fail(a.exemplars + ": a tree needs at least 2 exemplars");
   std::vector<const float*> ex;
-  for (std::int64_t f : labels) ex.push_back(&poses.value()[static_cast<std::size_t>(f) * kPoseFloats]);
+  for (std::int64_t f : labels)
+    ex.push_back(&poses.value()[static_cast<std::size_t>(f) * kPoseFloats]);
 
   nlohmann::json summary = {{"n", n}, {"method", a.method}};
   UnrootedTree tree;
@@ -134,13 +135,20 @@ void add_tree_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<TreeArgs>();
   CLI::App* cmd = app.add_subcommand("tree", "Arrange exemplar poses in an unrooted tree (wQMC)");
   cmd->add_option("--poses", args->poses, "Poses (N x 16 x 3 float32 .npy)")->required();
-  cmd->add_option("--exemplars", args->exemplars, "Exemplar frame indices (sorted int64 .npy)")->required();
-  cmd->add_option("--method", args->method, "wqmc, qmc (all weights 1), nj or kmeans")->capture_default_str();
-  cmd->add_option("--K", args->neighbours, "Neighbours per exemplar for quartets")->capture_default_str();
-  cmd->add_option("--ratio", args->ratio, "R: bridge / inner distance for a reliable quartet")->capture_default_str();
-  cmd->add_option("--decay", args->decay, "lambda: weight decay with neighbour rank")->capture_default_str();
-  cmd->add_option("--max-quartets", args->max_quartets, "Cap on quartets (seeded uniform sample)")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Seed for sampling and the max-cut heuristic")->capture_default_str();
+  cmd->add_option("--exemplars", args->exemplars, "Exemplar frame indices (sorted int64 .npy)")
+      ->required();
+  cmd->add_option("--method", args->method, "wqmc, qmc (all weights 1), nj or kmeans")
+      ->capture_default_str();
+  cmd->add_option("--K", args->neighbours, "Neighbours per exemplar for quartets")
+      ->capture_default_str();
+  cmd->add_option("--ratio", args->ratio, "R: bridge / inner distance for a reliable quartet")
+      ->capture_default_str();
+  cmd->add_option("--decay", args->decay, "lambda: weight decay with neighbour rank")
+      ->capture_default_str();
+  cmd->add_option("--max-quartets", args->max_quartets, "Cap on quartets (seeded uniform sample)")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed for sampling and the max-cut heuristic")
+      ->capture_default_str();
   cmd->add_option("--newick", args->newick, "Write the tree here (leaves: exemplar frame indices)");
   cmd->add_option("--quartets", args->quartets, "Write the quartets here, one a,b|c,d:w per line");
   cmd->add_flag("--json", args->json, "Print the summary as JSON");

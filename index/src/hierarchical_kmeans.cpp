@@ -26,7 +26,8 @@ std::vector<char> two_means(const std::vector<float>& x, int dim, const std::vec
   const double total = std::accumulate(w.begin(), w.end(), 0.0);
   int second = members[(std::distance(w.begin(), std::max_element(w.begin(), w.end())))];
   if (total > 0) second = members[std::discrete_distribution<std::size_t>(w.begin(), w.end())(rng)];
-  for (int k = 0; k < dim; ++k) centre[0][k] = p[first * dim + k], centre[1][k] = p[second * dim + k];
+  for (int k = 0; k < dim; ++k)
+    centre[0][k] = p[first * dim + k], centre[1][k] = p[second * dim + k];
   std::vector<char> in(m, 0);
   for (int iter = 0; iter < 50; ++iter) {
     bool changed = false;
@@ -76,7 +77,8 @@ int build(const std::vector<float>& x, int dim, std::vector<int> members, std::m
 
 }  // namespace
 
-UnrootedTree hierarchical_kmeans_tree(const std::vector<float>& points, int dim, std::uint64_t seed) {
+UnrootedTree hierarchical_kmeans_tree(const std::vector<float>& points, int dim,
+                                      std::uint64_t seed) {
   UnrootedTree t;
   const int n = static_cast<int>(points.size() / dim);
   t.leaf_count = n;

@@ -57,7 +57,8 @@ std::vector<double> euclidean_distances(const std::vector<float>& x, int dim) {
     for (int j = 0; j < n; ++j) {
       double s = 0;
       for (int k = 0; k < dim; ++k) {
-        const double v = x[static_cast<std::size_t>(i) * dim + k] - x[static_cast<std::size_t>(j) * dim + k];
+        const double v =
+            x[static_cast<std::size_t>(i) * dim + k] - x[static_cast<std::size_t>(j) * dim + k];
         s += v * v;
       }
       d[static_cast<std::size_t>(i) * n + j] = std::sqrt(s);

@@ -28,8 +28,9 @@ Result<LabelledTree> parse_newick(std::string_view text, const std::string& path
     skip_spaces();
     if (i < text.size() && text[i] == ':') {
       ++i;
-      while (i < text.size() && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.' ||
-                                 text[i] == '-' || text[i] == '+' || text[i] == 'e' || text[i] == 'E')) {
+      while (i < text.size() &&
+             (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.' ||
+              text[i] == '-' || text[i] == '+' || text[i] == 'e' || text[i] == 'E')) {
         ++i;
       }
     }
@@ -61,7 +62,9 @@ Result<LabelledTree> parse_newick(std::string_view text, const std::string& path
       if (c == ')') {
         open.pop_back();
         // An inner node's label (support value) is skipped, as is its length.
-        while (i < text.size() && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '.')) ++i;
+        while (i < text.size() &&
+               (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '.'))
+          ++i;
         skip_length();
         expect_item = false;
       } else {
@@ -125,7 +128,8 @@ Result<LabelledTree> parse_newick(std::string_view text, const std::string& path
     t.edges = std::move(kept);
     --t.node_count;
   }
-  if (Status s = validate_tree(t); !s) return Error{path + ": Newick is not a binary tree (" + s.error().message + ")"};
+  if (Status s = validate_tree(t); !s)
+    return Error{path + ": Newick is not a binary tree (" + s.error().message + ")"};
   return out;
 }
 

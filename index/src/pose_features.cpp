@@ -29,35 +29,49 @@ struct BonePlane {
 
 // Limbs and head against both torso planes, forearms and shins against the other limb's plane.
 constexpr BonePlane kBonePlanes[] = {
-    {kLElbow, kLowerTorso},   {kLWrist, kLowerTorso},  {kRElbow, kLowerTorso},
-    {kRWrist, kLowerTorso},   {kLKnee, kLowerTorso},   {kLAnkle, kLowerTorso},
-    {kRKnee, kLowerTorso},    {kRAnkle, kLowerTorso},  {kHead, kLowerTorso},
-    {kLElbow, kUpperTorso},   {kLWrist, kUpperTorso},  {kRElbow, kUpperTorso},
-    {kRWrist, kUpperTorso},   {kLKnee, kUpperTorso},   {kLAnkle, kUpperTorso},
-    {kRKnee, kUpperTorso},    {kRAnkle, kUpperTorso},  {kHead, kUpperTorso},
-    {kLWrist, kRightArm},     {kRWrist, kLeftArm},     {kLAnkle, kRightLeg},
-    {kRAnkle, kLeftLeg},
+    {kLElbow, kLowerTorso}, {kLWrist, kLowerTorso}, {kRElbow, kLowerTorso}, {kRWrist, kLowerTorso},
+    {kLKnee, kLowerTorso},  {kLAnkle, kLowerTorso}, {kRKnee, kLowerTorso},  {kRAnkle, kLowerTorso},
+    {kHead, kLowerTorso},   {kLElbow, kUpperTorso}, {kLWrist, kUpperTorso}, {kRElbow, kUpperTorso},
+    {kRWrist, kUpperTorso}, {kLKnee, kUpperTorso},  {kLAnkle, kUpperTorso}, {kRKnee, kUpperTorso},
+    {kRAnkle, kUpperTorso}, {kHead, kUpperTorso},   {kLWrist, kRightArm},   {kRWrist, kLeftArm},
+    {kLAnkle, kRightLeg},   {kRAnkle, kLeftLeg},
 };
 constexpr int kBonePlaneCount = sizeof(kBonePlanes) / sizeof(kBonePlanes[0]);
 
 struct Vec {
   double x, y, z;
 };
-Vec joint(const float* p, int j) { return {p[3 * j], p[3 * j + 1], p[3 * j + 2]}; }
-Vec sub(Vec a, Vec b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-double dot(Vec a, Vec b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-Vec cross(Vec a, Vec b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double norm(Vec a) { return std::sqrt(dot(a, a)); }
-Vec bone(const float* p, int j) { return sub(joint(p, j), joint(p, kJointParent[j])); }
+Vec joint(const float* p, int j) {
+  return {p[3 * j], p[3 * j + 1], p[3 * j + 2]};
+}
+Vec sub(Vec a, Vec b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+double dot(Vec a, Vec b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+Vec cross(Vec a, Vec b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double norm(Vec a) {
+  return std::sqrt(dot(a, a));
+}
+Vec bone(const float* p, int j) {
+  return sub(joint(p, j), joint(p, kJointParent[j]));
+}
 
 }  // namespace
 
 int feature_dimension(FeatureType type) {
   switch (type) {
-    case FeatureType::kCoordinates: return kPoseFloats;
-    case FeatureType::kJ2JD: return kJointCount * (kJointCount - 1) / 2;
-    case FeatureType::kB2BA: return kBoneCount * (kBoneCount - 1) / 2;
-    case FeatureType::kB2PA: return kBonePlaneCount;
+    case FeatureType::kCoordinates:
+      return kPoseFloats;
+    case FeatureType::kJ2JD:
+      return kJointCount * (kJointCount - 1) / 2;
+    case FeatureType::kB2BA:
+      return kBoneCount * (kBoneCount - 1) / 2;
+    case FeatureType::kB2PA:
+      return kBonePlaneCount;
   }
   return 0;
 }

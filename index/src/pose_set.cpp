@@ -140,7 +140,8 @@ Result<std::vector<std::int64_t>> read_exemplars_npy(const std::string& path,
                    ", outside the " + std::to_string(frame_count) + " poses"};
     }
     if (i > 0 && v[i] <= v[i - 1]) {
-      return Error{path + ": exemplars must be sorted and distinct (entry " + std::to_string(i) + ")"};
+      return Error{path + ": exemplars must be sorted and distinct (entry " + std::to_string(i) +
+                   ")"};
     }
   }
   return std::move(ex.value().data);

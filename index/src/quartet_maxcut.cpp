@@ -148,7 +148,8 @@ struct Builder {
   std::vector<char> best_cut(const std::vector<int>& taxa, const std::vector<Quartet>& quartets) {
     const CutGraph g = build_graph(taxa, quartets, local);
     const int m = g.m;
-    std::mt19937_64 rng(options.seed ^ (static_cast<std::uint64_t>(taxa[0]) * 0x9e3779b97f4a7c15ULL) ^
+    std::mt19937_64 rng(options.seed ^
+                        (static_cast<std::uint64_t>(taxa[0]) * 0x9e3779b97f4a7c15ULL) ^
                         static_cast<std::uint64_t>(m));
     std::uniform_real_distribution<double> angle(-kPi, kPi);
     std::vector<double> theta(m);
@@ -175,7 +176,8 @@ struct Builder {
   }
 
   // Edges of a tree over `taxa` (leaf ids), inner nodes numbered from next_node.
-  std::vector<std::array<int, 2>> build(const std::vector<int>& taxa, std::vector<Quartet> quartets) {
+  std::vector<std::array<int, 2>> build(const std::vector<int>& taxa,
+                                        std::vector<Quartet> quartets) {
     if (taxa.size() <= 3) {
       if (taxa.size() == 2) return {{taxa[0], taxa[1]}};
       const int centre = next_node++;
@@ -229,7 +231,8 @@ struct Builder {
 
 }  // namespace
 
-UnrootedTree quartet_maxcut_tree(int n, std::vector<Quartet> quartets, const MaxCutOptions& options) {
+UnrootedTree quartet_maxcut_tree(int n, std::vector<Quartet> quartets,
+                                 const MaxCutOptions& options) {
   UnrootedTree tree;
   tree.leaf_count = n;
   if (n < 2) return tree;

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <numeric>
 #include <random>
-#include <tuple>
 #include <thread>
+#include <tuple>
 
 namespace posetree {
 namespace {
@@ -24,7 +24,8 @@ std::vector<float> distance_matrix(const std::vector<float>& x, int dim, int n, 
       for (int j = 0; j < n; ++j) {
         double s = 0;
         for (int k = 0; k < dim; ++k) {
-          const double v = x[static_cast<std::size_t>(i) * dim + k] - x[static_cast<std::size_t>(j) * dim + k];
+          const double v =
+              x[static_cast<std::size_t>(i) * dim + k] - x[static_cast<std::size_t>(j) * dim + k];
           s += v * v;
         }
         d[static_cast<std::size_t>(i) * n + j] = static_cast<float>(std::sqrt(s));
@@ -91,8 +92,9 @@ void run_threads(int threads, Work&& work) {
 }
 
 // Every pair of pairs tested: exact counts, then a seeded hash keeps a uniform sample.
-std::vector<Quartet> exhaustive_quartets(const std::vector<Pair>& pairs, const std::vector<float>& d,
-                                         int n, const QuartetOptions& options, int threads,
+std::vector<Quartet> exhaustive_quartets(const std::vector<Pair>& pairs,
+                                         const std::vector<float>& d, int n,
+                                         const QuartetOptions& options, int threads,
                                          QuartetStats& st) {
   // Pairs are split into interleaved blocks so both threads get early (long) rows.
   const std::size_t block = 64;
@@ -193,15 +195,15 @@ std::vector<Quartet> quartets_for_features(const std::vector<float>& features, i
   const std::vector<float> d = distance_matrix(features, dim, n, threads);
   const int k = std::min(options.neighbours, n - 1);
   // rank[j * n + i]: position (1..K) of i in j's neighbour list, K + 1 when absent.
-  std::vector<std::uint16_t> rank(static_cast<std::size_t>(n) * n, static_cast<std::uint16_t>(k + 1));
+  std::vector<std::uint16_t> rank(static_cast<std::size_t>(n) * n,
+                                  static_cast<std::uint16_t>(k + 1));
   std::vector<Pair> pairs;
   std::vector<std::int32_t> order(n);
   for (int j = 0; j < n; ++j) {
     std::iota(order.begin(), order.end(), 0);
     const float* row = &d[static_cast<std::size_t>(j) * n];
-    std::partial_sort(order.begin(), order.begin() + k + 1, order.end(), [&](int a, int b) {
-      return row[a] != row[b] ? row[a] < row[b] : a < b;
-    });
+    std::partial_sort(order.begin(), order.begin() + k + 1, order.end(),
+                      [&](int a, int b) { return row[a] != row[b] ? row[a] < row[b] : a < b; });
     int r = 0;
     for (int i = 0; i < k + 1 && r < k; ++i) {
       if (order[i] == j) continue;
@@ -209,9 +211,8 @@ std::vector<Quartet> quartets_for_features(const std::vector<float>& features, i
       pairs.push_back({std::min(j, order[i]), std::max(j, order[i]), row[order[i]], 0});
     }
   }
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
-    return x.a != y.a ? x.a < y.a : x.b < y.b;
-  });
+  std::sort(pairs.begin(), pairs.end(),
+            [](const Pair& x, const Pair& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
   pairs.erase(std::unique(pairs.begin(), pairs.end(),
                           [](const Pair& x, const Pair& y) { return x.a == y.a && x.b == y.b; }),
               pairs.end());
@@ -221,7 +222,8 @@ std::vector<Quartet> quartets_for_features(const std::vector<float>& features, i
     p.decay = static_cast<float>(std::pow(options.decay, o));
   }
   st.candidate_pairs = static_cast<std::int64_t>(pairs.size());
-  const double combos = 0.5 * static_cast<double>(pairs.size()) * static_cast<double>(pairs.size() - 1);
+  const double combos =
+      0.5 * static_cast<double>(pairs.size()) * static_cast<double>(pairs.size() - 1);
   std::vector<Quartet> out = combos <= static_cast<double>(options.exhaustive_limit)
                                  ? exhaustive_quartets(pairs, d, n, options, threads, st)
                                  : sampled_quartets(pairs, d, n, options, threads, st);
@@ -238,8 +240,9 @@ std::vector<Quartet> pose_quartets(const std::vector<const float*>& poses,
     const auto type = static_cast<FeatureType>(t);
     QuartetOptions typed = options;
     typed.seed = options.seed + static_cast<std::uint64_t>(t);
-    const std::vector<Quartet> q = quartets_for_features(
-        features_of(poses, type), feature_dimension(type), typed, per_type ? &(*per_type)[t] : nullptr);
+    const std::vector<Quartet> q =
+        quartets_for_features(features_of(poses, type), feature_dimension(type), typed,
+                              per_type ? &(*per_type)[t] : nullptr);
     all.insert(all.end(), q.begin(), q.end());
   }
   return all;
@@ -251,9 +254,9 @@ std::string format_quartets(const std::vector<Quartet>& quartets,
   out.reserve(quartets.size() * 32);
   char line[128];
   for (const Quartet& q : quartets) {
-    std::snprintf(line, sizeof line, "%lld,%lld|%lld,%lld:%.6g\n", static_cast<long long>(labels[q.a]),
-                  static_cast<long long>(labels[q.b]), static_cast<long long>(labels[q.c]),
-                  static_cast<long long>(labels[q.d]), q.w);
+    std::snprintf(line, sizeof line, "%lld,%lld|%lld,%lld:%.6g\n",
+                  static_cast<long long>(labels[q.a]), static_cast<long long>(labels[q.b]),
+                  static_cast<long long>(labels[q.c]), static_cast<long long>(labels[q.d]), q.w);
     out += line;
   }
   return out;

@@ -1,6 +1,5 @@
 #include "posetree/unrooted_tree.h"
 
-
 namespace posetree {
 
 std::vector<std::vector<int>> UnrootedTree::adjacency() const {
@@ -39,7 +38,8 @@ std::vector<int> UnrootedTree::leaf_distances() const {
         if (dist[v] < 0) dist[v] = dist[queue[i]] + 1, queue.push_back(v);
       }
     }
-    for (int t = 0; t < leaf_count; ++t) out[static_cast<std::size_t>(s) * leaf_count + t] = dist[t];
+    for (int t = 0; t < leaf_count; ++t)
+      out[static_cast<std::size_t>(s) * leaf_count + t] = dist[t];
   }
   return out;
 }
@@ -49,13 +49,16 @@ Status validate_tree(const UnrootedTree& t) {
   if (n < 2) return Error{"tree: fewer than 2 leaves"};
   const int want_nodes = n == 2 ? 2 : 2 * n - 2;
   if (t.node_count != want_nodes) {
-    return Error{"tree: " + std::to_string(t.node_count) + " nodes, expected " + std::to_string(want_nodes)};
+    return Error{"tree: " + std::to_string(t.node_count) + " nodes, expected " +
+                 std::to_string(want_nodes)};
   }
   if (static_cast<int>(t.edges.size()) != want_nodes - 1) {
-    return Error{"tree: " + std::to_string(t.edges.size()) + " edges, expected " + std::to_string(want_nodes - 1)};
+    return Error{"tree: " + std::to_string(t.edges.size()) + " edges, expected " +
+                 std::to_string(want_nodes - 1)};
   }
   for (const auto& [u, v] : t.edges) {
-    if (u < 0 || v < 0 || u >= t.node_count || v >= t.node_count || u == v) return Error{"tree: bad edge"};
+    if (u < 0 || v < 0 || u >= t.node_count || v >= t.node_count || u == v)
+      return Error{"tree: bad edge"};
   }
   const std::vector<int> dist = t.edge_counts_from(0);
   for (int v = 0; v < t.node_count; ++v) {
@@ -66,7 +69,8 @@ Status validate_tree(const UnrootedTree& t) {
   for (int v = 0; v < t.node_count; ++v) {
     const std::size_t want = v < n ? 1 : 3;
     if (adj[v].size() != want) {
-      return Error{"tree: node " + std::to_string(v) + " has degree " + std::to_string(adj[v].size())};
+      return Error{"tree: node " + std::to_string(v) + " has degree " +
+                   std::to_string(adj[v].size())};
     }
   }
   return Ok{};

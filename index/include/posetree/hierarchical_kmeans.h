@@ -10,6 +10,7 @@ namespace posetree {
 
 // Splits the points (n x dim, row-major) by 2-means (k-means++ seeding, fixed seed) until single
 // points remain; the rooted binary hierarchy is returned unrooted (its root suppressed).
-UnrootedTree hierarchical_kmeans_tree(const std::vector<float>& points, int dim, std::uint64_t seed);
+UnrootedTree hierarchical_kmeans_tree(const std::vector<float>& points, int dim,
+                                      std::uint64_t seed);
 
 }  // namespace posetree

@@ -11,7 +11,8 @@ namespace posetree {
 std::vector<int> rank_distances(const std::vector<double>& distances, int n);
 
 // Average deviation D of space a from reference g at neighbourhood size s (Formula 7).
-double average_deviation(const std::vector<int>& rank_g, const std::vector<int>& rank_a, int n, int s);
+double average_deviation(const std::vector<int>& rank_g, const std::vector<int>& rank_a, int n,
+                         int s);
 
 // Leaf-to-leaf edge counts of a tree as doubles, for rank_distances.
 std::vector<double> tree_distances(const UnrootedTree& tree);

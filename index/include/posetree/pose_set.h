@@ -39,7 +39,8 @@ Status write_pose_set(const PoseSet& set, const std::string& poses_path,
 Result<std::vector<float>> read_poses_npy(const std::string& path);
 
 // Reads exemplars.npy: sorted distinct int64 frame indices, each below frame_count.
-Result<std::vector<std::int64_t>> read_exemplars_npy(const std::string& path, std::int64_t frame_count);
+Result<std::vector<std::int64_t>> read_exemplars_npy(const std::string& path,
+                                                     std::int64_t frame_count);
 
 // Reads poses.npy and clips.csv and checks that the clips tile the poses exactly.
 Result<PoseSet> read_pose_set(const std::string& poses_path, const std::string& clips_path);

@@ -11,12 +11,13 @@ namespace posetree {
 
 struct MaxCutOptions {
   std::uint64_t seed = 1;
-  int sweeps = 40;          // coordinate-ascent sweeps of the rank-2 embedding per alpha
-  int alpha_steps = 8;      // bisection steps on alpha
+  int sweeps = 40;      // coordinate-ascent sweeps of the rank-2 embedding per alpha
+  int alpha_steps = 8;  // bisection steps on alpha
 };
 
 // A tree over taxa 0..n-1 that satisfies much of the quartets' weight; deterministic for a seed.
-UnrootedTree quartet_maxcut_tree(int n, std::vector<Quartet> quartets, const MaxCutOptions& options);
+UnrootedTree quartet_maxcut_tree(int n, std::vector<Quartet> quartets,
+                                 const MaxCutOptions& options);
 
 // The weighted share of `quartets` that `tree` displays (1 = all).
 double satisfied_share(const UnrootedTree& tree, const std::vector<Quartet>& quartets);

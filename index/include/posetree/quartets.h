@@ -17,10 +17,10 @@ struct Quartet {
 };
 
 struct QuartetOptions {
-  int neighbours = 30;      // K
-  double ratio = 1.2;       // R: reliable when the bridge exceeds R times both inner distances
-  double decay = 0.95;      // lambda: weight falls with the pair's mutual neighbour rank
-  bool weighted = true;     // false: every weight 1 (plain QMC)
+  int neighbours = 30;   // K
+  double ratio = 1.2;    // R: reliable when the bridge exceeds R times both inner distances
+  double decay = 0.95;   // lambda: weight falls with the pair's mutual neighbour rank
+  bool weighted = true;  // false: every weight 1 (plain QMC)
   std::int64_t max_per_type = 1'000'000;  // a uniform, seeded sample when more are reliable
   // Up to this many pairs of candidate pairs every one is tested (exact counts); beyond, pairs
   // of pairs are drawn at random until max_per_type reliable ones are found (counts estimated).

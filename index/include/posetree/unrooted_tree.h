@@ -12,8 +12,8 @@
 namespace posetree {
 
 struct UnrootedTree {
-  int leaf_count = 0;                   // nodes 0..leaf_count-1 are the leaves
-  int node_count = 0;                   // internal nodes are leaf_count..node_count-1
+  int leaf_count = 0;  // nodes 0..leaf_count-1 are the leaves
+  int node_count = 0;  // internal nodes are leaf_count..node_count-1
   std::vector<std::array<int, 2>> edges;
 
   std::vector<std::vector<int>> adjacency() const;
