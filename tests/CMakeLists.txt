@@ -15,6 +15,7 @@ add_executable(posetree_tests
   bad_input_test.cpp
   bvh_reader_test.cpp
   encoder_codes_test.cpp
+  encoder_dtw_test.cpp
   encoder_gradient_test.cpp
   encoder_model_file_test.cpp
   encoder_training_test.cpp

@@ -1,9 +1,11 @@
 // bench-encoder: time to code one 61-frame window, and one training step, for a model shape.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
 
 #include "posetree/encoder/codes.h"
+#include "posetree/encoder/dtw.h"
 #include "posetree/encoder/seeded_random.h"
 #include "posetree/encoder/segment_gradient.h"
 #include "process_stats.h"
@@ -47,10 +49,36 @@ int main(int argc, char** argv) {
     (void)segment_gradient(model, poses.data(), clips, segs.data(), batch, counts, 1.0, grad, ws);
   }
   const double step_s = step_clock.seconds() / steps;
+  // Ranking one window against 736 others (seed section 4.3): exact DTW versus code distances.
+  const int others = 736;
+  std::vector<float> windows(static_cast<std::size_t>(others + 1) * 61 * c.input_dim);
+  for (float& v : windows) v = static_cast<float>(rng.uniform() - 0.5);
+  const PoseWindow query{windows.data(), 61};
+  const Stopwatch dtw_clock;
+  double dtw_sum = 0;
+  for (int k = 1; k <= others; ++k) {
+    dtw_sum += dtw_distance(query, {windows.data() + k * 61 * c.input_dim, 61}, c.input_dim);
+  }
+  const double dtw_s = dtw_clock.seconds();
+  std::vector<float> all_codes(static_cast<std::size_t>(others + 1) * c.code_dim);
+  for (float& v : all_codes) v = static_cast<float>(rng.uniform() - 0.5);
+  const Stopwatch els_clock;
+  double els_sum = 0;
+  for (int k = 1; k <= others; ++k) {
+    double s = 0;
+    for (int d = 0; d < c.code_dim; ++d) {
+      const double e = all_codes[d] - all_codes[k * c.code_dim + d];
+      s += e * e;
+    }
+    els_sum += std::sqrt(s);
+  }
+  const double els_s = els_clock.seconds();
   std::printf("hidden %d, decoder %d, %lld weights\n", c.hidden, c.decoder_width,
               static_cast<long long>(model.params.size()));
   std::printf("one 61-frame window: %.3f ms (code of every frame, one thread)\n", window_ms);
   std::printf("forward+backward of %d segments of 220 frames (one thread): %.3f s\n", batch,
               step_s);
+  std::printf("rank one window against %d: exact DTW %.3f s, ELS %.6f s (checksums %.1f %.1f)\n",
+              others, dtw_s, els_s, dtw_sum, els_sum);
   return 0;
 }

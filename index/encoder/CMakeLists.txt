@@ -1,6 +1,7 @@
 # The pose-context encoder: inference (what the daemon links) and training, as two libraries.
 add_library(posetree_encoder
   runtime/src/codes.cpp
+  runtime/src/dtw.cpp
   runtime/src/forward.cpp
   runtime/src/model.cpp
   runtime/src/model_file.cpp
