@@ -7,9 +7,11 @@ add_library(posetree_index
   src/atomic_file.cpp
   src/bvh_reader.cpp
   src/cluster_agreement.cpp
+  src/davies_bouldin.cpp
   src/hierarchical_kmeans.cpp
   src/joint_detect.cpp
   src/joint_map.cpp
+  src/kmeans.cpp
   src/motion_importer.cpp
   src/neighbor_joining.cpp
   src/neighborhood_eval.cpp
@@ -28,6 +30,7 @@ add_library(posetree_index
   src/similarity_graph.cpp
   src/skeleton16.cpp
   src/sparse_affinity_propagation.cpp
+  src/splitting.cpp
   src/text_input.cpp
   src/tree_layout.cpp
   src/unrooted_tree.cpp

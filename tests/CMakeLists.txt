@@ -12,6 +12,7 @@ posetree_warnings(posetree_test_main)
 add_executable(posetree_tests
   affinity_propagation_test.cpp
   ap_invariants_test.cpp
+  abstraction_baselines_test.cpp
   bad_input_test.cpp
   bvh_reader_test.cpp
   encoder_codes_test.cpp
