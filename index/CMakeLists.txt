@@ -8,7 +8,9 @@ add_library(posetree_index
   src/bvh_reader.cpp
   src/cluster_agreement.cpp
   src/davies_bouldin.cpp
+  src/crc32.cpp
   src/hierarchical_kmeans.cpp
+  src/index_file.cpp
   src/joint_detect.cpp
   src/joint_map.cpp
   src/kmeans.cpp

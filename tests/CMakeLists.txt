@@ -21,6 +21,7 @@ add_executable(posetree_tests
   encoder_model_file_test.cpp
   encoder_training_test.cpp
   asf_amc_reader_test.cpp
+  index_file_test.cpp
   joint_map_test.cpp
   motion_importer_test.cpp
   npy_test.cpp
@@ -53,6 +54,18 @@ if(POSETREE_FUZZ)
   target_link_options(fuzz_motion_readers PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_motion_readers PRIVATE posetree_index)
   posetree_warnings(fuzz_motion_readers)
+  add_executable(fuzz_index_reader fuzz_index_reader.cpp)
+  target_compile_options(fuzz_index_reader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_index_reader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_index_reader PRIVATE posetree_index)
+  posetree_warnings(fuzz_index_reader)
+endif()
+
+# A short fuzzing run of every reader of untrusted bytes, in a clang build of its own.
+find_program(POSETREE_CLANGXX clang++)
+if(POSETREE_CLANGXX AND NOT POSETREE_FUZZ)
+  add_test(NAME fuzz/readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_readers.sh
+           ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz ${POSETREE_CLANGXX})
 endif()
 add_test(NAME cli/tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tree_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})

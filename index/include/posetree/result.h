@@ -10,6 +10,7 @@ namespace posetree {
 // What went wrong, in words that name the file, line or field.
 struct Error {
   std::string message;
+  int code = 0;  // a category where callers must tell errors apart (e.g. IndexErrorCode)
 };
 
 // A value or the Error that prevented it; check ok() before value().

@@ -1,0 +1,49 @@
+// The .ptree container: little-endian, versioned header, section table, 64-byte aligned sections.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+namespace posetree {
+
+// "PTREEIDX" at offset 0.
+constexpr char kIndexMagic[8] = {'P', 'T', 'R', 'E', 'E', 'I', 'D', 'X'};
+// Bumped on any incompatible change; readers refuse newer versions and keep reading older ones.
+constexpr std::uint32_t kIndexFormatVersion = 1;
+constexpr std::size_t kIndexHeaderSize = 64;
+constexpr std::size_t kIndexSectionEntrySize = 32;
+constexpr std::size_t kIndexAlignment = 64;
+constexpr std::uint32_t kIndexMaxSections = 64;
+
+// Header, all little-endian:
+//   0 magic[8] · 8 u32 version · 12 u32 flags · 16 u64 file size · 24 u32 section count ·
+//   28 u32 CRC-32 of the section table · 32 u32 CRC-32 of the header (this field as 0) · 36 zeros
+// Section table entry (from offset 64, one per section):
+//   0 u32 type · 4 u32 flags · 8 u64 offset · 16 u64 size · 24 u32 CRC-32 of the bytes · 28 zeros
+
+// Section types; values never change, new types get new values.
+enum class SectionType : std::uint32_t {
+  kMetadata = 1,       // JSON: build parameters, tool version, build id, skeleton, fps
+  kClips = 2,          // the clip table
+  kPoses = 3,          // N x 16 x 3 float32
+  kFrameCluster = 4,   // N x int32: each frame's exemplar (index into kExemplars)
+  kExemplars = 5,      // K x int64 frame indices
+  kTree = 6,           // the unrooted tree over the exemplars
+  kTreeDistances = 7,  // K x K uint16 leaf edge counts
+  kCodes = 8,          // N x 128 float32
+  kEncoder = 9,        // encoder weights
+};
+
+// The name of a section type for messages ("poses"), or "unknown".
+std::string_view section_name(std::uint32_t type);
+
+// Error codes of MappedIndex::open, distinct so callers can act on them.
+enum IndexErrorCode : int {
+  kIndexNotAnIndex = 1,
+  kIndexNewerFormat = 2,
+  kIndexTruncated = 3,
+  kIndexCorrupt = 4,
+  kIndexIo = 5,
+};
+
+}  // namespace posetree
