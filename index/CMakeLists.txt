@@ -10,6 +10,7 @@ add_library(posetree_index
   src/davies_bouldin.cpp
   src/crc32.cpp
   src/hierarchical_kmeans.cpp
+  src/index_contents.cpp
   src/index_file.cpp
   src/joint_detect.cpp
   src/joint_map.cpp

@@ -21,6 +21,7 @@ add_executable(posetree_tests
   encoder_model_file_test.cpp
   encoder_training_test.cpp
   asf_amc_reader_test.cpp
+  index_contents_test.cpp
   index_file_test.cpp
   joint_map_test.cpp
   motion_importer_test.cpp
