@@ -25,6 +25,7 @@ if(POSETREE_BUILD_BENCHMARKS)
   posetree_warnings(bench-encoder)
 endif()
 
-add_executable(posetree-eval posetree_eval.cpp eval_tree_command.cpp process_stats.cpp)
+add_executable(posetree-eval posetree_eval.cpp eval_abstraction_command.cpp eval_tree_command.cpp
+  process_stats.cpp)
 target_link_libraries(posetree-eval PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
 posetree_warnings(posetree-eval)
