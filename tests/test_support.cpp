@@ -30,6 +30,10 @@ static fs::path temp_root() {
     fs::path p = fs::temp_directory_path() / ("posetree-test-" + std::to_string(::getpid()));
     fs::remove_all(p);
     fs::create_directories(p);
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(fs::temp_directory_path() / ("posetree-test-" + std::to_string(::getpid())), ec);
+    });
     return p;
   }();
   return root;
