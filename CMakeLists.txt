@@ -34,8 +34,9 @@ endif()
 # The README's first command: the main job on the bundled sample in data/.
 add_custom_target(sample
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/sample
-  COMMAND $<TARGET_FILE:posetree-build> import ${CMAKE_CURRENT_SOURCE_DIR}/data
-          --out ${CMAKE_BINARY_DIR}/sample/poses.npy --clips ${CMAKE_BINARY_DIR}/sample/clips.csv
+  COMMAND $<TARGET_FILE:posetree-build> index ${CMAKE_CURRENT_SOURCE_DIR}/data
+          --out ${CMAKE_BINARY_DIR}/sample/sample.ptree --preset quick
+  COMMAND $<TARGET_FILE:posetree-build> inspect ${CMAKE_BINARY_DIR}/sample/sample.ptree
   DEPENDS posetree-build
   USES_TERMINAL
-  COMMENT "Importing the bundled sample (data/) into build/sample/")
+  COMMENT "Building the index of the bundled sample (data/) into build/sample/")

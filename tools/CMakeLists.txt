@@ -4,6 +4,8 @@ add_executable(posetree-build
   abstract_command.cpp
   encode_command.cpp
   import_command.cpp
+  index_command.cpp
+  inspect_command.cpp
   process_stats.cpp
   render_tree_command.cpp
   train_command.cpp

@@ -4,6 +4,8 @@
 #include "abstract_command.h"
 #include "encode_command.h"
 #include "import_command.h"
+#include "index_command.h"
+#include "inspect_command.h"
 #include "render_tree_command.h"
 #include "train_command.h"
 #include "tree_command.h"
@@ -18,6 +20,8 @@ int main(int argc, char** argv) {
   posetree::add_render_tree_command(app, exit_code);
   posetree::add_train_command(app, exit_code);
   posetree::add_encode_command(app, exit_code);
+  posetree::add_index_command(app, exit_code);
+  posetree::add_inspect_commands(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 
+#include "encoder_presets.h"
 #include "posetree/encoder/model_file.h"
 #include "posetree/encoder/trainer.h"
 #include "posetree/pose_set.h"
@@ -29,23 +30,6 @@ struct TrainArgs {
   bool resume = false;
 };
 
-// The presets; flags given on the command line override their fields.
-encoder::TrainOptions preset_options(const std::string& preset) {
-  encoder::TrainOptions o;
-  if (preset == "quick") {
-    o.config.hidden = 64;
-    o.config.decoder_width = 128;
-    o.epochs = 60;
-    o.batch_segments = 4;
-  } else {
-    o.config.hidden = 128;
-    o.config.decoder_width = 256;
-    o.epochs = 200;
-    o.batch_segments = 16;
-  }
-  return o;
-}
-
 std::vector<encoder::ClipSpan> clip_spans(const PoseSet& set) {
   std::vector<encoder::ClipSpan> spans;
   for (const ClipRecord& c : set.clips) spans.push_back({c.first_frame, c.frame_count});
@@ -54,7 +38,7 @@ std::vector<encoder::ClipSpan> clip_spans(const PoseSet& set) {
 
 int run_train(const TrainArgs& a) {
   const Stopwatch clock;
-  encoder::TrainOptions o = preset_options(a.preset);
+  encoder::TrainOptions o = encoder_preset(a.preset);
   if (a.hidden) o.config.hidden = *a.hidden;
   if (a.decoder_width) o.config.decoder_width = *a.decoder_width;
   if (a.epochs) o.epochs = *a.epochs;

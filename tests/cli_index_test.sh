@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# posetree-build index -> inspect -> verify, the stage cache, and corrupt or truncated files.
+set -euo pipefail
+build=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+clips=("$src/data/cmu/bvh-daz/07_01.bvh" "$src/data/cmu/bvh-daz/09_01.bvh")
+
+"$build" index "${clips[@]}" --out "$tmp/lib.ptree" --preset quick --epochs 2 --hidden 8 --json \
+  > "$tmp/first.json" 2> "$tmp/first.err" || { cat "$tmp/first.err"; fail "index failed"; }
+grep -q '"encoder": "trained"' "$tmp/first.json" || fail "first run did not train: $(cat "$tmp/first.json")"
+grep -q '\[tree\]' "$tmp/first.err" || fail "no per-stage progress"
+"$build" verify "$tmp/lib.ptree" > "$tmp/verify.txt" || fail "verify refused a fresh index: $(cat "$tmp/verify.txt")"
+"$build" inspect "$tmp/lib.ptree" --json > "$tmp/inspect.json"
+for name in metadata clips poses frame_cluster exemplars tree tree_distances codes encoder; do
+  grep -q "\"name\": \"$name\"" "$tmp/inspect.json" || fail "inspect lacks section $name"
+done
+grep -q '"frames": 118' "$tmp/inspect.json" || fail "inspect frame count: $(grep frames "$tmp/inspect.json")"
+
+# Only the tree parameters change: AP and the encoder come from the cache.
+"$build" index "${clips[@]}" --out "$tmp/lib.ptree" --preset quick --epochs 2 --hidden 8 --ratio 1.5 --json \
+  > "$tmp/second.json" 2> /dev/null
+grep -q '"encoder": "cached"' "$tmp/second.json" || fail "encoder retrained: $(cat "$tmp/second.json")"
+grep -q '"abstraction": "cached"' "$tmp/second.json" || fail "AP recomputed"
+
+# A failed build leaves the previous index whole.
+cp "$tmp/lib.ptree" "$tmp/before.ptree"
+echo "not motion" > "$tmp/bad.bvh"
+if "$build" index "$tmp/bad.bvh" --out "$tmp/lib.ptree" --preset quick 2> /dev/null; then fail "bad input indexed"; fi
+cmp -s "$tmp/lib.ptree" "$tmp/before.ptree" || fail "a failed build changed the index"
+
+# A flipped byte in the poses and a truncated file are named.
+offset=$(python3 -c "import json; s=[x for x in json.load(open('$tmp/inspect.json'))['sections'] if x['name']=='poses'][0]; print(s['offset'] + 100)")
+cp "$tmp/lib.ptree" "$tmp/flipped.ptree"
+printf '\xff' | dd of="$tmp/flipped.ptree" bs=1 seek="$offset" conv=notrunc status=none
+if "$build" verify "$tmp/flipped.ptree" > "$tmp/v2.txt"; then fail "flipped byte passed verify"; fi
+grep -q "corrupt section poses" "$tmp/v2.txt" || fail "message: $(cat "$tmp/v2.txt")"
+head -c 5000 "$tmp/lib.ptree" > "$tmp/short.ptree"
+if "$build" verify "$tmp/short.ptree" > "$tmp/v3.txt"; then fail "truncated file passed verify"; fi
+grep -q "truncated" "$tmp/v3.txt" || fail "message: $(cat "$tmp/v3.txt")"
+echo "cli index: all checks passed"
