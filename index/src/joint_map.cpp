@@ -128,21 +128,21 @@ static Result<JointMap> apply_names(const RawClip& clip, const JointNames& names
   return map;
 }
 
-Result<JointMap> resolve_joint_map(const RawClip& clip, const std::optional<JointNames>& user) {
-  Result<JointMap> map = Error{""};
-  if (user) {
-    map = apply_names(clip, *user);
-  } else {
-    map = Error{""};
-    for (const JointNames& builtin : builtin_joint_maps()) {
-      bool fits = true;
-      for (const std::string& name : builtin.signature) fits = fits && clip.find_joint(name) >= 0;
-      if (!fits) continue;
-      map = apply_names(clip, builtin);
-      if (map) break;
-    }
-    if (!map) map = detect_joint_map(clip);
+// The first built-in map whose names and signature joints the clip has.
+static Result<JointMap> builtin_map(const RawClip& clip) {
+  for (const JointNames& builtin : builtin_joint_maps()) {
+    bool fits = true;
+    for (const std::string& name : builtin.signature) fits = fits && clip.find_joint(name) >= 0;
+    if (!fits) continue;
+    Result<JointMap> map = apply_names(clip, builtin);
+    if (map) return map;
   }
+  return Error{clip.source + ": no built-in joint map fits"};
+}
+
+Result<JointMap> resolve_joint_map(const RawClip& clip, const std::optional<JointNames>& user) {
+  Result<JointMap> map = user ? apply_names(clip, *user) : builtin_map(clip);
+  if (!user && !map) map = detect_joint_map(clip);
   if (!map) return map;
   Status s = check_structure(clip, map.value());
   if (!s) return s.error();
