@@ -23,6 +23,7 @@ add_executable(posetree_tests
   asf_amc_reader_test.cpp
   index_contents_test.cpp
   index_file_test.cpp
+  index_golden_test.cpp
   joint_map_test.cpp
   motion_importer_test.cpp
   npy_test.cpp
