@@ -25,6 +25,22 @@ grep -q '"frames": 118' "$tmp/inspect.json" || fail "inspect frame count: $(grep
 grep -q '"encoder": "cached"' "$tmp/second.json" || fail "encoder retrained: $(cat "$tmp/second.json")"
 grep -q '"abstraction": "cached"' "$tmp/second.json" || fail "AP recomputed"
 
+# A damaged cache entry (a labelling whose exemplars do not label themselves) is recomputed.
+python3 - "$tmp/lib.ptree.cache" <<'PY'
+import glob, struct, sys
+path = glob.glob(sys.argv[1] + "/ap-*.npy")[0]
+data = bytearray(open(path, "rb").read())
+start = 10 + struct.unpack("<H", data[8:10])[0]
+n = (len(data) - start) // 8
+for i in range(n):
+    data[start + 8 * i:start + 8 * i + 8] = struct.pack("<q", (i + 1) % n)
+open(path, "wb").write(data)
+PY
+"$build" index "${clips[@]}" --out "$tmp/lib.ptree" --preset quick --epochs 2 --hidden 8 --json \
+  > "$tmp/third.json" 2> /dev/null
+grep -q '"abstraction": "computed"' "$tmp/third.json" || fail "a damaged AP cache was used"
+"$build" verify "$tmp/lib.ptree" > /dev/null || fail "index built over a damaged cache is invalid"
+
 # A failed build leaves the previous index whole.
 cp "$tmp/lib.ptree" "$tmp/before.ptree"
 echo "not motion" > "$tmp/bad.bvh"

@@ -216,7 +216,13 @@ int run(const IndexArgs& a) {
   const Status written = timed("write", timings, [&]() -> Status {
     Result<std::vector<IndexSection>> sections = encode_contents(c);
     if (!sections) return sections.error();
-    return write_index_file(a.out, sections.value());
+    Result<std::string> bytes = encode_index(sections.value());
+    if (!bytes) return bytes.error();
+    // Never write an index this reader would refuse.
+    Result<MappedIndex> check = MappedIndex::view(bytes.value().data(), bytes.value().size(), a.out, true);
+    if (!check) return check.error();
+    if (Result<IndexView> view = IndexView::from(check.value()); !view) return Error{"internal: " + view.error().message};
+    return write_file_atomically(a.out, bytes.value());
   });
   if (!written) return fail(written.error().message);
   nlohmann::json summary = {{"out", a.out},
