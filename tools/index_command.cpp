@@ -76,8 +76,14 @@ Result<ApResult> cached_abstraction(const PoseSet& set, const IndexArgs& a, cons
   const std::string k =
       key("ap delta=" + std::to_string(a.delta), set.poses.data(), set.poses.size() * 4);
   const std::string path = dir + "/ap-" + k + ".npy";
-  if (Result<NpyArray<std::int64_t>> hit = read_npy_i64(path);
-      hit && hit.value().data.size() == set.poses.size() / kPoseFloats) {
+  Result<NpyArray<std::int64_t>> hit = read_npy_i64(path);
+  // A cache file is trusted only if it is a valid labelling: in range, exemplars label themselves.
+  const auto valid = [](const std::vector<std::int64_t>& labels) {
+    const auto n = static_cast<std::int64_t>(labels.size());
+    return std::all_of(labels.begin(), labels.end(),
+                       [&](std::int64_t l) { return l >= 0 && l < n && labels[l] == l; });
+  };
+  if (hit && hit.value().data.size() == set.poses.size() / kPoseFloats && valid(hit.value().data)) {
     cache_log["abstraction"] = "cached";
     ApResult r;
     r.labels = hit.value().data;
@@ -219,9 +225,11 @@ int run(const IndexArgs& a) {
     Result<std::string> bytes = encode_index(sections.value());
     if (!bytes) return bytes.error();
     // Never write an index this reader would refuse.
-    Result<MappedIndex> check = MappedIndex::view(bytes.value().data(), bytes.value().size(), a.out, true);
+    Result<MappedIndex> check =
+        MappedIndex::view(bytes.value().data(), bytes.value().size(), a.out, true);
     if (!check) return check.error();
-    if (Result<IndexView> view = IndexView::from(check.value()); !view) return Error{"internal: " + view.error().message};
+    if (Result<IndexView> view = IndexView::from(check.value()); !view)
+      return Error{"internal: " + view.error().message};
     return write_file_atomically(a.out, bytes.value());
   });
   if (!written) return fail(written.error().message);
