@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "ap_convergence.h"
 #include "ap_kernels.h"
 #include "posetree/numpy_random.h"
 #include "posetree/pose_similarity.h"
@@ -99,34 +100,14 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
 
   ApResult out;
   out.preference = preference;
-  std::vector<char> is_exemplar(static_cast<std::size_t>(n), 0);
-  int unchanged = 0;  // consecutive iterations whose exemplar set equals the previous one's
-  std::int64_t count = 0;
+  ApConvergence convergence(n, options);
   for (int it = 0; it < options.max_iter; ++it) {
     update_responsibilities(m, options.damping, options.threads);
     update_availabilities(m, options.damping, options.threads);
-    std::int64_t changes = 0;
-    count = 0;
-    for (std::int64_t k = 0; k < n; ++k) {
-      const char e = m.a[k * n + k] + m.r[k * n + k] > 0;
-      changes += e != is_exemplar[k];
-      count += e;
-      is_exemplar[k] = e;
-    }
-    unchanged = changes == 0 ? unchanged + 1 : 0;
-    out.iterations = it + 1;
-    if (options.progress) options.progress(ApProgress{it + 1, count, changes});
-    // scikit-learn's test: from iteration convergence_iter on, the last convergence_iter
-    // exemplar sets (convergence_iter - 1 transitions) are equal and not empty.
-    if (it >= options.convergence_iter && unchanged >= options.convergence_iter - 1 && count > 0) {
-      out.converged = true;
-      break;
-    }
+    const auto exemplar = [&](std::int64_t k) { return m.a[k * n + k] + m.r[k * n + k] > 0; };
+    if (convergence.record(it, exemplar, out)) break;
   }
-  std::vector<std::int64_t> candidates;
-  for (std::int64_t k = 0; k < n; ++k) {
-    if (is_exemplar[k]) candidates.push_back(k);
-  }
+  const std::vector<std::int64_t> candidates = convergence.candidates();
   if (candidates.empty()) {
     out.labels.assign(static_cast<std::size_t>(n), -1);
     return out;

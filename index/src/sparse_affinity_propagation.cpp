@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "ap_convergence.h"
 #include "parallel_blocks.h"
 #include "posetree/numpy_random.h"
 #include "posetree/pose_similarity.h"
@@ -170,8 +171,7 @@ Result<ApResult> sparse_affinity_propagation(const float* poses, const Similarit
   st.a_self.assign(static_cast<std::size_t>(n), 0.0);
   if (options.sklearn_noise) add_noise(st, options.noise_seed);
   const double keep = options.damping, take = 1 - options.damping;
-  std::vector<char> is_exemplar(static_cast<std::size_t>(n), 0);
-  int unchanged = 0;
+  ApConvergence convergence(n, options);
   for (int it = 0; it < options.max_iter; ++it) {
     parallel_blocks(n, options.threads, [&](std::int64_t b, std::int64_t e) {
       for (std::int64_t i = b; i < e; ++i) update_row(st, i, keep, take);
@@ -179,25 +179,10 @@ Result<ApResult> sparse_affinity_propagation(const float* poses, const Similarit
     parallel_blocks(n, options.threads, [&](std::int64_t b, std::int64_t e) {
       for (std::int64_t k = b; k < e; ++k) update_column(st, k, keep, take);
     });
-    std::int64_t changes = 0, count = 0;
-    for (std::int64_t k = 0; k < n; ++k) {
-      const char e = st.a_self[k] + st.r_self[k] > 0;
-      changes += e != is_exemplar[k];
-      count += e;
-      is_exemplar[k] = e;
-    }
-    unchanged = changes == 0 ? unchanged + 1 : 0;
-    out.iterations = it + 1;
-    if (options.progress) options.progress(ApProgress{it + 1, count, changes});
-    if (it >= options.convergence_iter && unchanged >= options.convergence_iter - 1 && count > 0) {
-      out.converged = true;
-      break;
-    }
+    const auto exemplar = [&](std::int64_t k) { return st.a_self[k] + st.r_self[k] > 0; };
+    if (convergence.record(it, exemplar, out)) break;
   }
-  std::vector<std::int64_t> candidates;
-  for (std::int64_t k = 0; k < n; ++k) {
-    if (is_exemplar[k]) candidates.push_back(k);
-  }
+  const std::vector<std::int64_t> candidates = convergence.candidates();
   if (candidates.empty()) {
     out.labels.assign(static_cast<std::size_t>(n), -1);
     return out;
