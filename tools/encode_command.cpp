@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "encoder_presets.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/model_file.h"
 #include "posetree/npy.h"
@@ -32,8 +33,7 @@ int run_encode(const EncodeArgs& a) {
   Result<PoseSet> set = read_pose_set(a.poses, a.clips);
   if (!set) return fail(set.error());
   const PoseSet& s = set.value();
-  std::vector<encoder::ClipSpan> spans;
-  for (const ClipRecord& c : s.clips) spans.push_back({c.first_frame, c.frame_count});
+  const std::vector<encoder::ClipSpan> spans = clip_spans(s.clips);
   const Stopwatch encode_clock;
   Result<std::vector<float>> codes = encoder::encode_frames(
       model.value(), s.poses.data(), s.frame_count(), kPoseFloats, spans, a.threads);

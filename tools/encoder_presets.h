@@ -1,9 +1,12 @@
-// The encoder's training presets, shared by `train` and `index`; flags override their fields.
+// What `train`, `encode` and `index` hand the encoder: presets (flags override) and clip spans.
 #pragma once
 
 #include <string>
+#include <vector>
 
+#include "posetree/encoder/segments.h"
 #include "posetree/encoder/trainer.h"
+#include "posetree/pose_set.h"
 
 namespace posetree {
 
@@ -21,6 +24,13 @@ inline encoder::TrainOptions encoder_preset(const std::string& preset) {
     o.batch_segments = 16;
   }
   return o;
+}
+
+// The encoder's view of a clip table: where each clip's frames start and how many there are.
+inline std::vector<encoder::ClipSpan> clip_spans(const std::vector<ClipRecord>& clips) {
+  std::vector<encoder::ClipSpan> spans;
+  for (const ClipRecord& c : clips) spans.push_back({c.first_frame, c.frame_count});
+  return spans;
 }
 
 }  // namespace posetree

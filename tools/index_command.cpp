@@ -122,15 +122,14 @@ Result<encoder::EncoderModel<float>> cached_encoder(const PoseSet& set, const In
     cache_log["encoder"] = "cached";
     return hit;
   }
-  std::vector<encoder::ClipSpan> spans;
-  for (const ClipRecord& c : set.clips) spans.push_back({c.first_frame, c.frame_count});
-  Result<encoder::EncoderModel<float>> model = encoder::train_encoder(
-      set.poses.data(), set.frame_count(), spans, o, [](const encoder::EpochReport& r) {
-        if (r.epoch == 1 || r.epoch == r.epochs || r.epoch % 10 == 0) {
-          std::fprintf(stderr, "  epoch %d/%d: loss %.5f, %.2f s\n", r.epoch, r.epochs, r.loss,
-                       r.seconds);
-        }
-      });
+  Result<encoder::EncoderModel<float>> model =
+      encoder::train_encoder(set.poses.data(), set.frame_count(), clip_spans(set.clips), o,
+                             [](const encoder::EpochReport& r) {
+                               if (r.epoch == 1 || r.epoch == r.epochs || r.epoch % 10 == 0) {
+                                 std::fprintf(stderr, "  epoch %d/%d: loss %.5f, %.2f s\n", r.epoch,
+                                              r.epochs, r.loss, r.seconds);
+                               }
+                             });
   if (!model) return model;
   if (Status s = encoder::write_model(path, model.value()); !s) return s.error();
   cache_log["encoder"] = "trained";
@@ -191,10 +190,8 @@ int run(const IndexArgs& a) {
       timed("encoder", timings, [&] { return cached_encoder(set, a, dir, cache_log); });
   if (!model) return fail(model.error().message);
   Result<std::vector<float>> codes = timed("codes", timings, [&] {
-    std::vector<encoder::ClipSpan> spans;
-    for (const ClipRecord& r : set.clips) spans.push_back({r.first_frame, r.frame_count});
     return encoder::encode_frames(model.value(), set.poses.data(), set.frame_count(), kPoseFloats,
-                                  spans);
+                                  clip_spans(set.clips));
   });
   if (!codes) return fail(codes.error().message);
   if (model.value().config.code_dim != kCodeDimension)

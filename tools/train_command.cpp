@@ -30,12 +30,6 @@ struct TrainArgs {
   bool resume = false;
 };
 
-std::vector<encoder::ClipSpan> clip_spans(const PoseSet& set) {
-  std::vector<encoder::ClipSpan> spans;
-  for (const ClipRecord& c : set.clips) spans.push_back({c.first_frame, c.frame_count});
-  return spans;
-}
-
 int run_train(const TrainArgs& a) {
   const Stopwatch clock;
   encoder::TrainOptions o = encoder_preset(a.preset);
@@ -62,7 +56,7 @@ int run_train(const TrainArgs& a) {
                o.config.decoder_width, o.beta, o.epochs, o.batch_segments,
                static_cast<unsigned long long>(o.seed), o.threads);
   Result<encoder::EncoderModel<float>> model = encoder::train_encoder(
-      s.poses.data(), s.frame_count(), clip_spans(s), o, [](const encoder::EpochReport& r) {
+      s.poses.data(), s.frame_count(), clip_spans(s.clips), o, [](const encoder::EpochReport& r) {
         std::fprintf(stderr,
                      "epoch %d/%d: loss %.5f (reconstruction %.5f, smoothness %.5f), lr %.2e, "
                      "%d steps, %.2f s\n",
