@@ -24,6 +24,7 @@ grep -q '"frames": 118' "$tmp/inspect.json" || fail "inspect frame count: $(grep
   > "$tmp/second.json" 2> /dev/null
 grep -q '"encoder": "cached"' "$tmp/second.json" || fail "encoder retrained: $(cat "$tmp/second.json")"
 grep -q '"abstraction": "cached"' "$tmp/second.json" || fail "AP recomputed"
+grep -q '"ap": "dense"' "$tmp/second.json" || fail "118 poses should take dense AP: $(cat "$tmp/second.json")"
 
 # A damaged cache entry (a labelling whose exemplars do not label themselves) is recomputed.
 python3 - "$tmp/lib.ptree.cache" <<'PY'
@@ -40,6 +41,20 @@ PY
   > "$tmp/third.json" 2> /dev/null
 grep -q '"abstraction": "computed"' "$tmp/third.json" || fail "a damaged AP cache was used"
 "$build" verify "$tmp/lib.ptree" > /dev/null || fail "index built over a damaged cache is invalid"
+
+# The AP method is part of AP's cache key, not the encoder's; --dense and --sparse exclude each other.
+"$build" index "${clips[@]}" --out "$tmp/sparse.ptree" --cache "$tmp/lib.ptree.cache" --preset quick \
+  --epochs 2 --hidden 8 --sparse 8 --json > "$tmp/sparse.json" 2> /dev/null || fail "--sparse 8 failed"
+grep -q '"ap": "sparse K=8"' "$tmp/sparse.json" || fail "--sparse ignored: $(cat "$tmp/sparse.json")"
+grep -q '"abstraction": "computed"' "$tmp/sparse.json" || fail "sparse AP reused dense labels"
+grep -q '"encoder": "cached"' "$tmp/sparse.json" || fail "the AP method retrained the encoder"
+"$build" verify "$tmp/sparse.ptree" > /dev/null || fail "the sparse-AP index is invalid"
+"$build" index "${clips[@]}" --out "$tmp/sparse.ptree" --cache "$tmp/lib.ptree.cache" --preset quick \
+  --epochs 2 --hidden 8 --sparse 8 --json > "$tmp/sparse2.json" 2> /dev/null
+grep -q '"abstraction": "cached"' "$tmp/sparse2.json" || fail "sparse AP labels not cached"
+if "$build" index "${clips[@]}" --out "$tmp/x.ptree" --dense --sparse 4 2> /dev/null; then
+  fail "--dense with --sparse accepted"
+fi
 
 # A failed build leaves the previous index whole.
 cp "$tmp/lib.ptree" "$tmp/before.ptree"

@@ -32,6 +32,8 @@ struct IndexArgs {
   double fps = 30, delta = 0.2;
   std::size_t skip_frames = 0;
   bool skip_bad = false, json = false;
+  bool dense = false;
+  int sparse = 0;  // K of sparse AP's nearest-neighbour graph; 0: chosen by the pose count
   int neighbours = 30, epochs = 0, hidden = 0;
   double ratio = 1.2, decay = 0.95;
   long long max_quartets = 4'000'000;
@@ -57,24 +59,56 @@ auto timed(const char* stage, nlohmann::json& timings, F&& f) {
   return result;
 }
 
-Result<ApResult> abstraction(const PoseSet& set, const IndexArgs& a) {
-  ApOptions options;
-  options.delta = a.delta;
-  const std::int64_t n = set.frame_count();
+// Dense AP is O(n^2) in time and memory: 26.5k poses took 1225 s and 13.4 GB, where sparse AP
+// over 64 nearest poses took 195 s and 144 MiB (ARI 0.97 against dense). The automatic choice
+// keeps a build to minutes and bounded memory: dense up to this many poses (12k: about 2.7 GiB of
+// messages and ~4 minutes), sparse over kAutoSparseK neighbours above it.
+constexpr std::int64_t kAutoDenseMaxPoses = 12'000;
+constexpr int kAutoSparseK = 64;
+
+// How AP runs: 0 for dense, else the K of sparse AP.
+Result<int> ap_method(std::int64_t n, const IndexArgs& a) {
+  if (a.sparse > 0) return a.sparse;
   struct sysinfo info {};
   sysinfo(&info);
   const std::uint64_t room = static_cast<std::uint64_t>(info.totalram) * info.mem_unit / 10 * 8;
-  if (dense_ap_bytes(n, ApMessages::kDouble) <= room)
+  const bool fits = dense_ap_bytes(n, ApMessages::kDouble) <= room;
+  if (a.dense) {
+    if (fits) return 0;
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "--dense: dense AP on %lld poses needs %.1f GiB, more than 80 %% of this "
+                  "machine's memory; use --sparse K",
+                  static_cast<long long>(n),
+                  static_cast<double>(dense_ap_bytes(n, ApMessages::kDouble)) / (1 << 30));
+    return Error{text};
+  }
+  return fits && n <= kAutoDenseMaxPoses ? 0 : kAutoSparseK;
+}
+
+std::string ap_method_name(int sparse_k) {
+  return sparse_k > 0 ? "sparse K=" + std::to_string(sparse_k) : "dense";
+}
+
+Result<ApResult> abstraction(const PoseSet& set, const IndexArgs& a, int sparse_k) {
+  ApOptions options;
+  options.delta = a.delta;
+  const std::int64_t n = set.frame_count();
+  if (sparse_k == 0) {
+    std::fprintf(stderr, "dense AP on %lld poses\n", static_cast<long long>(n));
     return abstract_poses(set.poses.data(), n, options, "poses");
-  std::fprintf(stderr, "dense AP would not fit in memory: sparse AP over 64 nearest poses\n");
-  return abstract_poses_sparse(set.poses.data(), n, 64, options, "poses");
+  }
+  std::fprintf(stderr, "sparse AP on %lld poses over %d nearest poses each\n",
+               static_cast<long long>(n), sparse_k);
+  return abstract_poses_sparse(set.poses.data(), n, sparse_k, options, "poses");
 }
 
 // AP labels from the cache when the poses and parameters are unchanged.
-Result<ApResult> cached_abstraction(const PoseSet& set, const IndexArgs& a, const std::string& dir,
-                                    nlohmann::json& cache_log) {
-  const std::string k =
-      key("ap delta=" + std::to_string(a.delta), set.poses.data(), set.poses.size() * 4);
+// The key holds the AP method: dense and sparse (or two K) give different labellings.
+Result<ApResult> cached_abstraction(const PoseSet& set, const IndexArgs& a, int sparse_k,
+                                    const std::string& dir, nlohmann::json& cache_log) {
+  const std::string k = key("ap delta=" + std::to_string(a.delta) + " " + ap_method_name(sparse_k),
+                            set.poses.data(), set.poses.size() * 4);
   const std::string path = dir + "/ap-" + k + ".npy";
   Result<NpyArray<std::int64_t>> hit = read_npy_i64(path);
   // A cache file is trusted only if it is a valid labelling: in range, exemplars label themselves.
@@ -92,7 +126,7 @@ Result<ApResult> cached_abstraction(const PoseSet& set, const IndexArgs& a, cons
     r.exemplars.erase(std::unique(r.exemplars.begin(), r.exemplars.end()), r.exemplars.end());
     return r;
   }
-  Result<ApResult> r = abstraction(set, a);
+  Result<ApResult> r = abstraction(set, a, sparse_k);
   if (!r) return r;
   const std::int64_t n = static_cast<std::int64_t>(r.value().labels.size());
   if (Status s = write_npy_i64(path, {n}, r.value().labels.data()); !s) return s.error();
@@ -161,8 +195,11 @@ int run(const IndexArgs& a) {
   const PoseSet& set = report.value().poses;
   if (set.frame_count() < 4) return fail("an index needs at least 4 frames");
 
-  Result<ApResult> ap =
-      timed("abstraction", timings, [&] { return cached_abstraction(set, a, dir, cache_log); });
+  const Result<int> method = ap_method(set.frame_count(), a);
+  if (!method) return fail(method.error().message);
+  const int sparse_k = method.value();
+  Result<ApResult> ap = timed("abstraction", timings,
+                              [&] { return cached_abstraction(set, a, sparse_k, dir, cache_log); });
   if (!ap) return fail(ap.error().message);
   IndexContents c;
   c.clips = set.clips;
@@ -209,6 +246,7 @@ int run(const IndexArgs& a) {
       {"exemplars", c.exemplars.size()},
       {"parameters",
        {{"delta", a.delta},
+        {"ap", ap_method_name(sparse_k)},
         {"K", a.neighbours},
         {"ratio", a.ratio},
         {"decay", a.decay},
@@ -234,6 +272,7 @@ int run(const IndexArgs& a) {
                             {"frames", set.frame_count()},
                             {"clips", set.clips.size()},
                             {"exemplars", c.exemplars.size()},
+                            {"ap", ap_method_name(sparse_k)},
                             {"seconds", timings},
                             {"cache", cache_log},
                             {"total_seconds", clock.seconds()},
@@ -262,6 +301,11 @@ void add_index_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--skip-frames", a->skip_frames, "Drop this many leading frames of each clip");
   cmd->add_flag("--skip-bad", a->skip_bad, "Index the other files when one is bad");
   cmd->add_option("--delta", a->delta, "AP preference factor")->capture_default_str();
+  CLI::Option* dense = cmd->add_flag(
+      "--dense", a->dense, "Dense AP (default: dense up to 12000 poses, sparse with K = 64 above)");
+  cmd->add_option("--sparse", a->sparse, "Sparse AP over each pose's K nearest poses")
+      ->check(CLI::Range(1, 100000))
+      ->excludes(dense);
   cmd->add_option("--K", a->neighbours, "Quartet neighbours")->capture_default_str();
   cmd->add_option("--ratio", a->ratio, "Quartet reliability ratio R")->capture_default_str();
   cmd->add_option("--decay", a->decay, "Quartet rank decay")->capture_default_str();
