@@ -25,6 +25,8 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(index)
 add_subdirectory(index/encoder)
+add_subdirectory(protocol)
+add_subdirectory(daemon)
 add_subdirectory(tools)
 if(POSETREE_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,23 @@
+# posetreed: the query logic (a library, tested without sockets), the server and the executable.
+find_package(cppzmq REQUIRED)
+find_package(spdlog REQUIRED)
+
+add_library(posetree_service
+  src/knn_query.cpp
+  src/query_handler.cpp
+  src/recluster_query.cpp
+  src/region_query.cpp
+  src/request_stats.cpp
+  src/served_index.cpp
+  src/window_encoding.cpp
+  src/workspace.cpp
+)
+target_include_directories(posetree_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Inference only: the daemon never links the training code.
+target_link_libraries(posetree_service PUBLIC posetree_encoder posetree_protocol
+                      PRIVATE nlohmann_json::nlohmann_json)
+posetree_warnings(posetree_service)
+
+add_executable(posetreed src/posetreed_main.cpp src/server.cpp)
+target_link_libraries(posetreed PRIVATE posetree_service cppzmq spdlog::spdlog CLI11::CLI11)
+posetree_warnings(posetreed)

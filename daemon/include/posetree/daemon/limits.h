@@ -1,0 +1,24 @@
+// The daemon's bounds on what one request may ask for: they keep every request's cost bounded.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace posetree::daemon {
+
+struct Limits {
+  std::size_t max_message_bytes = 4u << 20;  // a bigger request is refused unread
+  std::uint32_t max_k = 1000;
+  std::uint32_t max_list = 100000;        // tree nodes, frames, or candidate motions in a request
+  std::uint32_t max_recluster = 2000;     // AP keeps three m x m matrices
+  std::uint32_t max_window_frames = 900;  // a raw window: 30 s at 30 fps
+  std::uint32_t max_clip_frames = 20000;  // one Clip reply (3.8 MB)
+  std::uint32_t max_segments = 100000;    // one Region reply
+  std::uint32_t max_ap_iterations = 2000;
+};
+
+// The limits as JSON, for Info replies and logs.
+std::string limits_json(const Limits& limits);
+
+}  // namespace posetree::daemon

@@ -1,0 +1,67 @@
+// Requests in, responses out: the daemon's query logic, free of sockets so tests call it directly.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <flatbuffers/flatbuffers.h>
+
+#include "posetree/daemon/limits.h"
+#include "posetree/daemon/request_stats.h"
+#include "posetree/daemon/served_index.h"
+#include "posetree/encoder/forward.h"
+#include "posetree/protocol/protocol.h"
+
+namespace posetree::daemon {
+
+// A run of frames of one clip in library numbering, [start, end).
+struct FrameSpan {
+  std::int64_t start = 0;
+  std::int64_t end = 0;
+  std::int32_t clip = 0;
+};
+
+// Per-worker buffers, sized once per index so that steady-state requests do not allocate.
+struct Workspace {
+  flatbuffers::FlatBufferBuilder builder{1 << 20};
+  char message[512] = {};
+  // Region
+  std::vector<std::uint8_t> marked;       // per exemplar
+  std::vector<std::int32_t> marked_list;  // the marked exemplars
+  std::vector<std::int64_t> run_ids;      // cluster runs of the marked exemplars
+  std::vector<FrameSpan> spans;           // merged segments
+  // Knn
+  std::vector<std::int32_t> candidates;  // library frames
+  std::vector<float> distances;          // squared, per candidate
+  std::vector<std::int32_t> order;       // candidate positions, best first
+  std::vector<protocol::Match> matches;
+  std::vector<std::int32_t> match_frames;  // library frames of the matches
+  std::vector<float> query_code;
+  // Raw windows
+  std::vector<double> window_xyz;
+  std::vector<float> window_poses;
+  std::vector<float> window_codes;
+  encoder::ForwardTape<float> tape;
+  // Recluster
+  std::vector<protocol::FrameRef> motions;
+  std::vector<std::int64_t> motion_frames;
+
+  // Sizes every buffer for `index` (call after each load or reload).
+  void prepare(const ServedIndex& index, const Limits& limits);
+  const ServedIndex* prepared_for = nullptr;
+};
+
+// What a handled request produced: the response bytes live in the workspace's builder.
+struct HandledRequest {
+  const std::uint8_t* data = nullptr;
+  std::size_t size = 0;
+  int type = 0;  // RequestBody value, 0 when unreadable
+  protocol::StatusCode status = protocol::StatusCode::Ok;
+};
+
+// Verifies and answers one request; never throws, whatever the bytes.
+HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,
+                              const Limits& limits, const RequestStats& stats, Workspace& ws);
+
+}  // namespace posetree::daemon

@@ -1,0 +1,48 @@
+// Counters and latency histograms per request type, shared by the workers without locks.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+
+#include "posetree/protocol/protocol.h"
+
+namespace posetree::daemon {
+
+// Request types by RequestBody value; slot 0 counts requests whose type could not be read.
+inline constexpr int kRequestTypes = static_cast<int>(protocol::RequestBody::MAX) + 1;
+
+class RequestStats {
+ public:
+  RequestStats();
+  // One served request of `type` (out-of-range types count in slot 0).
+  void record(int type, bool ok, double seconds);
+  void record_reload() { reloads_.fetch_add(1, std::memory_order_relaxed); }
+
+  struct Summary {
+    std::uint64_t served = 0, errors = 0;
+    double p50_us = 0, p99_us = 0, p999_us = 0;
+  };
+  Summary summary(int type) const;
+  std::uint64_t reloads() const { return reloads_.load(std::memory_order_relaxed); }
+  double uptime_s() const;
+
+  // Histogram buckets: 8 per power of two of nanoseconds, from 1 ns to ~1000 s.
+  static constexpr int kBuckets = 8 * 40;
+
+ private:
+  struct PerType {
+    std::atomic<std::uint64_t> served{0};
+    std::atomic<std::uint64_t> errors{0};
+    std::array<std::atomic<std::uint64_t>, kBuckets> buckets{};
+  };
+  std::array<PerType, kRequestTypes> types_;
+  std::atomic<std::uint64_t> reloads_{0};
+  std::chrono::steady_clock::time_point start_;
+};
+
+// The name of a request type ("knn", "tree", ...; "invalid" for slot 0).
+const char* request_type_name(int type);
+
+}  // namespace posetree::daemon

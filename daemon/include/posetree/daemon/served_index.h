@@ -1,0 +1,78 @@
+// One mapped index plus the tables that make queries cheap, built once at load (and at reload).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "posetree/encoder/model.h"
+#include "posetree/index_contents.h"
+#include "posetree/index_file.h"
+#include "posetree/result.h"
+
+namespace posetree::daemon {
+
+// A maximal run of consecutive frames of one clip that share an exemplar.
+struct ClusterRun {
+  std::int64_t start = 0;  // first frame, library numbering
+  std::int64_t end = 0;    // one past the last
+  std::int32_t clip = 0;
+  std::int32_t exemplar = 0;
+};
+
+class ServedIndex {
+ public:
+  // Maps `path` (deep check: every checksum), validates the contents and builds the tables.
+  static Result<std::shared_ptr<const ServedIndex>> load(const std::string& path);
+
+  const std::string& path() const { return path_; }
+  const IndexView& view() const { return view_; }
+  std::int64_t frame_count() const { return view_.frame_count(); }
+  std::int32_t exemplar_count() const { return static_cast<std::int32_t>(view_.exemplar_count()); }
+  std::int32_t clip_count() const { return static_cast<std::int32_t>(view_.clips().size()); }
+  int node_count() const { return view_.tree().node_count; }
+  std::string build_id() const { return build_id_; }
+  double fps() const { return fps_; }
+
+  // The clip that holds library frame `frame` (binary search over the clip table).
+  std::int32_t clip_of(std::int64_t frame) const;
+  std::int64_t first_frame(std::int32_t clip) const { return view_.clips()[clip].first_frame; }
+
+  // The tree hangs from `root()` for regions: an inner node stands for the leaves below it.
+  int root() const { return root_; }
+  const std::vector<int>& parent() const { return parent_; }
+  // Leaves below `node` (itself if a leaf): leaf_order()[leaf_begin(node) .. leaf_end(node)).
+  const std::vector<std::int32_t>& leaf_order() const { return leaf_order_; }
+  std::int32_t leaf_begin(int node) const { return leaf_begin_[node]; }
+  std::int32_t leaf_end(int node) const { return leaf_end_[node]; }
+  const std::vector<float>& layout() const { return layout_; }  // x, y per node
+
+  // Cluster runs grouped by exemplar, each group in frame order.
+  const std::vector<ClusterRun>& runs() const { return runs_; }
+  std::int64_t runs_begin(std::int32_t exemplar) const { return run_offsets_[exemplar]; }
+  std::int64_t runs_end(std::int32_t exemplar) const { return run_offsets_[exemplar + 1]; }
+
+  // The encoder, when the index has one; window_frames() is its window (2 * context + 1).
+  const encoder::EncoderModel<float>* encoder() const { return encoder_ ? &*encoder_ : nullptr; }
+  int window_frames() const { return encoder_ ? encoder_->config.window() : 61; }
+
+ private:
+  ServedIndex() = default;
+
+  std::string path_;
+  std::optional<MappedIndex> mapped_;
+  IndexView view_;
+  std::string build_id_;
+  double fps_ = 30;
+  int root_ = 0;
+  std::vector<int> parent_;
+  std::vector<std::int32_t> leaf_order_, leaf_begin_, leaf_end_;
+  std::vector<float> layout_;
+  std::vector<ClusterRun> runs_;
+  std::vector<std::int64_t> run_offsets_;
+  std::optional<encoder::EncoderModel<float>> encoder_;
+};
+
+}  // namespace posetree::daemon

@@ -1,0 +1,22 @@
+// The ZeroMQ side of posetreed: a ROUTER front end, worker threads, signals and reload.
+#pragma once
+
+#include <string>
+
+#include "posetree/daemon/limits.h"
+
+namespace posetree::daemon {
+
+struct ServerOptions {
+  std::string index_path;
+  std::string bind;        // a ZeroMQ endpoint; "tcp://127.0.0.1:*" picks a free port
+  int threads = 2;         // workers
+  std::string ready_file;  // when set, the bound endpoint is written here once serving
+  Limits limits;
+};
+
+// Loads the index and serves until SIGINT or SIGTERM; SIGHUP reloads the index file. Returns the
+// process exit code (non-zero when the index cannot be loaded or the endpoint not bound).
+int run_server(const ServerOptions& options);
+
+}  // namespace posetree::daemon

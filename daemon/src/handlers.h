@@ -1,0 +1,51 @@
+// What the request handlers share; private to the daemon library.
+#pragma once
+
+#include <cstdint>
+
+#include "posetree/daemon/query_handler.h"
+
+namespace posetree::daemon::detail {
+
+namespace fb = flatbuffers;
+namespace pr = posetree::protocol;
+
+// A handler's result: ok with a body, or an error whose text is in ws.message.
+struct Outcome {
+  pr::StatusCode status = pr::StatusCode::Ok;
+  pr::ResponseBody type = pr::ResponseBody::NONE;
+  fb::Offset<void> body;
+};
+
+Outcome fail(Workspace& ws, pr::StatusCode code, const char* format, ...)
+    __attribute__((format(printf, 3, 4)));
+
+template <class T>
+Outcome done(pr::ResponseBody type, fb::Offset<T> body) {
+  return Outcome{pr::StatusCode::Ok, type, body.Union()};
+}
+
+// A (clip, frame) reference as a library frame, or an OutOfRange failure naming `field`.
+bool resolve_frame(const ServedIndex& index, const pr::FrameRef& ref, const char* field,
+                   std::int64_t& frame, Workspace& ws, Outcome& failure);
+
+// Marks the exemplars below `nodes` in ws.marked / ws.marked_list; clear_marks undoes it.
+bool mark_region(const ServedIndex& index, const fb::Vector<std::int32_t>* nodes,
+                 const Limits& limits, Workspace& ws, Outcome& failure);
+void clear_marks(Workspace& ws);
+// The marked region's segments (maximal runs of consecutive frames of one clip whose exemplars
+// are marked), in frame order, at least `min_length` frames long, into ws.spans.
+void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace& ws);
+
+// Normalizes and encodes a client's raw window into ws.query_code (its centre frame's code).
+bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const Limits& limits,
+                   Workspace& ws, Outcome& failure);
+
+Outcome handle_region(const ServedIndex& index, const pr::RegionRequest& request,
+                      const Limits& limits, Workspace& ws);
+Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, const Limits& limits,
+                   Workspace& ws);
+Outcome handle_recluster(const ServedIndex& index, const pr::ReclusterRequest& request,
+                         const Limits& limits, Workspace& ws);
+
+}  // namespace posetree::daemon::detail

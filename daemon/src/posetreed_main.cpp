@@ -1,0 +1,33 @@
+// posetreed: serves one index file over ZeroMQ until SIGINT or SIGTERM; SIGHUP reloads it.
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include "posetree/daemon/server.h"
+#include "posetree/protocol/protocol.h"
+
+int main(int argc, char** argv) {
+  posetree::daemon::ServerOptions options;
+  options.bind = posetree::protocol::kDefaultEndpoint;
+  std::string log_level = "info";
+  CLI::App app{"posetreed: the posetree query daemon (ZeroMQ + FlatBuffers)"};
+  app.add_option("--index", options.index_path, "The index file to serve (posetree-build index)")
+      ->required();
+  app.add_option("--bind", options.bind, "ZeroMQ endpoint (loopback by default)")
+      ->capture_default_str();
+  app.add_option("--threads", options.threads, "Worker threads")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  app.add_option("--ready-file", options.ready_file,
+                 "Write the bound endpoint here once serving (for scripts and tests)");
+  app.add_option("--max-message-bytes", options.limits.max_message_bytes,
+                 "Largest request accepted")
+      ->capture_default_str();
+  app.add_option("--max-recluster", options.limits.max_recluster,
+                 "Most motions one Recluster may cluster")
+      ->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  return posetree::daemon::run_server(options);
+}

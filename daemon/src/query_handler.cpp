@@ -1,0 +1,248 @@
+#include "posetree/daemon/query_handler.h"
+
+#include <algorithm>
+#include <cstdarg>
+#include <cstdio>
+
+#include "handlers.h"
+
+namespace posetree::daemon {
+
+namespace detail {
+
+Outcome fail(Workspace& ws, pr::StatusCode code, const char* format, ...) {
+  std::va_list args;
+  va_start(args, format);
+  std::vsnprintf(ws.message, sizeof ws.message, format, args);
+  va_end(args);
+  return Outcome{code, pr::ResponseBody::NONE, {}};
+}
+
+bool resolve_frame(const ServedIndex& index, const pr::FrameRef& ref, const char* field,
+                   std::int64_t& frame, Workspace& ws, Outcome& failure) {
+  if (ref.clip() >= static_cast<std::uint32_t>(index.clip_count())) {
+    failure = fail(ws, pr::StatusCode::OutOfRange, "%s clip %u: the index has %d clips", field,
+                   ref.clip(), index.clip_count());
+    return false;
+  }
+  const ClipView& clip = index.view().clips()[ref.clip()];
+  if (ref.frame() >= static_cast<std::uint64_t>(clip.frame_count)) {
+    failure = fail(ws, pr::StatusCode::OutOfRange, "%s frame %u: clip %u has %lld frames", field,
+                   ref.frame(), ref.clip(), static_cast<long long>(clip.frame_count));
+    return false;
+  }
+  frame = clip.first_frame + ref.frame();
+  return true;
+}
+
+namespace {
+
+fb::Offset<fb::String> view_string(fb::FlatBufferBuilder& b, std::string_view s) {
+  return b.CreateString(s.data(), s.size());
+}
+
+Outcome handle_info(const ServedIndex& index, const Limits& limits, Workspace& ws) {
+  fb::FlatBufferBuilder& b = ws.builder;
+  std::vector<fb::Offset<pr::ClipInfo>> clips;  // Info lists every clip: not a hot path
+  clips.reserve(static_cast<std::size_t>(index.clip_count()));
+  for (const ClipView& c : index.view().clips()) {
+    clips.push_back(pr::CreateClipInfo(b, view_string(b, c.name), view_string(b, c.source),
+                                       static_cast<std::uint64_t>(c.first_frame),
+                                       static_cast<std::uint32_t>(c.frame_count)));
+  }
+  const auto clip_vector = b.CreateVector(clips);
+  const auto build_id = b.CreateString(index.build_id());
+  const auto metadata = view_string(b, index.view().metadata_json());
+  const auto limit_text = b.CreateString(limits_json(limits));
+  return done(pr::ResponseBody::InfoResponse,
+              pr::CreateInfoResponse(b, protocol::kProtocolVersion, build_id, metadata,
+                                     static_cast<std::uint64_t>(index.frame_count()),
+                                     static_cast<std::uint32_t>(index.exemplar_count()),
+                                     index.fps(), index.view().has_codes(), kCodeDimension,
+                                     static_cast<std::uint32_t>(index.window_frames()), clip_vector,
+                                     limit_text));
+}
+
+Outcome handle_tree(const ServedIndex& index, Workspace& ws) {
+  fb::FlatBufferBuilder& b = ws.builder;
+  const UnrootedTree& tree = index.view().tree();
+  pr::Edge* edges_out = nullptr;
+  const auto edges = b.CreateUninitializedVectorOfStructs(tree.edges.size(), &edges_out);
+  for (std::size_t i = 0; i < tree.edges.size(); ++i)
+    edges_out[i] = pr::Edge(tree.edges[i][0], tree.edges[i][1]);
+  pr::FrameRef* leaves_out = nullptr;
+  const auto leaves =
+      b.CreateUninitializedVectorOfStructs(static_cast<std::size_t>(tree.leaf_count), &leaves_out);
+  for (std::int32_t e = 0; e < tree.leaf_count; ++e) {
+    const std::int64_t frame = index.view().exemplar_frame(e);
+    const std::int32_t clip = index.clip_of(frame);
+    leaves_out[e] = pr::FrameRef(static_cast<std::uint32_t>(clip),
+                                 static_cast<std::uint32_t>(frame - index.first_frame(clip)));
+  }
+  pr::Point* points_out = nullptr;
+  const std::vector<float>& layout = index.layout();
+  const auto points = b.CreateUninitializedVectorOfStructs(layout.size() / 2, &points_out);
+  for (std::size_t i = 0; i < layout.size() / 2; ++i)
+    points_out[i] = pr::Point(layout[2 * i], layout[2 * i + 1]);
+  const auto parent = b.CreateVector(index.parent());
+  return done(pr::ResponseBody::TreeResponse,
+              pr::CreateTreeResponse(b, static_cast<std::uint32_t>(tree.leaf_count),
+                                     static_cast<std::uint32_t>(tree.node_count), edges, leaves,
+                                     points, index.root(), parent));
+}
+
+Outcome handle_center(const ServedIndex& index, const pr::CenterViewRequest& request,
+                      Workspace& ws) {
+  const std::int32_t e = request.exemplar();
+  if (e < 0 || e >= index.exemplar_count())
+    return fail(ws, pr::StatusCode::OutOfRange, "center: exemplar %d is not in 0..%d", e,
+                index.exemplar_count() - 1);
+  fb::FlatBufferBuilder& b = ws.builder;
+  std::uint16_t* out = nullptr;
+  const auto counts =
+      b.CreateUninitializedVector(static_cast<std::size_t>(index.exemplar_count()), &out);
+  std::uint16_t furthest = 0;
+  for (std::int32_t o = 0; o < index.exemplar_count(); ++o) {
+    out[o] = index.view().tree_distance(e, o);
+    furthest = std::max(furthest, out[o]);
+  }
+  return done(pr::ResponseBody::CenterViewResponse,
+              pr::CreateCenterViewResponse(b, e, counts, furthest));
+}
+
+Outcome handle_poses(const ServedIndex& index, const pr::PosesRequest& request,
+                     const Limits& limits, Workspace& ws) {
+  const auto* frames = request.frames();
+  const std::uint32_t n = frames ? frames->size() : 0;
+  if (n == 0) return fail(ws, pr::StatusCode::InvalidArgument, "poses: no frames given");
+  if (n > limits.max_list)
+    return fail(ws, pr::StatusCode::Oversized, "poses: %u frames, more than the limit %u", n,
+                limits.max_list);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    std::int64_t frame = 0;
+    Outcome failure;
+    if (!resolve_frame(index, *frames->Get(i), "poses: frames[]", frame, ws, failure))
+      return failure;
+  }
+  fb::FlatBufferBuilder& b = ws.builder;
+  float* out = nullptr;
+  const auto positions =
+      b.CreateUninitializedVector(static_cast<std::size_t>(n) * kPoseFloats, &out);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const pr::FrameRef* ref = frames->Get(i);
+    const float* pose =
+        index.view().pose(index.first_frame(static_cast<std::int32_t>(ref->clip())) + ref->frame());
+    std::copy(pose, pose + kPoseFloats, out + static_cast<std::size_t>(i) * kPoseFloats);
+  }
+  return done(pr::ResponseBody::PosesResponse, pr::CreatePosesResponse(b, positions));
+}
+
+Outcome handle_clip(const ServedIndex& index, const pr::ClipRequest& request, const Limits& limits,
+                    Workspace& ws) {
+  if (request.clip() >= static_cast<std::uint32_t>(index.clip_count()))
+    return fail(ws, pr::StatusCode::OutOfRange, "clip: clip %u: the index has %d clips",
+                request.clip(), index.clip_count());
+  const ClipView& clip = index.view().clips()[request.clip()];
+  if (request.start() >= static_cast<std::uint64_t>(clip.frame_count))
+    return fail(ws, pr::StatusCode::OutOfRange, "clip: start %u: clip %u has %lld frames",
+                request.start(), request.clip(), static_cast<long long>(clip.frame_count));
+  const std::uint64_t count = std::min<std::uint64_t>(
+      request.count(), static_cast<std::uint64_t>(clip.frame_count) - request.start());
+  if (count > limits.max_clip_frames)
+    return fail(ws, pr::StatusCode::Oversized,
+                "clip: %llu frames, more than the limit %u; ask for a shorter range",
+                static_cast<unsigned long long>(count), limits.max_clip_frames);
+  fb::FlatBufferBuilder& b = ws.builder;
+  const float* first = index.view().pose(clip.first_frame + request.start());
+  const auto positions = b.CreateVector(first, count * kPoseFloats);
+  return done(pr::ResponseBody::ClipResponse,
+              pr::CreateClipResponse(b, request.clip(), request.start(), clip.fps, positions));
+}
+
+Outcome handle_stats(const RequestStats& stats, Workspace& ws) {
+  fb::FlatBufferBuilder& b = ws.builder;
+  fb::Offset<pr::RequestStats> rows[kRequestTypes];
+  for (int t = 0; t < kRequestTypes; ++t) {
+    const RequestStats::Summary s = stats.summary(t);
+    rows[t] = pr::CreateRequestStats(b, b.CreateString(request_type_name(t)), s.served, s.errors,
+                                     s.p50_us, s.p99_us, s.p999_us);
+  }
+  const auto list = b.CreateVector(rows, kRequestTypes);
+  return done(pr::ResponseBody::StatsResponse,
+              pr::CreateStatsResponse(b, stats.uptime_s(), list, stats.reloads()));
+}
+
+Outcome dispatch(const ServedIndex& index, const pr::Request& request, const Limits& limits,
+                 const RequestStats& stats, Workspace& ws) {
+  switch (request.body_type()) {
+    case pr::RequestBody::InfoRequest:
+      return handle_info(index, limits, ws);
+    case pr::RequestBody::TreeRequest:
+      return handle_tree(index, ws);
+    case pr::RequestBody::CenterViewRequest:
+      return handle_center(index, *request.body_as_CenterViewRequest(), ws);
+    case pr::RequestBody::RegionRequest:
+      return handle_region(index, *request.body_as_RegionRequest(), limits, ws);
+    case pr::RequestBody::KnnRequest:
+      return handle_knn(index, *request.body_as_KnnRequest(), limits, ws);
+    case pr::RequestBody::ReclusterRequest:
+      return handle_recluster(index, *request.body_as_ReclusterRequest(), limits, ws);
+    case pr::RequestBody::PosesRequest:
+      return handle_poses(index, *request.body_as_PosesRequest(), limits, ws);
+    case pr::RequestBody::ClipRequest:
+      return handle_clip(index, *request.body_as_ClipRequest(), limits, ws);
+    case pr::RequestBody::StatsRequest:
+      return handle_stats(stats, ws);
+    case pr::RequestBody::NONE:
+      return fail(ws, pr::StatusCode::UnknownRequest, "request: no body");
+  }
+  return fail(ws, pr::StatusCode::UnknownRequest, "request: body type %d is unknown to this daemon",
+              static_cast<int>(request.body_type()));
+}
+
+}  // namespace
+}  // namespace detail
+
+HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,
+                              const Limits& limits, const RequestStats& stats, Workspace& ws) {
+  using namespace detail;
+  if (ws.prepared_for != &index) ws.prepare(index, limits);
+  fb::FlatBufferBuilder& b = ws.builder;
+  b.Clear();
+  HandledRequest handled;
+  std::uint64_t id = 0;
+  Outcome outcome;
+  const auto* bytes = static_cast<const std::uint8_t*>(data);
+  if (size > limits.max_message_bytes) {
+    outcome = fail(ws, pr::StatusCode::Oversized, "request: %zu bytes, more than the limit %zu",
+                   size, limits.max_message_bytes);
+  } else {
+    // Bounds on depth and table count keep the verifier's own work bounded.
+    fb::Verifier verifier(bytes, size, /*max_depth=*/16, /*max_tables=*/1u << 20);
+    if (size < 8 || !fb::BufferHasIdentifier(bytes, protocol::kRequestIdentifier) ||
+        !verifier.VerifyBuffer<pr::Request>(protocol::kRequestIdentifier)) {
+      outcome = fail(ws, pr::StatusCode::Malformed,
+                     "request: %zu bytes that are not a verifiable posetree request (PTQ1)", size);
+    } else {
+      const pr::Request* request = fb::GetRoot<pr::Request>(bytes);
+      id = request->id();
+      handled.type = static_cast<int>(request->body_type());
+      if (handled.type >= kRequestTypes) handled.type = 0;
+      outcome = dispatch(index, *request, limits, stats, ws);
+    }
+  }
+  if (outcome.status != pr::StatusCode::Ok) {
+    b.Clear();  // a handler may have built part of a body before failing
+    const auto message = b.CreateString(ws.message);
+    b.Finish(pr::CreateResponse(b, id, outcome.status, message), protocol::kResponseIdentifier);
+  } else {
+    b.Finish(pr::CreateResponse(b, id, pr::StatusCode::Ok, 0, outcome.type, outcome.body),
+             protocol::kResponseIdentifier);
+  }
+  handled.data = b.GetBufferPointer();
+  handled.size = b.GetSize();
+  handled.status = outcome.status;
+  return handled;
+}
+
+}  // namespace posetree::daemon

@@ -1,0 +1,99 @@
+#include <algorithm>
+
+#include "handlers.h"
+
+namespace posetree::daemon::detail {
+
+bool mark_region(const ServedIndex& index, const fb::Vector<std::int32_t>* nodes,
+                 const Limits& limits, Workspace& ws, Outcome& failure) {
+  if (nodes == nullptr || nodes->size() == 0) {
+    failure = fail(ws, pr::StatusCode::InvalidArgument, "region: no tree nodes given");
+    return false;
+  }
+  if (nodes->size() > limits.max_list) {
+    failure = fail(ws, pr::StatusCode::Oversized, "region: %u nodes, more than the limit %u",
+                   nodes->size(), limits.max_list);
+    return false;
+  }
+  for (std::uint32_t i = 0; i < nodes->size(); ++i) {
+    const std::int32_t node = nodes->Get(i);
+    if (node < 0 || node >= index.node_count()) {
+      clear_marks(ws);
+      failure =
+          fail(ws, pr::StatusCode::OutOfRange, "region: nodes[%u] = %d is not a tree node (0..%d)",
+               i, node, index.node_count() - 1);
+      return false;
+    }
+    const std::vector<std::int32_t>& leaves = index.leaf_order();
+    for (std::int32_t p = index.leaf_begin(node); p < index.leaf_end(node); ++p) {
+      const std::int32_t leaf = leaves[p];
+      if (ws.marked[leaf]) continue;
+      ws.marked[leaf] = 1;
+      ws.marked_list.push_back(leaf);
+    }
+  }
+  return true;
+}
+
+void clear_marks(Workspace& ws) {
+  for (const std::int32_t e : ws.marked_list) ws.marked[e] = 0;
+  ws.marked_list.clear();
+}
+
+void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace& ws) {
+  ws.run_ids.clear();
+  for (const std::int32_t e : ws.marked_list) {
+    for (std::int64_t r = index.runs_begin(e); r < index.runs_end(e); ++r) ws.run_ids.push_back(r);
+  }
+  const std::vector<ClusterRun>& runs = index.runs();
+  std::sort(ws.run_ids.begin(), ws.run_ids.end(),
+            [&](std::int64_t a, std::int64_t b) { return runs[a].start < runs[b].start; });
+  ws.spans.clear();
+  const auto flush = [&](const FrameSpan& span) {
+    if (span.end - span.start >= static_cast<std::int64_t>(min_length)) ws.spans.push_back(span);
+  };
+  FrameSpan open{0, 0, -1};
+  for (const std::int64_t r : ws.run_ids) {
+    const ClusterRun& run = runs[r];
+    if (run.clip == open.clip && run.start == open.end) {
+      open.end = run.end;  // runs of two marked exemplars that touch form one segment
+      continue;
+    }
+    if (open.clip >= 0) flush(open);
+    open = FrameSpan{run.start, run.end, run.clip};
+  }
+  if (open.clip >= 0) flush(open);
+}
+
+Outcome handle_region(const ServedIndex& index, const pr::RegionRequest& request,
+                      const Limits& limits, Workspace& ws) {
+  Outcome failure;
+  if (!mark_region(index, request.nodes(), limits, ws, failure)) return failure;
+  collect_spans(index, request.min_length(), ws);
+  const std::size_t total = ws.spans.size();
+  const std::size_t shown = std::min<std::size_t>({total, request.limit(), limits.max_segments});
+  std::uint64_t frames = 0;
+  for (const FrameSpan& s : ws.spans) frames += static_cast<std::uint64_t>(s.end - s.start);
+
+  fb::FlatBufferBuilder& b = ws.builder;
+  pr::Segment* out = nullptr;
+  const auto segments = b.CreateUninitializedVectorOfStructs(shown, &out);
+  for (std::size_t i = 0; i < shown; ++i) {
+    const FrameSpan& s = ws.spans[i];
+    const std::int64_t first = index.first_frame(s.clip);
+    out[i] =
+        pr::Segment(static_cast<std::uint32_t>(s.clip), static_cast<std::uint32_t>(s.start - first),
+                    static_cast<std::uint32_t>(s.end - first),
+                    static_cast<std::uint32_t>((s.start + s.end - 1) / 2 - first));
+  }
+  std::int32_t* ex = nullptr;
+  const auto exemplars = b.CreateUninitializedVector(ws.marked_list.size(), &ex);
+  std::copy(ws.marked_list.begin(), ws.marked_list.end(), ex);
+  std::sort(ex, ex + ws.marked_list.size());
+  clear_marks(ws);
+  return done(
+      pr::ResponseBody::RegionResponse,
+      pr::CreateRegionResponse(b, segments, static_cast<std::uint32_t>(total), frames, exemplars));
+}
+
+}  // namespace posetree::daemon::detail

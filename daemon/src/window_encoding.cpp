@@ -1,0 +1,117 @@
+#include <array>
+#include <cmath>
+
+#include "handlers.h"
+#include "posetree/encoder/codes.h"
+#include "posetree/pose_normalizer.h"
+#include "posetree/resampler.h"
+#include "posetree/skeleton16.h"
+
+namespace posetree::daemon::detail {
+namespace {
+
+// A standard T-pose, Y up, facing +z: the direction of a bone the client sent with zero length.
+std::array<double, kPoseFloats> standard_rest_pose() {
+  static constexpr std::array<std::array<double, 3>, kJointCount> kDirection = {{
+      {0, 0, 0},
+      {0, 1, 0},
+      {0, 1, 0},
+      {0, 1, 0},
+      {1, 0, 0},
+      {1, 0, 0},
+      {1, 0, 0},
+      {-1, 0, 0},
+      {-1, 0, 0},
+      {-1, 0, 0},
+      {1, 0, 0},
+      {0, -1, 0},
+      {0, -1, 0},
+      {-1, 0, 0},
+      {0, -1, 0},
+      {0, -1, 0},
+  }};
+  std::array<double, kPoseFloats> pose{};
+  for (int j = 1; j < kJointCount; ++j) {
+    const int p = kJointParent[j];
+    for (int k = 0; k < 3; ++k)
+      pose[3 * j + k] = pose[3 * p + k] + kStandardBoneLength[j] * kDirection[j][k];
+  }
+  return pose;
+}
+
+}  // namespace
+
+bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const Limits& limits,
+                   Workspace& ws, Outcome& failure) {
+  const encoder::EncoderModel<float>* model = index.encoder();
+  if (model == nullptr) {
+    failure = fail(ws, pr::StatusCode::Unavailable, "knn: this index has no encoder for windows");
+    return false;
+  }
+  const fb::Vector<float>* positions = query.positions();
+  const std::uint32_t values = positions ? positions->size() : 0;
+  if (values == 0 || values % kPoseFloats != 0) {
+    failure = fail(ws, pr::StatusCode::InvalidArgument,
+                   "knn: window.positions has %u floats, not a positive multiple of %d (16 x 3)",
+                   values, kPoseFloats);
+    return false;
+  }
+  const std::uint32_t frames = values / kPoseFloats;
+  if (frames > limits.max_window_frames) {
+    failure = fail(ws, pr::StatusCode::Oversized, "knn: a window of %u frames, more than %u",
+                   frames, limits.max_window_frames);
+    return false;
+  }
+  const double fps = query.fps();
+  if (!(fps >= 1 && fps <= 1000)) {
+    failure =
+        fail(ws, pr::StatusCode::InvalidArgument, "knn: window.fps = %g, not in 1..1000", fps);
+    return false;
+  }
+  ws.window_xyz.resize(values);
+  for (std::uint32_t i = 0; i < values; ++i) {
+    const float v = positions->Get(i);
+    if (!std::isfinite(v)) {
+      failure =
+          fail(ws, pr::StatusCode::InvalidArgument, "knn: window frame %u joint %u is not finite",
+               i / kPoseFloats, (i % kPoseFloats) / 3);
+      return false;
+    }
+    ws.window_xyz[i] = v;
+  }
+  const double* xyz = ws.window_xyz.data();
+  std::size_t count = frames;
+  JointTrack resampled;
+  if (std::abs(fps - index.fps()) > 1e-6 * index.fps()) {
+    // Another rate: resample as the importer does (this path allocates; same-rate windows do not).
+    JointTrack source;
+    source.fps = fps;
+    source.xyz = ws.window_xyz;
+    resampled = resample(source, index.fps());
+    xyz = resampled.xyz.data();
+    count = resampled.frame_count();
+    if (count == 0) {
+      failure = fail(ws, pr::StatusCode::InvalidArgument,
+                     "knn: a window of %u frames at %g fps is shorter than one frame at %g fps",
+                     frames, fps, index.fps());
+      return false;
+    }
+  }
+  static const std::array<double, kPoseFloats> rest = standard_rest_pose();
+  ws.window_poses.resize(count * kPoseFloats);
+  FacingState facing;
+  for (std::size_t f = 0; f < count; ++f)
+    normalize_frame(xyz + f * kPoseFloats, rest.data(), facing, &ws.window_poses[f * kPoseFloats]);
+  ws.window_codes.resize(count * kCodeDimension);
+  const Status encoded = encoder::encode_stretch(
+      *model, ws.window_poses.data(), static_cast<int>(count), ws.window_codes.data(), ws.tape);
+  if (!encoded) {
+    failure = fail(ws, pr::StatusCode::Internal, "knn: %s", encoded.error().message.c_str());
+    return false;
+  }
+  const float* centre = &ws.window_codes[(count / 2) * kCodeDimension];
+  std::copy(centre, centre + kCodeDimension, ws.query_code.begin());
+  return true;
+}
+
+}  // namespace posetree::daemon::detail

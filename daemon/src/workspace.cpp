@@ -1,0 +1,41 @@
+#include <nlohmann/json.hpp>
+
+#include "posetree/daemon/query_handler.h"
+
+namespace posetree::daemon {
+
+void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
+  const auto frames = static_cast<std::size_t>(index.frame_count());
+  const std::size_t window = limits.max_window_frames;
+  marked.assign(static_cast<std::size_t>(index.exemplar_count()), 0);
+  marked_list.clear();
+  marked_list.reserve(static_cast<std::size_t>(index.exemplar_count()));
+  run_ids.reserve(index.runs().size());
+  spans.reserve(index.runs().size());
+  candidates.reserve(frames);
+  distances.reserve(frames);
+  order.reserve(frames);
+  matches.reserve(limits.max_k);
+  match_frames.reserve(limits.max_k);
+  query_code.assign(kCodeDimension, 0.0f);
+  window_xyz.reserve(window * kPoseFloats);
+  window_poses.reserve(window * kPoseFloats);
+  window_codes.reserve(window * kCodeDimension);
+  motions.reserve(limits.max_recluster);
+  motion_frames.reserve(limits.max_recluster);
+  prepared_for = &index;
+}
+
+std::string limits_json(const Limits& limits) {
+  return nlohmann::json{{"max_message_bytes", limits.max_message_bytes},
+                        {"max_k", limits.max_k},
+                        {"max_list", limits.max_list},
+                        {"max_recluster", limits.max_recluster},
+                        {"max_window_frames", limits.max_window_frames},
+                        {"max_clip_frames", limits.max_clip_frames},
+                        {"max_segments", limits.max_segments},
+                        {"max_ap_iterations", limits.max_ap_iterations}}
+      .dump();
+}
+
+}  // namespace posetree::daemon
