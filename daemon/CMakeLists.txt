@@ -21,3 +21,9 @@ posetree_warnings(posetree_service)
 add_executable(posetreed src/posetreed_main.cpp src/server.cpp)
 target_link_libraries(posetreed PRIVATE posetree_service cppzmq spdlog::spdlog CLI11::CLI11)
 posetree_warnings(posetreed)
+
+# The client library that applications link: the protocol and ZeroMQ, nothing of posetree's own.
+add_library(posetree_client client/src/client.cpp)
+target_include_directories(posetree_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/client/include)
+target_link_libraries(posetree_client PUBLIC posetree_protocol PRIVATE cppzmq)
+posetree_warnings(posetree_client)

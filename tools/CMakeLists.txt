@@ -31,3 +31,9 @@ add_executable(posetree-eval posetree_eval.cpp eval_abstraction_command.cpp eval
   process_stats.cpp)
 target_link_libraries(posetree-eval PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
 posetree_warnings(posetree-eval)
+
+# posetree: the command line over the daemon's client library.
+add_executable(posetree posetree_cli.cpp)
+target_link_libraries(posetree PRIVATE posetree_client posetree_index CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+posetree_warnings(posetree)

@@ -1,0 +1,105 @@
+// The C++ client of posetreed: what a game engine or studio tool links (FlatBuffers and ZeroMQ
+// only). One Client is one connection; use one per thread.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "posetree/protocol/protocol.h"
+
+namespace zmq {
+class context_t;
+class socket_t;
+}  // namespace zmq
+
+namespace posetree::client {
+
+// One reply: the verified response, or why there is none. ok() means a reply with status Ok.
+class Reply {
+ public:
+  static Reply failure(std::string message);
+  static Reply from_bytes(std::vector<std::uint8_t> bytes);
+
+  bool ok() const {
+    return response_ != nullptr && response_->status() == protocol::StatusCode::Ok;
+  }
+  // The daemon's status (Internal when no verifiable reply came back).
+  protocol::StatusCode status() const;
+  // What went wrong, with the status's name: "OutOfRange: center: exemplar 99 is not in 0..19".
+  std::string error() const;
+  // The response (null when none came back), and its body when it is of type T.
+  const protocol::Response* response() const { return response_; }
+  template <class T>
+  const T* body() const {
+    return response_ ? response_->body_as<T>() : nullptr;
+  }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+  const protocol::Response* response_ = nullptr;
+  std::string transport_error_;
+};
+
+struct KnnOptions {
+  std::uint32_t k = 10;
+  int min_gap = -1;  // frames between two results of one clip; -1: the daemon's window
+  protocol::Scope scope = protocol::Scope::Library;
+  std::vector<std::int32_t> region_nodes;   // scope Region
+  std::vector<protocol::FrameRef> motions;  // scope Motions
+};
+
+struct ReclusterOptions {
+  double preference_factor = 1.0;    // preference = factor x median similarity ...
+  std::optional<double> preference;  // ... or this absolute value
+  double damping = 0.5;
+  std::uint32_t max_iter = 200;
+  std::uint32_t convergence_iter = 15;
+  std::uint32_t min_length = 1;  // region segments shorter than this are left out
+};
+
+class Client {
+ public:
+  // Connects (lazily, as ZeroMQ does) to `endpoint`; a call waits at most `timeout_ms`.
+  explicit Client(const std::string& endpoint = protocol::kDefaultEndpoint, int timeout_ms = 5000);
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  Reply info();
+  Reply tree();
+  Reply center(std::int32_t exemplar);
+  Reply region(const std::vector<std::int32_t>& nodes, std::uint32_t min_length = 1,
+               std::uint32_t limit = 10000);
+  Reply knn_frame(protocol::FrameRef frame, const KnnOptions& options);
+  Reply knn_code(const std::vector<float>& code, const KnnOptions& options);
+  // positions: frames x 16 x 3 joint positions (Y up), as the daemon's Knn WindowQuery.
+  Reply knn_window(const std::vector<float>& positions, float fps, const KnnOptions& options);
+  Reply recluster_motions(const std::vector<protocol::FrameRef>& motions,
+                          const ReclusterOptions& options);
+  Reply recluster_region(const std::vector<std::int32_t>& nodes, const ReclusterOptions& options);
+  Reply poses(const std::vector<protocol::FrameRef>& frames);
+  Reply clip(std::uint32_t clip, std::uint32_t start = 0, std::uint32_t count = 0xFFFFFFFFu);
+  Reply stats();
+
+  // Sends any bytes as a request and waits for the reply with `expect_id` (tests, fuzzing).
+  Reply send_raw(const void* data, std::size_t size, std::uint64_t expect_id);
+
+ private:
+  // Finishes `body` of `type` (built in builder_) into a request with the next id and sends it.
+  Reply call(protocol::RequestBody type, flatbuffers::Offset<void> body);
+  Reply exchange(std::uint64_t id);
+
+  std::unique_ptr<zmq::context_t> context_;
+  std::unique_ptr<zmq::socket_t> socket_;
+  std::unique_ptr<flatbuffers::FlatBufferBuilder> builder_;
+  std::uint64_t next_id_ = 1;
+  int timeout_ms_;
+};
+
+// A status code's name ("OutOfRange").
+const char* status_name(protocol::StatusCode status);
+
+}  // namespace posetree::client

@@ -1,0 +1,229 @@
+#include "posetree/client/client.h"
+
+#include <chrono>
+
+#include <zmq.hpp>
+
+namespace posetree::client {
+
+namespace fb = flatbuffers;
+namespace pr = posetree::protocol;
+
+const char* status_name(pr::StatusCode status) {
+  const char* name = pr::EnumNameStatusCode(status);
+  return name[0] != '\0' ? name : "UnknownStatus";
+}
+
+Reply Reply::failure(std::string message) {
+  Reply r;
+  r.transport_error_ = std::move(message);
+  return r;
+}
+
+Reply Reply::from_bytes(std::vector<std::uint8_t> bytes) {
+  Reply r;
+  r.bytes_ = std::move(bytes);
+  fb::Verifier verifier(r.bytes_.data(), r.bytes_.size());
+  if (r.bytes_.size() < 8 || !fb::BufferHasIdentifier(r.bytes_.data(), pr::kResponseIdentifier) ||
+      !verifier.VerifyBuffer<pr::Response>(pr::kResponseIdentifier)) {
+    r.transport_error_ = "the reply (" + std::to_string(r.bytes_.size()) +
+                         " bytes) is not a verifiable posetree response";
+    return r;
+  }
+  r.response_ = fb::GetRoot<pr::Response>(r.bytes_.data());
+  return r;
+}
+
+pr::StatusCode Reply::status() const {
+  return response_ ? response_->status() : pr::StatusCode::Internal;
+}
+
+std::string Reply::error() const {
+  if (response_ == nullptr) return transport_error_;
+  if (response_->status() == pr::StatusCode::Ok) return {};
+  std::string text = status_name(response_->status());
+  if (response_->message()) text += ": " + response_->message()->str();
+  return text;
+}
+
+Client::Client(const std::string& endpoint, int timeout_ms)
+    : context_(std::make_unique<zmq::context_t>(1)),
+      socket_(std::make_unique<zmq::socket_t>(*context_, zmq::socket_type::dealer)),
+      builder_(std::make_unique<fb::FlatBufferBuilder>(1024)),
+      timeout_ms_(timeout_ms) {
+  socket_->set(zmq::sockopt::linger, 0);
+  socket_->connect(endpoint);
+}
+
+Client::~Client() = default;
+
+Reply Client::call(pr::RequestBody type, fb::Offset<void> body) {
+  const std::uint64_t id = next_id_++;
+  fb::FlatBufferBuilder& b = *builder_;
+  b.Finish(pr::CreateRequest(b, id, pr::kProtocolVersion, type, body), pr::kRequestIdentifier);
+  return send_raw(b.GetBufferPointer(), b.GetSize(), id);
+}
+
+Reply Client::send_raw(const void* data, std::size_t size, std::uint64_t expect_id) {
+  try {
+    // The empty frame makes the envelope a REQ socket's, so the daemon treats both alike.
+    socket_->send(zmq::const_buffer(nullptr, 0), zmq::send_flags::sndmore);
+    socket_->send(zmq::const_buffer(data, size), zmq::send_flags::none);
+  } catch (const zmq::error_t& e) {
+    return Reply::failure(std::string("send failed: ") + e.what());
+  }
+  return exchange(expect_id);
+}
+
+Reply Client::exchange(std::uint64_t id) {
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms_);
+  try {
+    for (;;) {
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+      if (left.count() <= 0) break;
+      zmq::pollitem_t item{socket_->handle(), 0, ZMQ_POLLIN, 0};
+      zmq::poll(&item, 1, left);
+      if (!(item.revents & ZMQ_POLLIN)) continue;
+      // A reply is [empty, payload]; anything else (or a late reply to an earlier request that
+      // timed out) is skipped.
+      zmq::message_t frame;
+      std::vector<zmq::message_t> frames;
+      bool more = true;
+      while (more) {
+        if (!socket_->recv(frame, zmq::recv_flags::none)) break;
+        more = frame.more();
+        frames.emplace_back(std::move(frame));
+      }
+      if (frames.empty()) continue;
+      const zmq::message_t& payload = frames.back();
+      const auto* bytes = static_cast<const std::uint8_t*>(payload.data());
+      Reply reply = Reply::from_bytes(std::vector<std::uint8_t>(bytes, bytes + payload.size()));
+      // Replies to unreadable requests carry id 0: accept them for the request in flight.
+      if (reply.response() != nullptr && reply.response()->id() != id &&
+          reply.response()->id() != 0)
+        continue;
+      return reply;
+    }
+  } catch (const zmq::error_t& e) {
+    return Reply::failure(std::string("receive failed: ") + e.what());
+  }
+  return Reply::failure("no reply within " + std::to_string(timeout_ms_) + " ms");
+}
+
+Reply Client::info() {
+  builder_->Clear();
+  return call(pr::RequestBody::InfoRequest, pr::CreateInfoRequest(*builder_).Union());
+}
+
+Reply Client::tree() {
+  builder_->Clear();
+  return call(pr::RequestBody::TreeRequest, pr::CreateTreeRequest(*builder_).Union());
+}
+
+Reply Client::center(std::int32_t exemplar) {
+  builder_->Clear();
+  return call(pr::RequestBody::CenterViewRequest,
+              pr::CreateCenterViewRequest(*builder_, exemplar).Union());
+}
+
+Reply Client::region(const std::vector<std::int32_t>& nodes, std::uint32_t min_length,
+                     std::uint32_t limit) {
+  fb::FlatBufferBuilder& b = *builder_;
+  b.Clear();
+  const auto list = b.CreateVector(nodes);
+  return call(pr::RequestBody::RegionRequest,
+              pr::CreateRegionRequest(b, list, min_length, limit).Union());
+}
+
+namespace {
+
+fb::Offset<pr::KnnRequest> knn_request(fb::FlatBufferBuilder& b, pr::KnnQuery type,
+                                       fb::Offset<void> query, const KnnOptions& o) {
+  const auto nodes = o.region_nodes.empty() ? 0 : b.CreateVector(o.region_nodes);
+  const auto motions = o.motions.empty() ? 0 : b.CreateVectorOfStructs(o.motions);
+  return pr::CreateKnnRequest(b, type, query, o.k, o.scope, nodes, motions, o.min_gap);
+}
+
+}  // namespace
+
+Reply Client::knn_frame(pr::FrameRef frame, const KnnOptions& options) {
+  fb::FlatBufferBuilder& b = *builder_;
+  b.Clear();
+  const auto query = pr::CreateFrameQuery(b, &frame).Union();
+  return call(pr::RequestBody::KnnRequest,
+              knn_request(b, pr::KnnQuery::FrameQuery, query, options).Union());
+}
+
+Reply Client::knn_code(const std::vector<float>& code, const KnnOptions& options) {
+  fb::FlatBufferBuilder& b = *builder_;
+  b.Clear();
+  const auto query = pr::CreateCodeQuery(b, b.CreateVector(code)).Union();
+  return call(pr::RequestBody::KnnRequest,
+              knn_request(b, pr::KnnQuery::CodeQuery, query, options).Union());
+}
+
+Reply Client::knn_window(const std::vector<float>& positions, float fps,
+                         const KnnOptions& options) {
+  fb::FlatBufferBuilder& b = *builder_;
+  b.Clear();
+  const auto query = pr::CreateWindowQuery(b, b.CreateVector(positions), fps).Union();
+  return call(pr::RequestBody::KnnRequest,
+              knn_request(b, pr::KnnQuery::WindowQuery, query, options).Union());
+}
+
+namespace {
+
+fb::Offset<pr::ReclusterRequest> recluster_request(
+    fb::FlatBufferBuilder& b, fb::Offset<fb::Vector<const pr::FrameRef*>> motions,
+    fb::Offset<fb::Vector<std::int32_t>> nodes, const ReclusterOptions& o) {
+  pr::ReclusterRequestBuilder r(b);
+  r.add_motions(motions);
+  r.add_region_nodes(nodes);
+  r.add_min_length(o.min_length);
+  r.add_preference_factor(o.preference_factor);
+  if (o.preference) r.add_preference(*o.preference);
+  r.add_damping(o.damping);
+  r.add_max_iter(o.max_iter);
+  r.add_convergence_iter(o.convergence_iter);
+  return r.Finish();
+}
+
+}  // namespace
+
+Reply Client::recluster_motions(const std::vector<pr::FrameRef>& motions,
+                                const ReclusterOptions& options) {
+  fb::FlatBufferBuilder& b = *builder_;
+  b.Clear();
+  const auto list = b.CreateVectorOfStructs(motions);
+  return call(pr::RequestBody::ReclusterRequest, recluster_request(b, list, 0, options).Union());
+}
+
+Reply Client::recluster_region(const std::vector<std::int32_t>& nodes,
+                               const ReclusterOptions& options) {
+  fb::FlatBufferBuilder& b = *builder_;
+  b.Clear();
+  const auto list = b.CreateVector(nodes);
+  return call(pr::RequestBody::ReclusterRequest, recluster_request(b, 0, list, options).Union());
+}
+
+Reply Client::poses(const std::vector<pr::FrameRef>& frames) {
+  fb::FlatBufferBuilder& b = *builder_;
+  b.Clear();
+  const auto list = b.CreateVectorOfStructs(frames);
+  return call(pr::RequestBody::PosesRequest, pr::CreatePosesRequest(b, list).Union());
+}
+
+Reply Client::clip(std::uint32_t clip, std::uint32_t start, std::uint32_t count) {
+  builder_->Clear();
+  return call(pr::RequestBody::ClipRequest,
+              pr::CreateClipRequest(*builder_, clip, start, count).Union());
+}
+
+Reply Client::stats() {
+  builder_->Clear();
+  return call(pr::RequestBody::StatsRequest, pr::CreateStatsRequest(*builder_).Union());
+}
+
+}  // namespace posetree::client
