@@ -17,6 +17,7 @@ add_executable(posetree_tests
   bvh_reader_test.cpp
   encoder_codes_test.cpp
   encoder_dtw_test.cpp
+  encoder_eval_test.cpp
   encoder_gradient_test.cpp
   encoder_model_file_test.cpp
   encoder_training_test.cpp
@@ -32,13 +33,15 @@ add_executable(posetree_tests
   text_input_test.cpp
   tree_stage_test.cpp
 )
-target_link_libraries(posetree_tests PRIVATE posetree_test_main posetree_encoder_train)
+target_link_libraries(posetree_tests PRIVATE posetree_test_main posetree_encoder_train
+  posetree_encoder_eval)
 posetree_warnings(posetree_tests)
 catch_discover_tests(posetree_tests TEST_PREFIX "core/")
 
 # Tests over ../shared/data: each exits with 77 (ctest: skipped) when the folder is absent.
-add_executable(posetree_shared_tests shared_data_test.cpp)
-target_link_libraries(posetree_shared_tests PRIVATE posetree_test_main)
+add_executable(posetree_shared_tests shared_data_test.cpp shared_encoder_eval_test.cpp)
+target_link_libraries(posetree_shared_tests PRIVATE posetree_test_main posetree_encoder_train
+  posetree_encoder_eval)
 posetree_warnings(posetree_shared_tests)
 catch_discover_tests(posetree_shared_tests TEST_PREFIX "shared/" PROPERTIES SKIP_RETURN_CODE 77)
 

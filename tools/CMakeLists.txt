@@ -27,9 +27,16 @@ if(POSETREE_BUILD_BENCHMARKS)
   posetree_warnings(bench-encoder)
 endif()
 
+# The encoder's evaluation (held-out split, labels, Spearman, recall-precision), also for tests.
+add_library(posetree_encoder_eval STATIC encoder_eval.cpp)
+target_include_directories(posetree_encoder_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(posetree_encoder_eval PUBLIC posetree_encoder)
+posetree_warnings(posetree_encoder_eval)
+
 add_executable(posetree-eval posetree_eval.cpp eval_abstraction_command.cpp eval_tree_command.cpp
-  process_stats.cpp)
+  eval_encoder_command.cpp process_stats.cpp)
 target_link_libraries(posetree-eval PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(posetree-eval PRIVATE posetree_encoder_train posetree_encoder_eval)
 posetree_warnings(posetree-eval)
 
 # posetree: the command line over the daemon's client library.

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "eval_abstraction_command.h"
+#include "eval_encoder_command.h"
 #include "eval_tree_command.h"
 
 int main(int argc, char** argv) {
@@ -10,6 +11,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   posetree::add_eval_abstraction_command(app, exit_code);
   posetree::add_eval_tree_command(app, exit_code);
+  posetree::add_eval_encoder_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -1,0 +1,380 @@
+#include "eval_encoder_command.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "encoder_eval.h"
+#include "encoder_presets.h"
+#include "posetree/encoder/codes.h"
+#include "posetree/encoder/dtw.h"
+#include "posetree/encoder/model_file.h"
+#include "posetree/encoder/trainer.h"
+#include "process_stats.h"
+
+namespace posetree {
+namespace {
+
+using encoder_eval::Window;
+
+struct EvalEncoderArgs {
+  std::string cmu = "../shared/data/cmu";
+  int every = 5;
+  int windows = 737;
+  std::string preset = "default";
+  std::optional<int> epochs;
+  std::optional<int> hidden;
+  double beta = 1.0;
+  std::uint64_t seed = 1;
+  int threads = 2;
+  std::string model, model_beta0;
+  std::string save_model, save_model_beta0;
+  std::string training_poses, training_clips;
+  bool same_clip = false;
+  int timing_queries = 3;
+  bool json = false;
+};
+
+// Seed figures (section 4.3, Figures 23 and 24).
+constexpr double kSeedSpearman = 0.908;
+constexpr double kSeedPrecisionDtw = 0.8689;  // at recall 0.55
+constexpr double kSeedPrecisionEls = 0.8222;
+constexpr double kSeedPrecisionBeta0 = 0.7598;
+
+struct ModelInfo {
+  encoder::EncoderModel<float> model;
+  nlohmann::json info;
+};
+
+Result<ModelInfo> obtain_model(const EvalEncoderArgs& a, const PoseSet& train, double beta,
+                               const std::string& path, const std::string& save) {
+  ModelInfo m;
+  if (!path.empty()) {
+    Result<encoder::EncoderModel<float>> read = encoder::read_model(path);
+    if (!read) return read.error();
+    m.model = std::move(read.value());
+    m.info = {{"source", path}, {"hidden", m.model.config.hidden}};
+    return m;
+  }
+  encoder::TrainOptions o = encoder_preset(a.preset);
+  if (a.epochs) o.epochs = *a.epochs;
+  if (a.hidden) o.config.hidden = *a.hidden;
+  o.beta = beta;
+  o.seed = a.seed;
+  o.threads = a.threads;
+  std::fprintf(stderr, "training (beta %g): %lld frames of %zu takes, hidden %d, %d epochs\n", beta,
+               static_cast<long long>(train.frame_count()), train.clips.size(), o.config.hidden,
+               o.epochs);
+  const Stopwatch clock;
+  Result<encoder::EncoderModel<float>> trained = encoder::train_encoder(
+      train.poses.data(), train.frame_count(), clip_spans(train.clips), o,
+      [beta](const encoder::EpochReport& r) {
+        std::fprintf(stderr, "  beta %g epoch %d/%d: loss %.5f (reconstruction %.5f), %.1f s\n",
+                     beta, r.epoch, r.epochs, r.loss, r.reconstruction, r.seconds);
+      });
+  if (!trained) return trained.error();
+  m.model = std::move(trained.value());
+  m.info = {{"source", "trained"},
+            {"preset", a.preset},
+            {"hidden", o.config.hidden},
+            {"epochs", o.epochs},
+            {"beta", beta},
+            {"seed", o.seed},
+            {"threads", o.threads},
+            {"train_seconds", clock.seconds()}};
+  if (!save.empty()) {
+    Status written = encoder::write_model(save, m.model);
+    if (!written) return written.error();
+    m.info["saved"] = save;
+  }
+  return m;
+}
+
+struct Timing {
+  double dtw = 0, els = 0, els_index = 0;
+  int others = 0, queries = 0;
+};
+
+// Ranks query windows against the others by DTW (one thread, as the seed's fastDTW timing) and by
+// ELS: the query window encoded alone plus distances to the others' stored codes, then a sort.
+Result<Timing> time_ranking(const EvalEncoderArgs& a, const encoder::EncoderModel<float>& model,
+                            const PoseSet& set, const std::vector<float>& codes,
+                            const std::vector<Window>& windows) {
+  const int context = model.config.context;
+  const int frames = 2 * context + 1;
+  const int c = model.config.code_dim;
+  const int n = static_cast<int>(windows.size());
+  Timing t;
+  t.others = n - 1;
+  std::vector<std::pair<double, int>> order;
+  for (int k = 0; k < a.timing_queries && k < n; ++k) {
+    const int q = static_cast<int>(static_cast<long long>(k) * n / a.timing_queries);
+    const encoder::PoseWindow query{set.poses.data() + (windows[q].centre - context) * kPoseFloats,
+                                    frames};
+    Stopwatch dtw_clock;
+    order.clear();
+    for (int j = 0; j < n; ++j) {
+      if (j == q) continue;
+      const encoder::PoseWindow other{
+          set.poses.data() + (windows[j].centre - context) * kPoseFloats, frames};
+      order.push_back({encoder::dtw_distance(query, other, kPoseFloats), j});
+    }
+    std::sort(order.begin(), order.end());
+    t.dtw += dtw_clock.seconds();
+
+    Stopwatch els_clock;
+    Result<std::vector<float>> z = encoder_eval::encode_window(model, set, windows[q], context);
+    if (!z) return z.error();
+    Stopwatch index_clock;
+    order.clear();
+    for (int j = 0; j < n; ++j) {
+      if (j == q) continue;
+      const float* b = codes.data() + windows[j].centre * c;
+      double s = 0;
+      for (int i = 0; i < c; ++i) s += (z.value()[i] - b[i]) * (z.value()[i] - b[i]);
+      order.push_back({std::sqrt(s), j});
+    }
+    std::sort(order.begin(), order.end());
+    t.els_index += index_clock.seconds();
+    t.els += els_clock.seconds();
+    ++t.queries;
+  }
+  if (t.queries > 0) {
+    t.dtw /= t.queries;
+    t.els /= t.queries;
+    t.els_index /= t.queries;
+  }
+  return t;
+}
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "error: %s\n", message.c_str());
+  return 1;
+}
+
+std::vector<std::string> names_of(const std::vector<encoder_eval::Take>& takes) {
+  std::vector<std::string> out;
+  for (const encoder_eval::Take& t : takes) out.push_back(t.name);
+  return out;
+}
+
+double precision_at(const encoder_eval::RecallPrecision& rp, double recall) {
+  for (std::size_t i = 0; i < rp.recall.size(); ++i) {
+    if (std::abs(rp.recall[i] - recall) < 1e-9) return rp.precision[i];
+  }
+  return std::nan("");
+}
+
+int run(const EvalEncoderArgs& a) {
+  const Stopwatch clock;
+  Result<std::vector<encoder_eval::Take>> takes = encoder_eval::distinct_takes(a.cmu);
+  if (!takes) return fail(takes.error().message);
+  const encoder_eval::TakeSplit split = encoder_eval::split_takes(takes.value(), a.every);
+  if (split.held_out.empty() || split.train.empty()) {
+    return fail("--hold-out-every " + std::to_string(a.every) + " leaves no held-out or no " +
+                "training takes among " + std::to_string(takes.value().size()));
+  }
+  Result<std::map<std::string, std::vector<encoder_eval::ActionRange>>> actions =
+      encoder_eval::read_action_annotations(a.cmu + "/action-annotations-24fps.csv");
+  if (!actions) return fail(actions.error().message);
+  Result<std::map<std::string, std::string>> descriptions =
+      encoder_eval::read_description_categories(a.cmu + "/descriptions.csv");
+  if (!descriptions) return fail(descriptions.error().message);
+
+  std::fprintf(stderr, "importing %zu training and %zu held-out takes\n", split.train.size(),
+               split.held_out.size());
+  Result<PoseSet> train = encoder_eval::import_takes(split.train);
+  if (!train) return fail(train.error().message);
+  Result<PoseSet> held = encoder_eval::import_takes(split.held_out);
+  if (!held) return fail(held.error().message);
+  if (!a.training_poses.empty() || !a.training_clips.empty()) {
+    Status w = write_pose_set(train.value(), a.training_poses, a.training_clips);
+    if (!w) return fail(w.error().message);
+  }
+
+  Result<ModelInfo> els = obtain_model(a, train.value(), a.beta, a.model, a.save_model);
+  if (!els) return fail(els.error().message);
+  Result<ModelInfo> beta0 = obtain_model(a, train.value(), 0.0, a.model_beta0, a.save_model_beta0);
+  if (!beta0) return fail(beta0.error().message);
+  const int context = els.value().model.config.context;
+  if (beta0.value().model.config.context != context) {
+    return fail("the two models reconstruct windows of different lengths");
+  }
+
+  std::vector<Window> windows = encoder_eval::choose_windows(held.value(), a.windows, context);
+  if (windows.size() < 3) return fail("fewer than 3 windows fit in the held-out takes");
+  encoder_eval::label_windows(held.value(), actions.value(), descriptions.value(), windows);
+  std::map<std::string, int> label_counts;
+  for (const Window& w : windows) {
+    label_counts[w.labels.empty() ? "(none)" : w.labels.front()] += 1;
+  }
+  const int n = static_cast<int>(windows.size());
+
+  std::fprintf(stderr, "encoding the held-out takes; DTW over %d windows\n", n);
+  const std::vector<encoder::ClipSpan> spans = clip_spans(held.value().clips);
+  Result<std::vector<float>> codes =
+      encoder::encode_frames(els.value().model, held.value().poses.data(),
+                             held.value().frame_count(), kPoseFloats, spans, a.threads);
+  if (!codes) return fail(codes.error().message);
+  Result<std::vector<float>> codes0 =
+      encoder::encode_frames(beta0.value().model, held.value().poses.data(),
+                             held.value().frame_count(), kPoseFloats, spans, a.threads);
+  if (!codes0) return fail(codes0.error().message);
+  const Stopwatch dtw_clock;
+  Result<std::vector<double>> dtw =
+      encoder_eval::dtw_matrix(held.value(), windows, context, a.threads);
+  if (!dtw) return fail(dtw.error().message);
+  const double dtw_matrix_seconds = dtw_clock.seconds();
+  const std::vector<double> d_els =
+      encoder_eval::els_matrix(codes.value(), els.value().model.config.code_dim, windows);
+  const std::vector<double> d_els0 =
+      encoder_eval::els_matrix(codes0.value(), beta0.value().model.config.code_dim, windows);
+
+  const std::vector<double> u_dtw = encoder_eval::upper_triangle(dtw.value(), n);
+  const double rho = encoder_eval::spearman(encoder_eval::upper_triangle(d_els, n), u_dtw);
+  const double rho0 = encoder_eval::spearman(encoder_eval::upper_triangle(d_els0, n), u_dtw);
+
+  std::vector<double> levels;
+  for (int k = 1; k <= 20; ++k) levels.push_back(k * 0.05);
+  const encoder_eval::RecallPrecision rp_dtw =
+      encoder_eval::recall_precision(dtw.value(), windows, a.same_clip, levels);
+  const encoder_eval::RecallPrecision rp_els =
+      encoder_eval::recall_precision(d_els, windows, a.same_clip, levels);
+  const encoder_eval::RecallPrecision rp_els0 =
+      encoder_eval::recall_precision(d_els0, windows, a.same_clip, levels);
+
+  Result<Timing> timing = time_ranking(a, els.value().model, held.value(), codes.value(), windows);
+  if (!timing) return fail(timing.error().message);
+  const Timing& t = timing.value();
+
+  const auto curve = [](const encoder_eval::RecallPrecision& rp) {
+    return nlohmann::json{{"precision", rp.precision},
+                          {"mean_average_precision", rp.mean_average_precision}};
+  };
+  nlohmann::json out = {
+      {"split",
+       {{"rule", "distinct takes sorted by name; take k held out when k % " +
+                     std::to_string(a.every) + " == " + std::to_string(a.every - 1)},
+        {"train_takes", names_of(split.train)},
+        {"held_out_takes", names_of(split.held_out)},
+        {"train_frames", train.value().frame_count()},
+        {"held_out_frames", held.value().frame_count()}}},
+      {"windows", n},
+      {"window_frames", 2 * context + 1},
+      {"labels", label_counts},
+      {"models", {{"els", els.value().info}, {"els_beta0", beta0.value().info}}},
+      {"spearman",
+       {{"els_dtw", rho},
+        {"els_beta0_dtw", rho0},
+        {"pairs", u_dtw.size()},
+        {"seed", kSeedSpearman}}},
+      {"recall_precision",
+       {{"queries", rp_els.queries},
+        {"same_clip_candidates", a.same_clip},
+        {"recall", levels},
+        {"dtw", curve(rp_dtw)},
+        {"els", curve(rp_els)},
+        {"els_beta0", curve(rp_els0)},
+        {"seed_at_recall_0.55",
+         {{"dtw", kSeedPrecisionDtw},
+          {"els", kSeedPrecisionEls},
+          {"els_beta0", kSeedPrecisionBeta0}}}}},
+      {"ranking",
+       {{"others", t.others},
+        {"queries", t.queries},
+        {"dtw_seconds", t.dtw},
+        {"els_seconds", t.els},
+        {"els_seconds_codes_stored", t.els_index},
+        {"seed", {{"fastdtw_seconds", 14.7}, {"els_seconds_below", 0.1}}}}},
+      {"dtw_matrix_seconds", dtw_matrix_seconds},
+      {"seconds", clock.seconds()},
+      {"peak_rss_mib", peak_rss_mib()}};
+  if (a.json) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("split: %zu training takes (%lld frames), %zu held out (%lld frames): every %dth\n",
+              split.train.size(), static_cast<long long>(train.value().frame_count()),
+              split.held_out.size(), static_cast<long long>(held.value().frame_count()), a.every);
+  std::printf("held out:");
+  for (const std::string& s : names_of(split.held_out)) std::printf(" %s", s.c_str());
+  std::printf("\n%d windows of %d frames; labels:", n, 2 * context + 1);
+  for (const auto& [label, count] : label_counts) std::printf(" %s %d,", label.c_str(), count);
+  std::printf("\n\nSpearman vs DTW over %zu pairs: ELS %.3f, ELS beta=0 %.3f (seed: ELS %.3f)\n\n",
+              u_dtw.size(), rho, rho0, kSeedSpearman);
+  std::printf("recall-precision, %d queries (candidates %s):\n", rp_els.queries,
+              a.same_clip ? "all other windows" : "windows of other takes");
+  std::printf("%7s %7s %7s %9s\n", "recall", "DTW", "ELS", "ELS b=0");
+  for (std::size_t i = 1; i < levels.size(); i += 2) {
+    std::printf("%7.2f %7.3f %7.3f %9.3f\n", levels[i], rp_dtw.precision[i], rp_els.precision[i],
+                rp_els0.precision[i]);
+    if (std::abs(levels[i] - 0.5) < 1e-9) {
+      std::printf("%7.2f %7.3f %7.3f %9.3f   (seed: %.4f %.4f %.4f)\n", 0.55,
+                  precision_at(rp_dtw, 0.55), precision_at(rp_els, 0.55),
+                  precision_at(rp_els0, 0.55), kSeedPrecisionDtw, kSeedPrecisionEls,
+                  kSeedPrecisionBeta0);
+    }
+  }
+  std::printf("%7s %7.3f %7.3f %9.3f\n\n", "mAP", rp_dtw.mean_average_precision,
+              rp_els.mean_average_precision, rp_els0.mean_average_precision);
+  std::printf(
+      "rank one window against %d (mean of %d, one thread): DTW %.3f s, ELS %.5f s (window "
+      "encoded %.5f s + distances and sort %.6f s); seed: fastDTW 14.7 s, ELS < 0.1 s\n",
+      t.others, t.queries, t.dtw, t.els, t.els - t.els_index, t.els_index);
+  std::printf("total %.0f s, peak memory %.0f MiB\n", clock.seconds(), peak_rss_mib());
+  return 0;
+}
+
+}  // namespace
+
+void add_eval_encoder_command(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<EvalEncoderArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "encoder", "ELS vs DTW on held-out CMU takes: Spearman, recall-precision, ranking time");
+  cmd->add_option("--cmu", args->cmu, "CMU folder (asf-amc, bvh-daz, bvh-mb, the two CSVs)")
+      ->capture_default_str();
+  cmd->add_option("--hold-out-every", args->every, "Hold out every Nth distinct take")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
+  cmd->add_option("--windows", args->windows, "Motion windows drawn from the held-out takes")
+      ->check(CLI::Range(3, 20000))
+      ->capture_default_str();
+  cmd->add_option("--preset", args->preset, "Training preset (quick or default)")
+      ->check(CLI::IsMember({"quick", "default"}))
+      ->capture_default_str();
+  cmd->add_option("--epochs", args->epochs, "Training epochs (preset: 60 quick, 200)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--hidden", args->hidden, "LSTM units per direction (preset: 64 quick, 128)")
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--beta", args->beta, "Smoothness weight of the ELS model")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Training seed")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "Threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--model", args->model,
+                  "Use this model (trained on the training split) instead of training one");
+  cmd->add_option("--model-beta0", args->model_beta0, "Use this beta = 0 model likewise");
+  cmd->add_option("--save-model", args->save_model, "Write the trained ELS model here");
+  cmd->add_option("--save-model-beta0", args->save_model_beta0,
+                  "Write the trained beta = 0 model here");
+  cmd->add_option("--training-poses", args->training_poses,
+                  "Write the training split's poses (.npy) for posetree-build train");
+  cmd->add_option("--training-clips", args->training_clips,
+                  "Write the training split's clip table (.csv)");
+  cmd->add_flag("--same-clip", args->same_clip,
+                "Rank windows of the query's own take too (default: only other takes)");
+  cmd->add_option("--timing-queries", args->timing_queries, "Queries timed for the ranking")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "Print the results as JSON");
+  cmd->callback([args, &exit_code]() { exit_code = run(*args); });
+}
+
+}  // namespace posetree
