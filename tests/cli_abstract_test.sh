@@ -53,4 +53,41 @@ cp "$poses" "$tmp/nan.npy"
 printf '\x00\x00\xc0\x7f' | dd of="$tmp/nan.npy" bs=1 seek=$((header + 4 * (5 * 48 + 7))) \
   conv=notrunc status=none
 expect_error "nan.npy: frame 5, joint neck is not finite" --poses "$tmp/nan.npy"
+
+# Labels and exemplars are one pair: when the exemplars cannot be put in place (their path is a
+# folder, or in a missing folder), the labels written by the earlier run stay as they were, a
+# labels file that did not exist is not created, and no temporary or backup file is left behind.
+"$build" abstract --poses "$poses" --labels "$tmp/labels.npy" --exemplars "$tmp/exemplars.npy" \
+  2> /dev/null > /dev/null
+cp "$tmp/labels.npy" "$tmp/pair_labels.npy"
+cp "$tmp/exemplars.npy" "$tmp/pair_exemplars.npy"
+mkdir "$tmp/folder.npy"
+expect_pair_kept() {  # expect_pair_kept PATTERN EXEMPLARS_PATH
+  if "$build" abstract --poses "$poses" --preference -0.6153824329376221 \
+    --labels "$tmp/labels.npy" --exemplars "$2" > /dev/null 2> "$tmp/err.txt"; then
+    fail "accepted exemplars at $2"
+  fi
+  grep -q -- "$1" "$tmp/err.txt" || fail "message for exemplars at $2: $(cat "$tmp/err.txt")"
+  cmp -s "$tmp/labels.npy" "$tmp/pair_labels.npy" || fail "labels.npy replaced without $2"
+  cmp -s "$tmp/exemplars.npy" "$tmp/pair_exemplars.npy" || fail "exemplars.npy changed"
+  if ls "$tmp" | grep -q '\.\(tmp\|old\)\.'; then fail "left behind: $(ls "$tmp")"; fi
+}
+expect_pair_kept "folder.npy: .* (the files already replaced were put back)" \
+  "$tmp/folder.npy"
+expect_pair_kept "missing/exemplars.npy: cannot create temporary file" "$tmp/missing/exemplars.npy"
+if "$build" abstract --poses "$poses" --labels "$tmp/fresh.npy" --exemplars "$tmp/folder.npy" \
+  > /dev/null 2>&1; then
+  fail "accepted exemplars at a folder"
+fi
+[ ! -e "$tmp/fresh.npy" ] || fail "a failed run created fresh.npy"
+if "$build" abstract --poses "$poses" --labels "$tmp/same.npy" --exemplars "$tmp/same.npy" \
+  > /dev/null 2> "$tmp/err.txt"; then
+  fail "accepted the same file for both outputs"
+fi
+grep -q "name the same file" "$tmp/err.txt" || fail "same-file message: $(cat "$tmp/err.txt")"
+# A run that succeeds replaces both: 34 exemplars now.
+"$build" abstract --poses "$poses" --preference -0.6153824329376221 --labels "$tmp/labels.npy" \
+  --exemplars "$tmp/exemplars.npy" > /dev/null 2>&1
+grep -aq "'shape': (34,)" "$tmp/exemplars.npy" || fail "exemplars.npy not replaced"
+cmp -s "$tmp/labels.npy" "$tmp/pair_labels.npy" && fail "labels.npy not replaced"
 echo "cli abstract: all checks passed"

@@ -107,19 +107,17 @@ nlohmann::json summary_json(const ApResult& r, const AbstractArgs& a, std::int64
           {"exemplars", a.exemplars}};
 }
 
-// Both outputs are composed before either is written, so a failure leaves no mixed pair.
+// Labels and exemplars are replaced as one pair (write_files_atomically): a failed run leaves
+// both earlier files as they were, never a new labels.npy beside an old exemplars.npy.
 Status write_outputs(const ApResult& r, const AbstractArgs& a) {
   const auto n = static_cast<std::int64_t>(r.labels.size());
   const auto k = static_cast<std::int64_t>(r.exemplars.size());
   const std::string labels = encode_npy_i64({n}, r.labels.data());
   const std::string exemplars = encode_npy_i64({k}, r.exemplars.data());
-  if (!a.labels.empty()) {
-    if (Status ok = write_file_atomically(a.labels, labels); !ok) return ok;
-  }
-  if (!a.exemplars.empty()) {
-    if (Status ok = write_file_atomically(a.exemplars, exemplars); !ok) return ok;
-  }
-  return Ok{};
+  std::vector<std::pair<std::string, std::string_view>> files;
+  if (!a.labels.empty()) files.emplace_back(a.labels, labels);
+  if (!a.exemplars.empty()) files.emplace_back(a.exemplars, exemplars);
+  return write_files_atomically(files);
 }
 
 int fail(const std::string& message) {
@@ -137,6 +135,9 @@ int run_abstract(const AbstractArgs& a) {
   options.convergence_iter = a.convergence_iter;
   options.threads = a.threads;
   if (Status ok = validate_ap_options(options); !ok) return fail(ok.error().message);
+  if (!a.labels.empty() && a.labels == a.exemplars) {
+    return fail("--labels and --exemplars name the same file: " + a.labels);
+  }
   Result<NpyArray<float>> poses = read_poses(a.poses);
   if (!poses) return fail(poses.error().message);
   const std::int64_t n = poses.value().shape[0];
