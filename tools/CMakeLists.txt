@@ -25,6 +25,11 @@ if(POSETREE_BUILD_BENCHMARKS)
   add_executable(bench-encoder bench_encoder.cpp process_stats.cpp)
   target_link_libraries(bench-encoder PRIVATE posetree_encoder_train)
   posetree_warnings(bench-encoder)
+  # Dense and sparse AP beside scikit-learn (bench_ap_sklearn.py) on the same poses.
+  add_executable(bench-ap bench_ap.cpp process_stats.cpp)
+  target_link_libraries(bench-ap PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_definitions(bench-ap PRIVATE POSETREE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  posetree_warnings(bench-ap)
 endif()
 
 # The encoder's evaluation (held-out split, labels, Spearman, recall-precision), also for tests.

@@ -101,10 +101,18 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
   ApResult out;
   out.preference = preference;
   ApConvergence convergence(n, options);
+  // Iteration `it` is scikit-learn's responsibility then availability update; here the
+  // availability pass of `it` also does the responsibilities of it + 1 row by row (the same
+  // arithmetic, one pass less over the matrices). When `it` turns out to be the last, those extra
+  // responsibilities are never read: the labels depend on S and the exemplars alone.
+  std::vector<M> totals;
+  std::vector<char> is_exemplar;
+  update_responsibilities(m, options.damping, options.threads);
   for (int it = 0; it < options.max_iter; ++it) {
-    update_responsibilities(m, options.damping, options.threads);
-    update_availabilities(m, options.damping, options.threads);
-    const auto exemplar = [&](std::int64_t k) { return m.a[k * n + k] + m.r[k * n + k] > 0; };
+    column_totals(m, totals, options.threads);
+    update_availabilities_fused(m, totals, options.damping, it + 1 < options.max_iter, is_exemplar,
+                                options.threads);
+    const auto exemplar = [&](std::int64_t k) { return is_exemplar[k] != 0; };
     if (convergence.record(it, exemplar, out)) break;
   }
   const std::vector<std::int64_t> candidates = convergence.candidates();

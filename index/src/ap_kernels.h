@@ -19,9 +19,19 @@ struct ApMatrices {
 template <class S, class M>
 void update_responsibilities(ApMatrices<S, M>& m, double damping, int threads);
 
-// a <- damping * a + (1 - damping) * new availabilities, column blocks over threads.
+// The column totals of scikit-learn's availability step: t(k) = r(k,k) + sum over i != k of
+// max(r(i,k), 0), summed down the rows in order as numpy's axis-0 sum; column blocks over threads.
 template <class S, class M>
-void update_availabilities(ApMatrices<S, M>& m, double damping, int threads);
+void column_totals(const ApMatrices<S, M>& m, std::vector<M>& t, int threads);
+
+// One pass over the rows: a <- damping * a + (1 - damping) * new availabilities from the totals
+// `t`; exemplar[k] = a(k,k) + r(k,k) > 0 (the stopping test's state after this iteration); then,
+// when `next` is set, the next iteration's responsibilities of the same row while it is in cache.
+// The same arithmetic in the same order as the two separate updates, one pass less over the
+// matrices: 44 instead of 60 bytes of memory traffic a pair an iteration. Rows over threads.
+template <class S, class M>
+void update_availabilities_fused(ApMatrices<S, M>& m, const std::vector<M>& t, double damping,
+                                 bool next, std::vector<char>& exemplar, int threads);
 
 // scikit-learn's labelling: nearest candidate, then each cluster's best member becomes its
 // exemplar, then nearest exemplar again. Returns per point the index of its exemplar.
