@@ -78,5 +78,8 @@ add_test(NAME cli/tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tree_test.sh
 # posetree-build train and encode: outputs, resume, refusals.
 add_test(NAME cli/encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_encoder_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+# posetree-eval encoder on the bundled sample: the report, saved models, refusals.
+add_test(NAME cli/eval-encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval_encoder_test.sh
+         $<TARGET_FILE:posetree-eval> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli/index COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_index_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})

@@ -88,19 +88,16 @@ Result<std::vector<CsvRecord>> read_csv(const std::string& path) {
   return parse_csv(text.value(), path);
 }
 
-// The files with extension `ext` directly inside `dir`, or inside its subfolders when `nested`.
-std::vector<fs::path> files_with(const fs::path& dir, const std::string& ext, bool nested) {
+// The files with extension `ext` anywhere below `dir` (CMU's subject folders or a flat folder).
+std::vector<fs::path> files_with(const fs::path& dir, const std::string& ext) {
   std::vector<fs::path> out;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return out;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    if (nested && e.is_directory()) {
-      for (const fs::directory_entry& f : fs::directory_iterator(e.path(), ec)) {
-        if (f.is_regular_file() && f.path().extension() == ext) out.push_back(f.path());
-      }
-    } else if (!nested && e.is_regular_file() && e.path().extension() == ext) {
-      out.push_back(e.path());
-    }
+  for (fs::recursive_directory_iterator
+           it(dir, fs::directory_options::follow_directory_symlink, ec),
+       last;
+       !ec && it != last; it.increment(ec)) {
+    if (it->is_regular_file(ec) && it->path().extension() == ext) out.push_back(it->path());
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -112,12 +109,12 @@ Result<std::vector<Take>> distinct_takes(const std::string& cmu_dir) {
   const fs::path root(cmu_dir);
   std::vector<Take> takes;
   std::set<std::string> names;
-  for (const fs::path& p : files_with(root / "asf-amc", ".amc", true)) {
+  for (const fs::path& p : files_with(root / "asf-amc", ".amc")) {
     if (names.insert(p.stem().string()).second) takes.push_back({p.stem().string(), p.string(), 0});
   }
   if (takes.empty()) return Error{cmu_dir + ": no ASF/AMC trials in asf-amc/*/ (is it CMU data?)"};
-  std::vector<fs::path> bvh = files_with(root / "bvh-daz", ".bvh", true);
-  for (const fs::path& p : files_with(root / "bvh-mb", ".bvh", false)) bvh.push_back(p);
+  std::vector<fs::path> bvh = files_with(root / "bvh-daz", ".bvh");
+  for (const fs::path& p : files_with(root / "bvh-mb", ".bvh")) bvh.push_back(p);
   for (const fs::path& p : bvh) {
     if (names.insert(p.stem().string()).second) takes.push_back({p.stem().string(), p.string(), 1});
   }
