@@ -22,6 +22,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(cppzmq REQUIRED)
+find_package(spdlog REQUIRED)
 
 add_subdirectory(index)
 add_subdirectory(index/encoder)

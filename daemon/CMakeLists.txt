@@ -1,6 +1,4 @@
 # posetreed: the query logic (a library, tested without sockets), the server and the executable.
-find_package(cppzmq REQUIRED)
-find_package(spdlog REQUIRED)
 
 add_library(posetree_service
   src/knn_query.cpp

@@ -83,3 +83,23 @@ add_test(NAME cli/eval-encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval
          $<TARGET_FILE:posetree-eval> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli/index COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_index_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+
+# posetreed end to end over a tiny index that the fixture test builds first (about 10 s).
+set(POSETREE_DAEMON_TEST_INDEX ${CMAKE_CURRENT_BINARY_DIR}/daemon-test/tiny.ptree)
+add_test(NAME daemon/tiny-index
+         COMMAND $<TARGET_FILE:posetree-build> index
+                 ${PROJECT_SOURCE_DIR}/data/cmu/bvh-daz/07_01.bvh
+                 ${PROJECT_SOURCE_DIR}/data/cmu/bvh-daz/09_01.bvh
+                 ${PROJECT_SOURCE_DIR}/data/cmu/asf-amc/01/01_02.amc
+                 --preset quick --epochs 5 --out ${POSETREE_DAEMON_TEST_INDEX})
+set_tests_properties(daemon/tiny-index PROPERTIES FIXTURES_SETUP daemon_index)
+add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp)
+target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client
+                      posetree_encoder cppzmq)
+target_compile_definitions(posetree_daemon_tests PRIVATE
+  POSETREED_PATH="$<TARGET_FILE:posetreed>"
+  POSETREE_DAEMON_TEST_INDEX="${POSETREE_DAEMON_TEST_INDEX}")
+add_dependencies(posetree_daemon_tests posetreed)
+posetree_warnings(posetree_daemon_tests)
+catch_discover_tests(posetree_daemon_tests TEST_PREFIX "daemon/"
+                     PROPERTIES FIXTURES_REQUIRED daemon_index)

@@ -1,0 +1,29 @@
+// Starts posetreed as a child process for tests, and stops it.
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+
+namespace posetree::test {
+
+class DaemonProcess {
+ public:
+  // Starts `posetreed --index INDEX --bind tcp://127.0.0.1:*` and waits until it serves.
+  DaemonProcess(const std::string& index_path, const std::string& log_path);
+  ~DaemonProcess();
+  DaemonProcess(const DaemonProcess&) = delete;
+  DaemonProcess& operator=(const DaemonProcess&) = delete;
+
+  bool running() const { return !endpoint_.empty(); }
+  const std::string& endpoint() const { return endpoint_; }
+  void signal(int signo) const;
+  // Sends SIGTERM and returns the exit status (-1 when it did not exit within 10 s).
+  int stop();
+
+ private:
+  pid_t pid_ = -1;
+  std::string endpoint_;
+};
+
+}  // namespace posetree::test
