@@ -25,6 +25,10 @@ if(POSETREE_BUILD_BENCHMARKS)
   add_executable(bench-encoder bench_encoder.cpp process_stats.cpp)
   target_link_libraries(bench-encoder PRIVATE posetree_encoder_train)
   posetree_warnings(bench-encoder)
+  # posetree-build index per stage on the sample and the shared data; time to map and check.
+  add_executable(bench-index bench_index.cpp process_stats.cpp)
+  target_link_libraries(bench-index PRIVATE posetree_index nlohmann_json::nlohmann_json)
+  posetree_warnings(bench-index)
   # Dense and sparse AP beside scikit-learn (bench_ap_sklearn.py) on the same poses.
   add_executable(bench-ap bench_ap.cpp process_stats.cpp)
   target_link_libraries(bench-ap PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -48,14 +48,28 @@ std::string key(const std::string& parameters, const void* data, std::size_t siz
   return text;
 }
 
+// Each stage's wall time and peak resident memory (its own where /proc allows resetting the
+// high-water mark, else the process's so far), and the process's peak over all stages.
+struct StageLog {
+  nlohmann::json seconds, peak_mib;
+  double process_peak_mib = 0;
+  bool per_stage = true;
+};
+
 template <class F>
-auto timed(const char* stage, nlohmann::json& timings, F&& f) {
+auto timed(const char* stage, StageLog& log, F&& f) {
+  log.process_peak_mib = std::max(log.process_peak_mib, peak_rss_mib());
+  log.per_stage = log.per_stage && reset_peak_rss();
   const Stopwatch clock;
   std::fprintf(stderr, "[%s] ...\n", stage);
   auto result = f();
-  timings[stage] = clock.seconds();
-  std::fprintf(stderr, "[%s] %.2f s, peak memory %.0f MiB\n", stage, clock.seconds(),
-               peak_rss_mib());
+  const double seconds = clock.seconds();
+  const double stage_peak = log.per_stage ? peak_rss_since_reset_mib() : peak_rss_mib();
+  log.process_peak_mib = std::max({log.process_peak_mib, stage_peak, peak_rss_mib()});
+  log.seconds[stage] = seconds;
+  log.peak_mib[stage] = stage_peak;
+  std::fprintf(stderr, "[%s] %.2f s, peak memory %.0f MiB%s\n", stage, seconds, stage_peak,
+               log.per_stage ? "" : " (process so far)");
   return result;
 }
 
@@ -181,7 +195,8 @@ int run(const IndexArgs& a) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return fail(dir + ": cannot create the cache folder: " + ec.message());
-  nlohmann::json timings, cache_log;
+  StageLog timings;
+  nlohmann::json cache_log;
 
   ImportOptions io;
   io.target_fps = a.fps;
@@ -273,10 +288,12 @@ int run(const IndexArgs& a) {
                             {"clips", set.clips.size()},
                             {"exemplars", c.exemplars.size()},
                             {"ap", ap_method_name(sparse_k)},
-                            {"seconds", timings},
+                            {"seconds", timings.seconds},
+                            {"peak_rss_mib_per_stage", timings.peak_mib},
+                            {"peak_rss_per_stage", timings.per_stage ? "stage" : "process so far"},
                             {"cache", cache_log},
                             {"total_seconds", clock.seconds()},
-                            {"peak_rss_mib", peak_rss_mib()}};
+                            {"peak_rss_mib", std::max(timings.process_peak_mib, peak_rss_mib())}};
   if (a.json) {
     std::cout << summary.dump(2) << "\n";
   } else {
