@@ -103,3 +103,14 @@ add_dependencies(posetree_daemon_tests posetreed)
 posetree_warnings(posetree_daemon_tests)
 catch_discover_tests(posetree_daemon_tests TEST_PREFIX "daemon/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
+# No heap allocation per request on the hot paths once warm (counts global operator new).
+add_executable(posetree_daemon_allocation_test daemon_allocation_test.cpp)
+target_link_libraries(posetree_daemon_allocation_test PRIVATE posetree_service)
+posetree_warnings(posetree_daemon_allocation_test)
+# GCC cannot see that the replaced operator new pairs with the replaced delete.
+target_compile_options(posetree_daemon_allocation_test PRIVATE -Wno-mismatched-new-delete)
+target_link_options(posetree_daemon_allocation_test PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc
+                    -Wl,--wrap=realloc -Wl,--wrap=posix_memalign)
+add_test(NAME daemon/no-allocation-per-request
+         COMMAND posetree_daemon_allocation_test ${POSETREE_DAEMON_TEST_INDEX})
+set_tests_properties(daemon/no-allocation-per-request PROPERTIES FIXTURES_REQUIRED daemon_index)

@@ -53,3 +53,9 @@ add_executable(posetree posetree_cli.cpp)
 target_link_libraries(posetree PRIVATE posetree_client posetree_index CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 posetree_warnings(posetree)
+
+# posetree-bench: a load generator against a running posetreed (not a test).
+add_executable(posetree-bench posetree_bench.cpp)
+target_link_libraries(posetree-bench PRIVATE posetree_client CLI11::CLI11
+                      nlohmann_json::nlohmann_json Threads::Threads)
+posetree_warnings(posetree-bench)

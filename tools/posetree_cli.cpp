@@ -421,12 +421,17 @@ int run_stats(Client& client, const Common& common) {
                     {"p99_us", r->p99_us()},
                     {"p999_us", r->p999_us()}});
   if (common.json) {
-    print({{"uptime_s", s->uptime_s()}, {"reloads", s->reloads()}, {"requests", rows}});
+    print({{"uptime_s", s->uptime_s()},
+           {"reloads", s->reloads()},
+           {"rss_kib", s->rss_kib()},
+           {"peak_rss_kib", s->peak_rss_kib()},
+           {"requests", rows}});
     return 0;
   }
-  std::printf("up %.1f s, %llu reloads\n  %-10s %8s %7s %9s %9s %9s\n", s->uptime_s(),
-              static_cast<unsigned long long>(s->reloads()), "type", "served", "errors", "p50 us",
-              "p99 us", "p99.9 us");
+  std::printf(
+      "up %.1f s, %llu reloads, memory %.1f MiB (peak %.1f MiB)\n  %-10s %8s %7s %9s %9s %9s\n",
+      s->uptime_s(), static_cast<unsigned long long>(s->reloads()), s->rss_kib() / 1024.0,
+      s->peak_rss_kib() / 1024.0, "type", "served", "errors", "p50 us", "p99 us", "p99.9 us");
   for (const json& r : rows)
     std::printf("  %-10s %8llu %7llu %9.1f %9.1f %9.1f\n", r["type"].get<std::string>().c_str(),
                 r["served"].get<unsigned long long>(), r["errors"].get<unsigned long long>(),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdarg>
 #include <cstdio>
+#include <cstring>
 
 #include "handlers.h"
 
@@ -159,6 +160,23 @@ Outcome handle_clip(const ServedIndex& index, const pr::ClipRequest& request, co
               pr::CreateClipResponse(b, request.clip(), request.start(), clip.fps, positions));
 }
 
+// A "Vm...:  1234 kB" line of /proc/self/status, in KiB (0 where unreadable).
+std::uint64_t proc_status_kib(const char* key) {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) return 0;
+  char line[256];
+  unsigned long long value = 0;
+  const std::size_t key_length = std::strlen(key);
+  while (std::fgets(line, sizeof line, f)) {
+    if (std::strncmp(line, key, key_length) == 0) {
+      std::sscanf(line + key_length, ": %llu", &value);
+      break;
+    }
+  }
+  std::fclose(f);
+  return value;
+}
+
 Outcome handle_stats(const RequestStats& stats, Workspace& ws) {
   fb::FlatBufferBuilder& b = ws.builder;
   fb::Offset<pr::RequestStats> rows[kRequestTypes];
@@ -169,7 +187,8 @@ Outcome handle_stats(const RequestStats& stats, Workspace& ws) {
   }
   const auto list = b.CreateVector(rows, kRequestTypes);
   return done(pr::ResponseBody::StatsResponse,
-              pr::CreateStatsResponse(b, stats.uptime_s(), list, stats.reloads()));
+              pr::CreateStatsResponse(b, stats.uptime_s(), list, stats.reloads(),
+                                      proc_status_kib("VmRSS"), proc_status_kib("VmHWM")));
 }
 
 Outcome dispatch(const ServedIndex& index, const pr::Request& request, const Limits& limits,
