@@ -27,6 +27,7 @@ add_library(posetree_index
   src/quartet_maxcut.cpp
   src/quartets.cpp
   src/pose_similarity.cpp
+  src/pose_vp_tree.cpp
   src/raw_clip.cpp
   src/resampler.cpp
   src/rotation.cpp
@@ -43,4 +44,4 @@ target_link_libraries(posetree_index PUBLIC Eigen3::Eigen)
 posetree_warnings(posetree_index)
 # AP must round exactly as numpy does, so no fused multiply-adds even under -march=native.
 set_source_files_properties(src/ap_kernels.cpp src/affinity_propagation.cpp src/pose_similarity.cpp
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+                            src/pose_vp_tree.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

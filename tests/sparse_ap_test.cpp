@@ -5,6 +5,7 @@
 #include <random>
 
 #include "posetree/cluster_agreement.h"
+#include "posetree/motion_importer.h"
 #include "posetree/npy.h"
 #include "posetree/pose_similarity.h"
 #include "posetree/similarity_graph.h"
@@ -127,4 +128,63 @@ TEST_CASE("sparse AP: thread counts, degenerate and bad inputs", "[sparse]") {
   wrong.damping = 2;
   CHECK_THAT(abstract_poses_sparse(poses.data(), count(poses), 8, wrong).error().message,
              Contains("damping must be in [0.5, 1)"));
+}
+
+TEST_CASE("the vantage-point tree's graph equals the brute-force graph on real poses", "[sparse]") {
+  // 01_01 and 01_02 of the bundled sample: about 2000 frames of real motion.
+  Result<ImportReport> report = import_motions({test::source_path("data/cmu/asf-amc/01/01_01.amc"),
+                                                test::source_path("data/cmu/asf-amc/01/01_02.amc")},
+                                               ImportOptions{});
+  REQUIRE(report.ok());
+  std::vector<float> poses = report.value().poses.poses;
+  const std::vector<float> fixture = fixture_poses();
+  poses.insert(poses.end(), fixture.begin(), fixture.end());
+  // Exact copies, so that equal distances must resolve by index as the scan resolves them.
+  poses.insert(poses.end(), fixture.begin(), fixture.begin() + 40 * kPoseFloats);
+  poses.insert(poses.end(), fixture.begin(), fixture.begin() + 40 * kPoseFloats);
+  const std::int64_t n = count(poses);
+  INFO("n = " << n);
+  REQUIRE(n > 1000);
+  for (int k : {1, 8, 64}) {
+    INFO("k = " << k);
+    const SimilarityGraph tree = knn_similarity_graph(poses.data(), n, k, 2);
+    const SimilarityGraph scan = knn_similarity_graph_brute_force(poses.data(), n, k, 2);
+    CHECK(tree.row_begin == scan.row_begin);
+    CHECK(tree.column == scan.column);
+    CHECK(tree.similarity == scan.similarity);
+  }
+  // Random poses (no structure for the tree to use), all-equal poses, and k beyond n.
+  const std::vector<float> noise = random_poses(300, 11);
+  CHECK(knn_similarity_graph(noise.data(), 300, 12, 3).column ==
+        knn_similarity_graph_brute_force(noise.data(), 300, 12, 1).column);
+  std::vector<float> same;
+  for (int i = 0; i < 50; ++i)
+    same.insert(same.end(), fixture.begin(), fixture.begin() + kPoseFloats);
+  CHECK(knn_similarity_graph(same.data(), 50, 5, 2).column ==
+        knn_similarity_graph_brute_force(same.data(), 50, 5, 2).column);
+  CHECK(knn_similarity_graph(same.data(), 6, 10, 2).column ==
+        knn_similarity_graph_brute_force(same.data(), 6, 10, 2).column);
+}
+
+TEST_CASE("the sampled median brackets the exact one", "[sparse]") {
+  const std::vector<float> poses = fixture_poses();
+  const std::int64_t n = count(poses);
+  const double exact = exact_median_similarity(poses.data(), n, 2);
+  const MedianEstimate full = median_similarity(poses.data(), n, 2);
+  CHECK(full.exact);
+  CHECK(full.median == exact);
+  CHECK(full.pairs == n * (n - 1) / 2);
+  const MedianEstimate sampled = median_similarity(poses.data(), n, 2, 1000, 20000);
+  CHECK_FALSE(sampled.exact);
+  CHECK(sampled.pairs == 20000);
+  CHECK(sampled.low <= exact);
+  CHECK(exact <= sampled.high);
+  CHECK(sampled.low <= sampled.median);
+  CHECK(sampled.median <= sampled.high);
+  // The same draw for any thread count.
+  CHECK(median_similarity(poses.data(), n, 1, 1000, 20000).median == sampled.median);
+  // All poses equal: every similarity is -0.
+  std::vector<float> same;
+  for (int i = 0; i < 30; ++i) same.insert(same.end(), poses.begin(), poses.begin() + kPoseFloats);
+  CHECK(exact_median_similarity(same.data(), 30, 2) == 0.0);
 }

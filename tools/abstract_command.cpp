@@ -160,9 +160,10 @@ int run_abstract(const AbstractArgs& a) {
     }
   };
   const float* data = poses.value().data.data();
-  Result<ApResult> result = m.sparse_k > 0
-                                ? abstract_poses_sparse(data, n, m.sparse_k, options, a.poses)
-                                : abstract_poses(data, n, options, a.poses);
+  MedianEstimate median;
+  Result<ApResult> result =
+      m.sparse_k > 0 ? abstract_poses_sparse(data, n, m.sparse_k, options, a.poses, &median)
+                     : abstract_poses(data, n, options, a.poses);
   if (!result) return fail(result.error().message);
   const ApResult& r = result.value();
   if (r.exemplars.empty()) {
@@ -170,11 +171,25 @@ int run_abstract(const AbstractArgs& a) {
                 " iterations; try a larger --max-iter or --damping");
   }
   if (Status ok = write_outputs(r, a); !ok) return fail(ok.error().message);
+  if (m.sparse_k > 0 && std::isnan(a.preference) && !median.exact) {
+    std::fprintf(stderr,
+                 "note: the median similarity %.6f is that of %lld sampled pairs (99.9 %% interval "
+                 "for all pairs: %.6f to %.6f)\n",
+                 median.median, static_cast<long long>(median.pairs), median.low, median.high);
+  }
   if (!r.converged) {
     std::fprintf(stderr, "warning: AP did not converge in %d iterations\n", r.iterations);
   }
   if (a.json) {
-    std::cout << summary_json(r, a, n, m, clock.seconds()).dump(2) << "\n";
+    nlohmann::json j = summary_json(r, a, n, m, clock.seconds());
+    if (m.sparse_k > 0 && std::isnan(a.preference)) {
+      j["median"] = {{"value", median.median},
+                     {"exact", median.exact},
+                     {"pairs", median.pairs},
+                     {"low", median.low},
+                     {"high", median.high}};
+    }
+    std::cout << j.dump(2) << "\n";
   } else {
     std::printf("abstracted %lld poses into %zu exemplars: %d iterations (%s), %.2f s, %.0f MiB\n",
                 static_cast<long long>(n), r.exemplars.size(), r.iterations,

@@ -198,7 +198,8 @@ json sparse_run(const Args& a, const std::vector<float>& poses, std::int64_t n,
   posetree::ApOptions o = options_of(a);
   IterationClock iterations;
   o.progress = [&](const posetree::ApProgress& p) { iterations.tick(p.iteration); };
-  o.preference = a.delta * posetree::exact_median_similarity(poses.data(), n, a.threads);
+  const posetree::MedianEstimate median = posetree::median_similarity(poses.data(), n, a.threads);
+  o.preference = a.delta * median.median;
   const double median_s = total.seconds();
   const posetree::SimilarityGraph g =
       posetree::knn_similarity_graph(poses.data(), n, a.sparse_k, a.threads);
@@ -213,6 +214,8 @@ json sparse_run(const Args& a, const std::vector<float>& poses, std::int64_t n,
   }
   json j = result_json(r.value());
   j.update({{"median_s", median_s},
+            {"median_exact", median.exact},
+            {"median_pairs", median.pairs},
             {"graph_s", graph_s},
             {"edges", g.column.size()},
             {"ap_s", ap_s},

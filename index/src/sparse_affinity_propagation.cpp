@@ -7,6 +7,7 @@
 #include "parallel_blocks.h"
 #include "posetree/numpy_random.h"
 #include "posetree/pose_similarity.h"
+#include "posetree/pose_vp_tree.h"
 #include "posetree/skeleton16.h"
 
 namespace posetree {
@@ -96,15 +97,32 @@ std::size_t nearest(const float* poses, std::int64_t i, const std::vector<std::i
   return best;
 }
 
+// Per point, the index into `ex` of its most similar exemplar (first on ties); exemplars map to
+// themselves. Beyond 64 exemplars through a vantage-point tree over them, which finds
+// the same one: it orders by (distance, position in ex).
 std::vector<std::int64_t> assign(const float* poses, std::int64_t n,
                                  const std::vector<std::int64_t>& ex, double preference,
                                  int threads) {
   std::vector<std::int64_t> c(static_cast<std::size_t>(n));
-  parallel_blocks(n, threads, [&](std::int64_t begin, std::int64_t end) {
-    for (std::int64_t i = begin; i < end; ++i) {
-      c[i] = static_cast<std::int64_t>(nearest(poses, i, ex, preference));
+  if (ex.size() > 64) {
+    std::vector<float> ex_poses;
+    ex_poses.reserve(ex.size() * kPoseFloats);
+    for (std::int64_t e : ex) {
+      ex_poses.insert(ex_poses.end(), poses + e * kPoseFloats, poses + (e + 1) * kPoseFloats);
     }
-  });
+    const PoseVpTree tree(ex_poses.data(), static_cast<std::int64_t>(ex.size()));
+    parallel_blocks(n, threads, [&](std::int64_t begin, std::int64_t end) {
+      for (std::int64_t i = begin; i < end; ++i) {
+        c[i] = tree.nearest(poses + i * kPoseFloats, 1).front().second;
+      }
+    });
+  } else {
+    parallel_blocks(n, threads, [&](std::int64_t begin, std::int64_t end) {
+      for (std::int64_t i = begin; i < end; ++i) {
+        c[i] = static_cast<std::int64_t>(nearest(poses, i, ex, preference));
+      }
+    });
+  }
   for (std::size_t q = 0; q < ex.size(); ++q) c[ex[q]] = static_cast<std::int64_t>(q);
   return c;
 }
@@ -195,12 +213,17 @@ Result<ApResult> sparse_affinity_propagation(const float* poses, const Similarit
 }
 
 Result<ApResult> abstract_poses_sparse(const float* poses, std::int64_t n, int k,
-                                       const ApOptions& options, const std::string& source) {
+                                       const ApOptions& options, const std::string& source,
+                                       MedianEstimate* median) {
   if (Status ok = validate_ap_options(options); !ok) return ok.error();
   if (k < 1) return Error{"sparse: k must be at least 1, got " + std::to_string(k)};
   if (Status ok = check_poses(poses, n, source); !ok) return ok.error();
   ApOptions o = options;
-  if (!o.preference) o.preference = o.delta * exact_median_similarity(poses, n, o.threads);
+  if (!o.preference) {
+    const MedianEstimate m = median_similarity(poses, n, o.threads);
+    if (median) *median = m;
+    o.preference = o.delta * m.median;
+  }
   if (n == 1) {
     ApResult single;
     single.labels = single.exemplars = {0};

@@ -16,11 +16,35 @@ struct SimilarityGraph {
 };
 
 // Edge (i, j) when j is among i's k most similar poses or i among j's (ties: lower index first).
-// Brute force over all pairs, rows over threads: O(n^2) time, O(n k) memory.
+// Exact, through a vantage-point tree (pose_vp_tree.h): about n log n distance evaluations to
+// build and, on motion capture, a small share of n per query. Rows over threads; O(n k) memory.
 SimilarityGraph knn_similarity_graph(const float* poses, std::int64_t n, int k, int threads);
 
+// The same graph by a scan of all pairs, O(n^2): the reference the tree is tested against.
+SimilarityGraph knn_similarity_graph_brute_force(const float* poses, std::int64_t n, int k,
+                                                 int threads);
+
 // The median over all pairs i < j of pose_similarity, exactly as off_diagonal_median computes it
-// on the dense matrix: a histogram pass finds the middle values' bins, a second pass collects them.
+// on the dense matrix: two passes over all pairs (a radix selection on the distances' bits), no
+// n x n matrix. O(n^2) time: about a minute at n = 26k on two cores.
 double exact_median_similarity(const float* poses, std::int64_t n, int threads);
+
+// The preference's median where the exact one would take too long.
+struct MedianEstimate {
+  double median = 0;
+  bool exact = true;
+  std::int64_t pairs = 0;  // pairs it was taken over
+  // A distribution-free 99.9 % confidence interval for the median of all pairs (order statistics
+  // of the sample, ranks m/2 -+ 3.29 sqrt(m)/2); low == high == median when exact.
+  double low = 0, high = 0;
+};
+
+// Exact (exact_median_similarity) while n(n-1)/2 <= max_exact_pairs; beyond, the exact median
+// of `sample_pairs` pairs (i, j), i != j, drawn uniformly with a fixed seed (the same for any
+// thread count): its rank in all pairs is off by about 0.5/sqrt(sample_pairs) of the pairs (1.2e-4
+// for the default 2^24), and `low`/`high` bound the true median.
+MedianEstimate median_similarity(const float* poses, std::int64_t n, int threads,
+                                 std::int64_t max_exact_pairs = std::int64_t{1} << 29,
+                                 std::int64_t sample_pairs = std::int64_t{1} << 24);
 
 }  // namespace posetree

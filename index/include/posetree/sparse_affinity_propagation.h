@@ -17,9 +17,12 @@ namespace posetree {
 Result<ApResult> sparse_affinity_propagation(const float* poses, const SimilarityGraph& graph,
                                              const ApOptions& options);
 
-// Checks the poses, builds the k-nearest-neighbour graph and the exact median, runs sparse AP.
+// Checks the poses, takes the median (median_similarity: exact up to 2^29 pairs, n of about
+// 32k, else over 2^24 sampled pairs), builds the k-nearest-neighbour graph (a vantage-point
+// tree, exact), runs sparse AP. `median`, when given, receives how the median was taken.
 Result<ApResult> abstract_poses_sparse(const float* poses, std::int64_t n, int k,
                                        const ApOptions& options,
-                                       const std::string& source = "poses");
+                                       const std::string& source = "poses",
+                                       MedianEstimate* median = nullptr);
 
 }  // namespace posetree
