@@ -42,12 +42,20 @@ void clear_marks(Workspace& ws) {
 
 void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace& ws) {
   ws.run_ids.clear();
-  for (const std::int32_t e : ws.marked_list) {
-    for (std::int64_t r = index.runs_begin(e); r < index.runs_end(e); ++r) ws.run_ids.push_back(r);
-  }
+  std::int64_t marked_runs = 0;
+  for (const std::int32_t e : ws.marked_list) marked_runs += index.runs_end(e) - index.runs_begin(e);
   const std::vector<ClusterRun>& runs = index.runs();
-  std::sort(ws.run_ids.begin(), ws.run_ids.end(),
-            [&](std::int64_t a, std::int64_t b) { return runs[a].start < runs[b].start; });
+  if (marked_runs * 8 > static_cast<std::int64_t>(runs.size())) {
+    // A large region: one pass over all runs in frame order beats sorting its own.
+    for (const std::int64_t r : index.runs_in_frame_order())
+      if (ws.marked[runs[r].exemplar]) ws.run_ids.push_back(r);
+  } else {
+    for (const std::int32_t e : ws.marked_list) {
+      for (std::int64_t r = index.runs_begin(e); r < index.runs_end(e); ++r) ws.run_ids.push_back(r);
+    }
+    std::sort(ws.run_ids.begin(), ws.run_ids.end(),
+              [&](std::int64_t a, std::int64_t b) { return runs[a].start < runs[b].start; });
+  }
   ws.spans.clear();
   const auto flush = [&](const FrameSpan& span) {
     if (span.end - span.start >= static_cast<std::int64_t>(min_length)) ws.spans.push_back(span);

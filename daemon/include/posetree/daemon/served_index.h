@@ -53,6 +53,8 @@ class ServedIndex {
   const std::vector<ClusterRun>& runs() const { return runs_; }
   std::int64_t runs_begin(std::int32_t exemplar) const { return run_offsets_[exemplar]; }
   std::int64_t runs_end(std::int32_t exemplar) const { return run_offsets_[exemplar + 1]; }
+  // The same runs in frame order (indices into runs()), for regions too large to sort.
+  const std::vector<std::int64_t>& runs_in_frame_order() const { return runs_in_frame_order_; }
 
   // The encoder, when the index has one; window_frames() is its window (2 * context + 1).
   const encoder::EncoderModel<float>* encoder() const { return encoder_ ? &*encoder_ : nullptr; }
@@ -72,6 +74,7 @@ class ServedIndex {
   std::vector<float> layout_;
   std::vector<ClusterRun> runs_;
   std::vector<std::int64_t> run_offsets_;
+  std::vector<std::int64_t> runs_in_frame_order_;
   std::optional<encoder::EncoderModel<float>> encoder_;
 };
 
