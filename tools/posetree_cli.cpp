@@ -180,9 +180,14 @@ int run_center(Client& client, const Common& common, int exemplar) {
            {"ring_sizes", ring}});
     return 0;
   }
-  std::printf("center view of exemplar %d: exemplars per ring (edge count)\n", view->exemplar());
-  for (std::size_t d = 1; d < ring.size(); ++d)
-    if (ring[d] > 0) std::printf("  %3zu edges: %d\n", d, ring[d]);
+  std::printf("center view of exemplar %d: exemplars per ring, as edges:count\n", view->exemplar());
+  int shown = 0;
+  for (std::size_t d = 1; d < ring.size(); ++d) {
+    if (ring[d] == 0) continue;
+    std::printf("%s%zu:%d", shown % 12 == 0 ? (shown ? "\n  " : "  ") : "  ", d, ring[d]);
+    ++shown;
+  }
+  std::printf("\n");
   return 0;
 }
 
