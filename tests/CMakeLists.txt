@@ -64,6 +64,12 @@ if(POSETREE_FUZZ)
   target_link_options(fuzz_index_reader PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_index_reader PRIVATE posetree_index)
   posetree_warnings(fuzz_index_reader)
+  add_executable(fuzz_daemon_requests fuzz_daemon_requests.cpp)
+  target_compile_options(fuzz_daemon_requests PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_daemon_requests PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_daemon_requests PRIVATE posetree_service)
+  target_compile_definitions(fuzz_daemon_requests PRIVATE POSETREE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  posetree_warnings(fuzz_daemon_requests)
 endif()
 
 # A short fuzzing run of every reader of untrusted bytes, in a clang build of its own.

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets with clang (ASan + UBSan) and runs each briefly from seed inputs.
+# Builds the libFuzzer targets (motion readers, index reader, daemon requests) with clang (ASan +
+# UBSan) and runs each briefly from seed inputs.
 set -euo pipefail
 src=$1
 build=$2
@@ -7,15 +8,16 @@ clang=$3
 seconds=${POSETREE_FUZZ_SECONDS:-20}
 cmake -S "$src" -B "$build" -DCMAKE_CXX_COMPILER="$clang" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPOSETREE_FUZZ=ON -DPOSETREE_BUILD_TESTS=ON > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
-cmake --build "$build" -j2 --target fuzz_motion_readers fuzz_index_reader > "$build.build.log" 2>&1 || { tail -50 "$build.build.log"; exit 1; }
+cmake --build "$build" -j2 --target fuzz_motion_readers fuzz_index_reader fuzz_daemon_requests > "$build.build.log" 2>&1 || { tail -50 "$build.build.log"; exit 1; }
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
-mkdir -p "$corpus/motion" "$corpus/index"
+mkdir -p "$corpus/motion" "$corpus/index" "$corpus/requests"
 cp "$src/tests/fixtures/mixamo_tiny.bvh" "$corpus/motion/"
 head -c 20000 "$src/data/cmu/bvh-daz/09_01.bvh" > "$corpus/motion/daz_head.bvh"
 printf '\x00' > "$corpus/index/valid"
 printf '\x02\x00\x50\x01' > "$corpus/index/edit"
-for target in fuzz_motion_readers:motion fuzz_index_reader:index; do
+for t in 0 1 2 3 4 5 6 7 8 9; do printf "\\x00\\x0$t" > "$corpus/requests/type$t"; done
+for target in fuzz_motion_readers:motion fuzz_index_reader:index fuzz_daemon_requests:requests; do
   exe=${target%%:*}
   dir=${target##*:}
   echo "fuzzing $exe for $seconds s"

@@ -1,0 +1,137 @@
+// libFuzzer target: the daemon's request handler must answer any bytes without crashing. Odd first
+// bytes are sent as they are (the verifier's side); even ones build a well-formed request of a
+// type and field values drawn from the bytes (the handlers' bounds and argument checks).
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "posetree/daemon/query_handler.h"
+
+namespace {
+
+namespace pr = posetree::protocol;
+namespace fb = flatbuffers;
+
+// Reads values from the fuzzer's bytes, zero once they run out.
+struct Bytes {
+  const std::uint8_t* data;
+  std::size_t size;
+  std::size_t at = 0;
+  template <class T>
+  T next() {
+    T v{};
+    if (at + sizeof(T) <= size) std::memcpy(&v, data + at, sizeof(T));
+    at += sizeof(T);
+    return v;
+  }
+  std::uint32_t small(std::uint32_t bound) { return next<std::uint16_t>() % bound; }
+};
+
+const posetree::daemon::ServedIndex& served() {
+  static const std::shared_ptr<const posetree::daemon::ServedIndex> index = [] {
+    auto loaded = posetree::daemon::ServedIndex::load(POSETREE_SOURCE_DIR
+                                                      "/tests/fixtures/golden-v1.ptree");
+    if (!loaded) std::abort();
+    return loaded.value();
+  }();
+  return *index;
+}
+
+fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type) {
+  const auto ints = [&](std::uint32_t n) {
+    std::vector<std::int32_t> v;
+    for (std::uint32_t i = 0; i < n; ++i) v.push_back(in.next<std::int32_t>() % 64);
+    return b.CreateVector(v);
+  };
+  const auto frames = [&](std::uint32_t n) {
+    std::vector<pr::FrameRef> v;
+    for (std::uint32_t i = 0; i < n; ++i)
+      v.emplace_back(in.next<std::uint8_t>() % 3, in.next<std::uint16_t>() % 64);
+    return b.CreateVectorOfStructs(v);
+  };
+  const auto floats = [&](std::uint32_t n) {
+    std::vector<float> v;
+    for (std::uint32_t i = 0; i < n; ++i) v.push_back(in.next<float>());
+    return b.CreateVector(v);
+  };
+  switch (type) {
+    case pr::RequestBody::CenterViewRequest:
+      return pr::CreateCenterViewRequest(b, in.next<std::int32_t>() % 64).Union();
+    case pr::RequestBody::RegionRequest:
+      return pr::CreateRegionRequest(b, ints(in.small(8)), in.next<std::uint8_t>(),
+                                     in.next<std::uint16_t>())
+          .Union();
+    case pr::RequestBody::KnnRequest: {
+      const auto kind = static_cast<pr::KnnQuery>(in.next<std::uint8_t>() % 4);
+      fb::Offset<void> query;
+      if (kind == pr::KnnQuery::FrameQuery) {
+        const pr::FrameRef f(in.next<std::uint8_t>() % 3, in.next<std::uint16_t>() % 64);
+        query = pr::CreateFrameQuery(b, &f).Union();
+      } else if (kind == pr::KnnQuery::CodeQuery) {
+        query = pr::CreateCodeQuery(b, floats(in.next<std::uint8_t>() % 2 ? 128 : in.small(200)))
+                    .Union();
+      } else if (kind == pr::KnnQuery::WindowQuery) {
+        query = pr::CreateWindowQuery(b, floats(48 * in.small(70) + in.small(2)),
+                                      in.next<std::uint8_t>() % 2 ? 30.0f : in.next<float>())
+                    .Union();
+      }
+      const std::uint32_t k = in.small(40);
+      const auto scope = static_cast<pr::Scope>(in.next<std::uint8_t>() % 4);
+      const auto nodes = ints(in.small(4));
+      const auto motions = frames(in.small(6));
+      return pr::CreateKnnRequest(b, kind, query, k, scope, nodes, motions,
+                                  in.next<std::int8_t>())
+          .Union();
+    }
+    case pr::RequestBody::ReclusterRequest: {
+      const auto motions = frames(in.small(12));
+      const auto nodes = ints(in.small(3));
+      const std::uint8_t flags = in.next<std::uint8_t>();
+      pr::ReclusterRequestBuilder r(b);
+      r.add_motions(motions);
+      r.add_region_nodes(nodes);
+      r.add_min_length(in.small(8));
+      if (flags & 1) r.add_preference_factor(in.next<double>());
+      if (flags & 2) r.add_preference(in.next<double>());
+      if (flags & 4) r.add_damping(in.next<double>());
+      r.add_max_iter(in.small(300));
+      r.add_convergence_iter(in.small(30));
+      return r.Finish().Union();
+    }
+    case pr::RequestBody::PosesRequest:
+      return pr::CreatePosesRequest(b, frames(in.small(8))).Union();
+    case pr::RequestBody::ClipRequest:
+      return pr::CreateClipRequest(b, in.small(3), in.small(64), in.next<std::uint32_t>()).Union();
+    case pr::RequestBody::TreeRequest:
+      return pr::CreateTreeRequest(b).Union();
+    case pr::RequestBody::StatsRequest:
+      return pr::CreateStatsRequest(b).Union();
+    default:
+      return pr::CreateInfoRequest(b).Union();
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static posetree::daemon::Workspace ws;
+  static posetree::daemon::RequestStats stats;
+  const posetree::daemon::Limits limits;
+  if (size == 0) return 0;
+  if (data[0] & 1) {
+    (void)posetree::daemon::handle_request(served(), data + 1, size - 1, limits, stats, ws);
+    return 0;
+  }
+  Bytes in{data + 1, size - 1};
+  const auto type = static_cast<pr::RequestBody>(in.next<std::uint8_t>() % 11);
+  fb::FlatBufferBuilder b;
+  const fb::Offset<void> payload = body(b, in, type);
+  b.Finish(pr::CreateRequest(b, 1, 1, type, payload), pr::kRequestIdentifier);
+  const auto handled =
+      posetree::daemon::handle_request(served(), b.GetBufferPointer(), b.GetSize(), limits, stats, ws);
+  if (handled.size == 0) std::abort();  // every request gets a reply
+  return 0;
+}
