@@ -215,11 +215,28 @@ TEST_CASE("daemon regions hold exactly the frames of their exemplars' clusters")
   REQUIRE(longer.ok());
   for (const pr::Segment* s : *longer.body<pr::RegionResponse>()->segments())
     CHECK(s->end() - s->start() >= 5);
-  // The whole tree is the whole library.
+  // The whole tree is the whole library; nodes that nest or repeat count once (100,000 of them
+  // cost one pass over the leaves, not 100,000).
   const Reply all = client.region({root});
   REQUIRE(all.ok());
   CHECK(all.body<pr::RegionResponse>()->total_frames() ==
         static_cast<std::uint64_t>(d.view.frame_count()));
+  std::vector<int> nested(100000, root);
+  nested[7] = inner;
+  nested[99] = 3;
+  const Reply repeated = client.region(nested);
+  REQUIRE(repeated.ok());
+  CHECK(repeated.body<pr::RegionResponse>()->total_frames() ==
+        static_cast<std::uint64_t>(d.view.frame_count()));
+  CHECK(repeated.body<pr::RegionResponse>()->exemplars()->size() ==
+        static_cast<std::uint32_t>(d.view.exemplar_count()));
+  const Reply pair = client.region({inner, 3, inner});
+  REQUIRE(pair.ok());
+  std::set<int> expected_pair = below;
+  expected_pair.insert(3);
+  const auto* pe = pair.body<pr::RegionResponse>()->exemplars();
+  CHECK(std::set<int>(pe->begin(), pe->end()) == expected_pair);
+  CHECK(pe->size() == expected_pair.size());
 }
 
 TEST_CASE("daemon KNN equals a brute-force ranking, by frame, code and window") {

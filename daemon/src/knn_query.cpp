@@ -123,8 +123,9 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
   };
   // Each accepted result rules out at most 2 (gap - 1) others of its clip, so the best
   // k (2 gap - 1) candidates always hold the greedy answer over all of them.
-  const std::size_t span = gap > 1 ? static_cast<std::size_t>(2 * gap - 1) : 1;
-  const std::size_t pool = std::min(m, static_cast<std::size_t>(k) * span);
+  const std::uint64_t span = gap > 1 ? 2 * static_cast<std::uint64_t>(gap) - 1 : 1;
+  const std::size_t pool =
+      static_cast<std::size_t>(std::min<std::uint64_t>(m, static_cast<std::uint64_t>(k) * span));
   std::nth_element(ws.order.begin(), ws.order.begin() + static_cast<std::ptrdiff_t>(pool),
                    ws.order.end(), closer);
   std::sort(ws.order.begin(), ws.order.begin() + static_cast<std::ptrdiff_t>(pool), closer);

@@ -15,22 +15,28 @@ bool mark_region(const ServedIndex& index, const fb::Vector<std::int32_t>* nodes
                    nodes->size(), limits.max_list);
     return false;
   }
+  // Each node is a slice of the leaf order; slices of a tree nest or are disjoint, so sorting
+  // them and marking each leaf once keeps a request of many nested nodes linear in the leaves.
+  ws.slices.clear();
   for (std::uint32_t i = 0; i < nodes->size(); ++i) {
     const std::int32_t node = nodes->Get(i);
     if (node < 0 || node >= index.node_count()) {
-      clear_marks(ws);
       failure =
           fail(ws, pr::StatusCode::OutOfRange, "region: nodes[%u] = %d is not a tree node (0..%d)",
                i, node, index.node_count() - 1);
       return false;
     }
-    const std::vector<std::int32_t>& leaves = index.leaf_order();
-    for (std::int32_t p = index.leaf_begin(node); p < index.leaf_end(node); ++p) {
-      const std::int32_t leaf = leaves[p];
-      if (ws.marked[leaf]) continue;
-      ws.marked[leaf] = 1;
-      ws.marked_list.push_back(leaf);
+    ws.slices.emplace_back(index.leaf_begin(node), index.leaf_end(node));
+  }
+  std::sort(ws.slices.begin(), ws.slices.end());
+  const std::vector<std::int32_t>& leaves = index.leaf_order();
+  std::int32_t covered = 0;
+  for (const auto& [begin, end] : ws.slices) {
+    for (std::int32_t p = std::max(begin, covered); p < end; ++p) {
+      ws.marked[leaves[p]] = 1;
+      ws.marked_list.push_back(leaves[p]);
     }
+    covered = std::max(covered, end);
   }
   return true;
 }
@@ -43,7 +49,8 @@ void clear_marks(Workspace& ws) {
 void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace& ws) {
   ws.run_ids.clear();
   std::int64_t marked_runs = 0;
-  for (const std::int32_t e : ws.marked_list) marked_runs += index.runs_end(e) - index.runs_begin(e);
+  for (const std::int32_t e : ws.marked_list)
+    marked_runs += index.runs_end(e) - index.runs_begin(e);
   const std::vector<ClusterRun>& runs = index.runs();
   if (marked_runs * 8 > static_cast<std::int64_t>(runs.size())) {
     // A large region: one pass over all runs in frame order beats sorting its own.
@@ -51,7 +58,8 @@ void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace
       if (ws.marked[runs[r].exemplar]) ws.run_ids.push_back(r);
   } else {
     for (const std::int32_t e : ws.marked_list) {
-      for (std::int64_t r = index.runs_begin(e); r < index.runs_end(e); ++r) ws.run_ids.push_back(r);
+      for (std::int64_t r = index.runs_begin(e); r < index.runs_end(e); ++r)
+        ws.run_ids.push_back(r);
     }
     std::sort(ws.run_ids.begin(), ws.run_ids.end(),
               [&](std::int64_t a, std::int64_t b) { return runs[a].start < runs[b].start; });

@@ -94,7 +94,8 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::load(const std::string& 
   for (std::size_t e = 1; e < s->run_offsets_.size(); ++e)
     s->run_offsets_[e] += s->run_offsets_[e - 1];
   s->runs_in_frame_order_.resize(s->runs_.size());
-  for (std::size_t r = 0; r < s->runs_.size(); ++r) s->runs_in_frame_order_[r] = static_cast<std::int64_t>(r);
+  for (std::size_t r = 0; r < s->runs_.size(); ++r)
+    s->runs_in_frame_order_[r] = static_cast<std::int64_t>(r);
   std::sort(s->runs_in_frame_order_.begin(), s->runs_in_frame_order_.end(),
             [&](std::int64_t a, std::int64_t b) { return s->runs_[a].start < s->runs_[b].start; });
 

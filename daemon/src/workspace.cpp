@@ -8,6 +8,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   const auto frames = static_cast<std::size_t>(index.frame_count());
   const std::size_t window = limits.max_window_frames;
   marked.assign(static_cast<std::size_t>(index.exemplar_count()), 0);
+  slices.reserve(limits.max_list);
   marked_list.clear();
   marked_list.reserve(static_cast<std::size_t>(index.exemplar_count()));
   run_ids.reserve(index.runs().size());

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <flatbuffers/flatbuffers.h>
@@ -27,10 +28,11 @@ struct Workspace {
   flatbuffers::FlatBufferBuilder builder{1 << 20};
   char message[512] = {};
   // Region
-  std::vector<std::uint8_t> marked;       // per exemplar
-  std::vector<std::int32_t> marked_list;  // the marked exemplars
-  std::vector<std::int64_t> run_ids;      // cluster runs of the marked exemplars
-  std::vector<FrameSpan> spans;           // merged segments
+  std::vector<std::pair<std::int32_t, std::int32_t>> slices;  // leaf-order slices of the nodes
+  std::vector<std::uint8_t> marked;                           // per exemplar
+  std::vector<std::int32_t> marked_list;                      // the marked exemplars
+  std::vector<std::int64_t> run_ids;  // cluster runs of the marked exemplars
+  std::vector<FrameSpan> spans;       // merged segments
   // Knn
   std::vector<std::int32_t> candidates;  // library frames
   std::vector<float> distances;          // squared, per candidate
