@@ -455,6 +455,16 @@ TEST_CASE("daemon refuses hostile requests with errors and keeps serving") {
   k0.k = 1000000;
   CHECK(client.knn_frame(pr::FrameRef(0, 0), k0).status() == pr::StatusCode::InvalidArgument);
   posetree::client::KnnOptions ok;
+  // A huge min_gap: at most one result per clip, no overflow.
+  posetree::client::KnnOptions far;
+  far.k = 50;
+  far.min_gap = 2147483647;
+  const Reply one_per_clip = client.knn_frame(pr::FrameRef(0, 0), far);
+  REQUIRE(one_per_clip.ok());
+  std::set<std::uint32_t> clips_seen;
+  for (const pr::Match* m : *one_per_clip.body<pr::KnnResponse>()->matches())
+    CHECK(clips_seen.insert(m->clip()).second);
+  CHECK(clips_seen.size() == client.info().body<pr::InfoResponse>()->clips()->size());
   CHECK(client.knn_frame(pr::FrameRef(99, 0), ok).status() == pr::StatusCode::OutOfRange);
   CHECK(client.knn_frame(pr::FrameRef(0, 1u << 30), ok).status() == pr::StatusCode::OutOfRange);
   std::vector<float> nan_code(posetree::kCodeDimension, 0.0f);
