@@ -1,14 +1,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Core>
-
 #include "handlers.h"
 
 namespace posetree::daemon::detail {
 namespace {
-
-using Code = Eigen::Matrix<float, kCodeDimension, 1>;
 
 // The query's code into ws.query_code.
 bool resolve_query(const ServedIndex& index, const pr::KnnRequest& request, const Limits& limits,
@@ -94,6 +90,31 @@ bool collect_candidates(const ServedIndex& index, const pr::KnnRequest& request,
   return false;
 }
 
+// Squared distance of two codes: 8 running sums, so the compiler vectorizes it without
+// -ffast-math; an AVX2 build of the same loop is taken where the CPU has it.
+template <int kLanes>
+float squared_distance_lanes(const float* __restrict a, const float* __restrict b) {
+  float sum[kLanes] = {};
+  for (int d = 0; d < kCodeDimension; d += kLanes) {
+    for (int j = 0; j < kLanes; ++j) {
+      const float x = a[d + j] - b[d + j];
+      sum[j] += x * x;
+    }
+  }
+  float total = 0;
+  for (int j = 0; j < kLanes; ++j) total += sum[j];
+  return total;
+}
+
+__attribute__((target("avx2"))) float squared_distance_avx2(const float* a, const float* b) {
+  return squared_distance_lanes<8>(a, b);
+}
+
+float squared_distance(const float* a, const float* b) {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2 ? squared_distance_avx2(a, b) : squared_distance_lanes<8>(a, b);
+}
+
 }  // namespace
 
 Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, const Limits& limits,
@@ -108,44 +129,46 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
   if (!resolve_query(index, request, limits, ws, failure)) return failure;
   if (!collect_candidates(index, request, limits, ws, failure)) return failure;
 
-  const Eigen::Map<const Code> query(ws.query_code.data());
   const std::size_t m = ws.candidates.size();
-  ws.distances.resize(m);
-  ws.order.resize(m);
-  for (std::size_t i = 0; i < m; ++i) {
-    const Eigen::Map<const Code> code(index.view().code(ws.candidates[i]));
-    ws.distances[i] = (code - query).squaredNorm();
-    ws.order[i] = static_cast<std::int32_t>(i);
-  }
-  const auto closer = [&](std::int32_t a, std::int32_t b) {
-    return ws.distances[a] < ws.distances[b] ||
-           (ws.distances[a] == ws.distances[b] && ws.candidates[a] < ws.candidates[b]);
-  };
-  // Each accepted result rules out at most 2 (gap - 1) others of its clip, so the best
-  // k (2 gap - 1) candidates always hold the greedy answer over all of them.
-  const std::uint64_t span = gap > 1 ? 2 * static_cast<std::uint64_t>(gap) - 1 : 1;
-  const std::size_t pool =
+  ws.scored.resize(m);
+  for (std::size_t i = 0; i < m; ++i)
+    ws.scored[i] = {squared_distance(index.view().code(ws.candidates[i]), ws.query_code.data()),
+                    ws.candidates[i]};
+  // Greedy selection over the candidates nearest first. Each accepted result rules out at most
+  // 2 (gap - 1) others of its clip, so the nearest k (2 gap - 1) always hold the greedy answer over
+  // all of them (a prefix of the order yields a prefix of the greedy); only repeated candidates
+  // can need more, and then the pool doubles. A heap hands the pool out nearest first.
+  const int apart_by = std::max(gap, 1);
+  const auto farther = [](const Workspace::Scored& a, const Workspace::Scored& b) { return b < a; };
+  const std::uint64_t span = 2 * static_cast<std::uint64_t>(apart_by) - 1;
+  std::size_t pool =
       static_cast<std::size_t>(std::min<std::uint64_t>(m, static_cast<std::uint64_t>(k) * span));
-  std::nth_element(ws.order.begin(), ws.order.begin() + static_cast<std::ptrdiff_t>(pool),
-                   ws.order.end(), closer);
-  std::sort(ws.order.begin(), ws.order.begin() + static_cast<std::ptrdiff_t>(pool), closer);
-
-  ws.matches.clear();
-  ws.match_frames.clear();
-  for (std::size_t p = 0; p < pool && ws.matches.size() < k; ++p) {
-    const std::int32_t i = ws.order[p];
-    const std::int32_t frame = ws.candidates[i];
-    const std::int32_t clip = index.clip_of(frame);
-    bool apart = true;
-    for (std::size_t j = 0; j < ws.matches.size() && apart; ++j) {
-      apart = ws.matches[j].clip() != static_cast<std::uint32_t>(clip) ||
-              std::abs(ws.match_frames[j] - frame) >= std::max(gap, 1);
+  for (;;) {
+    std::nth_element(ws.scored.begin(), ws.scored.begin() + static_cast<std::ptrdiff_t>(pool),
+                     ws.scored.end());
+    auto heap_end = ws.scored.begin() + static_cast<std::ptrdiff_t>(pool);
+    std::make_heap(ws.scored.begin(), heap_end, farther);
+    ws.matches.clear();
+    ws.match_frames.clear();
+    while (heap_end != ws.scored.begin() && ws.matches.size() < k) {
+      std::pop_heap(ws.scored.begin(), heap_end, farther);
+      --heap_end;
+      const Workspace::Scored best = *heap_end;
+      const std::int32_t frame = best.frame;
+      const std::int32_t clip = index.clip_of_frame(frame);
+      bool apart = true;
+      for (std::size_t j = 0; j < ws.matches.size() && apart; ++j) {
+        apart = ws.matches[j].clip() != static_cast<std::uint32_t>(clip) ||
+                std::abs(ws.match_frames[j] - frame) >= apart_by;
+      }
+      if (!apart) continue;
+      ws.matches.emplace_back(static_cast<std::uint32_t>(clip),
+                              static_cast<std::uint32_t>(frame - index.first_frame(clip)),
+                              std::sqrt(best.distance));
+      ws.match_frames.push_back(frame);
     }
-    if (!apart) continue;
-    ws.matches.emplace_back(static_cast<std::uint32_t>(clip),
-                            static_cast<std::uint32_t>(frame - index.first_frame(clip)),
-                            std::sqrt(ws.distances[i]));
-    ws.match_frames.push_back(frame);
+    if (ws.matches.size() == k || pool == m) break;
+    pool = std::min(m, 2 * pool);
   }
   fb::FlatBufferBuilder& b = ws.builder;
   const auto matches = b.CreateVectorOfStructs(ws.matches.data(), ws.matches.size());

@@ -1,6 +1,7 @@
 #include "posetree/daemon/served_index.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <nlohmann/json.hpp>
 
@@ -98,6 +99,12 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::load(const std::string& 
     s->runs_in_frame_order_[r] = static_cast<std::int64_t>(r);
   std::sort(s->runs_in_frame_order_.begin(), s->runs_in_frame_order_.end(),
             [&](std::int64_t a, std::int64_t b) { return s->runs_[a].start < s->runs_[b].start; });
+
+  s->frame_clip_.resize(static_cast<std::size_t>(v.frame_count()));
+  for (std::int32_t c = 0; c < static_cast<std::int32_t>(v.clips().size()); ++c) {
+    const ClipView& clip = v.clips()[c];
+    std::fill_n(s->frame_clip_.begin() + clip.first_frame, clip.frame_count, c);
+  }
 
   if (!v.encoder().empty()) {
     Result<encoder::EncoderModel<float>> model =

@@ -14,8 +14,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   run_ids.reserve(index.runs().size());
   spans.reserve(index.runs().size());
   candidates.reserve(frames);
-  distances.reserve(frames);
-  order.reserve(frames);
+  scored.reserve(frames);
   matches.reserve(limits.max_k);
   match_frames.reserve(limits.max_k);
   query_code.assign(kCodeDimension, 0.0f);

@@ -35,8 +35,14 @@ struct Workspace {
   std::vector<FrameSpan> spans;       // merged segments
   // Knn
   std::vector<std::int32_t> candidates;  // library frames
-  std::vector<float> distances;          // squared, per candidate
-  std::vector<std::int32_t> order;       // candidate positions, best first
+  struct Scored {
+    float distance;  // squared
+    std::int32_t frame;
+    bool operator<(const Scored& o) const {
+      return distance < o.distance || (distance == o.distance && frame < o.frame);
+    }
+  };
+  std::vector<Scored> scored;  // per candidate
   std::vector<protocol::Match> matches;
   std::vector<std::int32_t> match_frames;  // library frames of the matches
   std::vector<float> query_code;

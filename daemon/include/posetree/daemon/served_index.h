@@ -38,6 +38,8 @@ class ServedIndex {
 
   // The clip that holds library frame `frame` (binary search over the clip table).
   std::int32_t clip_of(std::int64_t frame) const;
+  // The same from a table (4 bytes a frame), for loops over many frames.
+  std::int32_t clip_of_frame(std::int64_t frame) const { return frame_clip_[frame]; }
   std::int64_t first_frame(std::int32_t clip) const { return view_.clips()[clip].first_frame; }
 
   // The tree hangs from `root()` for regions: an inner node stands for the leaves below it.
@@ -76,6 +78,7 @@ class ServedIndex {
   std::vector<std::int64_t> run_offsets_;
   std::vector<std::int64_t> runs_in_frame_order_;
   std::optional<encoder::EncoderModel<float>> encoder_;
+  std::vector<std::int32_t> frame_clip_;
 };
 
 }  // namespace posetree::daemon
