@@ -25,6 +25,13 @@ grep -aq "'shape': (216,)" "$tmp/exemplars.npy" || fail "exemplars.npy header"
 grep -q "abstracted 346 poses into 34 exemplars: 23 iterations (converged)" "$tmp/text.txt" ||
   fail "text summary: $(cat "$tmp/text.txt")"
 
+# Sparse AP says what each stage before the iterations took.
+"$build" abstract --poses "$poses" --sparse 16 --labels "$tmp/sparse.npy" > /dev/null \
+  2> "$tmp/stages.txt"
+grep -q "median similarity -0.*(exact, all 59685 pairs)" "$tmp/stages.txt" ||
+  fail "stages: $(cat "$tmp/stages.txt")"
+grep -q "neighbour graph: [0-9]* edges" "$tmp/stages.txt" || fail "stages: $(cat "$tmp/stages.txt")"
+
 # Bad parameters and bad files fail with a message naming the field or file; outputs stay whole.
 cp "$tmp/labels.npy" "$tmp/before.npy"
 expect_error() {  # expect_error PATTERN ARGS...: the command fails and stderr matches PATTERN

@@ -153,6 +153,7 @@ int run_abstract(const AbstractArgs& a) {
                  static_cast<long long>(n), gib(dense_ap_bytes(n, m.messages)),
                  m.messages == ApMessages::kDouble ? "double" : "float");
   }
+  options.stage = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   options.progress = [](const ApProgress& p) {
     if (p.iteration % 10 == 0) {
       std::fprintf(stderr, "iteration %d: %lld exemplars, %lld changes\n", p.iteration,

@@ -1,6 +1,7 @@
 #include "posetree/sparse_affinity_propagation.h"
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 
 #include "ap_convergence.h"
@@ -219,10 +220,19 @@ Result<ApResult> abstract_poses_sparse(const float* poses, std::int64_t n, int k
   if (k < 1) return Error{"sparse: k must be at least 1, got " + std::to_string(k)};
   if (Status ok = check_poses(poses, n, source); !ok) return ok.error();
   ApOptions o = options;
+  const auto started = std::chrono::steady_clock::now();
+  const auto seconds = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
   if (!o.preference) {
     const MedianEstimate m = median_similarity(poses, n, o.threads);
     if (median) *median = m;
     o.preference = o.delta * m.median;
+    if (o.stage) {
+      o.stage("median similarity " + std::to_string(m.median) + " (" +
+              (m.exact ? "exact, all " : "sampled, ") + std::to_string(m.pairs) + " pairs) after " +
+              std::to_string(seconds()) + " s");
+    }
   }
   if (n == 1) {
     ApResult single;
@@ -231,7 +241,12 @@ Result<ApResult> abstract_poses_sparse(const float* poses, std::int64_t n, int k
     single.preference = *o.preference;
     return single;
   }
-  return sparse_affinity_propagation(poses, knn_similarity_graph(poses, n, k, o.threads), o);
+  const SimilarityGraph graph = knn_similarity_graph(poses, n, k, o.threads);
+  if (o.stage) {
+    o.stage("neighbour graph: " + std::to_string(graph.column.size()) + " edges after " +
+            std::to_string(seconds()) + " s");
+  }
+  return sparse_affinity_propagation(poses, graph, o);
 }
 
 }  // namespace posetree

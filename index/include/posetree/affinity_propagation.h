@@ -36,6 +36,9 @@ struct ApOptions {
   bool sklearn_noise = true;
   std::uint32_t noise_seed = 0;
   std::function<void(const ApProgress&)> progress;  // called after every iteration when set
+  // Called with one line after each stage of a long run before the iterations (sparse AP: the
+  // median, the neighbour graph), when set.
+  std::function<void(const std::string&)> stage;
 };
 
 // The clustering: every point's exemplar, itself a point.
