@@ -131,7 +131,7 @@ TEST_CASE("sparse AP: thread counts, degenerate and bad inputs", "[sparse]") {
 }
 
 TEST_CASE("the vantage-point tree's graph equals the brute-force graph on real poses", "[sparse]") {
-  // 01_01 and 01_02 of the bundled sample: about 2000 frames of real motion.
+  // 01_01 and 01_02 of the bundled sample: 1775 frames of real motion.
   Result<ImportReport> report = import_motions({test::source_path("data/cmu/asf-amc/01/01_01.amc"),
                                                 test::source_path("data/cmu/asf-amc/01/01_02.amc")},
                                                ImportOptions{});
