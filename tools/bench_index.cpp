@@ -198,7 +198,8 @@ Result<Built> build(const std::string& tool, const std::string& work, const std:
 }
 
 struct Opening {
-  double cold_s = 0, warm_s = 0, in_process_s = 0;  // warm: the median of the runs
+  double cold_s = 0, warm_s = 0;       // warm: the median of the runs
+  double map_check_s = 0, view_s = 0;  // in process, medians of the warm runs
   bool cold_measured = false;
 };
 
@@ -213,19 +214,26 @@ Result<Opening> time_open(const std::string& self, const std::string& index, boo
   if (!cold) return cold.error();
   if (cold.value().status != 0) return Error{index + ": the index did not open: " + slurp(out)};
   o.cold_s = cold.value().seconds;
-  std::vector<double> warm, inside;
+  std::vector<double> warm, map_check, view;
   for (int r = 0; r < runs; ++r) {
     Result<Child> c = spawn(argv, out, err);
     if (!c) return c.error();
     if (c.value().status != 0) return Error{index + ": the index did not open: " + slurp(out)};
     warm.push_back(c.value().seconds);
     const nlohmann::json j = nlohmann::json::parse(slurp(out), nullptr, false);
-    if (!j.is_discarded()) inside.push_back(j.value("map_check_s", 0.0) + j.value("view_s", 0.0));
+    if (!j.is_discarded()) {
+      map_check.push_back(j.value("map_check_s", 0.0));
+      view.push_back(j.value("view_s", 0.0));
+    }
   }
   std::sort(warm.begin(), warm.end());
-  std::sort(inside.begin(), inside.end());
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
   o.warm_s = warm[warm.size() / 2];
-  o.in_process_s = inside.empty() ? 0 : inside[inside.size() / 2];
+  o.map_check_s = median(map_check);
+  o.view_s = median(view);
   return o;
 }
 
@@ -307,8 +315,8 @@ int run(int argc, char** argv) {
       " runs; cold: page cache of the file dropped first)\n\n",
       runs);
   std::printf(
-      "| data set | file MiB | cheap open, cold s | cheap open, warm s | in process s |"
-      " deep verify, cold s | deep verify, warm s | in process s | final loss |\n");
+      "| data set | file MiB | cheap open, cold s | cheap open, warm s | in process: map + view s |"
+      " deep verify, cold s | deep verify, warm s | in process: map + view s | final loss |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
   for (const Built& b : built) {
     Result<Opening> cheap = time_open(self, b.index, false, runs, work);
@@ -322,10 +330,11 @@ int run(int argc, char** argv) {
       std::snprintf(text, sizeof text, o.cold_measured ? "%.4f" : "%.4f (not evicted)", o.cold_s);
       return std::string(text);
     };
-    std::printf("| %s | %.1f | %s | %.4f | %.4f | %s | %.4f | %.4f | %s |\n", b.name.c_str(),
-                static_cast<double>(fs::file_size(b.index)) / (1 << 20),
-                cold(cheap.value()).c_str(), cheap.value().warm_s, cheap.value().in_process_s,
-                cold(deep.value()).c_str(), deep.value().warm_s, deep.value().in_process_s,
+    std::printf("| %s | %.1f | %s | %.4f | %.4f + %.4f | %s | %.4f | %.4f + %.4f | %s |\n",
+                b.name.c_str(), static_cast<double>(fs::file_size(b.index)) / (1 << 20),
+                cold(cheap.value()).c_str(), cheap.value().warm_s, cheap.value().map_check_s,
+                cheap.value().view_s, cold(deep.value()).c_str(), deep.value().warm_s,
+                deep.value().map_check_s, deep.value().view_s,
                 b.final_loss.empty() ? "-" : b.final_loss.c_str());
   }
   return 0;
