@@ -16,7 +16,7 @@ trap 'kill $daemon 2>/dev/null || true; wait $daemon 2>/dev/null || true; rm -rf
 for _ in $(seq 300); do [ -s "$work/endpoint" ] && break; sleep 0.1; done
 [ -s "$work/endpoint" ] || { cat "$work/posetreed.log"; exit 1; }
 endpoint=$(cat "$work/endpoint")
-"$build/tools/posetree" --connect "$endpoint" info | head -1
+"$build/tools/posetree" --connect "$endpoint" info | sed -n 1p
 for type in $types; do
   for clients in 1 8 64; do
     "$build/tools/posetree-bench" --connect "$endpoint" --request "$type" --clients "$clients" \
