@@ -610,3 +610,37 @@ TEST_CASE("daemon reloads on SIGHUP, and keeps the old index when the new file i
   CHECK(client.knn_frame(pr::FrameRef(0, 3), options).ok());
   CHECK(daemon.stop() == 0);
 }
+
+TEST_CASE("daemon with one thread answers from its main loop, for REQ and DEALER clients") {
+  const Direct d = open_direct(kTinyIndex);
+  DaemonProcess daemon(kTinyIndex, log_path("direct"), 1);
+  REQUIRE(daemon.running());
+  Client client(daemon.endpoint());
+  const Reply info = client.info();
+  REQUIRE(info.ok());
+  CHECK(info.body<pr::InfoResponse>()->frame_count() ==
+        static_cast<std::uint64_t>(d.view.frame_count()));
+  posetree::client::KnnOptions options;
+  const Reply knn = client.knn_frame(pr::FrameRef(0, 10), options);
+  REQUIRE(knn.ok());
+  CHECK(knn.body<pr::KnnResponse>()->matches()->Get(0)->frame() == 10);
+  CHECK(client.center(-3).status() == pr::StatusCode::OutOfRange);
+  zmq::context_t context;
+  zmq::socket_t req(context, zmq::socket_type::req);
+  req.set(zmq::sockopt::linger, 0);
+  req.set(zmq::sockopt::rcvtimeo, 5000);
+  req.connect(daemon.endpoint());
+  flatbuffers::FlatBufferBuilder b;
+  b.Finish(
+      pr::CreateRequest(b, 5, 1, pr::RequestBody::TreeRequest, pr::CreateTreeRequest(b).Union()),
+      pr::kRequestIdentifier);
+  req.send(zmq::const_buffer(b.GetBufferPointer(), b.GetSize()));
+  zmq::message_t reply;
+  REQUIRE(req.recv(reply));
+  const Reply parsed = Reply::from_bytes(
+      std::vector<std::uint8_t>(static_cast<const std::uint8_t*>(reply.data()),
+                                static_cast<const std::uint8_t*>(reply.data()) + reply.size()));
+  REQUIRE(parsed.ok());
+  CHECK(parsed.response()->id() == 5);
+  CHECK(daemon.stop() == 0);
+}

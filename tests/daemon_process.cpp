@@ -12,7 +12,9 @@
 
 namespace posetree::test {
 
-DaemonProcess::DaemonProcess(const std::string& index_path, const std::string& log_path) {
+DaemonProcess::DaemonProcess(const std::string& index_path, const std::string& log_path,
+                             int threads) {
+  const std::string thread_count = std::to_string(threads);
   const std::string ready = make_temp_dir("daemon-ready") + "/endpoint";
   pid_ = fork();
   if (pid_ == 0) {
@@ -22,7 +24,7 @@ DaemonProcess::DaemonProcess(const std::string& index_path, const std::string& l
       dup2(fileno(log), 2);
     }
     execl(POSETREED_PATH, POSETREED_PATH, "--index", index_path.c_str(), "--bind",
-          "tcp://127.0.0.1:*", "--ready-file", ready.c_str(), "--threads", "2",
+          "tcp://127.0.0.1:*", "--ready-file", ready.c_str(), "--threads", thread_count.c_str(),
           static_cast<char*>(nullptr));
     _exit(127);
   }

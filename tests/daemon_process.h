@@ -10,7 +10,7 @@ namespace posetree::test {
 class DaemonProcess {
  public:
   // Starts `posetreed --index INDEX --bind tcp://127.0.0.1:*` and waits until it serves.
-  DaemonProcess(const std::string& index_path, const std::string& log_path);
+  DaemonProcess(const std::string& index_path, const std::string& log_path, int threads = 2);
   ~DaemonProcess();
   DaemonProcess(const DaemonProcess&) = delete;
   DaemonProcess& operator=(const DaemonProcess&) = delete;

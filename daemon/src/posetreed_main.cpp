@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--bind", options.bind, "ZeroMQ endpoint (loopback by default)")
       ->capture_default_str();
-  app.add_option("--threads", options.threads, "Worker threads")
+  app.add_option("--threads", options.threads, "Worker threads (1: the main loop answers itself)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
   app.add_option("--ready-file", options.ready_file,

@@ -47,6 +47,26 @@ std::size_t receive_message(zmq::socket_t& socket, std::array<zmq::message_t, kM
   return count;
 }
 
+// Answers one message waiting on `socket` (the front end itself, or a worker's DEALER): the
+// reply carries back whatever envelope came in, so REQ and DEALER clients both work.
+void serve_one(zmq::socket_t& socket, std::array<zmq::message_t, kMaxFrames>& frames,
+               Shared& shared, Workspace& ws) {
+  const std::size_t count = receive_message(socket, frames);
+  if (count < 2) return;  // not routed through a ROUTER
+  const auto started = std::chrono::steady_clock::now();
+  const std::shared_ptr<const ServedIndex> index = std::atomic_load(&shared.index);
+  const zmq::message_t& request = frames[count - 1];
+  const HandledRequest handled =
+      handle_request(*index, request.data(), request.size(), shared.limits, shared.stats, ws);
+  for (std::size_t f = 0; f + 1 < count; ++f) socket.send(frames[f], zmq::send_flags::sndmore);
+  socket.send(zmq::const_buffer(handled.data, handled.size), zmq::send_flags::none);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  shared.stats.record(handled.type, handled.status == protocol::StatusCode::Ok, seconds);
+  if (handled.status != protocol::StatusCode::Ok)
+    spdlog::debug("request type {} failed: {}", handled.type, ws.message);
+}
+
 void worker(zmq::context_t& context, Shared& shared) {
   zmq::socket_t socket(context, zmq::socket_type::dealer);
   socket.set(zmq::sockopt::linger, 0);
@@ -54,22 +74,7 @@ void worker(zmq::context_t& context, Shared& shared) {
   Workspace ws;
   std::array<zmq::message_t, kMaxFrames> frames;
   try {
-    for (;;) {
-      const std::size_t count = receive_message(socket, frames);
-      if (count < 2) continue;  // not routed through the front end
-      const auto started = std::chrono::steady_clock::now();
-      const std::shared_ptr<const ServedIndex> index = std::atomic_load(&shared.index);
-      const zmq::message_t& request = frames[count - 1];
-      const HandledRequest handled =
-          handle_request(*index, request.data(), request.size(), shared.limits, shared.stats, ws);
-      for (std::size_t f = 0; f + 1 < count; ++f) socket.send(frames[f], zmq::send_flags::sndmore);
-      socket.send(zmq::const_buffer(handled.data, handled.size), zmq::send_flags::none);
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      shared.stats.record(handled.type, handled.status == protocol::StatusCode::Ok, seconds);
-      if (handled.status != protocol::StatusCode::Ok)
-        spdlog::debug("request type {} failed: {}", handled.type, ws.message);
-    }
+    for (;;) serve_one(socket, frames, shared, ws);
   } catch (const zmq::error_t& e) {
     if (e.num() != ETERM) spdlog::error("worker stopped: {}", e.what());
   }
@@ -146,10 +151,13 @@ int run_server(const ServerOptions& options) {
     return 1;
   }
 
+  // One thread: the main loop answers requests itself, two socket hops shorter per request.
+  const bool direct = options.threads == 1;
   std::vector<std::thread> workers;
-  for (int t = 0; t < options.threads; ++t)
+  for (int t = 0; t < options.threads && !direct; ++t)
     workers.emplace_back([&context, &shared] { worker(context, shared); });
-  spdlog::info("serving on {} with {} workers", endpoint, options.threads);
+  spdlog::info("serving on {} with {} {}", endpoint, options.threads,
+               direct ? "thread (no worker pool)" : "workers");
   if (!options.ready_file.empty()) {
     if (const Status written = write_file_atomically(options.ready_file, endpoint + "\n"); !written)
       spdlog::error("{}", written.error().message);
@@ -158,6 +166,8 @@ int run_server(const ServerOptions& options) {
   std::array<zmq::pollitem_t, 3> items = {{{frontend.handle(), 0, ZMQ_POLLIN, 0},
                                            {backend.handle(), 0, ZMQ_POLLIN, 0},
                                            {nullptr, signal_fd, ZMQ_POLLIN, 0}}};
+  Workspace direct_ws;
+  std::array<zmq::message_t, kMaxFrames> direct_frames;
   bool running = true;
   while (running) {
     try {
@@ -167,7 +177,15 @@ int run_server(const ServerOptions& options) {
       spdlog::error("poll failed: {}", e.what());
       break;
     }
-    if (items[0].revents & ZMQ_POLLIN) forward(frontend, backend);
+    if ((items[0].revents & ZMQ_POLLIN) && direct) {
+      try {
+        serve_one(frontend, direct_frames, shared, direct_ws);
+      } catch (const zmq::error_t& e) {
+        spdlog::error("serving failed: {}", e.what());
+      }
+    } else if (items[0].revents & ZMQ_POLLIN) {
+      forward(frontend, backend);
+    }
     if (items[1].revents & ZMQ_POLLIN) forward(backend, frontend);
     if (items[2].revents & ZMQ_POLLIN) {
       signalfd_siginfo info{};
