@@ -103,6 +103,23 @@ std::vector<std::int64_t> region_frames(const IndexView& v, const pr::RegionResp
   return frames;
 }
 
+// Sends one finished request from a raw socket of `type` (no posetree client), with no empty
+// delimiter frame of our own; the reply must come back as a single frame.
+Reply raw_socket_call(const std::string& endpoint, zmq::socket_type type,
+                      const flatbuffers::FlatBufferBuilder& request) {
+  zmq::context_t context;
+  zmq::socket_t socket(context, type);
+  socket.set(zmq::sockopt::linger, 0);
+  socket.set(zmq::sockopt::rcvtimeo, 5000);
+  socket.connect(endpoint);
+  socket.send(zmq::const_buffer(request.GetBufferPointer(), request.GetSize()));
+  zmq::message_t reply;
+  if (!socket.recv(reply)) return Reply::failure("no reply");
+  if (reply.more()) return Reply::failure("a reply of several frames");
+  const auto* bytes = static_cast<const std::uint8_t*>(reply.data());
+  return Reply::from_bytes(std::vector<std::uint8_t>(bytes, bytes + reply.size()));
+}
+
 }  // namespace
 
 TEST_CASE("daemon answers Info, Tree, CenterView, Poses and Clip as the index says") {
@@ -517,39 +534,17 @@ TEST_CASE("daemon refuses hostile requests with errors and keeps serving") {
   CHECK(still_serving());
 
   // REQ clients and DEALER clients without the empty frame both get answers.
-  zmq::context_t context;
   flatbuffers::FlatBufferBuilder b;
   b.Finish(
       pr::CreateRequest(b, 42, 1, pr::RequestBody::InfoRequest, pr::CreateInfoRequest(b).Union()),
       pr::kRequestIdentifier);
-  {
-    zmq::socket_t req(context, zmq::socket_type::req);
-    req.set(zmq::sockopt::linger, 0);
-    req.set(zmq::sockopt::rcvtimeo, 5000);
-    req.connect(daemon.endpoint());
-    req.send(zmq::const_buffer(b.GetBufferPointer(), b.GetSize()));
-    zmq::message_t reply;
-    REQUIRE(req.recv(reply));
-    const Reply parsed = Reply::from_bytes(
-        std::vector<std::uint8_t>(static_cast<const std::uint8_t*>(reply.data()),
-                                  static_cast<const std::uint8_t*>(reply.data()) + reply.size()));
-    CHECK(parsed.ok());
-    CHECK(parsed.response()->id() == 42);
-  }
-  {
-    zmq::socket_t dealer(context, zmq::socket_type::dealer);
-    dealer.set(zmq::sockopt::linger, 0);
-    dealer.set(zmq::sockopt::rcvtimeo, 5000);
-    dealer.connect(daemon.endpoint());
-    dealer.send(zmq::const_buffer(b.GetBufferPointer(), b.GetSize()));
-    zmq::message_t reply;
-    REQUIRE(dealer.recv(reply));
-    CHECK(!reply.more());
-    CHECK(Reply::from_bytes(std::vector<std::uint8_t>(
-                                static_cast<const std::uint8_t*>(reply.data()),
-                                static_cast<const std::uint8_t*>(reply.data()) + reply.size()))
-              .ok());
-  }
+  const Reply by_req = raw_socket_call(daemon.endpoint(), zmq::socket_type::req, b);
+  INFO(by_req.error());
+  REQUIRE(by_req.ok());
+  CHECK(by_req.response()->id() == 42);
+  const Reply by_dealer = raw_socket_call(daemon.endpoint(), zmq::socket_type::dealer, b);
+  INFO(by_dealer.error());
+  CHECK(by_dealer.ok());
   // The error counters saw all of it.
   const Reply stats = client.stats();
   REQUIRE(stats.ok());
@@ -625,21 +620,11 @@ TEST_CASE("daemon with one thread answers from its main loop, for REQ and DEALER
   REQUIRE(knn.ok());
   CHECK(knn.body<pr::KnnResponse>()->matches()->Get(0)->frame() == 10);
   CHECK(client.center(-3).status() == pr::StatusCode::OutOfRange);
-  zmq::context_t context;
-  zmq::socket_t req(context, zmq::socket_type::req);
-  req.set(zmq::sockopt::linger, 0);
-  req.set(zmq::sockopt::rcvtimeo, 5000);
-  req.connect(daemon.endpoint());
   flatbuffers::FlatBufferBuilder b;
   b.Finish(
       pr::CreateRequest(b, 5, 1, pr::RequestBody::TreeRequest, pr::CreateTreeRequest(b).Union()),
       pr::kRequestIdentifier);
-  req.send(zmq::const_buffer(b.GetBufferPointer(), b.GetSize()));
-  zmq::message_t reply;
-  REQUIRE(req.recv(reply));
-  const Reply parsed = Reply::from_bytes(
-      std::vector<std::uint8_t>(static_cast<const std::uint8_t*>(reply.data()),
-                                static_cast<const std::uint8_t*>(reply.data()) + reply.size()));
+  const Reply parsed = raw_socket_call(daemon.endpoint(), zmq::socket_type::req, b);
   REQUIRE(parsed.ok());
   CHECK(parsed.response()->id() == 5);
   CHECK(daemon.stop() == 0);
