@@ -225,7 +225,7 @@ Outcome dispatch(const ServedIndex& index, const pr::Request& request, const Lim
 HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,
                               const Limits& limits, const RequestStats& stats, Workspace& ws) {
   using namespace detail;
-  if (ws.prepared_for != &index) ws.prepare(index, limits);
+  if (ws.prepared_for != index.load_id()) ws.prepare(index, limits);
   fb::FlatBufferBuilder& b = ws.builder;
   b.Clear();
   HandledRequest handled;

@@ -1,6 +1,7 @@
 #include "posetree/daemon/served_index.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
@@ -46,8 +47,10 @@ void hang_tree(const UnrootedTree& tree, int root, std::vector<int>& parent,
 Result<std::shared_ptr<const ServedIndex>> ServedIndex::load(const std::string& path) {
   Result<MappedIndex> mapped = MappedIndex::open(path, /*deep=*/true);
   if (!mapped) return mapped.error();
+  static std::atomic<std::uint64_t> loads{0};
   std::shared_ptr<ServedIndex> s(new ServedIndex());
   s->path_ = path;
+  s->load_id_ = ++loads;
   s->mapped_.emplace(std::move(mapped.value()));
   Result<IndexView> view = IndexView::from(*s->mapped_);
   if (!view) return view.error();

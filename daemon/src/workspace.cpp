@@ -23,7 +23,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   window_codes.reserve(window * kCodeDimension);
   motions.reserve(limits.max_recluster);
   motion_frames.reserve(limits.max_recluster);
-  prepared_for = &index;
+  prepared_for = index.load_id();
 }
 
 std::string limits_json(const Limits& limits) {

@@ -57,7 +57,8 @@ struct Workspace {
 
   // Sizes every buffer for `index` (call after each load or reload).
   void prepare(const ServedIndex& index, const Limits& limits);
-  const ServedIndex* prepared_for = nullptr;
+  // The load it was sized for: an id, not an address, since a later load may reuse the address.
+  std::uint64_t prepared_for = 0;
 };
 
 // What a handled request produced: the response bytes live in the workspace's builder.

@@ -28,6 +28,8 @@ class ServedIndex {
   static Result<std::shared_ptr<const ServedIndex>> load(const std::string& path);
 
   const std::string& path() const { return path_; }
+  // Distinct for every load in this process (never 0), so per-load state can tell loads apart.
+  std::uint64_t load_id() const { return load_id_; }
   const IndexView& view() const { return view_; }
   std::int64_t frame_count() const { return view_.frame_count(); }
   std::int32_t exemplar_count() const { return static_cast<std::int32_t>(view_.exemplar_count()); }
@@ -66,6 +68,7 @@ class ServedIndex {
   ServedIndex() = default;
 
   std::string path_;
+  std::uint64_t load_id_ = 0;
   std::optional<MappedIndex> mapped_;
   IndexView view_;
   std::string build_id_;
