@@ -155,7 +155,7 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
       --heap_end;
       const Workspace::Scored best = *heap_end;
       const std::int32_t frame = best.frame;
-      const std::int32_t clip = index.clip_of_frame(frame);
+      const std::int32_t clip = index.clip_of(frame);
       bool apart = true;
       for (std::size_t j = 0; j < ws.matches.size() && apart; ++j) {
         apart = ws.matches[j].clip() != static_cast<std::uint32_t>(clip) ||

@@ -121,12 +121,4 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::load(const std::string& 
   return std::shared_ptr<const ServedIndex>(std::move(s));
 }
 
-std::int32_t ServedIndex::clip_of(std::int64_t frame) const {
-  const std::vector<ClipView>& clips = view_.clips();
-  const auto it =
-      std::upper_bound(clips.begin(), clips.end(), frame,
-                       [](std::int64_t f, const ClipView& c) { return f < c.first_frame; });
-  return static_cast<std::int32_t>(it - clips.begin()) - 1;
-}
-
 }  // namespace posetree::daemon

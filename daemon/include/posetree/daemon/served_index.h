@@ -38,10 +38,8 @@ class ServedIndex {
   std::string build_id() const { return build_id_; }
   double fps() const { return fps_; }
 
-  // The clip that holds library frame `frame` (binary search over the clip table).
-  std::int32_t clip_of(std::int64_t frame) const;
-  // The same from a table (4 bytes a frame), for loops over many frames.
-  std::int32_t clip_of_frame(std::int64_t frame) const { return frame_clip_[frame]; }
+  // The clip that holds library frame `frame` (a table, 4 bytes a frame: KNN asks per candidate).
+  std::int32_t clip_of(std::int64_t frame) const { return frame_clip_[frame]; }
   std::int64_t first_frame(std::int32_t clip) const { return view_.clips()[clip].first_frame; }
 
   // The tree hangs from `root()` for regions: an inner node stands for the leaves below it.
