@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -45,6 +46,7 @@ struct Args {
   std::int64_t dense_max = 15000;
   std::int64_t sklearn_max = 10000;
   int sparse_k = 64;
+  std::vector<std::string> messages{"double"};  // one dense run per message type
   double delta = 0.2;
   double damping = 0.5;
   int max_iter = 200;
@@ -164,9 +166,10 @@ json result_json(const posetree::ApResult& r) {
 }
 
 json dense_run(const Args& a, const std::vector<float>& poses, std::int64_t n,
-               const std::string& labels_path) {
+               posetree::ApMessages messages, const std::string& labels_path) {
   const Stopwatch total;
   posetree::ApOptions o = options_of(a);
+  o.messages = messages;
   IterationClock iterations;
   o.progress = [&](const posetree::ApProgress& p) { iterations.tick(p.iteration); };
   std::vector<float> s = posetree::similarity_matrix(poses.data(), n, a.threads);
@@ -243,11 +246,11 @@ void print_row(std::int64_t n, const char* method, const Run& r, const std::stri
                const std::string& ari_dense) {
   if (!r.ok && r.error.empty()) return;
   if (!r.ok) {
-    std::printf("%6lld %-8s failed: %s (peak %.0f MiB)\n", static_cast<long long>(n), method,
+    std::printf("%6lld %-12s failed: %s (peak %.0f MiB)\n", static_cast<long long>(n), method,
                 r.error.c_str(), r.peak_rss_mib);
     return;
   }
-  std::printf("%6lld %-8s %6s %5s %4s %8s %8s %8s %8s %8s %9s %9.0f %9s %9s\n",
+  std::printf("%6lld %-12s %6s %5s %4s %8s %8s %8s %8s %8s %9s %9.0f %9s %9s\n",
               static_cast<long long>(n), method, cell(r, "k", "%.0f").c_str(),
               cell(r, "iterations", "%.0f").c_str(), cell(r, "converged", "").c_str(),
               cell(r, "similarity_s", "%.2f").c_str(), cell(r, "median_s", "%.2f").c_str(),
@@ -256,6 +259,15 @@ void print_row(std::int64_t n, const char* method, const Run& r, const std::stri
               cell(r, "seconds", "%.2f").c_str(), r.peak_rss_mib, ari_sklearn.c_str(),
               ari_dense.c_str());
   std::fflush(stdout);
+}
+
+// Points whose exemplar differs (all of them when the sizes differ).
+std::size_t count_differences(const std::vector<std::int64_t>& x,
+                              const std::vector<std::int64_t>& y) {
+  if (x.size() != y.size()) return std::max(x.size(), y.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) differ += x[i] != y[i];
+  return differ;
 }
 
 std::string ari_text(const Run& x, const Run& y) {
@@ -280,7 +292,7 @@ int run_bench(const Args& a) {
       "sparse k %d\n",
       a.poses.c_str(), static_cast<long long>(frames), a.delta, a.damping, a.max_iter, a.threads,
       a.sparse_k);
-  std::printf("%6s %-8s %6s %5s %4s %8s %8s %8s %8s %8s %9s %9s %9s %9s\n", "n", "method", "k",
+  std::printf("%6s %-12s %6s %5s %4s %8s %8s %8s %8s %8s %9s %9s %9s %9s\n", "n", "method", "k",
               "iter", "conv", "sim_s", "median_s", "graph_s", "s/iter", "ap_s", "total_s",
               "peak_MiB", "ARI_skl", "ARI_dense");
   json report = json::array();
@@ -299,45 +311,61 @@ int run_bench(const Args& a) {
         !w) {
       return std::fprintf(stderr, "error: %s\n", w.error().message.c_str()), 1;
     }
-    Run sklearn, dense, sparse;
+    Run sklearn, sparse;
+    std::vector<Run> dense(a.messages.size());
     if (n <= a.sklearn_max) {
       sklearn = sklearn_child(a, stem + "_poses.npy", stem + "_sklearn.npy");
       if (sklearn.ok) sklearn.labels = read_labels(stem + "_sklearn.npy");
     }
-    if (n <= a.dense_max) {
-      dense = in_child([&] { return dense_run(a, poses, n, stem + "_dense.npy"); });
-      if (dense.ok) dense.labels = read_labels(stem + "_dense.npy");
+    for (std::size_t m = 0; m < a.messages.size() && n <= a.dense_max; ++m) {
+      const posetree::ApMessages type =
+          a.messages[m] == "float" ? posetree::ApMessages::kFloat : posetree::ApMessages::kDouble;
+      const std::string path = stem + "_dense_" + a.messages[m] + ".npy";
+      dense[m] = in_child([&] { return dense_run(a, poses, n, type, path); });
+      if (dense[m].ok) dense[m].labels = read_labels(path);
     }
+    const Run none;
+    const Run& first = dense.empty() ? none : dense[0];
     if (a.sparse_k > 0) {
       sparse = in_child([&] { return sparse_run(a, poses, n, stem + "_sparse.npy"); });
       if (sparse.ok) sparse.labels = read_labels(stem + "_sparse.npy");
     }
     print_row(n, "sklearn", sklearn, "", "");
-    print_row(n, "dense", dense, ari_text(dense, sklearn), "");
-    print_row(n, "sparse", sparse, ari_text(sparse, sklearn), ari_text(sparse, dense));
+    for (std::size_t m = 0; m < dense.size(); ++m) {
+      print_row(n, ("dense-" + a.messages[m]).c_str(), dense[m], ari_text(dense[m], sklearn),
+                m == 0 ? "" : ari_text(dense[m], first));
+    }
+    print_row(n, "sparse", sparse, ari_text(sparse, sklearn), ari_text(sparse, first));
     json row = {{"n", n}};
-    const auto add = [&](const char* name, const Run& r) {
+    const auto add = [&](const std::string& name, const Run& r) {
       if (!r.ok && r.error.empty()) return;
       json j = r.ok ? r.stats : json{{"error", r.error}};
       j["peak_rss_mib"] = r.peak_rss_mib;
       row[name] = j;
     };
     add("sklearn", sklearn);
-    add("dense", dense);
-    add("sparse", sparse);
-    if (dense.ok && sklearn.ok) {
-      row["dense_equals_sklearn"] = dense.labels == sklearn.labels;
-      row["ari_dense_sklearn"] = posetree::adjusted_rand_index(dense.labels, sklearn.labels);
-      row["speedup_vs_sklearn"] =
-          sklearn.stats["seconds"].get<double>() / dense.stats["seconds"].get<double>();
-      std::printf("%6lld dense labels %s scikit-learn's; %.2fx its time (%.2f s vs %.2f s)\n",
-                  static_cast<long long>(n),
-                  dense.labels == sklearn.labels ? "equal" : "DIFFER from",
-                  row["speedup_vs_sklearn"].get<double>(), dense.stats["seconds"].get<double>(),
-                  sklearn.stats["seconds"].get<double>());
+    for (std::size_t m = 0; m < dense.size(); ++m) {
+      // The first type keeps the plain names ("dense", "dense_equals_sklearn", ...).
+      const std::string name = m == 0 ? "dense" : "dense_" + a.messages[m];
+      add(name, dense[m]);
+      if (!dense[m].ok || !sklearn.ok) continue;
+      const std::size_t differ = count_differences(dense[m].labels, sklearn.labels);
+      row[name]["labels_differing_from_sklearn"] = differ;
+      row[name + "_equals_sklearn"] = differ == 0;
+      row["ari_" + name + "_sklearn"] =
+          posetree::adjusted_rand_index(dense[m].labels, sklearn.labels);
+      row["speedup_" + name + "_vs_sklearn"] =
+          sklearn.stats["seconds"].get<double>() / dense[m].stats["seconds"].get<double>();
+      std::printf(
+          "%6lld dense-%s labels %s scikit-learn's (%zu differ); %.2fx its time (%.2f s vs %.2f "
+          "s)\n",
+          static_cast<long long>(n), a.messages[m].c_str(), differ == 0 ? "equal" : "DIFFER from",
+          differ, row["speedup_" + name + "_vs_sklearn"].get<double>(),
+          dense[m].stats["seconds"].get<double>(), sklearn.stats["seconds"].get<double>());
     }
-    if (sparse.ok && dense.ok) {
-      row["ari_sparse_dense"] = posetree::adjusted_rand_index(sparse.labels, dense.labels);
+    add("sparse", sparse);
+    if (sparse.ok && first.ok) {
+      row["ari_sparse_dense"] = posetree::adjusted_rand_index(sparse.labels, first.labels);
     }
     report.push_back(row);
     std::fflush(stdout);
@@ -364,6 +392,11 @@ int main(int argc, char** argv) {
   app.add_option("--sklearn-max", a.sklearn_max, "Largest n for scikit-learn (0: never)")
       ->capture_default_str();
   app.add_option("--sparse-k", a.sparse_k, "Neighbours per pose of sparse AP (0: no sparse AP)")
+      ->capture_default_str();
+  app.add_option("--messages", a.messages,
+                 "Dense AP's message types, one run each: double (scikit-learn's), float")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"double", "float"}))
       ->capture_default_str();
   app.add_option("--delta", a.delta, "Preference = delta x median similarity")
       ->capture_default_str();
