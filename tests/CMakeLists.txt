@@ -100,7 +100,7 @@ add_test(NAME daemon/tiny-index
                  --preset quick --epochs 5 --out ${POSETREE_DAEMON_TEST_INDEX})
 set_tests_properties(daemon/tiny-index PROPERTIES FIXTURES_SETUP daemon_index)
 add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp)
-target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client
+target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
                       posetree_encoder cppzmq)
 target_compile_definitions(posetree_daemon_tests PRIVATE
   POSETREED_PATH="$<TARGET_FILE:posetreed>"

@@ -18,6 +18,7 @@
 #include "daemon_process.h"
 #include "posetree/affinity_propagation.h"
 #include "posetree/client/client.h"
+#include "posetree/daemon/query_handler.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/model_file.h"
 #include "posetree/index_contents.h"
@@ -628,4 +629,36 @@ TEST_CASE("daemon with one thread answers from its main loop, for REQ and DEALER
   REQUIRE(parsed.ok());
   CHECK(parsed.response()->id() == 5);
   CHECK(daemon.stop() == 0);
+}
+
+TEST_CASE("only KNN, Recluster and long messages go to the worker pool") {
+  const posetree::daemon::Limits limits;
+  const auto weighs = [&](pr::RequestBody type, flatbuffers::Offset<void> body,
+                          flatbuffers::FlatBufferBuilder& b) {
+    b.Finish(pr::CreateRequest(b, 1, 1, type, body), pr::kRequestIdentifier);
+    return posetree::daemon::needs_worker(b.GetBufferPointer(), b.GetSize(), limits);
+  };
+  flatbuffers::FlatBufferBuilder b;
+  CHECK_FALSE(weighs(pr::RequestBody::InfoRequest, pr::CreateInfoRequest(b).Union(), b));
+  b.Clear();
+  CHECK_FALSE(weighs(pr::RequestBody::TreeRequest, pr::CreateTreeRequest(b).Union(), b));
+  b.Clear();
+  CHECK_FALSE(
+      weighs(pr::RequestBody::CenterViewRequest, pr::CreateCenterViewRequest(b, 3).Union(), b));
+  b.Clear();
+  const pr::FrameRef ref(0, 1);
+  const auto knn =
+      pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, pr::CreateFrameQuery(b, &ref).Union(), 5);
+  CHECK(weighs(pr::RequestBody::KnnRequest, knn.Union(), b));
+  b.Clear();
+  CHECK(weighs(pr::RequestBody::ReclusterRequest, pr::CreateReclusterRequest(b).Union(), b));
+  b.Clear();
+  // A long list of poses is a worker's job too; garbage and oversized bytes get a quick error.
+  std::vector<pr::FrameRef> many(20000, ref);
+  const auto poses = pr::CreatePosesRequest(b, b.CreateVectorOfStructs(many));
+  CHECK(weighs(pr::RequestBody::PosesRequest, poses.Union(), b));
+  const std::vector<std::uint8_t> garbage(100, 0xAB);
+  CHECK_FALSE(posetree::daemon::needs_worker(garbage.data(), garbage.size(), limits));
+  const std::vector<std::uint8_t> oversized(limits.max_message_bytes + 1, 0xAB);
+  CHECK_FALSE(posetree::daemon::needs_worker(oversized.data(), oversized.size(), limits));
 }

@@ -219,8 +219,29 @@ Outcome dispatch(const ServedIndex& index, const pr::Request& request, const Lim
               static_cast<int>(request.body_type()));
 }
 
+// The request in `bytes`, or nullptr when it is not one this daemon can read.
+const pr::Request* verified_request(const std::uint8_t* bytes, std::size_t size) {
+  // Bounds on depth and table count keep the verifier's own work bounded.
+  fb::Verifier verifier(bytes, size, /*max_depth=*/16, /*max_tables=*/1u << 20);
+  if (size < 8 || !fb::BufferHasIdentifier(bytes, protocol::kRequestIdentifier) ||
+      !verifier.VerifyBuffer<pr::Request>(protocol::kRequestIdentifier))
+    return nullptr;
+  return fb::GetRoot<pr::Request>(bytes);
+}
+
 }  // namespace
 }  // namespace detail
+
+bool needs_worker(const void* data, std::size_t size, const Limits& limits) {
+  using namespace detail;
+  constexpr std::size_t kSmallRequest = 64 * 1024;
+  if (size > limits.max_message_bytes) return false;  // refused unread
+  if (size > kSmallRequest) return true;
+  const pr::Request* request = verified_request(static_cast<const std::uint8_t*>(data), size);
+  if (request == nullptr) return false;
+  const pr::RequestBody type = request->body_type();
+  return type == pr::RequestBody::KnnRequest || type == pr::RequestBody::ReclusterRequest;
+}
 
 HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,
                               const Limits& limits, const RequestStats& stats, Workspace& ws) {
@@ -236,14 +257,11 @@ HandledRequest handle_request(const ServedIndex& index, const void* data, std::s
     outcome = fail(ws, pr::StatusCode::Oversized, "request: %zu bytes, more than the limit %zu",
                    size, limits.max_message_bytes);
   } else {
-    // Bounds on depth and table count keep the verifier's own work bounded.
-    fb::Verifier verifier(bytes, size, /*max_depth=*/16, /*max_tables=*/1u << 20);
-    if (size < 8 || !fb::BufferHasIdentifier(bytes, protocol::kRequestIdentifier) ||
-        !verifier.VerifyBuffer<pr::Request>(protocol::kRequestIdentifier)) {
+    const pr::Request* request = verified_request(bytes, size);
+    if (request == nullptr) {
       outcome = fail(ws, pr::StatusCode::Malformed,
                      "request: %zu bytes that are not a verifiable posetree request (PTQ1)", size);
     } else {
-      const pr::Request* request = fb::GetRoot<pr::Request>(bytes);
       id = request->id();
       handled.type = static_cast<int>(request->body_type());
       if (handled.type >= kRequestTypes) handled.type = 0;

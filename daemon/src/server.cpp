@@ -47,12 +47,10 @@ std::size_t receive_message(zmq::socket_t& socket, std::array<zmq::message_t, kM
   return count;
 }
 
-// Answers one message waiting on `socket` (the front end itself, or a worker's DEALER): the
-// reply carries back whatever envelope came in, so REQ and DEALER clients both work.
-void serve_one(zmq::socket_t& socket, std::array<zmq::message_t, kMaxFrames>& frames,
-               Shared& shared, Workspace& ws) {
-  const std::size_t count = receive_message(socket, frames);
-  if (count < 2) return;  // not routed through a ROUTER
+// Answers the message in frames[0, count): the reply carries back whatever envelope came in, so
+// REQ and DEALER clients both work.
+void answer(zmq::socket_t& socket, std::array<zmq::message_t, kMaxFrames>& frames,
+            std::size_t count, Shared& shared, Workspace& ws) {
   const auto started = std::chrono::steady_clock::now();
   const std::shared_ptr<const ServedIndex> index = std::atomic_load(&shared.index);
   const zmq::message_t& request = frames[count - 1];
@@ -65,6 +63,29 @@ void serve_one(zmq::socket_t& socket, std::array<zmq::message_t, kMaxFrames>& fr
   shared.stats.record(handled.type, handled.status == protocol::StatusCode::Ok, seconds);
   if (handled.status != protocol::StatusCode::Ok)
     spdlog::debug("request type {} failed: {}", handled.type, ws.message);
+}
+
+// Answers one message waiting on `socket` (a worker's DEALER).
+void serve_one(zmq::socket_t& socket, std::array<zmq::message_t, kMaxFrames>& frames,
+               Shared& shared, Workspace& ws) {
+  const std::size_t count = receive_message(socket, frames);
+  if (count >= 2) answer(socket, frames, count, shared, ws);  // else not routed through a ROUTER
+}
+
+// The front end's share of the work: small requests that take microseconds are answered on the
+// spot, two socket hops shorter; KNN and Recluster go to the worker pool, so they never hold
+// up the rest. With no pool, everything is answered here.
+void take_request(zmq::socket_t& frontend, zmq::socket_t& backend, bool pool,
+                  std::array<zmq::message_t, kMaxFrames>& frames, Shared& shared, Workspace& ws) {
+  const std::size_t count = receive_message(frontend, frames);
+  if (count < 2) return;
+  const zmq::message_t& request = frames[count - 1];
+  if (!pool || !needs_worker(request.data(), request.size(), shared.limits)) {
+    answer(frontend, frames, count, shared, ws);
+    return;
+  }
+  for (std::size_t f = 0; f < count; ++f)
+    backend.send(frames[f], f + 1 < count ? zmq::send_flags::sndmore : zmq::send_flags::none);
 }
 
 void worker(zmq::context_t& context, Shared& shared) {
@@ -166,8 +187,8 @@ int run_server(const ServerOptions& options) {
   std::array<zmq::pollitem_t, 3> items = {{{frontend.handle(), 0, ZMQ_POLLIN, 0},
                                            {backend.handle(), 0, ZMQ_POLLIN, 0},
                                            {nullptr, signal_fd, ZMQ_POLLIN, 0}}};
-  Workspace direct_ws;
-  std::array<zmq::message_t, kMaxFrames> direct_frames;
+  Workspace front_ws;
+  std::array<zmq::message_t, kMaxFrames> front_frames;
   bool running = true;
   while (running) {
     try {
@@ -177,14 +198,12 @@ int run_server(const ServerOptions& options) {
       spdlog::error("poll failed: {}", e.what());
       break;
     }
-    if ((items[0].revents & ZMQ_POLLIN) && direct) {
+    if (items[0].revents & ZMQ_POLLIN) {
       try {
-        serve_one(frontend, direct_frames, shared, direct_ws);
+        take_request(frontend, backend, !direct, front_frames, shared, front_ws);
       } catch (const zmq::error_t& e) {
         spdlog::error("serving failed: {}", e.what());
       }
-    } else if (items[0].revents & ZMQ_POLLIN) {
-      forward(frontend, backend);
     }
     if (items[1].revents & ZMQ_POLLIN) forward(backend, frontend);
     if (items[2].revents & ZMQ_POLLIN) {

@@ -69,6 +69,10 @@ struct HandledRequest {
   protocol::StatusCode status = protocol::StatusCode::Ok;
 };
 
+// Whether a request is worth a worker thread: a verifiable KNN or Recluster request, or any
+// message over 64 KiB (a long list). The rest take microseconds to answer, errors included.
+bool needs_worker(const void* data, std::size_t size, const Limits& limits);
+
 // Verifies and answers one request; never throws, whatever the bytes.
 HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,
                               const Limits& limits, const RequestStats& stats, Workspace& ws);
