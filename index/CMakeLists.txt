@@ -2,6 +2,7 @@
 add_library(posetree_index
   src/affinity_propagation.cpp
   src/amc_reader.cpp
+  src/ap_float_pass.cpp
   src/ap_kernels.cpp
   src/asf_reader.cpp
   src/atomic_file.cpp

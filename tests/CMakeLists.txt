@@ -11,6 +11,7 @@ posetree_warnings(posetree_test_main)
 # Core tests: tiny fixtures and the bundled sample in data/ only.
 add_executable(posetree_tests
   affinity_propagation_test.cpp
+  ap_float_pass_test.cpp
   ap_invariants_test.cpp
   abstraction_baselines_test.cpp
   bad_input_test.cpp

@@ -5,9 +5,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <optional>
 #include <string>
+#include <type_traits>
 
 #include "ap_convergence.h"
+#include "ap_float_pass.h"
 #include "ap_kernels.h"
 #include "posetree/numpy_random.h"
 #include "posetree/pose_similarity.h"
@@ -108,10 +111,20 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
   std::vector<M> totals;
   std::vector<char> is_exemplar;
   update_responsibilities(m, options.damping, options.threads);
+  // float messages: the column totals come out of the row pass too (ap_float_pass.h).
+  std::optional<ApFloatPass> float_pass;
+  if constexpr (std::is_same_v<M, float>) {
+    float_pass.emplace(n, options.threads);
+    float_pass->start(m);
+  }
   for (int it = 0; it < options.max_iter; ++it) {
-    column_totals(m, totals, options.threads);
-    update_availabilities_fused(m, totals, options.damping, it + 1 < options.max_iter, is_exemplar,
-                                options.threads);
+    const bool next = it + 1 < options.max_iter;
+    if constexpr (std::is_same_v<M, float>) {
+      float_pass->iterate(m, options.damping, next, is_exemplar);
+    } else {
+      column_totals(m, totals, options.threads);
+      update_availabilities_fused(m, totals, options.damping, next, is_exemplar, options.threads);
+    }
     const auto exemplar = [&](std::int64_t k) { return is_exemplar[k] != 0; };
     if (convergence.record(it, exemplar, out)) break;
   }

@@ -265,9 +265,6 @@ std::vector<std::int64_t> exemplar_labels(const ApMatrices<S, M>& m,
 }
 
 template void update_responsibilities(ApMatrices<float, float>&, double, int);
-template void column_totals(const ApMatrices<float, float>&, std::vector<float>&, int);
-template void update_availabilities_fused(ApMatrices<float, float>&, const std::vector<float>&,
-                                          double, bool, std::vector<char>&, int);
 template std::vector<std::int64_t> exemplar_labels(const ApMatrices<float, float>&,
                                                    const std::vector<std::int64_t>&, int);
 template void update_responsibilities(ApMatrices<float, double>&, double, int);

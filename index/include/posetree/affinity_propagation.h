@@ -57,8 +57,9 @@ Status validate_ap_options(const ApOptions& options);
 std::uint64_t dense_ap_bytes(std::int64_t n, ApMessages messages);
 
 // Runs AP on a row-major n x n similarity matrix (consumed: its diagonal and noise go in place).
-// Either way the arithmetic is scikit-learn's, in its order, on a matrix of the same dtype; so with
-// double messages the labels equal its labels bit for bit. Results do not depend on thread count.
+// With double messages the arithmetic is scikit-learn's, in its order, on a matrix of the same
+// dtype, so the labels equal its labels bit for bit; float messages do its steps in float32 (the
+// column totals summed in double, in another order). Results do not depend on thread count.
 Result<ApResult> affinity_propagation(std::vector<float> similarity, std::int64_t n,
                                       const ApOptions& options);
 Result<ApResult> affinity_propagation(std::vector<double> similarity, std::int64_t n,
