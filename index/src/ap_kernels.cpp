@@ -8,13 +8,15 @@
 #include <emmintrin.h>
 #endif
 
+#include "ap_avx2_rows.h"
 #include "parallel_blocks.h"
 
 namespace posetree {
 namespace {
 
-// The row loops below come twice: plain C++ for any types, and SSE2 for double messages (two
-// lanes; every x86-64 has it). Both do the same IEEE operations on each element in the same
+// The row loops below come three times: plain C++ for any types, SSE2 for double messages (two
+// lanes; every x86-64 has it) and, for float similarities with double messages on a CPU with
+// AVX2, ap_avx2_rows.h (four lanes). Both do the same IEEE operations on each element in the same
 // order, so they round alike; std::max(x, c) is (x < c ? c : x), which is _mm_max_pd(c, x) to the
 // bit (NaN and signed zeros included). Without SSE2 the plain loops run.
 #if defined(__SSE2__)
@@ -52,6 +54,9 @@ T max_of(const T* v, std::int64_t count) {
 #if defined(__SSE2__)
 template <>
 double max_of(const double* v, std::int64_t count) {
+#if defined(POSETREE_AP_AVX2_ROWS)
+  if (avx2::available()) return avx2::max_of(v, count);
+#endif
   const __m128d low = _mm_set1_pd(-std::numeric_limits<double>::infinity());
   __m128d lane[4] = {low, low, low, low};
   std::int64_t k = 0;
@@ -71,6 +76,11 @@ double max_of(const double* v, std::int64_t count) {
 template <class T>
 std::int64_t first_equal(const T* v, std::int64_t count, T y) {
   std::int64_t k = 0;
+#if defined(POSETREE_AP_AVX2_ROWS)
+  if constexpr (std::is_same_v<T, double>) {
+    if (avx2::available()) return avx2::first_equal(v, count, y);
+  }
+#endif
 #if defined(__SSE2__)
   if constexpr (std::is_same_v<T, double>) {
     const __m128d want = _mm_set1_pd(y);
@@ -119,6 +129,14 @@ void responsibility_row(const S* s, const M* a, M* r, std::int64_t n, double dam
   const M take = static_cast<M>(1 - damping);
   M* v = sum.data();
   std::int64_t k = 0;
+#if defined(POSETREE_AP_AVX2_ROWS)
+  constexpr bool kAvx2Types = std::is_same_v<S, float> && std::is_same_v<M, double>;
+  const bool avx2 = kAvx2Types && avx2::available();
+  if constexpr (kAvx2Types) {
+    if (avx2 && with_sum) avx2::add_row(a, s, v, n);
+    if (avx2) k = n;
+  }
+#endif
   if (with_sum) {
 #if defined(__SSE2__)
     if constexpr (std::is_same_v<M, double>) {
@@ -135,6 +153,12 @@ void responsibility_row(const S* s, const M* a, M* r, std::int64_t n, double dam
   const M y2 = std::max(max_of(v, best), max_of(v + best + 1, n - best - 1));
   const M r_best = r[best];
   k = 0;
+#if defined(POSETREE_AP_AVX2_ROWS)
+  if constexpr (kAvx2Types) {
+    if (avx2) avx2::damp_row(s, r, n, keep, take, y);
+    if (avx2) k = n;
+  }
+#endif
 #if defined(__SSE2__)
   if constexpr (std::is_same_v<M, double>) {
     const __m128d kk = _mm_set1_pd(keep), tt = _mm_set1_pd(take), yy = _mm_set1_pd(y);
@@ -154,6 +178,11 @@ template <class S, class M>
 void availability_row(const S* s, M* a, const M* r, const M* t, std::int64_t n, M keep, M take,
                       M* sum) {
   std::int64_t k = 0;
+#if defined(POSETREE_AP_AVX2_ROWS)
+  if constexpr (std::is_same_v<S, float> && std::is_same_v<M, double>) {
+    if (avx2::available()) return avx2::availability_row(s, a, r, t, n, keep, take, sum);
+  }
+#endif
 #if defined(__SSE2__)
   if constexpr (std::is_same_v<M, double>) {
     const __m128d kk = _mm_set1_pd(keep), tt = _mm_set1_pd(take), zero = _mm_setzero_pd();
@@ -198,6 +227,12 @@ void column_totals(const ApMatrices<S, M>& m, std::vector<M>& total, int threads
       const bool here = diag == i && i < end;
       const M t_self = here ? t[i] : M(0);
       std::int64_t k = begin;
+#if defined(POSETREE_AP_AVX2_ROWS)
+      if constexpr (std::is_same_v<M, double>) {
+        if (avx2::available()) avx2::add_positive(r, t, begin, end);
+        if (avx2::available()) k = end;
+      }
+#endif
 #if defined(__SSE2__)
       if constexpr (std::is_same_v<M, double>) {
         const __m128d zero = _mm_setzero_pd();
