@@ -108,7 +108,8 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
   // availability pass of `it` also does the responsibilities of it + 1 row by row (the same
   // arithmetic, one pass less over the matrices). When `it` turns out to be the last, those extra
   // responsibilities are never read: the labels depend on S and the exemplars alone.
-  std::vector<M> totals;
+  std::vector<M> totals, next_totals;
+  std::int64_t summed = 0;  // rows of R already in `totals` (the first thread's, from the row pass)
   std::vector<char> is_exemplar;
   update_responsibilities(m, options.damping, options.threads);
   // float messages: the column totals come out of the row pass too (ap_float_pass.h).
@@ -122,8 +123,10 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
     if constexpr (std::is_same_v<M, float>) {
       float_pass->iterate(m, options.damping, next, is_exemplar);
     } else {
-      column_totals(m, totals, options.threads);
-      update_availabilities_fused(m, totals, options.damping, next, is_exemplar, options.threads);
+      column_totals(m, totals, summed, options.threads);
+      summed = update_availabilities_fused(m, totals, options.damping, next, next_totals,
+                                           is_exemplar, options.threads);
+      totals.swap(next_totals);
     }
     const auto exemplar = [&](std::int64_t k) { return is_exemplar[k] != 0; };
     if (convergence.record(it, exemplar, out)) break;

@@ -201,6 +201,27 @@ void availability_row(const S* s, M* a, const M* r, const M* t, std::int64_t n, 
   }
 }
 
+// t += max(r, 0) over [begin, end) of one row.
+template <class M>
+void add_positive(const M* r, M* t, std::int64_t begin, std::int64_t end) {
+  std::int64_t k = begin;
+#if defined(POSETREE_AP_AVX2_ROWS)
+  if constexpr (std::is_same_v<M, double>) {
+    if (avx2::available()) avx2::add_positive(r, t, begin, end);
+    if (avx2::available()) k = end;
+  }
+#endif
+#if defined(__SSE2__)
+  if constexpr (std::is_same_v<M, double>) {
+    const __m128d zero = _mm_setzero_pd();
+    for (; k + 2 <= end; k += 2) {
+      _mm_storeu_pd(t + k, _mm_add_pd(_mm_loadu_pd(t + k), _mm_max_pd(zero, _mm_loadu_pd(r + k))));
+    }
+  }
+#endif
+  for (; k < end; ++k) t[k] += std::max(r[k], M(0));
+}
+
 }  // namespace
 
 template <class S, class M>
@@ -216,45 +237,33 @@ void update_responsibilities(ApMatrices<S, M>& m, double damping, int threads) {
 }
 
 template <class S, class M>
-void column_totals(const ApMatrices<S, M>& m, std::vector<M>& total, int threads) {
+void column_totals(const ApMatrices<S, M>& m, std::vector<M>& total, std::int64_t first_row,
+                   int threads) {
   const std::int64_t n = m.n;
-  total.assign(static_cast<std::size_t>(n), M(0));
+  if (first_row == 0) total.assign(static_cast<std::size_t>(n), M(0));
   M* t = total.data();  // indexed by column
   parallel_blocks(n, threads, [&](std::int64_t begin, std::int64_t end) {
-    for (std::int64_t i = 0; i < n; ++i) {
+    for (std::int64_t i = first_row; i < n; ++i) {
       const M* r = m.r.data() + i * n;
       const std::int64_t diag = std::clamp(i, begin, end);  // split at the diagonal, if here
       const bool here = diag == i && i < end;
       const M t_self = here ? t[i] : M(0);
-      std::int64_t k = begin;
-#if defined(POSETREE_AP_AVX2_ROWS)
-      if constexpr (std::is_same_v<M, double>) {
-        if (avx2::available()) avx2::add_positive(r, t, begin, end);
-        if (avx2::available()) k = end;
-      }
-#endif
-#if defined(__SSE2__)
-      if constexpr (std::is_same_v<M, double>) {
-        const __m128d zero = _mm_setzero_pd();
-        for (; k + 2 <= end; k += 2) {
-          _mm_storeu_pd(t + k,
-                        _mm_add_pd(_mm_loadu_pd(t + k), _mm_max_pd(zero, _mm_loadu_pd(r + k))));
-        }
-      }
-#endif
-      for (; k < end; ++k) t[k] += std::max(r[k], M(0));
+      add_positive(r, t, begin, end);
       if (here) t[i] = t_self + r[i];  // the diagonal adds r(k,k) itself
     }
   });
 }
 
 template <class S, class M>
-void update_availabilities_fused(ApMatrices<S, M>& m, const std::vector<M>& total, double damping,
-                                 bool next, std::vector<char>& exemplar, int threads) {
+std::int64_t update_availabilities_fused(ApMatrices<S, M>& m, const std::vector<M>& total,
+                                         double damping, bool next, std::vector<M>& next_total,
+                                         std::vector<char>& exemplar, int threads) {
   const std::int64_t n = m.n;
   const M keep = static_cast<M>(damping);
   const M take = static_cast<M>(1 - damping);
   exemplar.assign(static_cast<std::size_t>(n), 0);
+  if (next) next_total.assign(static_cast<std::size_t>(n), M(0));
+  std::int64_t summed = 0;
   parallel_blocks(n, threads, [&](std::int64_t begin, std::int64_t end) {
     std::vector<M> sum(static_cast<std::size_t>(n));
     const M* t = total.data();
@@ -269,9 +278,18 @@ void update_availabilities_fused(ApMatrices<S, M>& m, const std::vector<M>& tota
       sum[i] = a_self + static_cast<M>(s[i]);
       exemplar[i] = a[i] + r[i] > 0;
       // The next iteration's responsibilities of row i, while it is in cache.
-      if (next) responsibility_row(s, a, r, n, damping, sum, false);
+      if (!next) continue;
+      responsibility_row(s, a, r, n, damping, sum, false);
+      // The first block's rows come first in numpy's axis-0 sum: add them now, in order.
+      if (begin != 0) continue;
+      M* nt = next_total.data();
+      const M t_self = nt[i];
+      add_positive(r, nt, 0, n);
+      nt[i] = t_self + r[i];
     }
+    if (next && begin == 0) summed = end;
   });
+  return summed;
 }
 
 template <class S, class M>
@@ -303,15 +321,19 @@ template void update_responsibilities(ApMatrices<float, float>&, double, int);
 template std::vector<std::int64_t> exemplar_labels(const ApMatrices<float, float>&,
                                                    const std::vector<std::int64_t>&, int);
 template void update_responsibilities(ApMatrices<float, double>&, double, int);
-template void column_totals(const ApMatrices<float, double>&, std::vector<double>&, int);
-template void update_availabilities_fused(ApMatrices<float, double>&, const std::vector<double>&,
-                                          double, bool, std::vector<char>&, int);
+template void column_totals(const ApMatrices<float, double>&, std::vector<double>&, std::int64_t,
+                            int);
+template std::int64_t update_availabilities_fused(ApMatrices<float, double>&,
+                                                  const std::vector<double>&, double, bool,
+                                                  std::vector<double>&, std::vector<char>&, int);
 template std::vector<std::int64_t> exemplar_labels(const ApMatrices<float, double>&,
                                                    const std::vector<std::int64_t>&, int);
 template void update_responsibilities(ApMatrices<double, double>&, double, int);
-template void column_totals(const ApMatrices<double, double>&, std::vector<double>&, int);
-template void update_availabilities_fused(ApMatrices<double, double>&, const std::vector<double>&,
-                                          double, bool, std::vector<char>&, int);
+template void column_totals(const ApMatrices<double, double>&, std::vector<double>&, std::int64_t,
+                            int);
+template std::int64_t update_availabilities_fused(ApMatrices<double, double>&,
+                                                  const std::vector<double>&, double, bool,
+                                                  std::vector<double>&, std::vector<char>&, int);
 template std::vector<std::int64_t> exemplar_labels(const ApMatrices<double, double>&,
                                                    const std::vector<std::int64_t>&, int);
 
