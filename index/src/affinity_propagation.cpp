@@ -2,12 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <optional>
 #include <string>
 #include <type_traits>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "ap_convergence.h"
 #include "ap_float_pass.h"
@@ -87,6 +92,21 @@ double preference_of(const std::vector<T>& s, std::int64_t n, const ApOptions& o
   return options.delta * off_diagonal_median(s.data(), n, scratch);
 }
 
+// count zeros, asking Linux for transparent huge pages before the first touch: the message
+// matrices are GBs, and 4 KiB page faults cost seconds of a run (a hint; refused is harmless).
+template <class M>
+void zeroed(std::vector<M>& v, std::size_t count) {
+  v.reserve(count);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  const std::uintptr_t huge = std::uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t from = (begin + huge - 1) & ~(huge - 1);
+  const std::uintptr_t to = (begin + count * sizeof(M)) & ~(huge - 1);
+  if (to > from) madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);
+#endif
+  v.assign(count, M(0));
+}
+
 template <class S, class M>
 Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOptions& options) {
   if (Status ok = validate_ap_options(options); !ok) return ok.error();
@@ -96,8 +116,8 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
   m.s = std::move(similarity);
   const double preference = preference_of(m.s, n, options);
   if (n == 1 || all_similarities_equal(m.s, n)) return shortcut(m.s, n, preference);
-  m.r.assign(m.s.size(), M(0));
-  m.a.assign(m.s.size(), M(0));
+  zeroed(m.r, m.s.size());
+  zeroed(m.a, m.s.size());
   for (std::int64_t k = 0; k < n; ++k) m.s[k * n + k] = static_cast<S>(preference);
   if (options.sklearn_noise) add_sklearn_noise(m.s, options.noise_seed);
 
