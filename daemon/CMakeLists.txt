@@ -1,6 +1,7 @@
 # posetreed: the query logic (a library, tested without sockets), the server and the executable.
 
 add_library(posetree_service
+  src/code_scan.cpp
   src/knn_query.cpp
   src/query_handler.cpp
   src/recluster_query.cpp

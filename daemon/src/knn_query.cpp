@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
+#include "code_scan.h"
 #include "handlers.h"
 
 namespace posetree::daemon::detail {
@@ -47,24 +49,30 @@ bool resolve_query(const ServedIndex& index, const pr::KnnRequest& request, cons
   }
 }
 
-// The frames to rank into ws.candidates.
-bool collect_candidates(const ServedIndex& index, const pr::KnnRequest& request,
-                        const Limits& limits, Workspace& ws, Outcome& failure) {
-  ws.candidates.clear();
+// Scores every frame in the request's scope into ws.scored.
+bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const Limits& limits,
+                 Workspace& ws, Outcome& failure) {
+  const float* query = ws.query_code.data();
   switch (request.scope()) {
     case pr::Scope::Library:
-      for (std::int64_t f = 0; f < index.frame_count(); ++f)
-        ws.candidates.push_back(static_cast<std::int32_t>(f));
+      ws.scored.resize(static_cast<std::size_t>(index.frame_count()));
+      score_run(index.view().code(0), 0, index.frame_count(), query, ws.scored.data());
       return true;
-    case pr::Scope::Region:
+    case pr::Scope::Region: {
       if (!mark_region(index, request.region_nodes(), limits, ws, failure)) return false;
       collect_spans(index, 1, ws);
       clear_marks(ws);
-      for (const FrameSpan& s : ws.spans) {
-        for (std::int64_t f = s.start; f < s.end; ++f)
-          ws.candidates.push_back(static_cast<std::int32_t>(f));
+      std::size_t total = 0;
+      for (const FrameSpan& span : ws.spans)
+        total += static_cast<std::size_t>(span.end - span.start);
+      ws.scored.resize(total);
+      Workspace::Scored* out = ws.scored.data();
+      for (const FrameSpan& span : ws.spans) {
+        score_run(index.view().code(span.start), span.start, span.end - span.start, query, out);
+        out += span.end - span.start;
       }
       return true;
+    }
     case pr::Scope::Motions: {
       const fb::Vector<const pr::FrameRef*>* motions = request.motions();
       if (motions == nullptr || motions->size() == 0) {
@@ -76,11 +84,12 @@ bool collect_candidates(const ServedIndex& index, const pr::KnnRequest& request,
                        motions->size(), limits.max_list);
         return false;
       }
+      ws.scored.resize(motions->size());
       for (std::uint32_t i = 0; i < motions->size(); ++i) {
         std::int64_t frame = 0;
         if (!resolve_frame(index, *motions->Get(i), "knn: motions[]", frame, ws, failure))
           return false;
-        ws.candidates.push_back(static_cast<std::int32_t>(frame));
+        score_run(index.view().code(frame), frame, 1, query, &ws.scored[i]);
       }
       return true;
     }
@@ -90,29 +99,92 @@ bool collect_candidates(const ServedIndex& index, const pr::KnnRequest& request,
   return false;
 }
 
-// Squared distance of two codes: 8 running sums, so the compiler vectorizes it without
-// -ffast-math; an AVX2 build of the same loop is taken where the CPU has it.
-template <int kLanes>
-float squared_distance_lanes(const float* __restrict a, const float* __restrict b) {
-  float sum[kLanes] = {};
-  for (int d = 0; d < kCodeDimension; d += kLanes) {
-    for (int j = 0; j < kLanes; ++j) {
-      const float x = a[d + j] - b[d + j];
-      sum[j] += x * x;
-    }
+// A distance's bits, which order non-negative floats (+inf included) as their values.
+std::uint32_t key_of(float distance) {
+  std::uint32_t key = 0;
+  std::memcpy(&key, &distance, sizeof key);
+  return key;
+}
+
+// Moves the `pool` least of s[0, m) (in Scored's order) to s[0, pool), in no particular order:
+// two 11-bit radix histograms find the keys that are surely in and a narrow boundary range,
+// and only that range is ordered by nth_element. Three passes instead of nth_element over all.
+void select_least(Workspace::Scored* s, std::size_t m, std::size_t pool,
+                  std::vector<std::uint32_t>& histogram) {
+  if (pool >= m || pool == 0) return;
+  constexpr int kBits = 11;
+  constexpr std::uint32_t kBins = 1u << kBits;
+  constexpr int kHigh = 32 - kBits;
+  constexpr int kLow = kHigh - kBits;
+  histogram.assign(kBins, 0);
+  for (std::size_t i = 0; i < m; ++i) ++histogram[key_of(s[i].distance) >> kHigh];
+  std::size_t below = 0;
+  std::uint32_t high = 0;
+  while (below + histogram[high] < pool) below += histogram[high++];
+  histogram.assign(kBins, 0);
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::uint32_t key = key_of(s[i].distance);
+    if (key >> kHigh == high) ++histogram[(key >> kLow) & (kBins - 1)];
   }
-  float total = 0;
-  for (int j = 0; j < kLanes; ++j) total += sum[j];
-  return total;
+  std::uint32_t low = 0;
+  while (below + histogram[low] < pool) below += histogram[low++];
+  const std::uint32_t start = (high << kHigh) | (low << kLow);  // keys below: surely in
+  const std::uint32_t stop = start + (1u << kLow);              // keys from here: surely out
+  std::size_t in_end = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    if (key_of(s[i].distance) < start) std::swap(s[in_end++], s[i]);
+  }
+  std::size_t boundary_end = in_end;
+  for (std::size_t i = in_end; i < m; ++i) {
+    if (key_of(s[i].distance) < stop) std::swap(s[boundary_end++], s[i]);
+  }
+  std::nth_element(s + in_end, s + pool, s + boundary_end);
 }
 
-__attribute__((target("avx2"))) float squared_distance_avx2(const float* a, const float* b) {
-  return squared_distance_lanes<8>(a, b);
+// Greedy selection over s[0, pool), nearest first: a frame is taken unless an earlier result of
+// its clip lies closer than `apart_by` frames. Sorts the pool a growing chunk at a time, so
+// the work follows how far down the order the k-th result lies. Taken frames' neighbourhoods
+// are flagged in ws.blocked; each frame is flagged at most twice, as results of one clip are
+// at least apart_by apart.
+void take_greedily(const ServedIndex& index, std::size_t pool, std::uint32_t k,
+                   std::int64_t apart_by, Workspace& ws) {
+  Workspace::Scored* s = ws.scored.data();
+  std::size_t begin = 0;
+  std::size_t chunk = std::max<std::size_t>(2 * static_cast<std::size_t>(k), 64);
+  while (begin < pool && ws.matches.size() < k) {
+    const std::size_t end = std::min(pool, begin + chunk);
+    if (end < pool) std::nth_element(s + begin, s + end, s + pool);
+    std::sort(s + begin, s + end);
+    for (std::size_t i = begin; i < end && ws.matches.size() < k; ++i) {
+      const std::int32_t frame = s[i].frame;
+      if (ws.blocked[static_cast<std::size_t>(frame)]) continue;
+      const std::int32_t clip = index.clip_of(frame);
+      const std::int64_t first = index.first_frame(clip);
+      ws.matches.emplace_back(static_cast<std::uint32_t>(clip),
+                              static_cast<std::uint32_t>(frame - first), std::sqrt(s[i].distance));
+      ws.match_frames.push_back(frame);
+      const std::int64_t clip_end = first + index.view().clips()[clip].frame_count;
+      const std::int64_t from = std::max(first, frame - (apart_by - 1));
+      const std::int64_t to = std::min(clip_end, frame + apart_by);
+      std::fill(ws.blocked.begin() + from, ws.blocked.begin() + to, std::uint8_t{1});
+    }
+    begin = end;
+    chunk *= 2;
+  }
 }
 
-float squared_distance(const float* a, const float* b) {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2 ? squared_distance_avx2(a, b) : squared_distance_lanes<8>(a, b);
+// Undoes take_greedily's flags and results.
+void clear_taken(const ServedIndex& index, std::int64_t apart_by, Workspace& ws) {
+  for (const std::int32_t frame : ws.match_frames) {
+    const std::int32_t clip = index.clip_of(frame);
+    const std::int64_t first = index.first_frame(clip);
+    const std::int64_t clip_end = first + index.view().clips()[clip].frame_count;
+    const std::int64_t from = std::max(first, frame - (apart_by - 1));
+    const std::int64_t to = std::min(clip_end, frame + apart_by);
+    std::fill(ws.blocked.begin() + from, ws.blocked.begin() + to, std::uint8_t{0});
+  }
+  ws.matches.clear();
+  ws.match_frames.clear();
 }
 
 }  // namespace
@@ -127,52 +199,27 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
   const int gap = request.min_gap() < 0 ? index.window_frames() : request.min_gap();
   Outcome failure;
   if (!resolve_query(index, request, limits, ws, failure)) return failure;
-  if (!collect_candidates(index, request, limits, ws, failure)) return failure;
+  if (!score_scope(index, request, limits, ws, failure)) return failure;
 
-  const std::size_t m = ws.candidates.size();
-  ws.scored.resize(m);
-  for (std::size_t i = 0; i < m; ++i)
-    ws.scored[i] = {squared_distance(index.view().code(ws.candidates[i]), ws.query_code.data()),
-                    ws.candidates[i]};
-  // Greedy selection over the candidates nearest first. Each accepted result rules out at most
-  // 2 (gap - 1) others of its clip, so the nearest k (2 gap - 1) always hold the greedy answer over
-  // all of them (a prefix of the order yields a prefix of the greedy); only repeated candidates
-  // can need more, and then the pool doubles. A heap hands the pool out nearest first.
-  const int apart_by = std::max(gap, 1);
-  const auto farther = [](const Workspace::Scored& a, const Workspace::Scored& b) { return b < a; };
+  // Each accepted result rules out at most 2 (gap - 1) others of its clip, so the nearest
+  // k (2 gap - 1) always hold the greedy answer over all of them (a prefix of the order yields a
+  // prefix of the greedy); only repeated candidates can need more, and then the pool doubles.
+  const std::size_t m = ws.scored.size();
+  const std::int64_t apart_by = std::max(gap, 1);
   const std::uint64_t span = 2 * static_cast<std::uint64_t>(apart_by) - 1;
   std::size_t pool =
       static_cast<std::size_t>(std::min<std::uint64_t>(m, static_cast<std::uint64_t>(k) * span));
   for (;;) {
-    std::nth_element(ws.scored.begin(), ws.scored.begin() + static_cast<std::ptrdiff_t>(pool),
-                     ws.scored.end());
-    auto heap_end = ws.scored.begin() + static_cast<std::ptrdiff_t>(pool);
-    std::make_heap(ws.scored.begin(), heap_end, farther);
-    ws.matches.clear();
-    ws.match_frames.clear();
-    while (heap_end != ws.scored.begin() && ws.matches.size() < k) {
-      std::pop_heap(ws.scored.begin(), heap_end, farther);
-      --heap_end;
-      const Workspace::Scored best = *heap_end;
-      const std::int32_t frame = best.frame;
-      const std::int32_t clip = index.clip_of(frame);
-      bool apart = true;
-      for (std::size_t j = 0; j < ws.matches.size() && apart; ++j) {
-        apart = ws.matches[j].clip() != static_cast<std::uint32_t>(clip) ||
-                std::abs(ws.match_frames[j] - frame) >= apart_by;
-      }
-      if (!apart) continue;
-      ws.matches.emplace_back(static_cast<std::uint32_t>(clip),
-                              static_cast<std::uint32_t>(frame - index.first_frame(clip)),
-                              std::sqrt(best.distance));
-      ws.match_frames.push_back(frame);
-    }
+    select_least(ws.scored.data(), m, pool, ws.histogram);
+    take_greedily(index, pool, k, apart_by, ws);
     if (ws.matches.size() == k || pool == m) break;
+    clear_taken(index, apart_by, ws);
     pool = std::min(m, 2 * pool);
   }
   fb::FlatBufferBuilder& b = ws.builder;
   const auto matches = b.CreateVectorOfStructs(ws.matches.data(), ws.matches.size());
   const auto code = b.CreateVector(ws.query_code.data(), ws.query_code.size());
+  clear_taken(index, apart_by, ws);
   return done(pr::ResponseBody::KnnResponse, pr::CreateKnnResponse(b, matches, m, code));
 }
 

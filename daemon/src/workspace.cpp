@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "posetree/daemon/query_handler.h"
@@ -13,8 +15,9 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   marked_list.reserve(static_cast<std::size_t>(index.exemplar_count()));
   run_ids.reserve(index.runs().size());
   spans.reserve(index.runs().size());
-  candidates.reserve(frames);
-  scored.reserve(frames);
+  scored.reserve(std::max<std::size_t>(frames, limits.max_list));
+  histogram.reserve(2048);
+  blocked.assign(frames, 0);
   matches.reserve(limits.max_k);
   match_frames.reserve(limits.max_k);
   query_code.assign(kCodeDimension, 0.0f);

@@ -34,7 +34,6 @@ struct Workspace {
   std::vector<std::int64_t> run_ids;  // cluster runs of the marked exemplars
   std::vector<FrameSpan> spans;       // merged segments
   // Knn
-  std::vector<std::int32_t> candidates;  // library frames
   struct Scored {
     float distance;  // squared
     std::int32_t frame;
@@ -42,7 +41,9 @@ struct Workspace {
       return distance < o.distance || (distance == o.distance && frame < o.frame);
     }
   };
-  std::vector<Scored> scored;  // per candidate
+  std::vector<Scored> scored;            // per candidate
+  std::vector<std::uint32_t> histogram;  // radix selection of the nearest
+  std::vector<std::uint8_t> blocked;     // per frame: too close in time to a result taken
   std::vector<protocol::Match> matches;
   std::vector<std::int32_t> match_frames;  // library frames of the matches
   std::vector<float> query_code;

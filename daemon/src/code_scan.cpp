@@ -1,0 +1,83 @@
+#include "code_scan.h"
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+// GCC 12's AVX-512 intrinsics start from _mm512_undefined_ps(), which -Wmaybe-uninitialized flags.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+#include "posetree/index_contents.h"
+
+namespace posetree::daemon::detail {
+namespace {
+
+static_assert(kCodeDimension % 32 == 0, "the kernels take codes 32 floats at a time");
+
+// Eight running sums, so the compiler vectorizes it without -ffast-math (any CPU).
+template <int kLanes>
+void score_run_lanes(const float* __restrict codes, std::int64_t first, std::int64_t count,
+                     const float* __restrict query, Workspace::Scored* out) {
+  for (std::int64_t i = 0; i < count; ++i) {
+    const float* c = codes + i * kCodeDimension;
+    float sum[kLanes] = {};
+    for (int d = 0; d < kCodeDimension; d += kLanes) {
+      for (int j = 0; j < kLanes; ++j) {
+        const float x = c[d + j] - query[d + j];
+        sum[j] += x * x;
+      }
+    }
+    float total = 0;
+    for (int j = 0; j < kLanes; ++j) total += sum[j];
+    out[i] = {total, static_cast<std::int32_t>(first + i)};
+  }
+}
+
+#if defined(__x86_64__)
+__attribute__((target("avx2"))) void score_run_avx2(const float* codes, std::int64_t first,
+                                                    std::int64_t count, const float* query,
+                                                    Workspace::Scored* out) {
+  score_run_lanes<8>(codes, first, count, query, out);
+}
+
+// The whole query stays in eight registers; the scan is then bound by reading the codes.
+__attribute__((target("avx512f"))) void score_run_avx512(const float* codes, std::int64_t first,
+                                                         std::int64_t count, const float* query,
+                                                         Workspace::Scored* out) {
+  constexpr int kRegisters = kCodeDimension / 16;
+  __m512 q[kRegisters];
+  for (int j = 0; j < kRegisters; ++j) q[j] = _mm512_loadu_ps(query + 16 * j);
+  for (std::int64_t i = 0; i < count; ++i) {
+    const float* c = codes + i * kCodeDimension;
+    __m512 even = _mm512_setzero_ps();
+    __m512 odd = _mm512_setzero_ps();
+    for (int j = 0; j < kRegisters; j += 2) {
+      const __m512 x = _mm512_sub_ps(_mm512_loadu_ps(c + 16 * j), q[j]);
+      even = _mm512_add_ps(even, _mm512_mul_ps(x, x));
+      const __m512 y = _mm512_sub_ps(_mm512_loadu_ps(c + 16 * j + 16), q[j + 1]);
+      odd = _mm512_add_ps(odd, _mm512_mul_ps(y, y));
+    }
+    out[i] = {_mm512_reduce_add_ps(_mm512_add_ps(even, odd)), static_cast<std::int32_t>(first + i)};
+  }
+}
+#endif
+
+using ScoreRun = void (*)(const float*, std::int64_t, std::int64_t, const float*,
+                          Workspace::Scored*);
+
+ScoreRun best_kernel() {
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("avx512f")) return score_run_avx512;
+  if (__builtin_cpu_supports("avx2")) return score_run_avx2;
+#endif
+  return score_run_lanes<8>;
+}
+
+}  // namespace
+
+void score_run(const float* codes, std::int64_t first, std::int64_t count, const float* query,
+               Workspace::Scored* out) {
+  static const ScoreRun kernel = best_kernel();
+  kernel(codes, first, count, query, out);
+}
+
+}  // namespace posetree::daemon::detail
