@@ -23,9 +23,17 @@ struct Plain {
       sum[k] = a[k] + s[k];
     }
   }
+  // Eight lanes, so that the compare chain is not one long dependency; max is exact in any order.
   static float max_of(const float* v, std::int64_t count) {
-    float best = -std::numeric_limits<float>::infinity();
-    for (std::int64_t k = 0; k < count; ++k) best = v[k] > best ? v[k] : best;
+    float lane[8];
+    std::fill(lane, lane + 8, -std::numeric_limits<float>::infinity());
+    std::int64_t k = 0;
+    for (; k + 8 <= count; k += 8) {
+      for (int j = 0; j < 8; ++j) lane[j] = v[k + j] > lane[j] ? v[k + j] : lane[j];
+    }
+    for (; k < count; ++k) lane[0] = v[k] > lane[0] ? v[k] : lane[0];
+    float best = lane[0];
+    for (int j = 1; j < 8; ++j) best = lane[j] > best ? lane[j] : best;
     return best;
   }
   static std::int64_t first_equal(const float* v, std::int64_t count, float y) {
@@ -71,7 +79,10 @@ struct Avx2 {
     }
     float out[32];
     for (int j = 0; j < 4; ++j) _mm256_storeu_ps(out + 8 * j, lane[j]);
-    return std::max(Plain::max_of(out, 32), Plain::max_of(v + k, count - k));
+    float best = out[0];
+    for (int j = 1; j < 32; ++j) best = out[j] > best ? out[j] : best;
+    for (; k < count; ++k) best = v[k] > best ? v[k] : best;
+    return best;
   }
   __attribute__((target("avx2"))) static std::int64_t first_equal(const float* v,
                                                                   std::int64_t count, float y) {
