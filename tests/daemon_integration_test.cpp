@@ -632,36 +632,42 @@ TEST_CASE("daemon with one thread answers from its main loop, for REQ and DEALER
   CHECK(daemon.stop() == 0);
 }
 
-TEST_CASE("only KNN, Recluster and long messages go to the worker pool") {
+TEST_CASE("requests are costed: KNN in milliseconds, Recluster and long lists unbounded") {
+  using posetree::daemon::RequestCost;
   const posetree::daemon::Limits limits;
-  const auto weighs = [&](pr::RequestBody type, flatbuffers::Offset<void> body,
-                          flatbuffers::FlatBufferBuilder& b) {
+  const auto cost = [&](pr::RequestBody type, flatbuffers::Offset<void> body,
+                        flatbuffers::FlatBufferBuilder& b) {
     b.Finish(pr::CreateRequest(b, 1, 1, type, body), pr::kRequestIdentifier);
-    return posetree::daemon::needs_worker(b.GetBufferPointer(), b.GetSize(), limits);
+    return posetree::daemon::request_cost(b.GetBufferPointer(), b.GetSize(), limits);
   };
   flatbuffers::FlatBufferBuilder b;
-  CHECK_FALSE(weighs(pr::RequestBody::InfoRequest, pr::CreateInfoRequest(b).Union(), b));
+  CHECK(cost(pr::RequestBody::InfoRequest, pr::CreateInfoRequest(b).Union(), b) ==
+        RequestCost::kMicroseconds);
   b.Clear();
-  CHECK_FALSE(weighs(pr::RequestBody::TreeRequest, pr::CreateTreeRequest(b).Union(), b));
+  CHECK(cost(pr::RequestBody::TreeRequest, pr::CreateTreeRequest(b).Union(), b) ==
+        RequestCost::kMicroseconds);
   b.Clear();
-  CHECK_FALSE(
-      weighs(pr::RequestBody::CenterViewRequest, pr::CreateCenterViewRequest(b, 3).Union(), b));
+  CHECK(cost(pr::RequestBody::CenterViewRequest, pr::CreateCenterViewRequest(b, 3).Union(), b) ==
+        RequestCost::kMicroseconds);
   b.Clear();
   const pr::FrameRef ref(0, 1);
   const auto knn =
       pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, pr::CreateFrameQuery(b, &ref).Union(), 5);
-  CHECK(weighs(pr::RequestBody::KnnRequest, knn.Union(), b));
+  CHECK(cost(pr::RequestBody::KnnRequest, knn.Union(), b) == RequestCost::kMilliseconds);
   b.Clear();
-  CHECK(weighs(pr::RequestBody::ReclusterRequest, pr::CreateReclusterRequest(b).Union(), b));
+  CHECK(cost(pr::RequestBody::ReclusterRequest, pr::CreateReclusterRequest(b).Union(), b) ==
+        RequestCost::kUnbounded);
   b.Clear();
-  // A long list of poses is a worker's job too; garbage and oversized bytes get a quick error.
+  // A long list of poses is unbounded too; garbage and oversized bytes get a quick error.
   std::vector<pr::FrameRef> many(20000, ref);
   const auto poses = pr::CreatePosesRequest(b, b.CreateVectorOfStructs(many));
-  CHECK(weighs(pr::RequestBody::PosesRequest, poses.Union(), b));
+  CHECK(cost(pr::RequestBody::PosesRequest, poses.Union(), b) == RequestCost::kUnbounded);
   const std::vector<std::uint8_t> garbage(100, 0xAB);
-  CHECK_FALSE(posetree::daemon::needs_worker(garbage.data(), garbage.size(), limits));
+  CHECK(posetree::daemon::request_cost(garbage.data(), garbage.size(), limits) ==
+        RequestCost::kMicroseconds);
   const std::vector<std::uint8_t> oversized(limits.max_message_bytes + 1, 0xAB);
-  CHECK_FALSE(posetree::daemon::needs_worker(oversized.data(), oversized.size(), limits));
+  CHECK(posetree::daemon::request_cost(oversized.data(), oversized.size(), limits) ==
+        RequestCost::kMicroseconds);
 }
 
 // The greedy KNN answer by brute force over `candidates` (library frames, repeats allowed):

@@ -232,15 +232,21 @@ const pr::Request* verified_request(const std::uint8_t* bytes, std::size_t size)
 }  // namespace
 }  // namespace detail
 
-bool needs_worker(const void* data, std::size_t size, const Limits& limits) {
+RequestCost request_cost(const void* data, std::size_t size, const Limits& limits) {
   using namespace detail;
   constexpr std::size_t kSmallRequest = 64 * 1024;
-  if (size > limits.max_message_bytes) return false;  // refused unread
-  if (size > kSmallRequest) return true;
+  if (size > limits.max_message_bytes) return RequestCost::kMicroseconds;  // refused unread
+  if (size > kSmallRequest) return RequestCost::kUnbounded;
   const pr::Request* request = verified_request(static_cast<const std::uint8_t*>(data), size);
-  if (request == nullptr) return false;
-  const pr::RequestBody type = request->body_type();
-  return type == pr::RequestBody::KnnRequest || type == pr::RequestBody::ReclusterRequest;
+  if (request == nullptr) return RequestCost::kMicroseconds;
+  switch (request->body_type()) {
+    case pr::RequestBody::KnnRequest:
+      return RequestCost::kMilliseconds;
+    case pr::RequestBody::ReclusterRequest:
+      return RequestCost::kUnbounded;
+    default:
+      return RequestCost::kMicroseconds;
+  }
 }
 
 HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,

@@ -72,20 +72,27 @@ void serve_one(zmq::socket_t& socket, std::array<zmq::message_t, kMaxFrames>& fr
   if (count >= 2) answer(socket, frames, count, shared, ws);  // else not routed through a ROUTER
 }
 
-// The front end's share of the work: small requests that take microseconds are answered on the
-// spot, two socket hops shorter; KNN and Recluster go to the worker pool, so they never hold
-// up the rest. With no pool, everything is answered here.
-void take_request(zmq::socket_t& frontend, zmq::socket_t& backend, bool pool,
+// The front end's share of the work. Requests that take microseconds are answered on the spot,
+// two socket hops shorter. A KNN request is too while the pool is idle and nothing else waits
+// (one client's KNN then costs no hand-over); otherwise it goes to the pool, and so do
+// Recluster and long lists always, so that the front end keeps answering the rest.
+// `in_flight` counts the requests handed to the pool and not yet answered.
+void take_request(zmq::socket_t& frontend, zmq::socket_t& backend, bool pool, int& in_flight,
                   std::array<zmq::message_t, kMaxFrames>& frames, Shared& shared, Workspace& ws) {
   const std::size_t count = receive_message(frontend, frames);
   if (count < 2) return;
   const zmq::message_t& request = frames[count - 1];
-  if (!pool || !needs_worker(request.data(), request.size(), shared.limits)) {
+  const RequestCost cost = request_cost(request.data(), request.size(), shared.limits);
+  const bool others_wait = (frontend.get(zmq::sockopt::events) & ZMQ_POLLIN) != 0;
+  const bool here = !pool || cost == RequestCost::kMicroseconds ||
+                    (cost == RequestCost::kMilliseconds && in_flight == 0 && !others_wait);
+  if (here) {
     answer(frontend, frames, count, shared, ws);
     return;
   }
   for (std::size_t f = 0; f < count; ++f)
     backend.send(frames[f], f + 1 < count ? zmq::send_flags::sndmore : zmq::send_flags::none);
+  ++in_flight;
 }
 
 void worker(zmq::context_t& context, Shared& shared) {
@@ -101,15 +108,18 @@ void worker(zmq::context_t& context, Shared& shared) {
   }
 }
 
-// Moves one whole message from `from` to `to`.
-void forward(zmq::socket_t& from, zmq::socket_t& to) {
+// Moves one whole message from `from` to `to`; false when none was waiting.
+bool forward(zmq::socket_t& from, zmq::socket_t& to) {
   zmq::message_t frame;
   bool more = true;
+  bool moved = false;
   while (more) {
-    if (!from.recv(frame, zmq::recv_flags::dontwait)) return;
+    if (!from.recv(frame, zmq::recv_flags::dontwait)) return moved;
     more = frame.more();
     to.send(frame, more ? zmq::send_flags::sndmore : zmq::send_flags::none);
+    moved = true;
   }
+  return moved;
 }
 
 void reload(const std::string& path, Shared& shared) {
@@ -187,6 +197,7 @@ int run_server(const ServerOptions& options) {
   std::array<zmq::pollitem_t, 3> items = {{{frontend.handle(), 0, ZMQ_POLLIN, 0},
                                            {backend.handle(), 0, ZMQ_POLLIN, 0},
                                            {nullptr, signal_fd, ZMQ_POLLIN, 0}}};
+  int in_flight = 0;  // requests handed to the pool, not yet answered
   Workspace front_ws;
   std::array<zmq::message_t, kMaxFrames> front_frames;
   bool running = true;
@@ -200,12 +211,12 @@ int run_server(const ServerOptions& options) {
     }
     if (items[0].revents & ZMQ_POLLIN) {
       try {
-        take_request(frontend, backend, !direct, front_frames, shared, front_ws);
+        take_request(frontend, backend, !direct, in_flight, front_frames, shared, front_ws);
       } catch (const zmq::error_t& e) {
         spdlog::error("serving failed: {}", e.what());
       }
     }
-    if (items[1].revents & ZMQ_POLLIN) forward(backend, frontend);
+    if ((items[1].revents & ZMQ_POLLIN) && forward(backend, frontend)) --in_flight;
     if (items[2].revents & ZMQ_POLLIN) {
       signalfd_siginfo info{};
       if (read(signal_fd, &info, sizeof info) != static_cast<ssize_t>(sizeof info)) continue;

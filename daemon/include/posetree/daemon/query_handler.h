@@ -70,9 +70,13 @@ struct HandledRequest {
   protocol::StatusCode status = protocol::StatusCode::Ok;
 };
 
-// Whether a request is worth a worker thread: a verifiable KNN or Recluster request, or any
-// message over 64 KiB (a long list). The rest take microseconds to answer, errors included.
-bool needs_worker(const void* data, std::size_t size, const Limits& limits);
+// How long a request can take to answer, which decides the thread that answers it.
+enum class RequestCost {
+  kMicroseconds,  // the front end answers it at once (errors included)
+  kMilliseconds,  // KNN: the front end answers it only while the worker pool is idle
+  kUnbounded,     // Recluster, or any message over 64 KiB (a long list): always the pool
+};
+RequestCost request_cost(const void* data, std::size_t size, const Limits& limits);
 
 // Verifies and answers one request; never throws, whatever the bytes.
 HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,
