@@ -29,6 +29,10 @@ if(POSETREE_BUILD_BENCHMARKS)
   add_executable(bench-index bench_index.cpp process_stats.cpp)
   target_link_libraries(bench-index PRIVATE posetree_index nlohmann_json::nlohmann_json)
   posetree_warnings(bench-index)
+  # The daemon's handlers without sockets: where a request's time goes, transport aside.
+  add_executable(bench-handlers bench_handlers.cpp)
+  target_link_libraries(bench-handlers PRIVATE posetree_service CLI11::CLI11)
+  posetree_warnings(bench-handlers)
   # Dense and sparse AP beside scikit-learn (bench_ap_sklearn.py) on the same poses.
   add_executable(bench-ap bench_ap.cpp process_stats.cpp)
   target_link_libraries(bench-ap PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,0 +1,108 @@
+// bench-handlers: the daemon's answer time per request type without sockets: handle_request on
+// one thread over the mapped index, random arguments, p50/p99/p99.9 and the mean (not a test).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "posetree/daemon/query_handler.h"
+
+namespace {
+
+namespace pr = posetree::protocol;
+namespace fb = flatbuffers;
+using posetree::daemon::ServedIndex;
+
+// One request of `type` with random arguments, finished into `b`.
+void build_request(const std::string& type, const ServedIndex& index, std::uint32_t k,
+                   std::mt19937_64& rng, fb::FlatBufferBuilder& b) {
+  b.Clear();
+  const auto uniform = [&](std::int64_t n) {
+    return std::uniform_int_distribution<std::int64_t>(0, n - 1)(rng);
+  };
+  fb::Offset<void> body;
+  pr::RequestBody kind = pr::RequestBody::InfoRequest;
+  if (type == "tree") {
+    kind = pr::RequestBody::TreeRequest;
+    body = pr::CreateTreeRequest(b).Union();
+  } else if (type == "center") {
+    kind = pr::RequestBody::CenterViewRequest;
+    body =
+        pr::CreateCenterViewRequest(b, static_cast<std::int32_t>(uniform(index.exemplar_count())))
+            .Union();
+  } else if (type == "region") {
+    kind = pr::RequestBody::RegionRequest;
+    const std::int32_t node = static_cast<std::int32_t>(uniform(index.view().tree().node_count));
+    body = pr::CreateRegionRequest(b, b.CreateVector(&node, 1)).Union();
+  } else if (type == "knn") {
+    kind = pr::RequestBody::KnnRequest;
+    const std::int64_t frame = uniform(index.frame_count());
+    const std::int32_t clip = index.clip_of(frame);
+    const pr::FrameRef ref(static_cast<std::uint32_t>(clip),
+                           static_cast<std::uint32_t>(frame - index.first_frame(clip)));
+    body =
+        pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, pr::CreateFrameQuery(b, &ref).Union(), k)
+            .Union();
+  } else {
+    body = pr::CreateInfoRequest(b).Union();
+  }
+  b.Finish(pr::CreateRequest(b, 1, pr::kProtocolVersion, kind, body), pr::kRequestIdentifier);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string index_path;
+  std::vector<std::string> types = {"info", "tree", "center", "region", "knn"};
+  int requests = 5000;
+  std::uint32_t k = 30;
+  CLI::App app{"bench-handlers: answer time of posetreed's handlers, without sockets"};
+  app.add_option("index", index_path, "The index file")->required();
+  app.add_option("--types", types, "info, tree, center, region, knn")->capture_default_str();
+  app.add_option("--requests", requests, "Requests per type")->check(CLI::Range(1, 10000000));
+  app.add_option("-k", k, "k of knn requests")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  auto loaded = ServedIndex::load(index_path);
+  if (!loaded) return std::fprintf(stderr, "%s\n", loaded.error().message.c_str()), 1;
+  const ServedIndex& index = *loaded.value();
+  const posetree::daemon::Limits limits;
+  posetree::daemon::RequestStats stats;
+  auto ws = std::make_unique<posetree::daemon::Workspace>();
+  fb::FlatBufferBuilder b;
+  std::mt19937_64 rng(1);
+  std::printf("%lld frames, %d exemplars\n", static_cast<long long>(index.frame_count()),
+              index.exemplar_count());
+  for (const std::string& type : types) {
+    std::vector<double> us;
+    us.reserve(static_cast<std::size_t>(requests));
+    int errors = 0;
+    for (int r = 0; r < requests + 50; ++r) {  // the first 50 warm the caches
+      build_request(type, index, k, rng, b);
+      const auto start = std::chrono::steady_clock::now();
+      const auto handled =
+          handle_request(index, b.GetBufferPointer(), b.GetSize(), limits, stats, *ws);
+      const double t =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+              .count();
+      if (handled.status != pr::StatusCode::Ok) ++errors;
+      if (r >= 50) us.push_back(t);
+    }
+    std::sort(us.begin(), us.end());
+    double mean = 0;
+    for (const double t : us) mean += t / static_cast<double>(us.size());
+    const auto at = [&](double q) {
+      return us[std::min(us.size() - 1,
+                         static_cast<std::size_t>(q * static_cast<double>(us.size())))];
+    };
+    std::printf(
+        "%-7s %6d requests  mean %8.1f us  p50 %8.1f us  p99 %8.1f us  p99.9 %8.1f us  "
+        "errors %d\n",
+        type.c_str(), requests, mean, at(0.5), at(0.99), at(0.999), errors);
+  }
+  return 0;
+}
