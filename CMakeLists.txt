@@ -15,6 +15,7 @@ set(POSETREE_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the larger shared CMU data; tests over it are skipped when absent")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
 include(PosetreeWarnings)
 include(PosetreeSanitizers)
 
@@ -30,6 +31,7 @@ add_subdirectory(index/encoder)
 add_subdirectory(protocol)
 add_subdirectory(daemon)
 add_subdirectory(tools)
+include(PosetreeInstall)
 if(POSETREE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -23,6 +23,11 @@ posetree_warnings(posetreed)
 
 # The client library that applications link: the protocol and ZeroMQ, nothing of posetree's own.
 add_library(posetree_client client/src/client.cpp)
-target_include_directories(posetree_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/client/include)
+target_include_directories(posetree_client PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/client/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(posetree_client PUBLIC posetree_protocol PRIVATE cppzmq)
+set_target_properties(posetree_client PROPERTIES EXPORT_NAME client)
 posetree_warnings(posetree_client)
+install(FILES client/include/posetree/client/client.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/posetree/client)

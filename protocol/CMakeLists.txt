@@ -13,6 +13,13 @@ add_custom_target(posetree_protocol_header DEPENDS ${POSETREE_PROTOCOL_GEN}/pose
 
 add_library(posetree_protocol INTERFACE)
 add_dependencies(posetree_protocol posetree_protocol_header)
-target_include_directories(posetree_protocol INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/include
-                                                       ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(posetree_protocol INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(posetree_protocol INTERFACE flatbuffers::flatbuffers)
+set_target_properties(posetree_protocol PROPERTIES EXPORT_NAME protocol)
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/include/posetree/protocol/protocol.h
+              ${POSETREE_PROTOCOL_GEN}/posetree_generated.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/posetree/protocol)
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/posetree.fbs DESTINATION ${CMAKE_INSTALL_DATADIR}/posetree)

@@ -121,3 +121,8 @@ target_link_options(posetree_daemon_allocation_test PRIVATE -Wl,--wrap=malloc -W
 add_test(NAME daemon/no-allocation-per-request
          COMMAND posetree_daemon_allocation_test ${POSETREE_DAEMON_TEST_INDEX})
 set_tests_properties(daemon/no-allocation-per-request PROPERTIES FIXTURES_REQUIRED daemon_index)
+# The client library installed and used from a separate CMake project (find_package(posetree)).
+add_test(NAME install/client-package
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_package_test.sh ${CMAKE_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} ${POSETREE_DAEMON_TEST_INDEX})
+set_tests_properties(install/client-package PROPERTIES FIXTURES_REQUIRED daemon_index)
