@@ -1,5 +1,7 @@
 #include "code_scan.h"
 
+#include <algorithm>
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 // GCC 12's AVX-512 intrinsics start from _mm512_undefined_ps(), which -Wmaybe-uninitialized flags.
@@ -16,7 +18,7 @@ static_assert(kCodeDimension % 32 == 0, "the kernels take codes 32 floats at a t
 // Eight running sums, so the compiler vectorizes it without -ffast-math (any CPU).
 template <int kLanes>
 void score_run_lanes(const float* __restrict codes, std::int64_t first, std::int64_t count,
-                     const float* __restrict query, Workspace::Scored* out) {
+                     const float* __restrict query, Workspace::Scored* out, ScoreRange& range) {
   for (std::int64_t i = 0; i < count; ++i) {
     const float* c = codes + i * kCodeDimension;
     float sum[kLanes] = {};
@@ -29,20 +31,23 @@ void score_run_lanes(const float* __restrict codes, std::int64_t first, std::int
     float total = 0;
     for (int j = 0; j < kLanes; ++j) total += sum[j];
     out[i] = {total, static_cast<std::int32_t>(first + i)};
+    range.lowest = std::min(range.lowest, total);
+    range.highest = std::max(range.highest, total);
   }
 }
 
 #if defined(__x86_64__)
 __attribute__((target("avx2"))) void score_run_avx2(const float* codes, std::int64_t first,
                                                     std::int64_t count, const float* query,
-                                                    Workspace::Scored* out) {
-  score_run_lanes<8>(codes, first, count, query, out);
+                                                    Workspace::Scored* out, ScoreRange& range) {
+  score_run_lanes<8>(codes, first, count, query, out, range);
 }
 
 // The whole query stays in eight registers; the scan is then bound by reading the codes.
 __attribute__((target("avx512f"))) void score_run_avx512(const float* codes, std::int64_t first,
                                                          std::int64_t count, const float* query,
-                                                         Workspace::Scored* out) {
+                                                         Workspace::Scored* out,
+                                                         ScoreRange& range) {
   constexpr int kRegisters = kCodeDimension / 16;
   __m512 q[kRegisters];
   for (int j = 0; j < kRegisters; ++j) q[j] = _mm512_loadu_ps(query + 16 * j);
@@ -56,13 +61,16 @@ __attribute__((target("avx512f"))) void score_run_avx512(const float* codes, std
       const __m512 y = _mm512_sub_ps(_mm512_loadu_ps(c + 16 * j + 16), q[j + 1]);
       odd = _mm512_add_ps(odd, _mm512_mul_ps(y, y));
     }
-    out[i] = {_mm512_reduce_add_ps(_mm512_add_ps(even, odd)), static_cast<std::int32_t>(first + i)};
+    const float total = _mm512_reduce_add_ps(_mm512_add_ps(even, odd));
+    out[i] = {total, static_cast<std::int32_t>(first + i)};
+    range.lowest = std::min(range.lowest, total);
+    range.highest = std::max(range.highest, total);
   }
 }
 #endif
 
 using ScoreRun = void (*)(const float*, std::int64_t, std::int64_t, const float*,
-                          Workspace::Scored*);
+                          Workspace::Scored*, ScoreRange&);
 
 ScoreRun best_kernel() {
 #if defined(__x86_64__)
@@ -75,9 +83,9 @@ ScoreRun best_kernel() {
 }  // namespace
 
 void score_run(const float* codes, std::int64_t first, std::int64_t count, const float* query,
-               Workspace::Scored* out) {
+               Workspace::Scored* out, ScoreRange& range) {
   static const ScoreRun kernel = best_kernel();
-  kernel(codes, first, count, query, out);
+  kernel(codes, first, count, query, out, range);
 }
 
 }  // namespace posetree::daemon::detail

@@ -51,12 +51,12 @@ bool resolve_query(const ServedIndex& index, const pr::KnnRequest& request, cons
 
 // Scores every frame in the request's scope into ws.scored.
 bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const Limits& limits,
-                 Workspace& ws, Outcome& failure) {
+                 Workspace& ws, ScoreRange& range, Outcome& failure) {
   const float* query = ws.query_code.data();
   switch (request.scope()) {
     case pr::Scope::Library:
       ws.scored.resize(static_cast<std::size_t>(index.frame_count()));
-      score_run(index.view().code(0), 0, index.frame_count(), query, ws.scored.data());
+      score_run(index.view().code(0), 0, index.frame_count(), query, ws.scored.data(), range);
       return true;
     case pr::Scope::Region: {
       if (!mark_region(index, request.region_nodes(), limits, ws, failure)) return false;
@@ -68,7 +68,8 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
       ws.scored.resize(total);
       Workspace::Scored* out = ws.scored.data();
       for (const FrameSpan& span : ws.spans) {
-        score_run(index.view().code(span.start), span.start, span.end - span.start, query, out);
+        score_run(index.view().code(span.start), span.start, span.end - span.start, query, out,
+                  range);
         out += span.end - span.start;
       }
       return true;
@@ -89,7 +90,7 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
         std::int64_t frame = 0;
         if (!resolve_frame(index, *motions->Get(i), "knn: motions[]", frame, ws, failure))
           return false;
-        score_run(index.view().code(frame), frame, 1, query, &ws.scored[i]);
+        score_run(index.view().code(frame), frame, 1, query, &ws.scored[i], range);
       }
       return true;
     }
@@ -106,70 +107,51 @@ std::uint32_t key_of(float distance) {
   return key;
 }
 
-// Moves the `pool` least of s[0, m) (in Scored's order) to s[0, pool), in no particular order:
-// two 11-bit radix histograms find the keys that are surely in and a narrow boundary range,
-// and only that range is ordered by nth_element. Three passes instead of nth_element over all.
-void select_least(Workspace::Scored* s, std::size_t m, std::size_t pool,
-                  std::vector<std::uint32_t>& histogram) {
-  if (pool >= m || pool == 0) return;
-  constexpr int kBits = 11;
-  constexpr std::uint32_t kBins = 1u << kBits;
-  constexpr int kHigh = 32 - kBits;
-  constexpr int kLow = kHigh - kBits;
-  histogram.assign(kBins, 0);
-  for (std::size_t i = 0; i < m; ++i) ++histogram[key_of(s[i].distance) >> kHigh];
-  std::size_t below = 0;
-  std::uint32_t high = 0;
-  while (below + histogram[high] < pool) below += histogram[high++];
-  histogram.assign(kBins, 0);
+// Greedy selection over every candidate, nearest first (Scored's order): a frame is taken unless
+// an earlier result of its clip lies closer than `apart_by` frames. The order is made lazily: a
+// counting sort spreads the candidates over up to kBuckets buckets of their distance's bits, and
+// only the buckets the greedy reaches are sorted, so the work follows how far down the order
+// the k-th result lies. Taken frames' neighbourhoods are flagged in ws.blocked; each frame is
+// flagged at most twice, as results of one clip are at least apart_by apart.
+void take_greedily(const ServedIndex& index, std::uint32_t k, std::int64_t apart_by,
+                   const ScoreRange& range, Workspace& ws) {
+  constexpr std::uint32_t kBuckets = 4096;
+  const std::size_t m = ws.scored.size();
+  if (m == 0) return;
+  const Workspace::Scored* s = ws.scored.data();
+  const std::uint32_t lowest = key_of(range.lowest);
+  const std::uint32_t highest = key_of(range.highest);
+  int shift = 0;
+  while (((highest - lowest) >> shift) >= kBuckets) ++shift;
+  // end[b] = where bucket b ends in ws.bucketed, once the scatter below has run.
+  std::vector<std::uint32_t>& end = ws.histogram;
+  end.assign(kBuckets, 0);
   for (std::size_t i = 0; i < m; ++i) {
-    const std::uint32_t key = key_of(s[i].distance);
-    if (key >> kHigh == high) ++histogram[(key >> kLow) & (kBins - 1)];
+    const std::uint32_t b = (key_of(s[i].distance) - lowest) >> shift;
+    if (b + 1 < kBuckets) ++end[b + 1];
   }
-  std::uint32_t low = 0;
-  while (below + histogram[low] < pool) below += histogram[low++];
-  const std::uint32_t start = (high << kHigh) | (low << kLow);  // keys below: surely in
-  const std::uint32_t stop = start + (1u << kLow);              // keys from here: surely out
-  std::size_t in_end = 0;
-  for (std::size_t i = 0; i < m; ++i) {
-    if (key_of(s[i].distance) < start) std::swap(s[in_end++], s[i]);
-  }
-  std::size_t boundary_end = in_end;
-  for (std::size_t i = in_end; i < m; ++i) {
-    if (key_of(s[i].distance) < stop) std::swap(s[boundary_end++], s[i]);
-  }
-  std::nth_element(s + in_end, s + pool, s + boundary_end);
-}
-
-// Greedy selection over s[0, pool), nearest first: a frame is taken unless an earlier result of
-// its clip lies closer than `apart_by` frames. Sorts the pool a growing chunk at a time, so
-// the work follows how far down the order the k-th result lies. Taken frames' neighbourhoods
-// are flagged in ws.blocked; each frame is flagged at most twice, as results of one clip are
-// at least apart_by apart.
-void take_greedily(const ServedIndex& index, std::size_t pool, std::uint32_t k,
-                   std::int64_t apart_by, Workspace& ws) {
-  Workspace::Scored* s = ws.scored.data();
-  std::size_t begin = 0;
-  std::size_t chunk = std::max<std::size_t>(2 * static_cast<std::size_t>(k), 64);
-  while (begin < pool && ws.matches.size() < k) {
-    const std::size_t end = std::min(pool, begin + chunk);
-    if (end < pool) std::nth_element(s + begin, s + end, s + pool);
-    std::sort(s + begin, s + end);
-    for (std::size_t i = begin; i < end && ws.matches.size() < k; ++i) {
-      const std::int32_t frame = s[i].frame;
+  for (std::uint32_t b = 1; b < kBuckets; ++b) end[b] += end[b - 1];
+  ws.bucketed.resize(m);
+  for (std::size_t i = 0; i < m; ++i)
+    ws.bucketed[end[(key_of(s[i].distance) - lowest) >> shift]++] = s[i];
+  Workspace::Scored* ordered = ws.bucketed.data();
+  std::uint32_t begin = 0;
+  for (std::uint32_t b = 0; b < kBuckets && ws.matches.size() < k; begin = end[b++]) {
+    std::sort(ordered + begin, ordered + end[b]);
+    for (std::uint32_t i = begin; i < end[b] && ws.matches.size() < k; ++i) {
+      const std::int32_t frame = ordered[i].frame;
       if (ws.blocked[static_cast<std::size_t>(frame)]) continue;
       const std::int32_t clip = index.clip_of(frame);
       const std::int64_t first = index.first_frame(clip);
       ws.matches.emplace_back(static_cast<std::uint32_t>(clip),
-                              static_cast<std::uint32_t>(frame - first), std::sqrt(s[i].distance));
+                              static_cast<std::uint32_t>(frame - first),
+                              std::sqrt(ordered[i].distance));
       ws.match_frames.push_back(frame);
       const std::int64_t clip_end = first + index.view().clips()[clip].frame_count;
       const std::int64_t from = std::max(first, frame - (apart_by - 1));
       const std::int64_t to = std::min(clip_end, frame + apart_by);
       std::fill(ws.blocked.begin() + from, ws.blocked.begin() + to, std::uint8_t{1});
     }
-    begin = end;
-    chunk *= 2;
   }
 }
 
@@ -199,28 +181,17 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
   const int gap = request.min_gap() < 0 ? index.window_frames() : request.min_gap();
   Outcome failure;
   if (!resolve_query(index, request, limits, ws, failure)) return failure;
-  if (!score_scope(index, request, limits, ws, failure)) return failure;
+  ScoreRange range;
+  if (!score_scope(index, request, limits, ws, range, failure)) return failure;
 
-  // Each accepted result rules out at most 2 (gap - 1) others of its clip, so the nearest
-  // k (2 gap - 1) always hold the greedy answer over all of them (a prefix of the order yields a
-  // prefix of the greedy); only repeated candidates can need more, and then the pool doubles.
-  const std::size_t m = ws.scored.size();
   const std::int64_t apart_by = std::max(gap, 1);
-  const std::uint64_t span = 2 * static_cast<std::uint64_t>(apart_by) - 1;
-  std::size_t pool =
-      static_cast<std::size_t>(std::min<std::uint64_t>(m, static_cast<std::uint64_t>(k) * span));
-  for (;;) {
-    select_least(ws.scored.data(), m, pool, ws.histogram);
-    take_greedily(index, pool, k, apart_by, ws);
-    if (ws.matches.size() == k || pool == m) break;
-    clear_taken(index, apart_by, ws);
-    pool = std::min(m, 2 * pool);
-  }
+  take_greedily(index, k, apart_by, range, ws);
   fb::FlatBufferBuilder& b = ws.builder;
   const auto matches = b.CreateVectorOfStructs(ws.matches.data(), ws.matches.size());
   const auto code = b.CreateVector(ws.query_code.data(), ws.query_code.size());
   clear_taken(index, apart_by, ws);
-  return done(pr::ResponseBody::KnnResponse, pr::CreateKnnResponse(b, matches, m, code));
+  return done(pr::ResponseBody::KnnResponse,
+              pr::CreateKnnResponse(b, matches, ws.scored.size(), code));
 }
 
 }  // namespace posetree::daemon::detail

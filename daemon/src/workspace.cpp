@@ -16,7 +16,8 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   run_ids.reserve(index.runs().size());
   spans.reserve(index.runs().size());
   scored.reserve(std::max<std::size_t>(frames, limits.max_list));
-  histogram.reserve(2048);
+  bucketed.reserve(scored.capacity());
+  histogram.reserve(4096);
   blocked.assign(frames, 0);
   matches.reserve(limits.max_k);
   match_frames.reserve(limits.max_k);

@@ -42,7 +42,8 @@ struct Workspace {
     }
   };
   std::vector<Scored> scored;            // per candidate
-  std::vector<std::uint32_t> histogram;  // radix selection of the nearest
+  std::vector<Scored> bucketed;          // the candidates counting-sorted by distance
+  std::vector<std::uint32_t> histogram;  // where each bucket ends
   std::vector<std::uint8_t> blocked;     // per frame: too close in time to a result taken
   std::vector<protocol::Match> matches;
   std::vector<std::int32_t> match_frames;  // library frames of the matches
