@@ -3,6 +3,7 @@ add_library(posetree_index
   src/affinity_propagation.cpp
   src/amc_reader.cpp
   src/ap_float_pass.cpp
+  src/ap_implicit_pass.cpp
   src/ap_kernels.cpp
   src/asf_reader.cpp
   src/atomic_file.cpp
@@ -44,5 +45,6 @@ target_include_directories(posetree_index PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(posetree_index PUBLIC Eigen3::Eigen)
 posetree_warnings(posetree_index)
 # AP must round exactly as numpy does, so no fused multiply-adds even under -march=native.
-set_source_files_properties(src/ap_kernels.cpp src/affinity_propagation.cpp src/pose_similarity.cpp
+set_source_files_properties(src/ap_kernels.cpp src/ap_implicit_pass.cpp
+                            src/affinity_propagation.cpp src/pose_similarity.cpp
                             src/pose_vp_tree.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

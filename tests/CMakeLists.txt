@@ -12,6 +12,7 @@ posetree_warnings(posetree_test_main)
 add_executable(posetree_tests
   affinity_propagation_test.cpp
   ap_float_pass_test.cpp
+  ap_implicit_pass_test.cpp
   ap_invariants_test.cpp
   abstraction_baselines_test.cpp
   bad_input_test.cpp
@@ -37,6 +38,8 @@ add_executable(posetree_tests
 target_link_libraries(posetree_tests PRIVATE posetree_test_main posetree_encoder_train
   posetree_encoder_eval)
 posetree_warnings(posetree_tests)
+# ap_implicit_pass_test.cpp compares the dense AP passes themselves (index/src's internal headers).
+target_include_directories(posetree_tests PRIVATE ${PROJECT_SOURCE_DIR}/index/src)
 catch_discover_tests(posetree_tests TEST_PREFIX "core/")
 
 # Tests over ../shared/data: each exits with 77 (ctest: skipped) when the folder is absent.

@@ -165,11 +165,14 @@ json result_json(const posetree::ApResult& r) {
           {"preference", r.preference}};
 }
 
+// --messages: double (stored R), implicit (double messages, R rebuilt from S), float.
 json dense_run(const Args& a, const std::vector<float>& poses, std::int64_t n,
-               posetree::ApMessages messages, const std::string& labels_path) {
+               const std::string& messages, const std::string& labels_path) {
   const Stopwatch total;
   posetree::ApOptions o = options_of(a);
-  o.messages = messages;
+  o.messages = messages == "float" ? posetree::ApMessages::kFloat : posetree::ApMessages::kDouble;
+  o.responsibilities = messages == "implicit" ? posetree::ApResponsibilities::kImplicit
+                                              : posetree::ApResponsibilities::kStored;
   IterationClock iterations;
   o.progress = [&](const posetree::ApProgress& p) { iterations.tick(p.iteration); };
   std::vector<float> s = posetree::similarity_matrix(poses.data(), n, a.threads);
@@ -318,10 +321,8 @@ int run_bench(const Args& a) {
       if (sklearn.ok) sklearn.labels = read_labels(stem + "_sklearn.npy");
     }
     for (std::size_t m = 0; m < a.messages.size() && n <= a.dense_max; ++m) {
-      const posetree::ApMessages type =
-          a.messages[m] == "float" ? posetree::ApMessages::kFloat : posetree::ApMessages::kDouble;
       const std::string path = stem + "_dense_" + a.messages[m] + ".npy";
-      dense[m] = in_child([&] { return dense_run(a, poses, n, type, path); });
+      dense[m] = in_child([&] { return dense_run(a, poses, n, a.messages[m], path); });
       if (dense[m].ok) dense[m].labels = read_labels(path);
     }
     const Run none;
@@ -394,9 +395,10 @@ int main(int argc, char** argv) {
   app.add_option("--sparse-k", a.sparse_k, "Neighbours per pose of sparse AP (0: no sparse AP)")
       ->capture_default_str();
   app.add_option("--messages", a.messages,
-                 "Dense AP's message types, one run each: double (scikit-learn's), float")
+                 "Dense AP's message types, one run each: double (scikit-learn's, R stored), "
+                 "implicit (double, R rebuilt from S each iteration), float")
       ->delimiter(',')
-      ->check(CLI::IsMember({"double", "float"}))
+      ->check(CLI::IsMember({"double", "implicit", "float"}))
       ->capture_default_str();
   app.add_option("--delta", a.delta, "Preference = delta x median similarity")
       ->capture_default_str();

@@ -16,6 +16,7 @@
 
 #include "ap_convergence.h"
 #include "ap_float_pass.h"
+#include "ap_implicit_pass.h"
 #include "ap_kernels.h"
 #include "posetree/numpy_random.h"
 #include "posetree/pose_similarity.h"
@@ -116,7 +117,9 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
   m.s = std::move(similarity);
   const double preference = preference_of(m.s, n, options);
   if (n == 1 || all_similarities_equal(m.s, n)) return shortcut(m.s, n, preference);
-  zeroed(m.r, m.s.size());
+  constexpr bool kCanBeImplicit = std::is_same_v<S, float> && std::is_same_v<M, double>;
+  const bool implicit = kCanBeImplicit && options.responsibilities == ApResponsibilities::kImplicit;
+  if (!implicit) zeroed(m.r, m.s.size());
   zeroed(m.a, m.s.size());
   for (std::int64_t k = 0; k < n; ++k) m.s[k * n + k] = static_cast<S>(preference);
   if (options.sklearn_noise) add_sklearn_noise(m.s, options.noise_seed);
@@ -131,7 +134,15 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
   std::vector<M> totals, next_totals;
   std::int64_t summed = 0;  // rows of R already in `totals` (the first thread's, from the row pass)
   std::vector<char> is_exemplar;
-  update_responsibilities(m, options.damping, options.threads);
+  // Implicit responsibilities: no R; its c, e and column totals live in the pass.
+  std::optional<ApImplicitPass> implicit_pass;
+  if constexpr (kCanBeImplicit) {
+    if (implicit) {
+      implicit_pass.emplace(n, options.damping, options.threads);
+      implicit_pass->start(m.s.data());
+    }
+  }
+  if (!implicit) update_responsibilities(m, options.damping, options.threads);
   // float messages: the column totals come out of the row pass too (ap_float_pass.h).
   std::optional<ApFloatPass> float_pass;
   if constexpr (std::is_same_v<M, float>) {
@@ -142,6 +153,10 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
     const bool next = it + 1 < options.max_iter;
     if constexpr (std::is_same_v<M, float>) {
       float_pass->iterate(m, options.damping, next, is_exemplar);
+    } else if (implicit) {
+      if constexpr (kCanBeImplicit) {
+        implicit_pass->iterate(m.s.data(), m.a.data(), next, is_exemplar);
+      }
     } else {
       column_totals(m, totals, summed, options.threads);
       summed = update_availabilities_fused(m, totals, options.damping, next, next_totals,

@@ -24,6 +24,13 @@ enum class ApMessages {
   kFloat,   // 12 B a pair, for larger n; near-ties in the data may then resolve differently
 };
 
+// How double messages over float32 similarities keep the responsibilities.
+enum class ApResponsibilities {
+  kStored,    // an n x n matrix updated as scikit-learn does: its arithmetic, bit for bit
+  kImplicit,  // rebuilt from S each iteration (alpha * s + c(i) + a sparse e(i,k), the unrolled
+              // update): 12 B a pair and half the memory traffic; rounds otherwise (~1e-16)
+};
+
 struct ApOptions {
   double delta = 0.2;                // preference = delta * median of the off-diagonal similarities
   std::optional<double> preference;  // an absolute preference instead of delta * median
@@ -32,6 +39,8 @@ struct ApOptions {
   int max_iter = 200;
   int threads = 2;
   ApMessages messages = ApMessages::kDouble;  // ignored for double similarities (always double)
+  // Only for float32 similarities with double messages (double similarities always store R).
+  ApResponsibilities responsibilities = ApResponsibilities::kStored;
   // Adds scikit-learn's tie-breaking noise, drawn as numpy's RandomState(noise_seed) does.
   bool sklearn_noise = true;
   std::uint32_t noise_seed = 0;
