@@ -94,22 +94,28 @@ TEST_CASE("AP reproduces scikit-learn's labels, iterations and convergence", "[a
   const std::vector<SklearnCase> cases = read_cases();
   REQUIRE(cases.size() == 7);
   REQUIRE(labels.value().shape == std::vector<std::int64_t>{7, n});
-  for (std::size_t c = 0; c < cases.size(); ++c) {
-    INFO("case " << cases[c].name << " " << cases[c].dtype);
-    const std::vector<std::int64_t> expected(labels.value().data.begin() + c * n,
-                                             labels.value().data.begin() + (c + 1) * n);
-    // float32 similarities with double messages, or all double: as scikit-learn on that dtype.
-    Result<ApResult> ours =
-        cases[c].dtype == "float32"
-            ? affinity_propagation(s.data, n, options_of(cases[c]))
-            : affinity_propagation(std::vector<double>(s.data.begin(), s.data.end()), n,
-                                   options_of(cases[c]));
-    REQUIRE(ours.ok());
-    CHECK(ours.value().labels == expected);
-    CHECK(ours.value().iterations == cases[c].iterations);
-    CHECK(ours.value().converged == (cases[c].converged == 1));
-    CHECK(static_cast<std::int64_t>(ours.value().exemplars.size()) == cases[c].k);
-    check_invariants(ours.value());
+  // Responsibilities implicit (the default) and stored; double similarities always store them.
+  for (const ApResponsibilities kept :
+       {ApResponsibilities::kImplicit, ApResponsibilities::kStored}) {
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+      INFO("case " << cases[c].name << " " << cases[c].dtype << " stored R "
+                   << (kept == ApResponsibilities::kStored));
+      const std::vector<std::int64_t> expected(labels.value().data.begin() + c * n,
+                                               labels.value().data.begin() + (c + 1) * n);
+      ApOptions o = options_of(cases[c]);
+      o.responsibilities = kept;
+      // float32 similarities with double messages, or all double: as scikit-learn on that dtype.
+      Result<ApResult> ours =
+          cases[c].dtype == "float32"
+              ? affinity_propagation(s.data, n, o)
+              : affinity_propagation(std::vector<double>(s.data.begin(), s.data.end()), n, o);
+      REQUIRE(ours.ok());
+      CHECK(ours.value().labels == expected);
+      CHECK(ours.value().iterations == cases[c].iterations);
+      CHECK(ours.value().converged == (cases[c].converged == 1));
+      CHECK(static_cast<std::int64_t>(ours.value().exemplars.size()) == cases[c].k);
+      check_invariants(ours.value());
+    }
   }
 }
 

@@ -1,6 +1,7 @@
-// Dense AP with implicit responsibilities (ap_implicit_pass.cpp: R rebuilt from S, c and a
-// sparse e each iteration) against the stored-R double path: the same R and A within rounding
-// iteration by iteration, and the same labels on the fixture and on clear clusters.
+// Dense AP with implicit responsibilities (ap_implicit_pass.cpp: R as alpha * s + c(i) where it
+// is negative, exact on a short per-row list) against the stored-R double path: R within
+// rounding and A to the bit iteration by iteration, and the same labels on the fixture and on
+// clear clusters.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -88,9 +89,10 @@ TEST_CASE("implicit responsibilities equal the stored ones iteration by iteratio
             worst_a = std::max(worst_a, std::abs(a[x] - m.a[x]) / (1 + std::abs(m.a[x])));
           }
           CHECK(worst_a < 1e-9);
+          CHECK(a == m.a);  // scikit-learn's operations on the columns that matter: to the bit
           CHECK(same_r() < 1e-9);
         }
-        CHECK(pass.longest_list() >= 1);  // e is in use (a row's argmax has a list entry)
+        CHECK(pass.longest_list() >= 2);  // the diagonal and at least one argmax
       }
     }
   }

@@ -46,7 +46,7 @@ struct Args {
   std::int64_t dense_max = 15000;
   std::int64_t sklearn_max = 10000;
   int sparse_k = 64;
-  std::vector<std::string> messages{"double"};  // one dense run per message type
+  std::vector<std::string> messages{"implicit"};  // one dense run per message type
   double delta = 0.2;
   double damping = 0.5;
   int max_iter = 200;

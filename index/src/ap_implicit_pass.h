@@ -1,20 +1,26 @@
-// Dense AP with double messages and no responsibility matrix: R is rebuilt from S on the fly.
+// Dense AP with double messages and no responsibility matrix, with scikit-learn's arithmetic.
 //
 // scikit-learn's update r_t = λ r_{t-1} + (1 - λ)(s - y_t(i)) (s - y2_t(i) at the row's argmax
-// I_t(i)), from r_0 = 0, unrolls to
-//   r_t(i,k) = α_t s(i,k) + c_t(i) + e_t(i,k),   α_t = λ α_{t-1} + (1 - λ),
-//   c_t(i) = λ c_{t-1}(i) - (1 - λ) y_t(i),
-//   e_t(i,k) = λ e_{t-1}(i,k) + [k == I_t(i)] (1 - λ)(y_t(i) - y2_t(i)),
-// where e is zero except at the columns that have been a row's argmax (a handful per row, kept
-// as a short list). Equal to scikit-learn's r in real arithmetic; in floating point it rounds
-// differently (about 1e-16 relative), so near-ties may resolve otherwise.
+// I_t(i)), from r_0 = 0, unrolls to r_t(i,k) = α_t s(i,k) + c_t(i) at every column k that has
+// never been the row's argmax (α_t = λ α_{t-1} + (1 - λ), c_t(i) = λ c_{t-1}(i) - (1 - λ) y_t(i)),
+// equal to scikit-learn's value up to rounding (far less than `margin` below).
+//
+// Off the diagonal, r only enters the iteration through max(r, 0) (the column totals and the
+// availabilities), so where r < 0 its exact value does not matter: max(r, 0) is exactly 0. The
+// pass therefore keeps per row a short list of "tracked" columns whose r it updates exactly as
+// scikit-learn does (r * λ + (s - y) * (1 - λ), the same operations): the diagonal, every column
+// that has been the row's argmax, and every column whose closed form came within `margin` of 0.
+// A column joins the list with its exact value replayed from the row's history (y, y2 and the
+// argmax of every iteration so far). Every other column has r < 0, in scikit-learn too. With
+// the column totals summed over the rows in order (numpy's axis-0 sum; its zero terms change
+// nothing), the availabilities, and so the labels, are scikit-learn's bit for bit.
 //
 // One pass over the rows an iteration reads S (float) and A (double) and writes A: 20 bytes a
-// pair of memory traffic instead of the stored-R pass's ~40. Per row: the new availabilities
-// from r_t and the column totals, the exemplar test, the row's max / argmax / runner-up of a + s
-// (the next c and e), then a second sweep over the row of S, still in cache, adds the next
-// responsibilities' max(r, 0) (r itself on the diagonal) to the column totals. The totals are
-// summed over fixed row blocks, then the blocks in order: the same for any number of threads.
+// pair of memory traffic instead of the stored-R pass's ~40, and no R (12 bytes a pair in all).
+// Per row: the new availabilities (untracked columns: a * λ - max(0 - t(k), 0) * (1 - λ), the
+// second term one value per column), the exemplar test, the max / argmax / runner-up of a + s,
+// the tracked columns' next r, then a second sweep over the row of S (in cache) for columns whose
+// closed form nears 0.
 #pragma once
 
 #include <cstdint>
@@ -32,39 +38,50 @@ class ApImplicitPass {
 
   // One iteration: a <- damping * a + (1 - damping) * new availabilities from the current
   // responsibilities; exemplar[k] = a(k,k) + r(k,k) > 0; then, when `next` is set, the next
-  // responsibilities (c, e) and their column totals.
+  // responsibilities and their column totals.
   void iterate(const float* s, double* a, bool next, std::vector<char>& exemplar);
 
-  // Row i of the current responsibilities, rebuilt (for tests).
+  // Row i of the current responsibilities: exact where tracked, the closed form elsewhere.
   void responsibility_row(const float* s, std::int64_t i, double* r) const;
 
-  // The largest number of columns any row's e list holds.
+  // The largest number of tracked columns of any row.
   std::size_t longest_list() const;
 
-  static constexpr std::int64_t kBlocks = 16;  // row blocks, each with its partial totals
+  static constexpr std::int64_t kBlocks = 16;  // row blocks, spread over the threads
 
   struct Entry {
     std::int64_t column;
     double value;
   };
+  struct Step {  // one iteration of a row's responsibility update
+    double y, y2;
+    std::int64_t best;
+  };
 
  private:
-  void row(const float* s, double* a, std::int64_t i, bool next, double* sum, double* p,
-           char& exemplar);
-  // max(r, 0) of row i of the responsibilities with coefficient alpha (r(i,i) itself) into p.
-  void add_totals(const float* s, std::int64_t i, double alpha, double* p) const;
-  void combine();  // totals_ from the blocks' partial totals
+  void row(const float* s, double* a, std::int64_t i, bool next, double* sum,
+           std::vector<std::int64_t>& joining, char& exemplar);
+  // From a row's a + s: the next responsibilities (history, c, tracked values), then the columns
+  // whose closed form nears 0 join the list, and the row's terms of the next column totals.
+  void next_row(const float* s, std::int64_t i, const double* sum,
+                std::vector<std::int64_t>& joining);
+  void combine();  // totals_ (and drop_) from every row's terms, rows in order
 
   std::int64_t n_;
   double keep_, take_;
   int threads_;
-  double alpha_ = 0;                   // α_t of the current responsibilities
-  double next_alpha_ = 0;              // α_{t+1}
-  std::vector<double> c_;              // c_t(i)
-  std::vector<std::vector<Entry>> e_;  // per row, by column: e_t(i,k) where not zero
-  std::vector<double> totals_;         // t(k): sum of max(r(i,k), 0) over i != k, plus r(k,k)
-  std::vector<double> partial_;        // kBlocks x n: each block's share of the next totals
-  std::vector<double> sum_;            // kBlocks x n: a + s of a row (one row per thread is used)
+  double alpha_ = 0;                          // α_t of the current responsibilities
+  double next_alpha_ = 0;                     // α_{t+1}
+  std::vector<double> c_;                     // c_t(i)
+  std::vector<double> scale_;                 // per row: max |s(i,k)|, for the margin
+  std::vector<double> y_scale_;               // per row: max |y_t(i)| so far, for the margin
+  std::vector<std::vector<Entry>> tracked_;   // per row, by column: exact r_t(i,k)
+  std::vector<std::vector<Step>> history_;    // per row: every iteration's y, y2, argmax
+  std::vector<std::vector<Entry>> positive_;  // per row: (k, r(i,k)) where r > 0, and (i, r(i,i))
+  std::vector<double> totals_;  // t(k): sum of max(r(i,k), 0) over i != k, plus r(k,k)
+  std::vector<double> drop_;    // max(0 - t(k), 0) * (1 - damping): an untracked column's drop
+  std::vector<double> sum_;     // kBlocks x n: a + s of a row (one row per thread is used)
+  std::vector<std::vector<std::int64_t>> joining_;  // per thread: a row's columns joining its list
 };
 
 }  // namespace posetree

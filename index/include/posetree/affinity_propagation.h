@@ -24,11 +24,13 @@ enum class ApMessages {
   kFloat,   // 12 B a pair, for larger n; near-ties in the data may then resolve differently
 };
 
-// How double messages over float32 similarities keep the responsibilities.
+// How double messages over float32 similarities keep the responsibilities; both give
+// scikit-learn's labels bit for bit.
 enum class ApResponsibilities {
-  kStored,    // an n x n matrix updated as scikit-learn does: its arithmetic, bit for bit
-  kImplicit,  // rebuilt from S each iteration (alpha * s + c(i) + a sparse e(i,k), the unrolled
-              // update): 12 B a pair and half the memory traffic; rounds otherwise (~1e-16)
+  kImplicit,  // no R matrix: r = alpha * s + c(i) (the unrolled update) where it is negative,
+              // scikit-learn's exact r on a short per-row list of columns elsewhere
+              // (ap_implicit_pass.h): 12 B a pair, half the memory traffic
+  kStored,    // an n x n matrix updated as scikit-learn does (20 B a pair)
 };
 
 struct ApOptions {
@@ -40,7 +42,7 @@ struct ApOptions {
   int threads = 2;
   ApMessages messages = ApMessages::kDouble;  // ignored for double similarities (always double)
   // Only for float32 similarities with double messages (double similarities always store R).
-  ApResponsibilities responsibilities = ApResponsibilities::kStored;
+  ApResponsibilities responsibilities = ApResponsibilities::kImplicit;
   // Adds scikit-learn's tie-breaking noise, drawn as numpy's RandomState(noise_seed) does.
   bool sklearn_noise = true;
   std::uint32_t noise_seed = 0;
