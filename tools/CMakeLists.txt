@@ -33,6 +33,10 @@ if(POSETREE_BUILD_BENCHMARKS)
   add_executable(bench-handlers bench_handlers.cpp)
   target_link_libraries(bench-handlers PRIVATE posetree_service CLI11::CLI11)
   posetree_warnings(bench-handlers)
+  # A bare ZeroMQ echo: the round-trip floor under posetreed's latency on this machine.
+  add_executable(bench-transport bench_transport.cpp)
+  target_link_libraries(bench-transport PRIVATE cppzmq CLI11::CLI11 Threads::Threads)
+  posetree_warnings(bench-transport)
   # Dense and sparse AP beside scikit-learn (bench_ap_sklearn.py) on the same poses.
   add_executable(bench-ap bench_ap.cpp process_stats.cpp)
   target_link_libraries(bench-ap PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)

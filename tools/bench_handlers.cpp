@@ -62,7 +62,9 @@ int main(int argc, char** argv) {
   std::uint32_t k = 30;
   CLI::App app{"bench-handlers: answer time of posetreed's handlers, without sockets"};
   app.add_option("index", index_path, "The index file")->required();
-  app.add_option("--types", types, "info, tree, center, region, knn")->capture_default_str();
+  app.add_option("--types", types, "info, tree, center, region, knn")
+      ->delimiter(',')
+      ->capture_default_str();
   app.add_option("--requests", requests, "Requests per type")->check(CLI::Range(1, 10000000));
   app.add_option("-k", k, "k of knn requests")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
