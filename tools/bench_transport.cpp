@@ -13,11 +13,16 @@
 
 namespace {
 
-// Answers every message on `router` with the same bytes until a zero-length message comes.
-void echo(zmq::socket_t& router) {
+// Answers every message on `router` with the same bytes until a zero-length message comes,
+// after spinning `delay_us` (standing in for a handler's time, e.g. KNN's).
+void echo(zmq::socket_t& router, double delay_us) {
   for (;;) {
     zmq::message_t identity, empty, body;
     if (!router.recv(identity) || !router.recv(empty) || !router.recv(body)) return;
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::duration<double, std::micro>(delay_us);
+    while (std::chrono::steady_clock::now() < until) {
+    }
     const bool stop = body.size() == 0;
     router.send(identity, zmq::send_flags::sndmore);
     router.send(empty, zmq::send_flags::sndmore);
@@ -32,21 +37,26 @@ int main(int argc, char** argv) {
   std::string endpoint = "tcp://127.0.0.1:*";
   std::vector<std::size_t> sizes = {64, 1024, 262144};
   int requests = 20000;
+  double delay_us = 0;
   CLI::App app{"bench-transport: round trips of a bare ZeroMQ echo (the latency floor)"};
   app.add_option("--bind", endpoint, "Where the echo binds (tcp://127.0.0.1:*, ipc://...)")
       ->capture_default_str();
   app.add_option("--sizes", sizes, "Reply sizes in bytes")->delimiter(',')->capture_default_str();
   app.add_option("--requests", requests, "Round trips per size")->check(CLI::Range(1, 10000000));
+  app.add_option("--delay-us", delay_us, "The echo's busy time per message")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   zmq::context_t context(1);
   zmq::socket_t router(context, zmq::socket_type::router);
   router.bind(endpoint);
   const std::string bound = router.get(zmq::sockopt::last_endpoint);
-  std::thread server([&router] { echo(router); });
+  std::thread server([&router, delay_us] { echo(router, delay_us); });
   zmq::socket_t dealer(context, zmq::socket_type::dealer);
   dealer.connect(bound);
-  std::printf("echo on %s, %d round trips per size\n", bound.c_str(), requests);
+  std::printf("echo on %s, %d round trips per size, %.0f us busy per echo\n", bound.c_str(),
+              requests, delay_us);
   for (const std::size_t size : sizes) {
     const std::vector<char> payload(std::max<std::size_t>(size, 1), 'x');
     std::vector<double> us;
