@@ -82,7 +82,8 @@ TEST_CASE("implicit responsibilities equal the stored ones iteration by iteratio
           summed = update_availabilities_fused(m, totals, damping, true, next_totals,
                                                stored_exemplar, threads);
           totals.swap(next_totals);
-          pass.iterate(m.s.data(), a.data(), true, implicit_exemplar);
+          pass.iterate(m.s.data(), true, implicit_exemplar);
+          for (std::int64_t i = 0; i < n; ++i) pass.availabilities(i, a.data() + i * n);
           CHECK(implicit_exemplar == stored_exemplar);
           double worst_a = 0;
           for (std::size_t x = 0; x < a.size(); ++x) {

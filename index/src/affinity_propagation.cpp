@@ -119,8 +119,11 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
   if (n == 1 || all_similarities_equal(m.s, n)) return shortcut(m.s, n, preference);
   constexpr bool kCanBeImplicit = std::is_same_v<S, float> && std::is_same_v<M, double>;
   const bool implicit = kCanBeImplicit && options.responsibilities == ApResponsibilities::kImplicit;
-  if (!implicit) zeroed(m.r, m.s.size());
-  zeroed(m.a, m.s.size());
+  // Implicit responsibilities keep neither R nor A as matrices (ap_implicit_pass.h).
+  if (!implicit) {
+    zeroed(m.r, m.s.size());
+    zeroed(m.a, m.s.size());
+  }
   for (std::int64_t k = 0; k < n; ++k) m.s[k * n + k] = static_cast<S>(preference);
   if (options.sklearn_noise) add_sklearn_noise(m.s, options.noise_seed);
 
@@ -155,7 +158,7 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
       float_pass->iterate(m, options.damping, next, is_exemplar);
     } else if (implicit) {
       if constexpr (kCanBeImplicit) {
-        implicit_pass->iterate(m.s.data(), m.a.data(), next, is_exemplar);
+        implicit_pass->iterate(m.s.data(), next, is_exemplar);
       }
     } else {
       column_totals(m, totals, summed, options.threads);

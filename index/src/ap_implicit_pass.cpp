@@ -18,33 +18,51 @@ using Step = ApImplicitPass::Step;
 // last place of those magnitudes per iteration at most, orders of magnitude below this.
 constexpr double kMargin = 1e-8;
 
+// The largest and second largest of a row's a + s (a tie for the largest gives both the same),
+// kept in four lanes: max and min are exact in any order, so any lane split gives the same two.
+struct Top2 {
+  double m1[4], m2[4];
+  Top2() {
+    std::fill(m1, m1 + 4, -std::numeric_limits<double>::infinity());
+    std::fill(m2, m2 + 4, -std::numeric_limits<double>::infinity());
+  }
+  void add(double x, int lane = 0) {
+    const double low = m1[lane] < x ? m1[lane] : x;
+    m2[lane] = m2[lane] < low ? low : m2[lane];
+    m1[lane] = m1[lane] < x ? x : m1[lane];
+  }
+  // y: the largest; y2: the largest once one instance of y is left out.
+  void result(double& y, double& y2) const {
+    int top = 0;
+    for (int j = 1; j < 4; ++j) {
+      if (m1[j] > m1[top]) top = j;
+    }
+    y = m1[top];
+    y2 = -std::numeric_limits<double>::infinity();
+    for (int j = 0; j < 4; ++j) {
+      y2 = std::max(y2, m2[j]);
+      if (j != top) y2 = std::max(y2, m1[j]);
+    }
+  }
+};
+
 // The row loops, plain C++. The AVX2 ones below do the same IEEE operations on each element
 // (no FMA), so both give the same bits.
 struct Plain {
-  // An untracked column (r < 0): a = a * keep - drop(k); sum = a + s, over [from, to).
-  static void availabilities(const float* s, double* a, const double* drop, double* sum,
-                             std::int64_t from, std::int64_t to, double keep) {
+  // Untracked columns (a = g, the column's common availability): sum = g + s, over [from, to).
+  static void availabilities(const float* s, const double* g, double* sum, std::int64_t from,
+                             std::int64_t to, Top2& top) {
     for (std::int64_t k = from; k < to; ++k) {
-      a[k] = a[k] * keep - drop[k];
-      sum[k] = a[k] + static_cast<double>(s[k]);
+      sum[k] = g[k] + static_cast<double>(s[k]);
+      top.add(sum[k]);
     }
   }
-  // The k in [from, to) whose closed form alpha * s + c is >= low, appended in order.
+  // The k in [from, to) with s >= low, appended in order.
   static void near_zero(const float* s, std::vector<std::int64_t>& out, std::int64_t from,
-                        std::int64_t to, double alpha, double c, double low) {
+                        std::int64_t to, float low) {
     for (std::int64_t k = from; k < to; ++k) {
-      if (alpha * static_cast<double>(s[k]) + c >= low) out.push_back(k);
+      if (s[k] >= low) out.push_back(k);
     }
-  }
-  static double max_of(const double* v, std::int64_t count) {
-    double lane[4];
-    std::fill(lane, lane + 4, -std::numeric_limits<double>::infinity());
-    std::int64_t k = 0;
-    for (; k + 4 <= count; k += 4) {
-      for (int j = 0; j < 4; ++j) lane[j] = v[k + j] > lane[j] ? v[k + j] : lane[j];
-    }
-    for (; k < count; ++k) lane[0] = v[k] > lane[0] ? v[k] : lane[0];
-    return std::max(std::max(lane[0], lane[1]), std::max(lane[2], lane[3]));
   }
   static std::int64_t first_equal(const double* v, std::int64_t count, double y) {
     std::int64_t k = 0;
@@ -55,36 +73,36 @@ struct Plain {
 
 #if defined(POSETREE_AP_AVX2_ROWS)
 struct Avx2 {
-  __attribute__((target("avx2"))) static void availabilities(const float* s, double* a,
-                                                             const double* drop, double* sum,
-                                                             std::int64_t from, std::int64_t to,
-                                                             double keep) {
-    const __m256d kk = _mm256_set1_pd(keep);
+  __attribute__((target("avx2"))) static void availabilities(const float* s, const double* g,
+                                                             double* sum, std::int64_t from,
+                                                             std::int64_t to, Top2& top) {
+    __m256d m1 = _mm256_loadu_pd(top.m1), m2 = _mm256_loadu_pd(top.m2);
     std::int64_t k = from;
     for (; k + 4 <= to; k += 4) {
-      const __m256d an =
-          _mm256_sub_pd(_mm256_mul_pd(_mm256_loadu_pd(a + k), kk), _mm256_loadu_pd(drop + k));
-      _mm256_storeu_pd(a + k, an);
-      _mm256_storeu_pd(sum + k, _mm256_add_pd(an, _mm256_cvtps_pd(_mm_loadu_ps(s + k))));
+      const __m256d v = _mm256_add_pd(_mm256_loadu_pd(g + k), _mm256_cvtps_pd(_mm_loadu_ps(s + k)));
+      _mm256_storeu_pd(sum + k, v);
+      m2 = _mm256_max_pd(m2, _mm256_min_pd(m1, v));
+      m1 = _mm256_max_pd(m1, v);
     }
-    Plain::availabilities(s, a, drop, sum, k, to, keep);
+    _mm256_storeu_pd(top.m1, m1);
+    _mm256_storeu_pd(top.m2, m2);
+    Plain::availabilities(s, g, sum, k, to, top);
   }
   __attribute__((target("avx2"))) static void near_zero(const float* s,
                                                         std::vector<std::int64_t>& out,
                                                         std::int64_t from, std::int64_t to,
-                                                        double alpha, double c, double low) {
-    const __m256d al = _mm256_set1_pd(alpha), cc = _mm256_set1_pd(c), lo = _mm256_set1_pd(low);
+                                                        float low) {
+    const __m256 lo = _mm256_set1_ps(low);
     std::int64_t k = from;
-    for (; k + 4 <= to; k += 4) {
-      const __m256d r = _mm256_add_pd(_mm256_mul_pd(al, _mm256_cvtps_pd(_mm_loadu_ps(s + k))), cc);
-      const int near = _mm256_movemask_pd(_mm256_cmp_pd(r, lo, _CMP_GE_OQ));
-      for (int j = 0; j < 4; ++j) {
+    for (; k + 8 <= to; k += 8) {
+      const int near = _mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(s + k), lo, _CMP_GE_OQ));
+      if (near == 0) continue;
+      for (int j = 0; j < 8; ++j) {
         if (near >> j & 1) out.push_back(k + j);
       }
     }
-    Plain::near_zero(s, out, k, to, alpha, c, low);
+    Plain::near_zero(s, out, k, to, low);
   }
-  static double max_of(const double* v, std::int64_t count) { return avx2::max_of(v, count); }
   static std::int64_t first_equal(const double* v, std::int64_t count, double y) {
     return avx2::first_equal(v, count, y);
   }
@@ -126,38 +144,35 @@ double replay(const std::vector<Step>& history, double s, std::int64_t k, double
 }
 
 template <class K>
-void availability_row(const float* s, double* a, const double* t, const double* drop, double* sum,
+void availability_row(const float* s, const double* g, const double* t, double* sum,
                       std::vector<Entry>& tracked, std::int64_t i, std::int64_t n, double keep,
-                      double take, char& exemplar) {
+                      double take, char& exemplar, Top2& top) {
   by_segments(
       tracked, n,
-      [&](std::int64_t from, std::int64_t to) {
-        K::availabilities(s, a, drop, sum, from, to, keep);
-      },
-      [&](const Entry& x) {
+      [&](std::int64_t from, std::int64_t to) { K::availabilities(s, g, sum, from, to, top); },
+      [&](Entry& x) {
         const std::int64_t k = x.column;
         const double r = x.value;
         if (k == i) {
           // scikit-learn keeps -a_new: r(k,k) - total on the diagonal.
-          a[k] = a[k] * keep - (r - t[k]) * take;
-          exemplar = a[k] + r > 0;
+          x.a = x.a * keep - (r - t[k]) * take;
+          exemplar = x.a + r > 0;
         } else {
           const double d = (r < 0.0 ? 0.0 : r) - t[k];  // std::max(std::max(r, 0), ...), to the bit
-          a[k] = a[k] * keep - (d < 0.0 ? 0.0 : d) * take;
+          x.a = x.a * keep - (d < 0.0 ? 0.0 : d) * take;
         }
-        sum[k] = a[k] + static_cast<double>(s[k]);
+        sum[k] = x.a + static_cast<double>(s[k]);
+        top.add(sum[k]);
       });
 }
 
 template <class K>
-void next_row_of(const float* s, std::int64_t i, std::int64_t n, const double* sum, double keep,
-                 double take, double alpha, double& c, double scale, double& y_scale,
-                 std::vector<Entry>& tracked, std::vector<Step>& history,
-                 std::vector<Entry>& positive, std::vector<std::int64_t>& joining) {
-  const double y = K::max_of(sum, n);
+void next_row_of(const float* s, const double* g, std::int64_t i, std::int64_t n, const double* sum,
+                 double y, double y2, double keep, double take, double alpha, double& c,
+                 double scale, double& y_scale, std::vector<Entry>& tracked,
+                 std::vector<Step>& history, std::vector<Entry>& positive,
+                 std::vector<std::int64_t>& joining) {
   const std::int64_t best = K::first_equal(sum, n, y);
-  // The runner-up excludes only position `best`, so a tie for the maximum gives y2 == y.
-  const double y2 = std::max(K::max_of(sum, best), K::max_of(sum + best + 1, n - best - 1));
   history.push_back(Step{y, y2, best});
   y_scale = std::max({y_scale, std::abs(y), std::abs(y2)});
   c = c * keep - y * take;
@@ -170,19 +185,22 @@ void next_row_of(const float* s, std::int64_t i, std::int64_t n, const double* s
   // The columns that join: the argmax, and those whose closed form nears 0.
   joining.clear();
   if (!best_tracked) joining.push_back(best);
+  // alpha * s + c >= low where s >= (low - c) / alpha (alpha > 0); as a float threshold a
+  // little lower (1e-6 relative, beyond float rounding), so that no such column is missed.
   const double low = -kMargin * (scale + y_scale);
+  const double at = (low - c) / alpha;
+  const float s_low = static_cast<float>(at - std::abs(at) * 1e-6);
   by_segments(
       tracked, n,
-      [&](std::int64_t from, std::int64_t to) {
-        K::near_zero(s, joining, from, to, alpha, c, low);
-      },
+      [&](std::int64_t from, std::int64_t to) { K::near_zero(s, joining, from, to, s_low); },
       [](const Entry&) {});
   if (!joining.empty()) {
     std::sort(joining.begin(), joining.end());  // the argmax may be listed twice
     joining.erase(std::unique(joining.begin(), joining.end()), joining.end());
     const std::size_t old = tracked.size();
     for (std::int64_t k : joining) {
-      tracked.push_back(Entry{k, replay(history, static_cast<double>(s[k]), k, keep, take)});
+      // Until now its availability was the column's common one.
+      tracked.push_back(Entry{k, replay(history, static_cast<double>(s[k]), k, keep, take), g[k]});
     }
     const auto by_column = [](const Entry& p, const Entry& q) { return p.column < q.column; };
     std::inplace_merge(tracked.begin(), tracked.begin() + static_cast<std::ptrdiff_t>(old),
@@ -211,19 +229,20 @@ ApImplicitPass::ApImplicitPass(std::int64_t n, double damping, int threads)
       positive_(static_cast<std::size_t>(n)),
       totals_(static_cast<std::size_t>(n)),
       drop_(static_cast<std::size_t>(n)),
+      g_(static_cast<std::size_t>(n), 0.0),
       sum_(static_cast<std::size_t>(kBlocks * n)),
       joining_(static_cast<std::size_t>(kBlocks)) {}
 
-void ApImplicitPass::next_row(const float* s, std::int64_t i, const double* sum,
-                              std::vector<std::int64_t>& joining) {
+void ApImplicitPass::next_row(const float* s, std::int64_t i, const double* sum, double y,
+                              double y2, std::vector<std::int64_t>& joining) {
   if (use_avx2()) {
 #if defined(POSETREE_AP_AVX2_ROWS)
-    next_row_of<Avx2>(s, i, n_, sum, keep_, take_, next_alpha_, c_[i], scale_[i], y_scale_[i],
-                      tracked_[i], history_[i], positive_[i], joining);
+    next_row_of<Avx2>(s, g_.data(), i, n_, sum, y, y2, keep_, take_, next_alpha_, c_[i], scale_[i],
+                      y_scale_[i], tracked_[i], history_[i], positive_[i], joining);
 #endif
   } else {
-    next_row_of<Plain>(s, i, n_, sum, keep_, take_, next_alpha_, c_[i], scale_[i], y_scale_[i],
-                       tracked_[i], history_[i], positive_[i], joining);
+    next_row_of<Plain>(s, g_.data(), i, n_, sum, y, y2, keep_, take_, next_alpha_, c_[i], scale_[i],
+                       y_scale_[i], tracked_[i], history_[i], positive_[i], joining);
   }
 }
 
@@ -236,13 +255,17 @@ void ApImplicitPass::start(const float* s) {
       for (std::int64_t i = block_begin(b, n); i < block_begin(b + 1, n); ++i) {
         const float* row = s + i * n;
         double scale = 0;
+        Top2 top;
         for (std::int64_t k = 0; k < n; ++k) {
           sum[k] = 0.0 + static_cast<double>(row[k]);  // a + s with a = 0
           scale = std::max(scale, std::abs(sum[k]));
+          top.add(sum[k]);
         }
         scale_[i] = scale;
-        tracked_[i].assign(1, Entry{i, 0.0});  // the diagonal, always tracked; r_0 = 0
-        next_row(row, i, sum, joining_[first]);
+        tracked_[i].assign(1, Entry{i, 0.0, 0.0});  // the diagonal, always tracked; r_0 = a_0 = 0
+        double y, y2;
+        top.result(y, y2);
+        next_row(row, i, sum, y, y2, joining_[first]);
       }
     }
   });
@@ -250,29 +273,36 @@ void ApImplicitPass::start(const float* s) {
   combine();
 }
 
-void ApImplicitPass::row(const float* s, double* a, std::int64_t i, bool next, double* sum,
+void ApImplicitPass::row(const float* s, std::int64_t i, bool next, double* sum,
                          std::vector<std::int64_t>& joining, char& exemplar) {
+  Top2 top;
   if (use_avx2()) {
 #if defined(POSETREE_AP_AVX2_ROWS)
-    availability_row<Avx2>(s, a, totals_.data(), drop_.data(), sum, tracked_[i], i, n_, keep_,
-                           take_, exemplar);
+    availability_row<Avx2>(s, g_.data(), totals_.data(), sum, tracked_[i], i, n_, keep_, take_,
+                           exemplar, top);
 #endif
   } else {
-    availability_row<Plain>(s, a, totals_.data(), drop_.data(), sum, tracked_[i], i, n_, keep_,
-                            take_, exemplar);
+    availability_row<Plain>(s, g_.data(), totals_.data(), sum, tracked_[i], i, n_, keep_, take_,
+                            exemplar, top);
   }
-  if (next) next_row(s, i, sum, joining);
+  if (!next) return;
+  double y, y2;
+  top.result(y, y2);
+  next_row(s, i, sum, y, y2, joining);
 }
 
-void ApImplicitPass::iterate(const float* s, double* a, bool next, std::vector<char>& exemplar) {
+void ApImplicitPass::iterate(const float* s, bool next, std::vector<char>& exemplar) {
   const std::int64_t n = n_;
   exemplar.resize(static_cast<std::size_t>(n));
+  // The common availability of the columns a row does not track: scikit-learn's update with
+  // max(r, 0) = 0, the same operations for every such row.
+  for (std::int64_t k = 0; k < n; ++k) g_[k] = g_[k] * keep_ - drop_[k];
   next_alpha_ = alpha_ * keep_ + take_;
   parallel_blocks(kBlocks, threads_, [&](std::int64_t first, std::int64_t last) {
     double* sum = sum_.data() + first * n;  // this thread's row of a + s
     for (std::int64_t b = first; b < last; ++b) {
       for (std::int64_t i = block_begin(b, n); i < block_begin(b + 1, n); ++i) {
-        row(s + i * n, a + i * n, i, next, sum, joining_[first], exemplar[i]);
+        row(s + i * n, i, next, sum, joining_[first], exemplar[i]);
       }
     }
   });
@@ -287,10 +317,21 @@ void ApImplicitPass::responsibility_row(const float* s, std::int64_t i, double* 
   for (const Entry& x : tracked_[i]) r[x.column] = x.value;
 }
 
+void ApImplicitPass::availabilities(std::int64_t i, double* a) const {
+  std::copy(g_.begin(), g_.end(), a);
+  for (const Entry& x : tracked_[i]) a[x.column] = x.a;
+}
+
 std::size_t ApImplicitPass::longest_list() const {
   std::size_t most = 0;
   for (const std::vector<Entry>& e : tracked_) most = std::max(most, e.size());
   return most;
+}
+
+std::size_t ApImplicitPass::tracked_columns() const {
+  std::size_t all = 0;
+  for (const std::vector<Entry>& e : tracked_) all += e.size();
+  return all;
 }
 
 void ApImplicitPass::combine() {

@@ -39,19 +39,23 @@ class ApImplicitPass {
   // One iteration: a <- damping * a + (1 - damping) * new availabilities from the current
   // responsibilities; exemplar[k] = a(k,k) + r(k,k) > 0; then, when `next` is set, the next
   // responsibilities and their column totals.
-  void iterate(const float* s, double* a, bool next, std::vector<char>& exemplar);
+  void iterate(const float* s, bool next, std::vector<char>& exemplar);
 
   // Row i of the current responsibilities: exact where tracked, the closed form elsewhere.
   void responsibility_row(const float* s, std::int64_t i, double* r) const;
+  // Row i of the current availabilities (scikit-learn's to the bit).
+  void availabilities(std::int64_t i, double* a) const;
 
-  // The largest number of tracked columns of any row.
+  // The largest number of tracked columns of any row, and their number over all rows.
   std::size_t longest_list() const;
+  std::size_t tracked_columns() const;
 
   static constexpr std::int64_t kBlocks = 16;  // row blocks, spread over the threads
 
   struct Entry {
     std::int64_t column;
-    double value;
+    double value;  // r(i, column)
+    double a = 0;  // a(i, column)
   };
   struct Step {  // one iteration of a row's responsibility update
     double y, y2;
@@ -59,11 +63,12 @@ class ApImplicitPass {
   };
 
  private:
-  void row(const float* s, double* a, std::int64_t i, bool next, double* sum,
+  void row(const float* s, std::int64_t i, bool next, double* sum,
            std::vector<std::int64_t>& joining, char& exemplar);
-  // From a row's a + s: the next responsibilities (history, c, tracked values), then the columns
-  // whose closed form nears 0 join the list, and the row's terms of the next column totals.
-  void next_row(const float* s, std::int64_t i, const double* sum,
+  // From a row's a + s (y, y2: its largest and runner-up): the next responsibilities (history, c,
+  // tracked values), then the columns whose closed form nears 0 join the list, and the row's terms
+  // of the next column totals.
+  void next_row(const float* s, std::int64_t i, const double* sum, double y, double y2,
                 std::vector<std::int64_t>& joining);
   void combine();  // totals_ (and drop_) from every row's terms, rows in order
 
@@ -80,6 +85,7 @@ class ApImplicitPass {
   std::vector<std::vector<Entry>> positive_;  // per row: (k, r(i,k)) where r > 0, and (i, r(i,i))
   std::vector<double> totals_;  // t(k): sum of max(r(i,k), 0) over i != k, plus r(k,k)
   std::vector<double> drop_;    // max(0 - t(k), 0) * (1 - damping): an untracked column's drop
+  std::vector<double> g_;       // a(i,k) of every row i that does not track column k
   std::vector<double> sum_;     // kBlocks x n: a + s of a row (one row per thread is used)
   std::vector<std::vector<std::int64_t>> joining_;  // per thread: a row's columns joining its list
 };
