@@ -76,8 +76,25 @@ struct Avx2 {
   __attribute__((target("avx2"))) static void availabilities(const float* s, const double* g,
                                                              double* sum, std::int64_t from,
                                                              std::int64_t to, Top2& top) {
+    // Two sets of lanes, so that the max chains overlap; merged as top-2 of the union.
     __m256d m1 = _mm256_loadu_pd(top.m1), m2 = _mm256_loadu_pd(top.m2);
+    const __m256d low = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+    __m256d n1 = low, n2 = low;
     std::int64_t k = from;
+    for (; k + 8 <= to; k += 8) {
+      const __m256d v = _mm256_add_pd(_mm256_loadu_pd(g + k), _mm256_cvtps_pd(_mm_loadu_ps(s + k)));
+      const __m256d w =
+          _mm256_add_pd(_mm256_loadu_pd(g + k + 4), _mm256_cvtps_pd(_mm_loadu_ps(s + k + 4)));
+      _mm256_storeu_pd(sum + k, v);
+      _mm256_storeu_pd(sum + k + 4, w);
+      m2 = _mm256_max_pd(m2, _mm256_min_pd(m1, v));
+      m1 = _mm256_max_pd(m1, v);
+      n2 = _mm256_max_pd(n2, _mm256_min_pd(n1, w));
+      n1 = _mm256_max_pd(n1, w);
+    }
+    // Per lane: the largest two of {m1, m2, n1, n2} (m1 >= m2, n1 >= n2).
+    m2 = _mm256_max_pd(_mm256_max_pd(m2, n2), _mm256_min_pd(m1, n1));
+    m1 = _mm256_max_pd(m1, n1);
     for (; k + 4 <= to; k += 4) {
       const __m256d v = _mm256_add_pd(_mm256_loadu_pd(g + k), _mm256_cvtps_pd(_mm_loadu_ps(s + k)));
       _mm256_storeu_pd(sum + k, v);
