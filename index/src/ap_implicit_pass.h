@@ -15,12 +15,17 @@
 // the column totals summed over the rows in order (numpy's axis-0 sum; its zero terms change
 // nothing), the availabilities, and so the labels, are scikit-learn's bit for bit.
 //
-// One pass over the rows an iteration reads S (float) and A (double) and writes A: 20 bytes a
-// pair of memory traffic instead of the stored-R pass's ~40, and no R (12 bytes a pair in all).
-// Per row: the new availabilities (untracked columns: a * λ - max(0 - t(k), 0) * (1 - λ), the
-// second term one value per column), the exemplar test, the max / argmax / runner-up of a + s,
-// the tracked columns' next r, then a second sweep over the row of S (in cache) for columns whose
-// closed form nears 0.
+// The availabilities need no matrix either: a column k that row i does not track has had
+// max(r(i,k), 0) = 0 in every iteration, so its availability went through scikit-learn's update
+// a = a * λ - max(0 - t(k), 0) * (1 - λ) from 0, the same operations for every such row: one
+// value g(k) per column, to the bit. Tracked columns carry their own a (a column joins with g).
+//
+// So an iteration reads S (float) once, 4 bytes a pair of memory traffic against the stored-R
+// pass's ~40, and dense AP holds S alone (4 bytes a pair) plus, per point, its tracked columns
+// (about 5 on the CMU subsets, at most ~100) and 24 bytes an iteration of history. Per row: a + s
+// (g + s, tracked columns apart) with its max and runner-up in the same loop, the exemplar test,
+// the argmax, the tracked columns' next r, then a second sweep over the row of S (in cache) for
+// columns whose closed form nears 0, and the row's terms of the next column totals.
 #pragma once
 
 #include <cstdint>

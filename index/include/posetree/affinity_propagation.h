@@ -27,9 +27,10 @@ enum class ApMessages {
 // How double messages over float32 similarities keep the responsibilities; both give
 // scikit-learn's labels bit for bit.
 enum class ApResponsibilities {
-  kImplicit,  // no R matrix: r = alpha * s + c(i) (the unrolled update) where it is negative,
-              // scikit-learn's exact r on a short per-row list of columns elsewhere
-              // (ap_implicit_pass.h): 12 B a pair, half the memory traffic
+  kImplicit,  // no R or A matrix: r = alpha * s + c(i) (the unrolled update) where it is
+              // negative, and then a is one value per column; scikit-learn's exact r and a on a
+              // short per-row list of columns elsewhere (ap_implicit_pass.h): S alone, 4 B a pair
+              // (plus 24 B a point an iteration of history), a fifth of the memory traffic
   kStored,    // an n x n matrix updated as scikit-learn does (20 B a pair)
 };
 
@@ -64,7 +65,8 @@ struct ApResult {
 // Checks the options; errors name the field ("damping must be in [0.5, 1), got 1").
 Status validate_ap_options(const ApOptions& options);
 
-// Bytes of the three n x n matrices dense AP keeps over float32 similarities.
+// Bytes of the three n x n matrices dense AP keeps over float32 similarities with stored R (with
+// the default implicit responsibilities, double messages keep S alone: an upper bound).
 std::uint64_t dense_ap_bytes(std::int64_t n, ApMessages messages);
 
 // Runs AP on a row-major n x n similarity matrix (consumed: its diagonal and noise go in place).
