@@ -49,13 +49,17 @@ struct Top2 {
 // The row loops, plain C++. The AVX2 ones below do the same IEEE operations on each element
 // (no FMA), so both give the same bits.
 struct Plain {
-  // Untracked columns (a = g, the column's common availability): sum = g + s, over [from, to).
-  static void availabilities(const float* s, const double* g, double* sum, std::int64_t from,
-                             std::int64_t to, Top2& top) {
-    for (std::int64_t k = from; k < to; ++k) {
-      sum[k] = g[k] + static_cast<double>(s[k]);
-      top.add(sum[k]);
-    }
+  // Untracked columns (a = g, the column's common availability): g + s into top, over [from, to).
+  static void availabilities(const float* s, const double* g, std::int64_t from, std::int64_t to,
+                             Top2& top) {
+    for (std::int64_t k = from; k < to; ++k) top.add(g[k] + static_cast<double>(s[k]));
+  }
+  // The first k in [from, to) with g + s == y (to when none).
+  static std::int64_t first_equal(const float* s, const double* g, std::int64_t from,
+                                  std::int64_t to, double y) {
+    std::int64_t k = from;
+    while (k < to && !(g[k] + static_cast<double>(s[k]) == y)) ++k;
+    return k;
   }
   // The k in [from, to) with s >= low, appended in order.
   static void near_zero(const float* s, std::vector<std::int64_t>& out, std::int64_t from,
@@ -64,18 +68,13 @@ struct Plain {
       if (s[k] >= low) out.push_back(k);
     }
   }
-  static std::int64_t first_equal(const double* v, std::int64_t count, double y) {
-    std::int64_t k = 0;
-    while (k < count && !(v[k] == y)) ++k;
-    return k;
-  }
 };
 
 #if defined(POSETREE_AP_AVX2_ROWS)
 struct Avx2 {
   __attribute__((target("avx2"))) static void availabilities(const float* s, const double* g,
-                                                             double* sum, std::int64_t from,
-                                                             std::int64_t to, Top2& top) {
+                                                             std::int64_t from, std::int64_t to,
+                                                             Top2& top) {
     // Two sets of lanes, so that the max chains overlap; merged as top-2 of the union.
     __m256d m1 = _mm256_loadu_pd(top.m1), m2 = _mm256_loadu_pd(top.m2);
     const __m256d low = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
@@ -85,8 +84,6 @@ struct Avx2 {
       const __m256d v = _mm256_add_pd(_mm256_loadu_pd(g + k), _mm256_cvtps_pd(_mm_loadu_ps(s + k)));
       const __m256d w =
           _mm256_add_pd(_mm256_loadu_pd(g + k + 4), _mm256_cvtps_pd(_mm_loadu_ps(s + k + 4)));
-      _mm256_storeu_pd(sum + k, v);
-      _mm256_storeu_pd(sum + k + 4, w);
       m2 = _mm256_max_pd(m2, _mm256_min_pd(m1, v));
       m1 = _mm256_max_pd(m1, v);
       n2 = _mm256_max_pd(n2, _mm256_min_pd(n1, w));
@@ -97,13 +94,12 @@ struct Avx2 {
     m1 = _mm256_max_pd(m1, n1);
     for (; k + 4 <= to; k += 4) {
       const __m256d v = _mm256_add_pd(_mm256_loadu_pd(g + k), _mm256_cvtps_pd(_mm_loadu_ps(s + k)));
-      _mm256_storeu_pd(sum + k, v);
       m2 = _mm256_max_pd(m2, _mm256_min_pd(m1, v));
       m1 = _mm256_max_pd(m1, v);
     }
     _mm256_storeu_pd(top.m1, m1);
     _mm256_storeu_pd(top.m2, m2);
-    Plain::availabilities(s, g, sum, k, to, top);
+    Plain::availabilities(s, g, k, to, top);
   }
   __attribute__((target("avx2"))) static void near_zero(const float* s,
                                                         std::vector<std::int64_t>& out,
@@ -120,8 +116,16 @@ struct Avx2 {
     }
     Plain::near_zero(s, out, k, to, low);
   }
-  static std::int64_t first_equal(const double* v, std::int64_t count, double y) {
-    return avx2::first_equal(v, count, y);
+  __attribute__((target("avx2"))) static std::int64_t first_equal(const float* s, const double* g,
+                                                                  std::int64_t from,
+                                                                  std::int64_t to, double y) {
+    const __m256d want = _mm256_set1_pd(y);
+    std::int64_t k = from;
+    for (; k + 4 <= to; k += 4) {
+      const __m256d v = _mm256_add_pd(_mm256_loadu_pd(g + k), _mm256_cvtps_pd(_mm_loadu_ps(s + k)));
+      if (_mm256_movemask_pd(_mm256_cmp_pd(v, want, _CMP_EQ_OQ)) != 0) break;
+    }
+    return Plain::first_equal(s, g, k, to, y);
   }
 };
 #endif
@@ -161,12 +165,12 @@ double replay(const std::vector<Step>& history, double s, std::int64_t k, double
 }
 
 template <class K>
-void availability_row(const float* s, const double* g, const double* t, double* sum,
-                      std::vector<Entry>& tracked, std::int64_t i, std::int64_t n, double keep,
-                      double take, char& exemplar, Top2& top) {
+void availability_row(const float* s, const double* g, const double* t, std::vector<Entry>& tracked,
+                      std::int64_t i, std::int64_t n, double keep, double take, char& exemplar,
+                      Top2& top) {
   by_segments(
       tracked, n,
-      [&](std::int64_t from, std::int64_t to) { K::availabilities(s, g, sum, from, to, top); },
+      [&](std::int64_t from, std::int64_t to) { K::availabilities(s, g, from, to, top); },
       [&](Entry& x) {
         const std::int64_t k = x.column;
         const double r = x.value;
@@ -178,18 +182,30 @@ void availability_row(const float* s, const double* g, const double* t, double* 
           const double d = (r < 0.0 ? 0.0 : r) - t[k];  // std::max(std::max(r, 0), ...), to the bit
           x.a = x.a * keep - (d < 0.0 ? 0.0 : d) * take;
         }
-        sum[k] = x.a + static_cast<double>(s[k]);
-        top.add(sum[k]);
+        top.add(x.a + static_cast<double>(s[k]));
       });
 }
 
+// The first column of the row whose a + s is y: numpy's argmax.
 template <class K>
-void next_row_of(const float* s, const double* g, std::int64_t i, std::int64_t n, const double* sum,
-                 double y, double y2, double keep, double take, double alpha, double& c,
-                 double scale, double& y_scale, std::vector<Entry>& tracked,
-                 std::vector<Step>& history, std::vector<Entry>& positive,
-                 std::vector<std::int64_t>& joining) {
-  const std::int64_t best = K::first_equal(sum, n, y);
+std::int64_t first_at(const float* s, const double* g, const std::vector<Entry>& tracked,
+                      std::int64_t n, double y) {
+  std::int64_t from = 0;
+  for (const Entry& x : tracked) {
+    const std::int64_t k = K::first_equal(s, g, from, x.column, y);
+    if (k < x.column) return k;
+    if (x.a + static_cast<double>(s[x.column]) == y) return x.column;
+    from = x.column + 1;
+  }
+  return K::first_equal(s, g, from, n, y);
+}
+
+template <class K>
+void next_row_of(const float* s, const double* g, std::int64_t i, std::int64_t n, double y,
+                 double y2, double keep, double take, double alpha, double& c, double scale,
+                 double& y_scale, std::vector<Entry>& tracked, std::vector<Step>& history,
+                 std::vector<Entry>& positive, std::vector<std::int64_t>& joining) {
+  const std::int64_t best = first_at<K>(s, g, tracked, n, y);
   history.push_back(Step{y, y2, best});
   y_scale = std::max({y_scale, std::abs(y), std::abs(y2)});
   c = c * keep - y * take;
@@ -247,18 +263,17 @@ ApImplicitPass::ApImplicitPass(std::int64_t n, double damping, int threads)
       totals_(static_cast<std::size_t>(n)),
       drop_(static_cast<std::size_t>(n)),
       g_(static_cast<std::size_t>(n), 0.0),
-      sum_(static_cast<std::size_t>(kBlocks * n)),
       joining_(static_cast<std::size_t>(kBlocks)) {}
 
-void ApImplicitPass::next_row(const float* s, std::int64_t i, const double* sum, double y,
-                              double y2, std::vector<std::int64_t>& joining) {
+void ApImplicitPass::next_row(const float* s, std::int64_t i, double y, double y2,
+                              std::vector<std::int64_t>& joining) {
   if (use_avx2()) {
 #if defined(POSETREE_AP_AVX2_ROWS)
-    next_row_of<Avx2>(s, g_.data(), i, n_, sum, y, y2, keep_, take_, next_alpha_, c_[i], scale_[i],
+    next_row_of<Avx2>(s, g_.data(), i, n_, y, y2, keep_, take_, next_alpha_, c_[i], scale_[i],
                       y_scale_[i], tracked_[i], history_[i], positive_[i], joining);
 #endif
   } else {
-    next_row_of<Plain>(s, g_.data(), i, n_, sum, y, y2, keep_, take_, next_alpha_, c_[i], scale_[i],
+    next_row_of<Plain>(s, g_.data(), i, n_, y, y2, keep_, take_, next_alpha_, c_[i], scale_[i],
                        y_scale_[i], tracked_[i], history_[i], positive_[i], joining);
   }
 }
@@ -267,22 +282,21 @@ void ApImplicitPass::start(const float* s) {
   const std::int64_t n = n_;
   next_alpha_ = 0.0 * keep_ + take_;
   parallel_blocks(kBlocks, threads_, [&](std::int64_t first, std::int64_t last) {
-    double* sum = sum_.data() + first * n;
     for (std::int64_t b = first; b < last; ++b) {
       for (std::int64_t i = block_begin(b, n); i < block_begin(b + 1, n); ++i) {
         const float* row = s + i * n;
         double scale = 0;
         Top2 top;
         for (std::int64_t k = 0; k < n; ++k) {
-          sum[k] = 0.0 + static_cast<double>(row[k]);  // a + s with a = 0
-          scale = std::max(scale, std::abs(sum[k]));
-          top.add(sum[k]);
+          const double v = 0.0 + static_cast<double>(row[k]);  // a + s with a = g = 0
+          scale = std::max(scale, std::abs(v));
+          top.add(v);
         }
         scale_[i] = scale;
         tracked_[i].assign(1, Entry{i, 0.0, 0.0});  // the diagonal, always tracked; r_0 = a_0 = 0
         double y, y2;
         top.result(y, y2);
-        next_row(row, i, sum, y, y2, joining_[first]);
+        next_row(row, i, y, y2, joining_[first]);
       }
     }
   });
@@ -290,22 +304,22 @@ void ApImplicitPass::start(const float* s) {
   combine();
 }
 
-void ApImplicitPass::row(const float* s, std::int64_t i, bool next, double* sum,
+void ApImplicitPass::row(const float* s, std::int64_t i, bool next,
                          std::vector<std::int64_t>& joining, char& exemplar) {
   Top2 top;
   if (use_avx2()) {
 #if defined(POSETREE_AP_AVX2_ROWS)
-    availability_row<Avx2>(s, g_.data(), totals_.data(), sum, tracked_[i], i, n_, keep_, take_,
-                           exemplar, top);
+    availability_row<Avx2>(s, g_.data(), totals_.data(), tracked_[i], i, n_, keep_, take_, exemplar,
+                           top);
 #endif
   } else {
-    availability_row<Plain>(s, g_.data(), totals_.data(), sum, tracked_[i], i, n_, keep_, take_,
+    availability_row<Plain>(s, g_.data(), totals_.data(), tracked_[i], i, n_, keep_, take_,
                             exemplar, top);
   }
   if (!next) return;
   double y, y2;
   top.result(y, y2);
-  next_row(s, i, sum, y, y2, joining);
+  next_row(s, i, y, y2, joining);
 }
 
 void ApImplicitPass::iterate(const float* s, bool next, std::vector<char>& exemplar) {
@@ -316,10 +330,9 @@ void ApImplicitPass::iterate(const float* s, bool next, std::vector<char>& exemp
   for (std::int64_t k = 0; k < n; ++k) g_[k] = g_[k] * keep_ - drop_[k];
   next_alpha_ = alpha_ * keep_ + take_;
   parallel_blocks(kBlocks, threads_, [&](std::int64_t first, std::int64_t last) {
-    double* sum = sum_.data() + first * n;  // this thread's row of a + s
     for (std::int64_t b = first; b < last; ++b) {
       for (std::int64_t i = block_begin(b, n); i < block_begin(b + 1, n); ++i) {
-        row(s + i * n, i, next, sum, joining_[first], exemplar[i]);
+        row(s + i * n, i, next, joining_[first], exemplar[i]);
       }
     }
   });

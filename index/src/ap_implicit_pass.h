@@ -68,12 +68,12 @@ class ApImplicitPass {
   };
 
  private:
-  void row(const float* s, std::int64_t i, bool next, double* sum,
-           std::vector<std::int64_t>& joining, char& exemplar);
+  void row(const float* s, std::int64_t i, bool next, std::vector<std::int64_t>& joining,
+           char& exemplar);
   // From a row's a + s (y, y2: its largest and runner-up): the next responsibilities (history, c,
   // tracked values), then the columns whose closed form nears 0 join the list, and the row's terms
   // of the next column totals.
-  void next_row(const float* s, std::int64_t i, const double* sum, double y, double y2,
+  void next_row(const float* s, std::int64_t i, double y, double y2,
                 std::vector<std::int64_t>& joining);
   void combine();  // totals_ (and drop_) from every row's terms, rows in order
 
@@ -91,7 +91,6 @@ class ApImplicitPass {
   std::vector<double> totals_;  // t(k): sum of max(r(i,k), 0) over i != k, plus r(k,k)
   std::vector<double> drop_;    // max(0 - t(k), 0) * (1 - damping): an untracked column's drop
   std::vector<double> g_;       // a(i,k) of every row i that does not track column k
-  std::vector<double> sum_;     // kBlocks x n: a + s of a row (one row per thread is used)
   std::vector<std::vector<std::int64_t>> joining_;  // per thread: a row's columns joining its list
 };
 
