@@ -104,23 +104,6 @@ Plain plain_float_ap(std::vector<float> s, std::int64_t n, float preference, dou
   return out;
 }
 
-// Seeded similarities: -distance between random points in the plane, in four loose groups.
-std::vector<float> random_similarities(std::int64_t n, std::uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<float> noise(0.0f, 1.0f);
-  std::vector<float> x(n), y(n), s(n * n);
-  for (std::int64_t i = 0; i < n; ++i) {
-    x[i] = 6.0f * static_cast<float>(i % 2) + noise(rng);
-    y[i] = 6.0f * static_cast<float>(i / 2 % 2) + noise(rng);
-  }
-  for (std::int64_t i = 0; i < n; ++i) {
-    for (std::int64_t k = 0; k < n; ++k) {
-      s[i * n + k] = -((x[i] - x[k]) * (x[i] - x[k]) + (y[i] - y[k]) * (y[i] - y[k]));
-    }
-  }
-  return s;
-}
-
 }  // namespace
 
 TEST_CASE("float-message AP equals the plain algorithm iteration by iteration", "[ap]") {
@@ -128,7 +111,8 @@ TEST_CASE("float-message AP equals the plain algorithm iteration by iteration", 
   for (const std::int64_t n : {37, 203}) {
     for (const double damping : {0.5, 0.8}) {
       INFO("n " << n << " damping " << damping);
-      const std::vector<float> s = random_similarities(n, static_cast<std::uint32_t>(n));
+      const std::vector<float> s =
+          posetree::test::random_similarities(n, static_cast<std::uint32_t>(n));
       ApOptions o;
       o.messages = ApMessages::kFloat;
       o.sklearn_noise = false;
@@ -157,7 +141,7 @@ TEST_CASE("float-message AP equals the plain algorithm iteration by iteration", 
 
 TEST_CASE("float-message AP does not depend on the thread count", "[ap]") {
   const std::int64_t n = 203;
-  const std::vector<float> s = random_similarities(n, 7);
+  const std::vector<float> s = posetree::test::random_similarities(n, 7);
   ApOptions o;
   o.messages = ApMessages::kFloat;
   o.threads = 1;
@@ -172,7 +156,7 @@ TEST_CASE("float-message AP does not depend on the thread count", "[ap]") {
 
 TEST_CASE("float-message AP gives the double path's labels on clear clusters", "[ap]") {
   const std::int64_t n = 203;
-  const std::vector<float> s = random_similarities(n, 11);
+  const std::vector<float> s = posetree::test::random_similarities(n, 11);
   ApOptions o;
   o.preference = -60.0;
   const ApResult twice = affinity_propagation(s, n, o).value();

@@ -21,23 +21,6 @@ using namespace posetree;
 
 namespace {
 
-// Seeded similarities: -squared distance between random points in the plane, in four loose groups.
-std::vector<float> random_similarities(std::int64_t n, std::uint32_t seed, float spread = 1.0f) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<float> noise(0.0f, spread);
-  std::vector<float> x(n), y(n), s(n * n);
-  for (std::int64_t i = 0; i < n; ++i) {
-    x[i] = 6.0f * static_cast<float>(i % 2) + noise(rng);
-    y[i] = 6.0f * static_cast<float>(i / 2 % 2) + noise(rng);
-  }
-  for (std::int64_t i = 0; i < n; ++i) {
-    for (std::int64_t k = 0; k < n; ++k) {
-      s[i * n + k] = -((x[i] - x[k]) * (x[i] - x[k]) + (y[i] - y[k]) * (y[i] - y[k]));
-    }
-  }
-  return s;
-}
-
 ApOptions with(ApResponsibilities r, ApOptions o = {}) {
   o.responsibilities = r;
   return o;
@@ -53,7 +36,7 @@ TEST_CASE("implicit responsibilities equal the stored ones iteration by iteratio
         INFO("n " << n << " damping " << damping << " threads " << threads);
         ApMatrices<float, double> m;
         m.n = n;
-        m.s = random_similarities(n, static_cast<std::uint32_t>(n) + 3);
+        m.s = posetree::test::random_similarities(n, static_cast<std::uint32_t>(n) + 3);
         for (std::int64_t k = 0; k < n; ++k) m.s[k * n + k] = -20.0f;
         m.r.assign(m.s.size(), 0.0);
         m.a.assign(m.s.size(), 0.0);
@@ -125,7 +108,8 @@ TEST_CASE("implicit responsibilities give the stored path's labels on clear clus
   for (const std::int64_t n : {61, 203, 450}) {
     for (const double preference : {-60.0, -15.0}) {
       INFO("n " << n << " preference " << preference);
-      const std::vector<float> s = random_similarities(n, static_cast<std::uint32_t>(n) * 7, 0.8f);
+      const std::vector<float> s =
+          posetree::test::random_similarities(n, static_cast<std::uint32_t>(n) * 7, 0.8f);
       ApOptions o;
       o.preference = preference;
       const ApResult stored =
@@ -141,7 +125,7 @@ TEST_CASE("implicit responsibilities give the stored path's labels on clear clus
 
 TEST_CASE("implicit responsibilities do not depend on the thread count", "[ap]") {
   const std::int64_t n = 203;
-  const std::vector<float> s = random_similarities(n, 5);
+  const std::vector<float> s = posetree::test::random_similarities(n, 5);
   ApOptions o = with(ApResponsibilities::kImplicit);
   o.threads = 1;
   const ApResult one = affinity_propagation(s, n, o).value();

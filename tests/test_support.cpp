@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 namespace fs = std::filesystem;
 
@@ -32,7 +33,8 @@ static fs::path temp_root() {
     fs::create_directories(p);
     std::atexit([] {
       std::error_code ec;
-      fs::remove_all(fs::temp_directory_path() / ("posetree-test-" + std::to_string(::getpid())), ec);
+      fs::remove_all(fs::temp_directory_path() / ("posetree-test-" + std::to_string(::getpid())),
+                     ec);
     });
     return p;
   }();
@@ -51,6 +53,22 @@ std::string make_temp_dir(const std::string& name) {
   fs::remove_all(p);
   fs::create_directories(p);
   return p.string();
+}
+
+std::vector<float> random_similarities(std::int64_t n, std::uint32_t seed, float spread) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.0f, spread);
+  std::vector<float> x(n), y(n), s(n * n);
+  for (std::int64_t i = 0; i < n; ++i) {
+    x[i] = 6.0f * static_cast<float>(i % 2) + noise(rng);
+    y[i] = 6.0f * static_cast<float>(i / 2 % 2) + noise(rng);
+  }
+  for (std::int64_t i = 0; i < n; ++i) {
+    for (std::int64_t k = 0; k < n; ++k) {
+      s[i * n + k] = -((x[i] - x[k]) * (x[i] - x[k]) + (y[i] - y[k]) * (y[i] - y[k]));
+    }
+  }
+  return s;
 }
 
 }  // namespace posetree::test

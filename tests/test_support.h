@@ -1,8 +1,10 @@
 // Helpers shared by the tests: fixture paths, temporary files, the shared-data gate.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace posetree::test {
 
@@ -17,5 +19,9 @@ std::string write_temp_file(const std::string& name, std::string_view text);
 
 // A fresh empty temporary folder.
 std::string make_temp_dir(const std::string& name);
+
+// Seeded n x n similarities for AP tests: -squared distance between random points in the plane,
+// in four loose groups whose points scatter by `spread`.
+std::vector<float> random_similarities(std::int64_t n, std::uint32_t seed, float spread = 1.0f);
 
 }  // namespace posetree::test
