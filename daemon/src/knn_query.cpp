@@ -107,6 +107,16 @@ std::uint32_t key_of(float distance) {
   return key;
 }
 
+// Sets ws.blocked to `flag` for the frames of `frame`'s clip closer than `apart_by` to it.
+void flag_neighbourhood(const ServedIndex& index, std::int32_t frame, std::int32_t clip,
+                        std::int64_t apart_by, std::uint8_t flag, Workspace& ws) {
+  const std::int64_t first = index.first_frame(clip);
+  const std::int64_t clip_end = first + index.view().clips()[clip].frame_count;
+  const std::int64_t from = std::max(first, frame - (apart_by - 1));
+  const std::int64_t to = std::min(clip_end, frame + apart_by);
+  std::fill(ws.blocked.begin() + from, ws.blocked.begin() + to, flag);
+}
+
 // Greedy selection over every candidate, nearest first (Scored's order): a frame is taken unless
 // an earlier result of its clip lies closer than `apart_by` frames. The order is made lazily: a
 // counting sort spreads the candidates over up to kBuckets buckets of their distance's bits, and
@@ -142,29 +152,19 @@ void take_greedily(const ServedIndex& index, std::uint32_t k, std::int64_t apart
       const std::int32_t frame = ordered[i].frame;
       if (ws.blocked[static_cast<std::size_t>(frame)]) continue;
       const std::int32_t clip = index.clip_of(frame);
-      const std::int64_t first = index.first_frame(clip);
       ws.matches.emplace_back(static_cast<std::uint32_t>(clip),
-                              static_cast<std::uint32_t>(frame - first),
+                              static_cast<std::uint32_t>(frame - index.first_frame(clip)),
                               std::sqrt(ordered[i].distance));
       ws.match_frames.push_back(frame);
-      const std::int64_t clip_end = first + index.view().clips()[clip].frame_count;
-      const std::int64_t from = std::max(first, frame - (apart_by - 1));
-      const std::int64_t to = std::min(clip_end, frame + apart_by);
-      std::fill(ws.blocked.begin() + from, ws.blocked.begin() + to, std::uint8_t{1});
+      flag_neighbourhood(index, frame, clip, apart_by, 1, ws);
     }
   }
 }
 
 // Undoes take_greedily's flags and results.
 void clear_taken(const ServedIndex& index, std::int64_t apart_by, Workspace& ws) {
-  for (const std::int32_t frame : ws.match_frames) {
-    const std::int32_t clip = index.clip_of(frame);
-    const std::int64_t first = index.first_frame(clip);
-    const std::int64_t clip_end = first + index.view().clips()[clip].frame_count;
-    const std::int64_t from = std::max(first, frame - (apart_by - 1));
-    const std::int64_t to = std::min(clip_end, frame + apart_by);
-    std::fill(ws.blocked.begin() + from, ws.blocked.begin() + to, std::uint8_t{0});
-  }
+  for (const std::int32_t frame : ws.match_frames)
+    flag_neighbourhood(index, frame, index.clip_of(frame), apart_by, 0, ws);
   ws.matches.clear();
   ws.match_frames.clear();
 }
