@@ -140,10 +140,10 @@ bool use_avx2() {
 
 // Calls range(from, to) over the runs of untracked columns and tracked(entry) at each tracked
 // column, in column order.
-template <class Range, class Tracked>
-void by_segments(std::vector<Entry>& list, std::int64_t n, Range&& range, Tracked&& tracked) {
+template <class List, class Range, class Tracked>
+void by_segments(List& list, std::int64_t n, Range&& range, Tracked&& tracked) {
   std::int64_t from = 0;
-  for (Entry& x : list) {
+  for (auto& x : list) {
     range(from, x.column);
     tracked(x);
     from = x.column + 1;
@@ -164,32 +164,35 @@ double replay(const std::vector<Step>& history, double s, std::int64_t k, double
   return r;
 }
 
+// The tracked columns' next availabilities (scikit-learn's update), the exemplar test on the
+// diagonal, and their a + s into top.
+void tracked_availabilities(const float* s, const double* t, std::vector<Entry>& tracked,
+                            std::int64_t i, double keep, double take, char& exemplar, Top2& top) {
+  for (Entry& x : tracked) {
+    const std::int64_t k = x.column;
+    const double r = x.value;
+    if (k == i) {
+      // scikit-learn keeps -a_new: r(k,k) - total on the diagonal.
+      x.a = x.a * keep - (r - t[k]) * take;
+      exemplar = x.a + r > 0;
+    } else {
+      const double d = (r < 0.0 ? 0.0 : r) - t[k];  // std::max(std::max(r, 0), ...), to the bit
+      x.a = x.a * keep - (d < 0.0 ? 0.0 : d) * take;
+    }
+    top.add(x.a + static_cast<double>(s[k]));
+  }
+}
+
+// The whole row's largest two a + s (top already holds the tracked columns') and its first
+// argmax: numpy's argmax over the row.
 template <class K>
-void availability_row(const float* s, const double* g, const double* t, std::vector<Entry>& tracked,
-                      std::int64_t i, std::int64_t n, double keep, double take, char& exemplar,
-                      Top2& top) {
+std::int64_t whole_row_top(const float* s, const double* g, const std::vector<Entry>& tracked,
+                           std::int64_t n, double& y, double& y2, Top2& top) {
   by_segments(
       tracked, n,
       [&](std::int64_t from, std::int64_t to) { K::availabilities(s, g, from, to, top); },
-      [&](Entry& x) {
-        const std::int64_t k = x.column;
-        const double r = x.value;
-        if (k == i) {
-          // scikit-learn keeps -a_new: r(k,k) - total on the diagonal.
-          x.a = x.a * keep - (r - t[k]) * take;
-          exemplar = x.a + r > 0;
-        } else {
-          const double d = (r < 0.0 ? 0.0 : r) - t[k];  // std::max(std::max(r, 0), ...), to the bit
-          x.a = x.a * keep - (d < 0.0 ? 0.0 : d) * take;
-        }
-        top.add(x.a + static_cast<double>(s[k]));
-      });
-}
-
-// The first column of the row whose a + s is y: numpy's argmax.
-template <class K>
-std::int64_t first_at(const float* s, const double* g, const std::vector<Entry>& tracked,
-                      std::int64_t n, double y) {
+      [](const Entry&) {});
+  top.result(y, y2);
   std::int64_t from = 0;
   for (const Entry& x : tracked) {
     const std::int64_t k = K::first_equal(s, g, from, x.column, y);
@@ -200,56 +203,18 @@ std::int64_t first_at(const float* s, const double* g, const std::vector<Entry>&
   return K::first_equal(s, g, from, n, y);
 }
 
+// The untracked columns whose closed form nears 0 (s >= low), over the whole row.
 template <class K>
-void next_row_of(const float* s, const double* g, std::int64_t i, std::int64_t n, double y,
-                 double y2, double keep, double take, double alpha, double& c, double scale,
-                 double& y_scale, std::vector<Entry>& tracked, std::vector<Step>& history,
-                 std::vector<Entry>& positive, std::vector<std::int64_t>& joining) {
-  const std::int64_t best = first_at<K>(s, g, tracked, n, y);
-  history.push_back(Step{y, y2, best});
-  y_scale = std::max({y_scale, std::abs(y), std::abs(y2)});
-  c = c * keep - y * take;
-  bool best_tracked = false;
-  for (Entry& x : tracked) {
-    const double m = x.column == best ? y2 : y;
-    x.value = x.value * keep + (static_cast<double>(s[x.column]) - m) * take;
-    best_tracked = best_tracked || x.column == best;
-  }
-  // The columns that join: the argmax, and those whose closed form nears 0.
-  joining.clear();
-  if (!best_tracked) joining.push_back(best);
-  // alpha * s + c >= low where s >= (low - c) / alpha (alpha > 0); as a float threshold a
-  // little lower (1e-6 relative, beyond float rounding), so that no such column is missed.
-  const double low = -kMargin * (scale + y_scale);
-  const double at = (low - c) / alpha;
-  const float s_low = static_cast<float>(at - std::abs(at) * 1e-6);
+void whole_row_near_zero(const float* s, const std::vector<Entry>& tracked, std::int64_t n,
+                         float low, std::vector<std::int64_t>& out) {
   by_segments(
-      tracked, n,
-      [&](std::int64_t from, std::int64_t to) { K::near_zero(s, joining, from, to, s_low); },
+      tracked, n, [&](std::int64_t from, std::int64_t to) { K::near_zero(s, out, from, to, low); },
       [](const Entry&) {});
-  if (!joining.empty()) {
-    std::sort(joining.begin(), joining.end());  // the argmax may be listed twice
-    joining.erase(std::unique(joining.begin(), joining.end()), joining.end());
-    const std::size_t old = tracked.size();
-    for (std::int64_t k : joining) {
-      // Until now its availability was the column's common one.
-      tracked.push_back(Entry{k, replay(history, static_cast<double>(s[k]), k, keep, take), g[k]});
-    }
-    const auto by_column = [](const Entry& p, const Entry& q) { return p.column < q.column; };
-    std::inplace_merge(tracked.begin(), tracked.begin() + static_cast<std::ptrdiff_t>(old),
-                       tracked.end(), by_column);
-  }
-  // The row's terms of the next column totals: max(r, 0) off the diagonal (0 where untracked),
-  // r(i,i) itself.
-  positive.clear();
-  for (const Entry& x : tracked) {
-    if (x.column == i || x.value > 0.0) positive.push_back(x);
-  }
 }
 
 }  // namespace
 
-ApImplicitPass::ApImplicitPass(std::int64_t n, double damping, int threads)
+ApImplicitPass::ApImplicitPass(std::int64_t n, double damping, int threads, std::int64_t candidates)
     : n_(n),
       keep_(damping),
       take_(1 - damping),
@@ -263,18 +228,132 @@ ApImplicitPass::ApImplicitPass(std::int64_t n, double damping, int threads)
       totals_(static_cast<std::size_t>(n)),
       drop_(static_cast<std::size_t>(n)),
       g_(static_cast<std::size_t>(n), 0.0),
-      joining_(static_cast<std::size_t>(kBlocks)) {}
+      candidates_(static_cast<std::size_t>(n)),
+      beyond_(static_cast<std::size_t>(n)),
+      scratch_(static_cast<std::size_t>(kBlocks)),
+      first_candidates_(std::max<std::int64_t>(1, candidates)) {}
 
-void ApImplicitPass::next_row(const float* s, std::int64_t i, double y, double y2,
-                              std::vector<std::int64_t>& joining) {
+void ApImplicitPass::select_candidates(const float* s, std::int64_t i, std::int64_t count,
+                                       Scratch& scratch) {
+  std::vector<Candidate>& row = scratch.row;
+  row.clear();
+  for (std::int64_t k = 0; k < n_; ++k) {
+    if (k != i) row.push_back(Candidate{s[k], static_cast<std::int32_t>(k)});
+  }
+  const auto larger = [](const Candidate& p, const Candidate& q) {
+    return p.s > q.s || (p.s == q.s && p.column < q.column);
+  };
+  const auto keep = static_cast<std::ptrdiff_t>(std::min<std::size_t>(count, row.size()));
+  beyond_[i] = -std::numeric_limits<float>::infinity();
+  if (keep < static_cast<std::ptrdiff_t>(row.size())) {
+    std::nth_element(row.begin(), row.begin() + keep, row.end(), larger);
+    beyond_[i] = row[static_cast<std::size_t>(keep)].s;  // the largest of those left out
+  }
+  std::sort(row.begin(), row.begin() + keep, larger);
+  candidates_[i].assign(row.begin(), row.begin() + keep);
+}
+
+void ApImplicitPass::top_of_row(const float* s, std::int64_t i, Scratch& scratch, double& y,
+                                double& y2, std::int64_t& best) {
+  const std::vector<Entry>& tracked = tracked_[i];
+  const std::vector<Candidate>& list = candidates_[i];
+  const double* g = g_.data();
+  const char* is_tracked = scratch.tracked.data();
+  Top2 top;  // one lane, so that m2[0] is the runner-up so far
+  for (const Entry& x : tracked) top.add(x.a + static_cast<double>(s[x.column]));
+  const Top2 tracked_top = top;
+  // g <= 0, so an untracked column's g + s <= s: once s is below the runner-up, no later
+  // candidate (nor any column left out, s <= beyond) changes the two largest or the argmax.
+  std::size_t reached = 0;
+  while (reached < list.size() && !(static_cast<double>(list[reached].s) < top.m2[0])) {
+    const Candidate c = list[reached++];
+    if (!is_tracked[c.column]) top.add(g[c.column] + static_cast<double>(c.s));
+  }
+  if (reached < list.size() || static_cast<double>(beyond_[i]) < top.m2[0]) {
+    top.result(y, y2);
+    best = n_;
+    for (const Entry& x : tracked) {
+      if (x.a + static_cast<double>(s[x.column]) == y) {
+        best = x.column;  // tracked is by column: the first is the lowest
+        break;
+      }
+    }
+    for (std::size_t j = 0; j < reached; ++j) {
+      const Candidate c = list[j];
+      if (c.column < best && !is_tracked[c.column] && g[c.column] + static_cast<double>(c.s) == y) {
+        best = c.column;
+      }
+    }
+    return;
+  }
+  // The list ran out before the runner-up: this row reads all of S, and its list doubles.
+  top = tracked_top;
+  ++scratch.full_rows;
   if (use_avx2()) {
 #if defined(POSETREE_AP_AVX2_ROWS)
-    next_row_of<Avx2>(s, g_.data(), i, n_, y, y2, keep_, take_, next_alpha_, c_[i], scale_[i],
-                      y_scale_[i], tracked_[i], history_[i], positive_[i], joining);
+    best = whole_row_top<Avx2>(s, g, tracked, n_, y, y2, top);
 #endif
   } else {
-    next_row_of<Plain>(s, g_.data(), i, n_, y, y2, keep_, take_, next_alpha_, c_[i], scale_[i],
-                       y_scale_[i], tracked_[i], history_[i], positive_[i], joining);
+    best = whole_row_top<Plain>(s, g, tracked, n_, y, y2, top);
+  }
+  select_candidates(s, i, 2 * static_cast<std::int64_t>(list.size()), scratch);
+}
+
+void ApImplicitPass::next_row(const float* s, std::int64_t i, double y, double y2,
+                              std::int64_t best, Scratch& scratch) {
+  std::vector<Entry>& tracked = tracked_[i];
+  std::vector<Step>& history = history_[i];
+  std::vector<std::int64_t>& joining = scratch.joining;
+  double& c = c_[i];
+  history.push_back(Step{y, y2, best});
+  y_scale_[i] = std::max({y_scale_[i], std::abs(y), std::abs(y2)});
+  c = c * keep_ - y * take_;
+  bool best_tracked = false;
+  for (Entry& x : tracked) {
+    const double m = x.column == best ? y2 : y;
+    x.value = x.value * keep_ + (static_cast<double>(s[x.column]) - m) * take_;
+    best_tracked = best_tracked || x.column == best;
+  }
+  // The columns that join: the argmax, and those whose closed form nears 0.
+  joining.clear();
+  if (!best_tracked) joining.push_back(best);
+  // alpha * s + c >= low where s >= (low - c) / alpha (alpha > 0); as a float threshold a
+  // little lower (1e-6 relative, beyond float rounding), so that no such column is missed.
+  const double low = -kMargin * (scale_[i] + y_scale_[i]);
+  const double at = (low - c) / next_alpha_;
+  const float s_low = static_cast<float>(at - std::abs(at) * 1e-6);
+  if (beyond_[i] < s_low) {  // every such column is a candidate: a prefix of the list
+    for (const Candidate& k : candidates_[i]) {
+      if (!(k.s >= s_low)) break;
+      if (!scratch.tracked[k.column]) joining.push_back(k.column);
+    }
+  } else if (use_avx2()) {
+#if defined(POSETREE_AP_AVX2_ROWS)
+    whole_row_near_zero<Avx2>(s, tracked, n_, s_low, joining);
+#endif
+  } else {
+    whole_row_near_zero<Plain>(s, tracked, n_, s_low, joining);
+  }
+  for (const Entry& x : tracked) scratch.tracked[x.column] = 0;
+  if (!joining.empty()) {
+    std::sort(joining.begin(), joining.end());  // the argmax may be listed twice
+    joining.erase(std::unique(joining.begin(), joining.end()), joining.end());
+    const std::size_t old = tracked.size();
+    for (std::int64_t k : joining) {
+      // Until now its availability was the column's common one.
+      tracked.push_back(
+          Entry{k, replay(history, static_cast<double>(s[k]), k, keep_, take_), g_[k]});
+    }
+    const auto by_column = [](const Entry& p, const Entry& q) { return p.column < q.column; };
+    std::inplace_merge(tracked.begin(), tracked.begin() + static_cast<std::ptrdiff_t>(old),
+                       tracked.end(), by_column);
+  }
+  // The row's terms of the next column totals: max(r, 0) off the diagonal (0 where untracked),
+  // r(i,i) itself.
+  std::vector<Entry>& positive = positive_[i];
+  positive.clear();
+  for (const Entry& x : tracked) {
+    if (x.column == i || x.value > 0.0) positive.push_back(x);
   }
 }
 
@@ -282,44 +361,40 @@ void ApImplicitPass::start(const float* s) {
   const std::int64_t n = n_;
   next_alpha_ = 0.0 * keep_ + take_;
   parallel_blocks(kBlocks, threads_, [&](std::int64_t first, std::int64_t last) {
+    Scratch& scratch = scratch_[static_cast<std::size_t>(first)];
+    scratch.tracked.assign(static_cast<std::size_t>(n), 0);
     for (std::int64_t b = first; b < last; ++b) {
       for (std::int64_t i = block_begin(b, n); i < block_begin(b + 1, n); ++i) {
         const float* row = s + i * n;
         double scale = 0;
-        Top2 top;
-        for (std::int64_t k = 0; k < n; ++k) {
-          const double v = 0.0 + static_cast<double>(row[k]);  // a + s with a = g = 0
-          scale = std::max(scale, std::abs(v));
-          top.add(v);
-        }
+        for (std::int64_t k = 0; k < n; ++k) scale = std::max(scale, std::abs(double(row[k])));
         scale_[i] = scale;
         tracked_[i].assign(1, Entry{i, 0.0, 0.0});  // the diagonal, always tracked; r_0 = a_0 = 0
+        select_candidates(row, i, first_candidates_, scratch);
+        scratch.tracked[i] = 1;
         double y, y2;
-        top.result(y, y2);
-        next_row(row, i, y, y2, joining_[first]);
+        std::int64_t best;
+        top_of_row(row, i, scratch, y, y2, best);  // a = g = 0
+        next_row(row, i, y, y2, best, scratch);
       }
     }
   });
+  gather_full_rows();
   alpha_ = next_alpha_;
   combine();
 }
 
-void ApImplicitPass::row(const float* s, std::int64_t i, bool next,
-                         std::vector<std::int64_t>& joining, char& exemplar) {
-  Top2 top;
-  if (use_avx2()) {
-#if defined(POSETREE_AP_AVX2_ROWS)
-    availability_row<Avx2>(s, g_.data(), totals_.data(), tracked_[i], i, n_, keep_, take_, exemplar,
-                           top);
-#endif
-  } else {
-    availability_row<Plain>(s, g_.data(), totals_.data(), tracked_[i], i, n_, keep_, take_,
-                            exemplar, top);
-  }
+void ApImplicitPass::row(const float* s, std::int64_t i, bool next, Scratch& scratch,
+                         char& exemplar) {
+  Top2 unused;
+  std::vector<Entry>& tracked = tracked_[i];
+  tracked_availabilities(s, totals_.data(), tracked, i, keep_, take_, exemplar, unused);
   if (!next) return;
+  for (const Entry& x : tracked) scratch.tracked[x.column] = 1;
   double y, y2;
-  top.result(y, y2);
-  next_row(s, i, y, y2, joining);
+  std::int64_t best;
+  top_of_row(s, i, scratch, y, y2, best);
+  next_row(s, i, y, y2, best, scratch);
 }
 
 void ApImplicitPass::iterate(const float* s, bool next, std::vector<char>& exemplar) {
@@ -330,15 +405,25 @@ void ApImplicitPass::iterate(const float* s, bool next, std::vector<char>& exemp
   for (std::int64_t k = 0; k < n; ++k) g_[k] = g_[k] * keep_ - drop_[k];
   next_alpha_ = alpha_ * keep_ + take_;
   parallel_blocks(kBlocks, threads_, [&](std::int64_t first, std::int64_t last) {
+    Scratch& scratch = scratch_[static_cast<std::size_t>(first)];
+    scratch.tracked.resize(static_cast<std::size_t>(n), 0);
     for (std::int64_t b = first; b < last; ++b) {
       for (std::int64_t i = block_begin(b, n); i < block_begin(b + 1, n); ++i) {
-        row(s + i * n, i, next, joining_[first], exemplar[i]);
+        row(s + i * n, i, next, scratch, exemplar[i]);
       }
     }
   });
+  gather_full_rows();
   if (!next) return;
   alpha_ = next_alpha_;
   combine();
+}
+
+void ApImplicitPass::gather_full_rows() {
+  for (Scratch& scratch : scratch_) {
+    full_rows_ += scratch.full_rows;
+    scratch.full_rows = 0;
+  }
 }
 
 void ApImplicitPass::responsibility_row(const float* s, std::int64_t i, double* r) const {

@@ -20,12 +20,17 @@
 // a = a * λ - max(0 - t(k), 0) * (1 - λ) from 0, the same operations for every such row: one
 // value g(k) per column, to the bit. Tracked columns carry their own a (a column joins with g).
 //
-// So an iteration reads S (float) once, 4 bytes a pair of memory traffic against the stored-R
-// pass's ~40, and dense AP holds S alone (4 bytes a pair) plus, per point, its tracked columns
-// (about 5 on the CMU subsets, at most ~100) and 24 bytes an iteration of history. Per row: a + s
-// (g + s, tracked columns apart) with its max and runner-up in the same loop, the exemplar test,
-// the argmax, the tracked columns' next r, then a second sweep over the row of S (in cache) for
-// columns whose closed form nears 0, and the row's terms of the next column totals.
+// An iteration need not even read all of S: g <= 0 (it starts at 0 and only drops), so an
+// untracked column's a + s is at most s. Each row keeps its largest s (off the diagonal) sorted,
+// its "candidates"; the row's max and runner-up of a + s are final once the next candidate's s is
+// below the runner-up, and the columns whose closed form nears 0 (s above a threshold) are a prefix
+// of the same list. Only when a row runs past its list does it read its whole row of S, and its
+// list then doubles. Per row and iteration that is the tracked columns plus the candidates down to
+// the runner-up (tens on the CMU subsets) instead of n, with the same operations on every value
+// that reaches the labels, so the bits do not change.
+//
+// Dense AP holds S (4 bytes a pair) plus, per point, its candidates (8 bytes each), its tracked
+// columns (about 5 on the CMU subsets, at most ~100) and 24 bytes an iteration of history.
 #pragma once
 
 #include <cstdint>
@@ -35,7 +40,9 @@ namespace posetree {
 
 class ApImplicitPass {
  public:
-  ApImplicitPass(std::int64_t n, double damping, int threads);
+  // candidates: the length of every row's first list of largest similarities.
+  ApImplicitPass(std::int64_t n, double damping, int threads,
+                 std::int64_t candidates = kCandidates);
 
   // The first responsibilities (from a = 0) and their column totals. s: n x n row-major, with the
   // preference and noise on it.
@@ -54,6 +61,10 @@ class ApImplicitPass {
   // The largest number of tracked columns of any row, and their number over all rows.
   std::size_t longest_list() const;
   std::size_t tracked_columns() const;
+  // How often a row ran past its candidates and read its whole row of S.
+  std::int64_t full_rows() const { return full_rows_; }
+
+  static constexpr std::int64_t kCandidates = 64;
 
   static constexpr std::int64_t kBlocks = 16;  // row blocks, spread over the threads
 
@@ -66,16 +77,33 @@ class ApImplicitPass {
     double y, y2;
     std::int64_t best;
   };
+  struct Candidate {
+    float s;
+    std::int32_t column;
+  };
+  struct Scratch {  // one thread's: tracked-column flags and a row to select candidates from
+    std::vector<char> tracked;
+    std::vector<Candidate> row;
+    std::vector<std::int64_t> joining;  // a row's columns joining its list
+    std::int64_t full_rows = 0;
+  };
 
  private:
-  void row(const float* s, std::int64_t i, bool next, std::vector<std::int64_t>& joining,
-           char& exemplar);
-  // From a row's a + s (y, y2: its largest and runner-up): the next responsibilities (history, c,
-  // tracked values), then the columns whose closed form nears 0 join the list, and the row's terms
-  // of the next column totals.
-  void next_row(const float* s, std::int64_t i, double y, double y2,
-                std::vector<std::int64_t>& joining);
-  void combine();  // totals_ (and drop_) from every row's terms, rows in order
+  void row(const float* s, std::int64_t i, bool next, Scratch& scratch, char& exemplar);
+  // The row's largest and runner-up a + s and its first argmax, from the candidates when they
+  // reach far enough, else from the whole row (whose candidates then double).
+  void top_of_row(const float* s, std::int64_t i, Scratch& scratch, double& y, double& y2,
+                  std::int64_t& best);
+  // The `count` largest s of row i off the diagonal, largest first (ties: lower column first).
+  void select_candidates(const float* s, std::int64_t i, std::int64_t count, Scratch& scratch);
+  // From a row's a + s (y, y2: its largest and runner-up; best: its first argmax): the next
+  // responsibilities (history, c, tracked values), then the columns whose closed form nears 0 join
+  // the list, and the row's terms of the next column totals. scratch.tracked flags the row's
+  // tracked columns on entry and is clear on return.
+  void next_row(const float* s, std::int64_t i, double y, double y2, std::int64_t best,
+                Scratch& scratch);
+  void gather_full_rows();  // full_rows_ += every thread's count
+  void combine();           // totals_ (and drop_) from every row's terms, rows in order
 
   std::int64_t n_;
   double keep_, take_;
@@ -91,7 +119,11 @@ class ApImplicitPass {
   std::vector<double> totals_;  // t(k): sum of max(r(i,k), 0) over i != k, plus r(k,k)
   std::vector<double> drop_;    // max(0 - t(k), 0) * (1 - damping): an untracked column's drop
   std::vector<double> g_;       // a(i,k) of every row i that does not track column k
-  std::vector<std::vector<std::int64_t>> joining_;  // per thread: a row's columns joining its list
+  std::vector<std::vector<Candidate>> candidates_;  // per row: its largest s, largest first
+  std::vector<float> beyond_;     // per row: the largest s not among its candidates (-inf: none)
+  std::vector<Scratch> scratch_;  // per block of rows a thread starts at
+  std::int64_t first_candidates_;
+  std::int64_t full_rows_ = 0;
 };
 
 }  // namespace posetree
