@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "ap_avx2_rows.h"
@@ -237,20 +238,56 @@ void ApImplicitPass::select_candidates(const float* s, std::int64_t i, std::int6
                                        Scratch& scratch) {
   std::vector<Candidate>& row = scratch.row;
   row.clear();
-  for (std::int64_t k = 0; k < n_; ++k) {
-    if (k != i) row.push_back(Candidate{s[k], static_cast<std::int32_t>(k)});
+  const std::int64_t keep = std::min(count, n_ - 1);
+  if (keep + 1 < n_ - 1) {
+    // A threshold from every step-th similarity, ranked so that about 2 (keep + 1) columns reach
+    // it; a row where fewer than keep + 1 do is selected from all its columns below.
+    const std::int64_t step = std::max<std::int64_t>(1, (keep + 1) / 8);
+    std::vector<float>& sample = scratch.sample;
+    sample.clear();
+    for (std::int64_t k = 0; k < n_; k += step) {
+      if (k != i) sample.push_back(s[k]);
+    }
+    if (sample.empty()) sample.push_back(-std::numeric_limits<float>::infinity());
+    const auto rank = static_cast<std::ptrdiff_t>(
+        std::min<std::size_t>(static_cast<std::size_t>(2 * (keep + 1) / step), sample.size() - 1));
+    std::nth_element(sample.begin(), sample.begin() + rank, sample.end(), std::greater<float>());
+    std::vector<std::int64_t>& reach = scratch.reach;
+    reach.clear();
+    near_zero_of_row(s, 0, i, sample[static_cast<std::size_t>(rank)], reach);
+    near_zero_of_row(s, i + 1, n_, sample[static_cast<std::size_t>(rank)], reach);
+    if (static_cast<std::int64_t>(reach.size()) > keep) {
+      for (std::int64_t k : reach) row.push_back(Candidate{s[k], static_cast<std::int32_t>(k)});
+    }
+  }
+  if (row.empty()) {
+    for (std::int64_t k = 0; k < n_; ++k) {
+      if (k != i) row.push_back(Candidate{s[k], static_cast<std::int32_t>(k)});
+    }
   }
   const auto larger = [](const Candidate& p, const Candidate& q) {
     return p.s > q.s || (p.s == q.s && p.column < q.column);
   };
-  const auto keep = static_cast<std::ptrdiff_t>(std::min<std::size_t>(count, row.size()));
+  const auto kept = static_cast<std::ptrdiff_t>(keep);
+  // Every column not in `row` is below all of it, so the largest left out is row[keep]'s.
   beyond_[i] = -std::numeric_limits<float>::infinity();
-  if (keep < static_cast<std::ptrdiff_t>(row.size())) {
-    std::nth_element(row.begin(), row.begin() + keep, row.end(), larger);
-    beyond_[i] = row[static_cast<std::size_t>(keep)].s;  // the largest of those left out
+  if (kept < static_cast<std::ptrdiff_t>(row.size())) {
+    std::nth_element(row.begin(), row.begin() + kept, row.end(), larger);
+    beyond_[i] = row[static_cast<std::size_t>(kept)].s;
   }
-  std::sort(row.begin(), row.begin() + keep, larger);
-  candidates_[i].assign(row.begin(), row.begin() + keep);
+  std::sort(row.begin(), row.begin() + kept, larger);
+  candidates_[i].assign(row.begin(), row.begin() + kept);
+}
+
+void ApImplicitPass::near_zero_of_row(const float* s, std::int64_t from, std::int64_t to, float low,
+                                      std::vector<std::int64_t>& out) const {
+  if (use_avx2()) {
+#if defined(POSETREE_AP_AVX2_ROWS)
+    Avx2::near_zero(s, out, from, to, low);
+#endif
+  } else {
+    Plain::near_zero(s, out, from, to, low);
+  }
 }
 
 void ApImplicitPass::top_of_row(const float* s, std::int64_t i, Scratch& scratch, double& y,

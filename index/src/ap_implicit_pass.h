@@ -84,6 +84,8 @@ class ApImplicitPass {
   struct Scratch {  // one thread's: tracked-column flags and a row to select candidates from
     std::vector<char> tracked;
     std::vector<Candidate> row;
+    std::vector<float> sample;          // every few similarities of a row, for a threshold
+    std::vector<std::int64_t> reach;    // a row's columns at or above that threshold
     std::vector<std::int64_t> joining;  // a row's columns joining its list
     std::int64_t full_rows = 0;
   };
@@ -96,6 +98,9 @@ class ApImplicitPass {
                   std::int64_t& best);
   // The `count` largest s of row i off the diagonal, largest first (ties: lower column first).
   void select_candidates(const float* s, std::int64_t i, std::int64_t count, Scratch& scratch);
+  // Appends the k in [from, to) with s[k] >= low.
+  void near_zero_of_row(const float* s, std::int64_t from, std::int64_t to, float low,
+                        std::vector<std::int64_t>& out) const;
   // From a row's a + s (y, y2: its largest and runner-up; best: its first argmax): the next
   // responsibilities (history, c, tracked values), then the columns whose closed form nears 0 join
   // the list, and the row's terms of the next column totals. scratch.tracked flags the row's
