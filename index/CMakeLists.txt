@@ -23,6 +23,7 @@ add_library(posetree_index
   src/newick_reader.cpp
   src/npy.cpp
   src/numpy_random.cpp
+  src/off_diagonal_median.cpp
   src/pose_features.cpp
   src/pose_normalizer.cpp
   src/pose_set.cpp
@@ -34,6 +35,7 @@ add_library(posetree_index
   src/resampler.cpp
   src/rotation.cpp
   src/similarity_graph.cpp
+  src/similarity_rows.cpp
   src/skeleton16.cpp
   src/sparse_affinity_propagation.cpp
   src/splitting.cpp
@@ -47,4 +49,5 @@ posetree_warnings(posetree_index)
 # AP must round exactly as numpy does, so no fused multiply-adds even under -march=native.
 set_source_files_properties(src/ap_kernels.cpp src/ap_implicit_pass.cpp
                             src/affinity_propagation.cpp src/pose_similarity.cpp
-                            src/pose_vp_tree.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+                            src/pose_vp_tree.cpp src/similarity_rows.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -31,6 +31,7 @@ add_executable(posetree_tests
   motion_importer_test.cpp
   npy_test.cpp
   pose_normalizer_test.cpp
+  pose_similarity_test.cpp
   sparse_ap_test.cpp
   text_input_test.cpp
   tree_stage_test.cpp

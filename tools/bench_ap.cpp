@@ -178,7 +178,7 @@ json dense_run(const Args& a, const std::vector<float>& poses, std::int64_t n,
   std::vector<float> s = posetree::similarity_matrix(poses.data(), n, a.threads);
   const double similarity_s = total.seconds();
   std::vector<float> scratch;
-  o.preference = a.delta * posetree::off_diagonal_median(s.data(), n, scratch);
+  o.preference = a.delta * posetree::off_diagonal_median(s.data(), n, scratch, a.threads);
   std::vector<float>().swap(scratch);
   const double median_s = total.seconds() - similarity_s;
   iterations.clock = Stopwatch();

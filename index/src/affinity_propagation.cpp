@@ -90,7 +90,7 @@ template <class T>
 double preference_of(const std::vector<T>& s, std::int64_t n, const ApOptions& options) {
   if (options.preference) return *options.preference;
   std::vector<T> scratch;  // freed before the message matrices exist, so it adds no peak memory
-  return options.delta * off_diagonal_median(s.data(), n, scratch);
+  return options.delta * off_diagonal_median(s.data(), n, scratch, options.threads);
 }
 
 // count zeros, asking Linux for transparent huge pages before the first touch: the message
