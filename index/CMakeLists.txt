@@ -17,6 +17,7 @@ add_library(posetree_index
   src/joint_detect.cpp
   src/joint_map.cpp
   src/kmeans.cpp
+  src/mt19937_block.cpp
   src/motion_importer.cpp
   src/neighbor_joining.cpp
   src/neighborhood_eval.cpp
@@ -37,6 +38,7 @@ add_library(posetree_index
   src/similarity_graph.cpp
   src/similarity_rows.cpp
   src/skeleton16.cpp
+  src/sklearn_noise.cpp
   src/sparse_affinity_propagation.cpp
   src/splitting.cpp
   src/text_input.cpp
@@ -50,4 +52,5 @@ posetree_warnings(posetree_index)
 set_source_files_properties(src/ap_kernels.cpp src/ap_implicit_pass.cpp
                             src/affinity_propagation.cpp src/pose_similarity.cpp
                             src/pose_vp_tree.cpp src/similarity_rows.cpp
+                            src/numpy_random.cpp src/sklearn_noise.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

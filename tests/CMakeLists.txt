@@ -32,6 +32,7 @@ add_executable(posetree_tests
   npy_test.cpp
   pose_normalizer_test.cpp
   pose_similarity_test.cpp
+  sklearn_noise_test.cpp
   sparse_ap_test.cpp
   text_input_test.cpp
   tree_stage_test.cpp
@@ -39,7 +40,7 @@ add_executable(posetree_tests
 target_link_libraries(posetree_tests PRIVATE posetree_test_main posetree_encoder_train
   posetree_encoder_eval)
 posetree_warnings(posetree_tests)
-# ap_implicit_pass_test.cpp compares the dense AP passes themselves (index/src's internal headers).
+# ap_implicit_pass_test.cpp and sklearn_noise_test.cpp test index/src's internal headers directly.
 target_include_directories(posetree_tests PRIVATE ${PROJECT_SOURCE_DIR}/index/src)
 catch_discover_tests(posetree_tests TEST_PREFIX "core/")
 

@@ -42,6 +42,11 @@ if(POSETREE_BUILD_BENCHMARKS)
   target_link_libraries(bench-ap PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_definitions(bench-ap PRIVATE POSETREE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   posetree_warnings(bench-ap)
+  # Dense AP's noise stage alone: sequential LegacyNormal against the pipelined draws.
+  add_executable(bench-noise bench_noise.cpp process_stats.cpp)
+  target_link_libraries(bench-noise PRIVATE posetree_index)
+  target_include_directories(bench-noise PRIVATE ${PROJECT_SOURCE_DIR}/index/src)
+  posetree_warnings(bench-noise)
 endif()
 
 # The encoder's evaluation (held-out split, labels, Spearman, recall-precision), also for tests.

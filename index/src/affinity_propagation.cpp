@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <limits>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -18,9 +17,9 @@
 #include "ap_float_pass.h"
 #include "ap_implicit_pass.h"
 #include "ap_kernels.h"
-#include "posetree/numpy_random.h"
 #include "posetree/pose_similarity.h"
 #include "posetree/skeleton16.h"
+#include "sklearn_noise.h"
 
 namespace posetree {
 namespace {
@@ -57,18 +56,6 @@ ApResult shortcut(const std::vector<T>& s, std::int64_t n, double preference) {
   for (std::int64_t i = 0; i < n; ++i) out.labels.push_back(all_own ? i : 0);
   out.exemplars = all_own ? out.labels : std::vector<std::int64_t>{0};
   return out;
-}
-
-// s += (eps * s + tiny * 100) * N(0, 1), in numpy's precision and draw order.
-template <class T>
-void add_sklearn_noise(std::vector<T>& s, std::uint32_t seed) {
-  LegacyNormal normal(seed);
-  const T eps = std::numeric_limits<T>::epsilon();
-  const T tiny = static_cast<T>(std::numeric_limits<T>::min() * T(100));
-  for (T& v : s) {
-    const double scale = static_cast<double>(static_cast<T>(eps * v) + tiny);
-    v = static_cast<T>(static_cast<double>(v) + scale * normal.next());
-  }
 }
 
 template <class T>
@@ -125,7 +112,10 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
     zeroed(m.a, m.s.size());
   }
   for (std::int64_t k = 0; k < n; ++k) m.s[k * n + k] = static_cast<S>(preference);
-  if (options.sklearn_noise) add_sklearn_noise(m.s, options.noise_seed);
+  if (options.sklearn_noise) {
+    add_sklearn_noise(m.s.data(), static_cast<std::int64_t>(m.s.size()), options.noise_seed,
+                      options.threads);
+  }
 
   ApResult out;
   out.preference = preference;
