@@ -57,13 +57,17 @@ struct Method {
 Result<Method> choose_method(std::int64_t n, const AbstractArgs& a) {
   if (a.sparse > 0) return Method{a.sparse, ApMessages::kDouble};
   const std::uint64_t room = physical_memory_bytes() / 10 * 9;
-  if (!a.float_messages && dense_ap_bytes(n, ApMessages::kDouble) <= room) return Method{};
+  if (!a.float_messages &&
+      dense_ap_bytes(n, ApMessages::kDouble, ApResponsibilities::kImplicit, a.max_iter) <= room)
+    return Method{};
   if (dense_ap_bytes(n, ApMessages::kFloat) <= room && (a.dense || a.float_messages)) {
     return Method{0, ApMessages::kFloat};
   }
   if (!a.dense) {
-    std::fprintf(stderr, "note: dense AP would need %.1f GiB; using sparse AP, k = %d\n",
-                 gib(dense_ap_bytes(n, ApMessages::kDouble)), kDefaultSparseK);
+    std::fprintf(
+        stderr, "note: dense AP would need %.1f GiB; using sparse AP, k = %d\n",
+        gib(dense_ap_bytes(n, ApMessages::kDouble, ApResponsibilities::kImplicit, a.max_iter)),
+        kDefaultSparseK);
     return Method{kDefaultSparseK, ApMessages::kDouble};
   }
   char text[200];
@@ -150,7 +154,8 @@ int run_abstract(const AbstractArgs& a) {
                  static_cast<long long>(n), m.sparse_k);
   } else {
     std::fprintf(stderr, "dense AP on %lld poses (%.2f GiB, %s messages)\n",
-                 static_cast<long long>(n), gib(dense_ap_bytes(n, m.messages)),
+                 static_cast<long long>(n),
+                 gib(dense_ap_bytes(n, m.messages, ApResponsibilities::kImplicit, a.max_iter)),
                  m.messages == ApMessages::kDouble ? "double" : "float");
   }
   options.stage = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };

@@ -43,7 +43,7 @@ namespace {
 struct Args {
   std::string poses;
   std::vector<std::string> sizes{"2000", "5000", "10000", "15000", "all"};
-  std::int64_t dense_max = 15000;
+  std::int64_t dense_max = 30000;
   std::int64_t sklearn_max = 10000;
   int sparse_k = 64;
   std::vector<std::string> messages{"implicit"};  // one dense run per message type

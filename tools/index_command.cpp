@@ -73,11 +73,11 @@ auto timed(const char* stage, StageLog& log, F&& f) {
   return result;
 }
 
-// Dense AP is O(n^2) in time and memory: 26.5k poses took 1225 s and 13.4 GB, where sparse AP
-// over 64 nearest poses took 195 s and 144 MiB (ARI 0.97 against dense). The automatic choice
-// keeps a build to minutes and bounded memory: dense up to this many poses (12k: about 2.7 GiB of
-// messages and ~4 minutes), sparse over kAutoSparseK neighbours above it.
-constexpr std::int64_t kAutoDenseMaxPoses = 12'000;
+// Dense AP keeps S (4 B a pair) and gives scikit-learn's labels: all 25,932 distinct CMU frames
+// take about 16 s and 2.9 GB. It still grows as n^2, so the automatic choice is dense up to this
+// many poses (30k: about 3.5 GiB) and sparse over kAutoSparseK neighbours above it (a few hundred
+// MiB at any n; ARI 0.98 against dense on the CMU frames).
+constexpr std::int64_t kAutoDenseMaxPoses = 30'000;
 constexpr int kAutoSparseK = 64;
 
 // How AP runs: 0 for dense, else the K of sparse AP.
@@ -319,7 +319,7 @@ void add_index_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--skip-bad", a->skip_bad, "Index the other files when one is bad");
   cmd->add_option("--delta", a->delta, "AP preference factor")->capture_default_str();
   CLI::Option* dense = cmd->add_flag(
-      "--dense", a->dense, "Dense AP (default: dense up to 12000 poses, sparse with K = 64 above)");
+      "--dense", a->dense, "Dense AP (default: dense up to 30000 poses, sparse with K = 64 above)");
   cmd->add_option("--sparse", a->sparse, "Sparse AP over each pose's K nearest poses")
       ->check(CLI::Range(1, 100000))
       ->excludes(dense);

@@ -188,9 +188,15 @@ Status validate_ap_options(const ApOptions& o) {
   return Ok{};
 }
 
-std::uint64_t dense_ap_bytes(std::int64_t n, ApMessages messages) {
-  const std::uint64_t per_pair = sizeof(float) + 2 * (messages == ApMessages::kDouble ? 8 : 4);
-  return per_pair * static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(n);
+std::uint64_t dense_ap_bytes(std::int64_t n, ApMessages messages,
+                             ApResponsibilities responsibilities, int max_iter) {
+  const auto points = static_cast<std::uint64_t>(std::max<std::int64_t>(n, 0));
+  const std::uint64_t pairs = points * points;
+  if (messages == ApMessages::kFloat) return 12 * pairs;                   // S, R and A in float
+  if (responsibilities == ApResponsibilities::kStored) return 20 * pairs;  // R and A in double
+  // S, and per point 24 B of history an iteration plus its candidates and tracked columns (4 KiB
+  // covers them with room: 2.90 GB measured for all 25,932 CMU frames at 200 iterations).
+  return 4 * pairs + points * (24 * static_cast<std::uint64_t>(std::max(max_iter, 0)) + 4096);
 }
 
 Result<ApResult> affinity_propagation(std::vector<float> similarity, std::int64_t n,

@@ -65,9 +65,12 @@ struct ApResult {
 // Checks the options; errors name the field ("damping must be in [0.5, 1), got 1").
 Status validate_ap_options(const ApOptions& options);
 
-// Bytes of the three n x n matrices dense AP keeps over float32 similarities with stored R (with
-// the default implicit responsibilities, double messages keep S alone: an upper bound).
-std::uint64_t dense_ap_bytes(std::int64_t n, ApMessages messages);
+// Bytes dense AP keeps over float32 similarities: S and, with stored R or float messages, the
+// message matrices; with implicit responsibilities S and a few KiB a point (its history grows
+// with max_iter).
+std::uint64_t dense_ap_bytes(std::int64_t n, ApMessages messages,
+                             ApResponsibilities responsibilities = ApResponsibilities::kImplicit,
+                             int max_iter = 200);
 
 // Runs AP on a row-major n x n similarity matrix (consumed: its diagonal and noise go in place).
 // With double messages the arithmetic is scikit-learn's, in its order, on a matrix of the same
