@@ -6,10 +6,10 @@
 
 #include "ap_convergence.h"
 #include "parallel_blocks.h"
-#include "posetree/numpy_random.h"
 #include "posetree/pose_similarity.h"
 #include "posetree/pose_vp_tree.h"
 #include "posetree/skeleton16.h"
+#include "sklearn_noise.h"
 
 namespace posetree {
 namespace {
@@ -160,12 +160,14 @@ std::vector<std::int64_t> labels_of(const float* poses, std::int64_t n,
 }
 
 // Tie-breaking noise as scikit-learn's, in double, over the edges row by row, then the diagonal.
-void add_noise(SparseState& st, std::uint32_t seed) {
-  LegacyNormal normal(seed);
-  const double eps = std::numeric_limits<double>::epsilon();
-  const double tiny = std::numeric_limits<double>::min() * 100;
-  for (double& v : st.s) v += (eps * v + tiny) * normal.next();
-  for (double& v : st.s_self) v += (eps * v + tiny) * normal.next();
+// One stream of draws over the edges, then the self-similarities: drawn as one array.
+void add_noise(SparseState& st, std::uint32_t seed, int threads) {
+  std::vector<double> all(st.s);
+  all.insert(all.end(), st.s_self.begin(), st.s_self.end());
+  add_sklearn_noise(all.data(), static_cast<std::int64_t>(all.size()), seed, threads);
+  const auto edges = static_cast<std::ptrdiff_t>(st.s.size());
+  std::copy(all.begin(), all.begin() + edges, st.s.begin());
+  std::copy(all.begin() + edges, all.end(), st.s_self.begin());
 }
 
 }  // namespace
@@ -188,7 +190,7 @@ Result<ApResult> sparse_affinity_propagation(const float* poses, const Similarit
   st.s_self.assign(static_cast<std::size_t>(n), preference);
   st.r_self.assign(static_cast<std::size_t>(n), 0.0);
   st.a_self.assign(static_cast<std::size_t>(n), 0.0);
-  if (options.sklearn_noise) add_noise(st, options.noise_seed);
+  if (options.sklearn_noise) add_noise(st, options.noise_seed, options.threads);
   const double keep = options.damping, take = 1 - options.damping;
   ApConvergence convergence(n, options);
   for (int it = 0; it < options.max_iter; ++it) {
