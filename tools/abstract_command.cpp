@@ -229,7 +229,8 @@ void add_abstract_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 100000))
       ->excludes(dense);
   cmd->add_flag("--float-messages", args->float_messages,
-                "float32 messages: 12 instead of 20 bytes a pair; may differ from scikit-learn");
+                "float32 R and A matrices (12 bytes a pair, the default keeps 4); may differ from "
+                "scikit-learn");
   cmd->add_flag("--json", args->json, "Print the summary as JSON");
   cmd->callback([args, &exit_code]() { exit_code = run_abstract(*args); });
 }

@@ -20,7 +20,7 @@ struct ApProgress {
 
 // The precision of the responsibility and availability matrices.
 enum class ApMessages {
-  kDouble,  // as scikit-learn: its labels exactly, on the same float32 similarities (20 B a pair)
+  kDouble,  // as scikit-learn: its labels exactly, on the same float32 similarities
   kFloat,   // 12 B a pair, for larger n; near-ties in the data may then resolve differently
 };
 
