@@ -26,11 +26,13 @@
 // below the runner-up, and the columns whose closed form nears 0 (s above a threshold) are a prefix
 // of the same list. Only when a row runs past its list does it read its whole row of S, and its
 // list then doubles. Per row and iteration that is the tracked columns plus the candidates down to
-// the runner-up (tens on the CMU subsets) instead of n, with the same operations on every value
+// the runner-up (3 to 9 on average on the CMU subsets; of 5.2 M rows over 200 iterations of all
+// 25,932 frames, 952 ran past 64) instead of n, with the same operations on every value
 // that reaches the labels, so the bits do not change.
 //
 // Dense AP holds S (4 bytes a pair) plus, per point, its candidates (8 bytes each), its tracked
-// columns (about 5 on the CMU subsets, at most ~100) and 24 bytes an iteration of history.
+// columns (about 5 on the CMU subsets, at most 216 over all 25,932 frames) and 24 bytes an
+// iteration of history.
 #pragma once
 
 #include <cstdint>
