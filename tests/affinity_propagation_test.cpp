@@ -79,10 +79,9 @@ TEST_CASE("similarity matrix and median match the fixture script bit for bit", "
   REQUIRE(s.shape == std::vector<std::int64_t>{n, n});
   CHECK(similarity_matrix(poses.data.data(), n, 2) == s.data);
   CHECK(similarity_matrix(poses.data.data(), n, 1) == s.data);
-  std::vector<float> scratch;
   const SklearnCase c = read_cases().at(0);
   REQUIRE(c.name == "delta0.2");
-  CHECK(0.2 * off_diagonal_median(s.data.data(), n, scratch) == c.preference);
+  CHECK(0.2 * off_diagonal_median(s.data.data(), n) == c.preference);
 }
 
 TEST_CASE("AP reproduces scikit-learn's labels, iterations and convergence", "[ap]") {

@@ -73,8 +73,7 @@ template <class T>
 void check_median(const std::vector<T>& s, std::int64_t n) {
   const double want = sorted_median(s, n);
   for (int threads : {1, 2, 3}) {
-    std::vector<T> scratch;
-    const double got = off_diagonal_median(s.data(), n, scratch, threads);
+    const double got = off_diagonal_median(s.data(), n, threads);
     INFO("n " << n << ", threads " << threads << ", want " << want << ", got " << got);
     CHECK(bits_of(got) == bits_of(want));
   }
@@ -163,15 +162,13 @@ TEST_CASE("off-diagonal median of equal values, zeros and far-apart middles", "[
       const int r = static_cast<int>(rng() % 4);
       return r == 0 ? -0.0f : r == 1 ? 0.0f : r == 2 ? -2.0f : 0.5f;
     });
-    std::vector<float> scratch;
-    CHECK(off_diagonal_median(s.data(), n, scratch, 2) == sorted_median(s, n));
+    CHECK(off_diagonal_median(s.data(), n, 2) == sorted_median(s, n));
   }
   // Middle values in different radix buckets: half the entries one value, half another.
   int flip = 0;
   check_median(symmetric<float>(4, [&] { return ++flip % 2 ? -1.0f : 7.0f; }), 4);
   check_median(symmetric<double>(4, [&] { return ++flip % 2 ? -1e-300 : 1e300; }), 4);
   check_median(symmetric<float>(5, [&] { return ++flip % 2 ? -3.0f : -2.9999998f; }), 5);
-  std::vector<float> one;
-  CHECK(off_diagonal_median<float>(nullptr, 0, one) == 0.0);
-  CHECK(off_diagonal_median(symmetric<float>(1, [] { return 1.0f; }).data(), 1, one) == 0.0);
+  CHECK(off_diagonal_median<float>(nullptr, 0) == 0.0);
+  CHECK(off_diagonal_median(symmetric<float>(1, [] { return 1.0f; }).data(), 1) == 0.0);
 }

@@ -49,14 +49,12 @@ TEST_CASE("the streamed median equals the dense matrix's median", "[sparse]") {
   for (std::int64_t n : {2, 3, 4, 37, 120}) {
     const std::vector<float> poses = random_poses(n, static_cast<unsigned>(n));
     const std::vector<float> s = similarity_matrix(poses.data(), n, 2);
-    std::vector<float> scratch;
-    CHECK(exact_median_similarity(poses.data(), n, 2) == off_diagonal_median(s.data(), n, scratch));
+    CHECK(exact_median_similarity(poses.data(), n, 2) == off_diagonal_median(s.data(), n));
   }
   const std::vector<float> poses = fixture_poses();
   const std::vector<float> s = similarity_matrix(poses.data(), count(poses), 2);
-  std::vector<float> scratch;
   CHECK(exact_median_similarity(poses.data(), count(poses), 3) ==
-        off_diagonal_median(s.data(), count(poses), scratch));
+        off_diagonal_median(s.data(), count(poses)));
 }
 
 TEST_CASE("the k-nearest-neighbour graph is symmetric and holds the true neighbours", "[sparse]") {

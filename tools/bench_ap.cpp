@@ -177,9 +177,7 @@ json dense_run(const Args& a, const std::vector<float>& poses, std::int64_t n,
   o.progress = [&](const posetree::ApProgress& p) { iterations.tick(p.iteration); };
   std::vector<float> s = posetree::similarity_matrix(poses.data(), n, a.threads);
   const double similarity_s = total.seconds();
-  std::vector<float> scratch;
-  o.preference = a.delta * posetree::off_diagonal_median(s.data(), n, scratch, a.threads);
-  std::vector<float>().swap(scratch);
+  o.preference = a.delta * posetree::off_diagonal_median(s.data(), n, a.threads);
   const double median_s = total.seconds() - similarity_s;
   iterations.clock = Stopwatch();
   posetree::Result<posetree::ApResult> r = posetree::affinity_propagation(std::move(s), n, o);

@@ -9,14 +9,11 @@
 #include <string>
 #include <type_traits>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 #include "ap_convergence.h"
 #include "ap_float_pass.h"
 #include "ap_implicit_pass.h"
 #include "ap_kernels.h"
+#include "populated_zeros.h"
 #include "posetree/pose_similarity.h"
 #include "posetree/skeleton16.h"
 #include "sklearn_noise.h"
@@ -76,23 +73,7 @@ Status check_similarity(const std::vector<T>& s, std::int64_t n) {
 template <class T>
 double preference_of(const std::vector<T>& s, std::int64_t n, const ApOptions& options) {
   if (options.preference) return *options.preference;
-  std::vector<T> scratch;  // freed before the message matrices exist, so it adds no peak memory
-  return options.delta * off_diagonal_median(s.data(), n, scratch, options.threads);
-}
-
-// count zeros, asking Linux for transparent huge pages before the first touch: the message
-// matrices are GBs, and 4 KiB page faults cost seconds of a run (a hint; refused is harmless).
-template <class M>
-void zeroed(std::vector<M>& v, std::size_t count) {
-  v.reserve(count);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  const std::uintptr_t huge = std::uintptr_t{2} << 20;
-  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
-  const std::uintptr_t from = (begin + huge - 1) & ~(huge - 1);
-  const std::uintptr_t to = (begin + count * sizeof(M)) & ~(huge - 1);
-  if (to > from) madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);
-#endif
-  v.assign(count, M(0));
+  return options.delta * off_diagonal_median(s.data(), n, options.threads);
 }
 
 template <class S, class M>
@@ -108,8 +89,8 @@ Result<ApResult> run_dense(std::vector<S> similarity, std::int64_t n, const ApOp
   const bool implicit = kCanBeImplicit && options.responsibilities == ApResponsibilities::kImplicit;
   // Implicit responsibilities keep neither R nor A as matrices (ap_implicit_pass.h).
   if (!implicit) {
-    zeroed(m.r, m.s.size());
-    zeroed(m.a, m.s.size());
+    populated_zeros(m.r, m.s.size(), options.threads);
+    populated_zeros(m.a, m.s.size(), options.threads);
   }
   for (std::int64_t k = 0; k < n; ++k) m.s[k * n + k] = static_cast<S>(preference);
   if (options.sklearn_noise) {

@@ -102,7 +102,7 @@ void descend(const std::uint64_t* h, Wanted<K>& w) {
 }  // namespace
 
 template <class T>
-double off_diagonal_median(const T* s, std::int64_t n, std::vector<T>&, int threads) {
+double off_diagonal_median(const T* s, std::int64_t n, int threads) {
   if (n < 2) return 0;
   // The matrix is symmetric, so the upper triangle has the same median as all n(n-1) entries.
   const std::uint64_t m = static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(n - 1) / 2;
@@ -132,7 +132,7 @@ double off_diagonal_median(const T* s, std::int64_t n, std::vector<T>&, int thre
   return (lower + upper) / 2;
 }
 
-template double off_diagonal_median<float>(const float*, std::int64_t, std::vector<float>&, int);
-template double off_diagonal_median<double>(const double*, std::int64_t, std::vector<double>&, int);
+template double off_diagonal_median<float>(const float*, std::int64_t, int);
+template double off_diagonal_median<double>(const double*, std::int64_t, int);
 
 }  // namespace posetree

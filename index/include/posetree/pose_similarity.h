@@ -14,8 +14,8 @@ std::vector<float> similarity_matrix(const float* poses, std::int64_t n, int thr
 
 // Median of the off-diagonal entries of a symmetric n x n matrix of finite values (the mean of the
 // two middle values when their count is even), computed in double; 0 when n < 2. A radix selection
-// on `threads` threads; `scratch` is no longer used (the triangle is not copied).
+// on `threads` threads; the triangle is not copied.
 template <class T>
-double off_diagonal_median(const T* s, std::int64_t n, std::vector<T>& scratch, int threads = 1);
+double off_diagonal_median(const T* s, std::int64_t n, int threads = 1);
 
 }  // namespace posetree
