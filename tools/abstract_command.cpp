@@ -57,24 +57,20 @@ struct Method {
 Result<Method> choose_method(std::int64_t n, const AbstractArgs& a) {
   if (a.sparse > 0) return Method{a.sparse, ApMessages::kDouble};
   const std::uint64_t room = physical_memory_bytes() / 10 * 9;
-  if (!a.float_messages &&
-      dense_ap_bytes(n, ApMessages::kDouble, ApResponsibilities::kImplicit, a.max_iter) <= room)
-    return Method{};
-  if (dense_ap_bytes(n, ApMessages::kFloat) <= room && (a.dense || a.float_messages)) {
-    return Method{0, ApMessages::kFloat};
-  }
+  const ApMessages messages = a.float_messages ? ApMessages::kFloat : ApMessages::kDouble;
+  // Double messages keep S alone (implicit responsibilities); float ones keep R and A as well.
+  const std::uint64_t bytes =
+      dense_ap_bytes(n, messages, ApResponsibilities::kImplicit, a.max_iter);
+  if (bytes <= room) return Method{0, messages};
   if (!a.dense) {
-    std::fprintf(
-        stderr, "note: dense AP would need %.1f GiB; using sparse AP, k = %d\n",
-        gib(dense_ap_bytes(n, ApMessages::kDouble, ApResponsibilities::kImplicit, a.max_iter)),
-        kDefaultSparseK);
+    std::fprintf(stderr, "note: dense AP would need %.1f GiB; using sparse AP, k = %d\n",
+                 gib(bytes), kDefaultSparseK);
     return Method{kDefaultSparseK, ApMessages::kDouble};
   }
   char text[200];
   std::snprintf(text, sizeof text,
                 "dense AP on n = %lld poses needs %.1f GiB; this machine has %.1f",
-                static_cast<long long>(n), gib(dense_ap_bytes(n, ApMessages::kFloat)),
-                gib(physical_memory_bytes()));
+                static_cast<long long>(n), gib(bytes), gib(physical_memory_bytes()));
   return Error{text};
 }
 

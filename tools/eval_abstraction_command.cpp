@@ -61,8 +61,6 @@ Result<nlohmann::json> evaluate(const SeedFigures& set, const EvalArgs& a) {
   const std::int64_t n = report.value().poses.frame_count();
   ApOptions options;
   options.delta = a.delta;
-  if (dense_ap_bytes(n, ApMessages::kDouble) > (std::uint64_t{18} << 30))
-    options.messages = ApMessages::kFloat;
   std::fprintf(stderr, "set %s: AP over %lld poses\n", set.name, static_cast<long long>(n));
   Result<ApResult> ap = abstract_poses(poses.data(), n, options, set.name);
   if (!ap) return ap.error();

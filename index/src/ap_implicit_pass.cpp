@@ -51,10 +51,10 @@ double replay(const std::vector<Step>& history, double s, std::int64_t k, double
   return r;
 }
 
-// The tracked columns' next availabilities (scikit-learn's update), the exemplar test on the
-// diagonal, and their a + s into top.
-void tracked_availabilities(const float* s, const double* t, std::vector<Entry>& tracked,
-                            std::int64_t i, double keep, double take, char& exemplar, Top2& top) {
+// The tracked columns' next availabilities (scikit-learn's update) and the exemplar test on the
+// diagonal.
+void tracked_availabilities(const double* t, std::vector<Entry>& tracked, std::int64_t i,
+                            double keep, double take, char& exemplar) {
   for (Entry& x : tracked) {
     const std::int64_t k = x.column;
     const double r = x.value;
@@ -66,7 +66,6 @@ void tracked_availabilities(const float* s, const double* t, std::vector<Entry>&
       const double d = (r < 0.0 ? 0.0 : r) - t[k];  // std::max(std::max(r, 0), ...), to the bit
       x.a = x.a * keep - (d < 0.0 ? 0.0 : d) * take;
     }
-    top.add(x.a + static_cast<double>(s[k]));
   }
 }
 
@@ -219,7 +218,10 @@ void ApImplicitPass::top_of_row(const float* s, std::int64_t i, Scratch& scratch
   } else {
     best = whole_row_top<Plain>(s, g, tracked, n_, y, y2, top);
   }
-  select_candidates(s, i, 2 * static_cast<std::int64_t>(list.size()), scratch);
+  // Capped at n / 16 (half a byte a pair at most), past which the row goes on reading all of S.
+  const auto longer = std::max<std::int64_t>(static_cast<std::int64_t>(list.size()),
+                                             std::min<std::int64_t>(2 * list.size(), n_ / 16));
+  if (longer > static_cast<std::int64_t>(list.size())) select_candidates(s, i, longer, scratch);
 }
 
 void ApImplicitPass::next_row(const float* s, std::int64_t i, double y, double y2,
@@ -309,9 +311,8 @@ void ApImplicitPass::start(const float* s) {
 
 void ApImplicitPass::row(const float* s, std::int64_t i, bool next, Scratch& scratch,
                          char& exemplar) {
-  Top2 unused;
   std::vector<Entry>& tracked = tracked_[i];
-  tracked_availabilities(s, totals_.data(), tracked, i, keep_, take_, exemplar, unused);
+  tracked_availabilities(totals_.data(), tracked, i, keep_, take_, exemplar);
   if (!next) return;
   for (const Entry& x : tracked) scratch.tracked[x.column] = 1;
   double y, y2;

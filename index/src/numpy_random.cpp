@@ -5,9 +5,8 @@
 namespace posetree {
 
 double LegacyNormal::next_double() {
-  const std::uint32_t a = static_cast<std::uint32_t>(engine_()) >> 5;
-  const std::uint32_t b = static_cast<std::uint32_t>(engine_()) >> 6;
-  return (a * 67108864.0 + b) / 9007199254740992.0;
+  const auto a = static_cast<std::uint32_t>(engine_());
+  return legacy_double(a, static_cast<std::uint32_t>(engine_()));
 }
 
 double LegacyNormal::next() {

@@ -20,11 +20,6 @@ struct PolarChunk {
   std::vector<double> x1, x2, r2;
 };
 
-// numpy's legacy_double: 53 bits from two words.
-double unit_double(std::uint32_t a, std::uint32_t b) {
-  return ((a >> 5) * 67108864.0 + (b >> 6)) / 9007199254740992.0;
-}
-
 // The sequential half of numpy's legacy_gauss: MT19937 words and the rejection test.
 class PolarSource {
  public:
@@ -44,8 +39,8 @@ class PolarSource {
       // 624 words are 156 whole attempts of 4, so an attempt never spans two blocks.
       for (; pos_ < Mt19937Block::kWords && k < pairs; pos_ += 4) {
         const std::uint32_t* w = words_ + pos_;
-        const double a = 2.0 * unit_double(w[0], w[1]) - 1.0;
-        const double b = 2.0 * unit_double(w[2], w[3]) - 1.0;
+        const double a = 2.0 * legacy_double(w[0], w[1]) - 1.0;
+        const double b = 2.0 * legacy_double(w[2], w[3]) - 1.0;
         const double r = a * a + b * b;
         x1[k] = a;
         x2[k] = b;
@@ -88,12 +83,13 @@ void apply(const PolarChunk& chunk, T* s, std::int64_t first, std::int64_t end) 
 
 template <class T>
 void add_noise(T* s, std::int64_t count, std::uint32_t seed, int threads, std::int64_t per_chunk) {
+  per_chunk = std::max<std::int64_t>(per_chunk, 1);
   const std::int64_t pairs = (count + 1) / 2;
   const std::int64_t chunks = (pairs + per_chunk - 1) / per_chunk;
   if (chunks == 0) return;
   const int workers = static_cast<int>(std::clamp<std::int64_t>(threads, 1, chunks));
   // A bounded ring: chunk c lives in slot c % ring until applied; the slack lets the threads that
-  // run go on drawing and applying while another is descheduled (2 shared cores here).
+  // run go on drawing and applying while another is descheduled (as on shared cores).
   std::vector<PolarChunk> ring(static_cast<std::size_t>(4 * workers));
   for (PolarChunk& c : ring) {
     c.x1.resize(per_chunk);

@@ -6,6 +6,11 @@
 
 namespace posetree {
 
+// numpy's legacy_double: a 53-bit double in [0, 1) from two MT19937 words.
+inline double legacy_double(std::uint32_t a, std::uint32_t b) {
+  return ((a >> 5) * 67108864.0 + (b >> 6)) / 9007199254740992.0;
+}
+
 // numpy.random.RandomState(seed).standard_normal(): MT19937 with the polar (Marsaglia) method.
 class LegacyNormal {
  public:
