@@ -2,55 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <map>
 #include <utility>
 
 #include "parallel_blocks.h"
 #include "posetree/pose_similarity.h"
 #include "posetree/pose_vp_tree.h"
 #include "posetree/skeleton16.h"
+#include "triangle_median.h"
 
 namespace posetree {
 namespace {
-
-// Row i meets n - 1 - i pairs, so rows go to threads in folded pairs (q, n - 1 - q): equal work.
-template <class Fn>
-void for_rows_balanced(std::int64_t n, int threads, Fn&& fn) {
-  parallel_blocks((n + 1) / 2, threads, [&](std::int64_t begin, std::int64_t end) {
-    for (std::int64_t q = begin; q < end; ++q) {
-      fn(begin, q);
-      if (n - 1 - q != q) fn(begin, n - 1 - q);
-    }
-  });
-}
-
-// Distances are >= +0 floats, so their bit patterns sort as they do.
-std::uint32_t key_of(float similarity) {
-  const float d = -similarity;
-  std::uint32_t bits;
-  std::memcpy(&bits, &d, sizeof bits);
-  return bits;
-}
-
-float similarity_of(std::uint32_t key) {
-  float d;
-  std::memcpy(&d, &key, sizeof d);
-  return -d;
-}
-
-constexpr std::size_t kRadix = std::size_t{1} << 16;
-
-// The key at 0-based rank `rank` of `counts` (a histogram), and how many keys lie below its bin.
-std::pair<std::uint32_t, std::int64_t> bin_at(const std::vector<std::int64_t>& counts,
-                                              std::int64_t rank) {
-  std::int64_t seen = 0;
-  for (std::size_t b = 0; b < counts.size(); ++b) {
-    if (seen + counts[b] > rank) return {static_cast<std::uint32_t>(b), seen};
-    seen += counts[b];
-  }
-  return {static_cast<std::uint32_t>(counts.size() - 1), seen};
-}
 
 SimilarityGraph union_graph(const float* poses, std::int64_t n, std::int64_t kk,
                             const std::vector<std::int64_t>& nearest) {
@@ -144,50 +105,14 @@ SimilarityGraph knn_similarity_graph(const float* poses, std::int64_t n, int k, 
 }
 
 double exact_median_similarity(const float* poses, std::int64_t n, int threads) {
-  if (n < 2) return 0;
-  const std::int64_t m = n * (n - 1) / 2;
-  const std::int64_t ranks[2] = {(m - 1) / 2, m / 2};  // 0-based middle ranks of the distances
-  const std::int64_t blocks = std::max<std::int64_t>(1, std::min<std::int64_t>(threads, n));
-  // Pass 1: a histogram of the keys' high 16 bits, one per thread block, keyed by its first row.
-  std::map<std::int64_t, std::vector<std::int64_t>> high;
-  const std::int64_t step = ((n + 1) / 2 + blocks - 1) / blocks;
-  for (std::int64_t b = 0; b < (n + 1) / 2; b += step) high[b].assign(kRadix, 0);
-  const auto pairs_of_row = [&](std::int64_t i, auto&& fn) {
+  // Each pass recomputes a row's pairs into the thread's scratch: no n x n matrix.
+  return triangle_median<float>(n, threads, [&](std::int64_t i, std::vector<float>& row) {
+    row.resize(static_cast<std::size_t>(n - 1 - i));
     const float* a = poses + i * kPoseFloats;
     for (std::int64_t j = i + 1; j < n; ++j)
-      fn(key_of(pose_similarity(a, poses + j * kPoseFloats)));
-  };
-  for_rows_balanced(n, threads, [&](std::int64_t block, std::int64_t i) {
-    std::vector<std::int64_t>& h = high.at(block);
-    pairs_of_row(i, [&](std::uint32_t key) { ++h[key >> 16]; });
+      row[j - i - 1] = pose_similarity(a, poses + j * kPoseFloats);
+    return row.data();
   });
-  std::vector<std::int64_t> total(kRadix, 0);
-  for (auto& [block, h] : high) {
-    for (std::size_t b = 0; b < kRadix; ++b) total[b] += h[b];
-  }
-  std::pair<std::uint32_t, std::int64_t> bin[2] = {bin_at(total, ranks[0]),
-                                                   bin_at(total, ranks[1])};
-  // Pass 2: within each middle rank's high bin, a histogram of the low 16 bits.
-  std::map<std::int64_t, std::vector<std::int64_t>> low;
-  for (auto& [block, h] : high) low[block].assign(2 * kRadix, 0);
-  for_rows_balanced(n, threads, [&](std::int64_t block, std::int64_t i) {
-    std::vector<std::int64_t>& h = low.at(block);
-    pairs_of_row(i, [&](std::uint32_t key) {
-      for (int r = 0; r < 2; ++r) {
-        if ((key >> 16) == bin[r].first) ++h[r * kRadix + (key & 0xffff)];
-      }
-    });
-  });
-  double middle[2];
-  for (int r = 0; r < 2; ++r) {
-    std::vector<std::int64_t> counts(kRadix, 0);
-    for (auto& [block, h] : low) {
-      for (std::size_t b = 0; b < kRadix; ++b) counts[b] += h[r * kRadix + b];
-    }
-    const std::uint32_t key = (bin[r].first << 16) | bin_at(counts, ranks[r] - bin[r].second).first;
-    middle[r] = static_cast<double>(similarity_of(key));
-  }
-  return (middle[0] + middle[1]) / 2;
 }
 
 MedianEstimate median_similarity(const float* poses, std::int64_t n, int threads,
