@@ -124,7 +124,7 @@ TEST_CASE("every similarity row kernel gives pose_similarity's bits", "[ap][simi
          first += rows, rows = rows % kRowsAtOnce + 1) {
       rows = std::min<std::int64_t>(rows, n - first);
       similarity_rows_with(kernel, poses.data(), blocks.data(), n, first, static_cast<int>(rows),
-                           s.data());
+                           s.data() + first * n);
     }
     for (std::int64_t i = 0; i < n; ++i) {
       for (std::int64_t j = 0; j < i; ++j) s[i * n + j] = s[j * n + i];

@@ -47,7 +47,7 @@ std::vector<float> similarity_matrix(const float* poses, std::int64_t n, int thr
   share_out((n + kRowsAtOnce - 1) / kRowsAtOnce, threads, [&](std::int64_t g) {
     const std::int64_t first = g * kRowsAtOnce;
     const int rows = static_cast<int>(std::min<std::int64_t>(kRowsAtOnce, n - first));
-    similarity_rows(poses, blocks.data(), n, first, rows, s.data());
+    similarity_rows(poses, blocks.data(), n, first, rows, s.data() + first * n);
   });
   // Tile row ti mirrors ti + 1 tiles, so these too are shared out longest first.
   const std::int64_t tiles = (n + kTile - 1) / kTile;

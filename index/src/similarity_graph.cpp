@@ -8,6 +8,7 @@
 #include "posetree/pose_similarity.h"
 #include "posetree/pose_vp_tree.h"
 #include "posetree/skeleton16.h"
+#include "similarity_rows.h"
 #include "triangle_median.h"
 
 namespace posetree {
@@ -105,13 +106,13 @@ SimilarityGraph knn_similarity_graph(const float* poses, std::int64_t n, int k, 
 }
 
 double exact_median_similarity(const float* poses, std::int64_t n, int threads) {
-  // Each pass recomputes a row's pairs into the thread's scratch: no n x n matrix.
+  // Each pass recomputes a row's pairs (the vector kernels, pose_similarity's bits) into the
+  // thread's scratch: no n x n matrix.
+  const std::vector<float> blocks = pose_blocks(poses, n);
   return triangle_median<float>(n, threads, [&](std::int64_t i, std::vector<float>& row) {
-    row.resize(static_cast<std::size_t>(n - 1 - i));
-    const float* a = poses + i * kPoseFloats;
-    for (std::int64_t j = i + 1; j < n; ++j)
-      row[j - i - 1] = pose_similarity(a, poses + j * kPoseFloats);
-    return row.data();
+    row.resize(static_cast<std::size_t>(n));
+    similarity_rows(poses, blocks.data(), n, i, 1, row.data());
+    return row.data() + i + 1;
   });
 }
 

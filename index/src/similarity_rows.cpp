@@ -28,7 +28,7 @@ void rows_scalar(const float* poses, const float*, std::int64_t n, std::int64_t 
   for (std::int64_t i = first; i < first + rows; ++i) {
     const float* a = poses + i * kPoseFloats;
     for (std::int64_t j = i + 1; j < n; ++j) {
-      s[i * n + j] = pose_similarity(a, poses + j * kPoseFloats);
+      s[(i - first) * n + j] = pose_similarity(a, poses + j * kPoseFloats);
     }
   }
 }
@@ -72,7 +72,7 @@ __attribute__((target("avx512f"))) void rows_avx512(const float* poses, const fl
       if (lo >= hi) continue;
       const __mmask16 keep = static_cast<__mmask16>(((1u << hi) - 1) & ~((1u << lo) - 1));
       const __m512i root = _mm512_castps_si512(_mm512_sqrt_ps(worst[r]));
-      _mm512_mask_storeu_ps(s + i * n + j0, keep,
+      _mm512_mask_storeu_ps(s + r * n + j0, keep,
                             _mm512_castsi512_ps(_mm512_xor_si512(root, sign)));
     }
   }
@@ -111,7 +111,7 @@ __attribute__((target("avx2"))) void rows_avx2(const float* poses, const float* 
       const __m256 sim = _mm256_xor_ps(_mm256_sqrt_ps(worst[r]), sign);
       const __m256i keep = _mm256_and_si256(_mm256_cmpgt_epi32(lane, _mm256_set1_epi32(lo - 1)),
                                             _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), lane));
-      _mm256_maskstore_ps(s + i * n + j0, keep, sim);
+      _mm256_maskstore_ps(s + r * n + j0, keep, sim);
     }
   }
 }
@@ -122,7 +122,7 @@ template <void (*Full)(const float*, const float*, std::int64_t, std::int64_t, f
 void rows_vector(const float* poses, const float* blocks, std::int64_t n, std::int64_t first,
                  int rows, float* s) {
   if (rows == kRowsAtOnce) return Full(poses, blocks, n, first, s);
-  for (int r = 0; r < rows; ++r) One(poses, blocks, n, first + r, s);
+  for (int r = 0; r < rows; ++r) One(poses, blocks, n, first + r, s + r * n);
 }
 
 #endif

@@ -17,7 +17,9 @@ constexpr int kRowsAtOnce = 4;
 // [(b * kPoseFloats + c) * 16 + l], zeros past n.
 std::vector<float> pose_blocks(const float* poses, std::int64_t n);
 
-// s[i * n + j] = pose_similarity(pose i, pose j) for first <= i < first + rows and i < j < n.
+// s[(i - first) * n + j] = pose_similarity(pose i, pose j) for first <= i < first + rows and
+// i < j < n: s is row `first` of a row-major matrix with n columns (or a buffer of `rows` such
+// rows).
 void similarity_rows(const float* poses, const float* blocks, std::int64_t n, std::int64_t first,
                      int rows, float* s);
 
