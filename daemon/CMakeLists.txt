@@ -17,7 +17,8 @@ target_link_libraries(posetree_service PUBLIC posetree_encoder posetree_protocol
                       PRIVATE nlohmann_json::nlohmann_json)
 posetree_warnings(posetree_service)
 
-add_executable(posetreed src/posetreed_main.cpp src/server.cpp)
+add_executable(posetreed src/posetreed_main.cpp src/server.cpp src/worker_pool.cpp src/peer_table.cpp
+               src/message_frames.cpp src/index_lease.cpp)
 target_link_libraries(posetreed PRIVATE posetree_service cppzmq spdlog::spdlog CLI11::CLI11)
 posetree_warnings(posetreed)
 

@@ -8,12 +8,21 @@
 namespace posetree::daemon::detail {
 namespace {
 
+// A query_type without its query: the Verifier allows it (a union value is optional).
+bool absent_query(Workspace& ws, const char* type_name, Outcome& failure) {
+  failure =
+      fail(ws, pr::StatusCode::Malformed, "knn: query_type is %s but query is absent", type_name);
+  return false;
+}
+
 // The query's code into ws.query_code.
 bool resolve_query(const ServedIndex& index, const pr::KnnRequest& request, const Limits& limits,
                    Workspace& ws, Outcome& failure) {
   switch (request.query_type()) {
     case pr::KnnQuery::FrameQuery: {
-      const pr::FrameRef* ref = request.query_as_FrameQuery()->motion();
+      const pr::FrameQuery* query = request.query_as_FrameQuery();
+      if (query == nullptr) return absent_query(ws, "FrameQuery", failure);
+      const pr::FrameRef* ref = query->motion();
       if (ref == nullptr) {
         failure = fail(ws, pr::StatusCode::InvalidArgument, "knn: the frame query has no motion");
         return false;
@@ -25,7 +34,9 @@ bool resolve_query(const ServedIndex& index, const pr::KnnRequest& request, cons
       return true;
     }
     case pr::KnnQuery::CodeQuery: {
-      const fb::Vector<float>* code = request.query_as_CodeQuery()->code();
+      const pr::CodeQuery* query = request.query_as_CodeQuery();
+      if (query == nullptr) return absent_query(ws, "CodeQuery", failure);
+      const fb::Vector<float>* code = query->code();
       if (code == nullptr || code->size() != kCodeDimension) {
         failure = fail(ws, pr::StatusCode::InvalidArgument, "knn: the code has %u values, not %d",
                        code ? code->size() : 0u, kCodeDimension);
@@ -41,8 +52,11 @@ bool resolve_query(const ServedIndex& index, const pr::KnnRequest& request, cons
       }
       return true;
     }
-    case pr::KnnQuery::WindowQuery:
-      return encode_window(index, *request.query_as_WindowQuery(), limits, ws, failure);
+    case pr::KnnQuery::WindowQuery: {
+      const pr::WindowQuery* query = request.query_as_WindowQuery();
+      if (query == nullptr) return absent_query(ws, "WindowQuery", failure);
+      return encode_window(index, *query, limits, ws, failure);
+    }
     default:
       failure = fail(ws, pr::StatusCode::InvalidArgument, "knn: no query (frame, code or window)");
       return false;
@@ -100,11 +114,20 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
   return false;
 }
 
-// A distance's bits, which order non-negative floats (+inf included) as their values.
+// A distance's bits, which order non-negative floats (+inf included) as their values. A NaN
+// (a code read from a file changed under the daemon) ranks as +inf, so it can neither index past
+// the buckets nor break the sort's ordering.
 std::uint32_t key_of(float distance) {
+  constexpr std::uint32_t kInfinity = 0x7f800000u;
   std::uint32_t key = 0;
   std::memcpy(&key, &distance, sizeof key);
-  return key;
+  return key > kInfinity ? kInfinity : key;
+}
+
+// The bucket of `key` for keys from `lowest` spread by `shift`, clamped to the last bucket.
+std::uint32_t bucket_of(std::uint32_t key, std::uint32_t lowest, int shift, std::uint32_t buckets) {
+  const std::uint32_t b = key > lowest ? (key - lowest) >> shift : 0;
+  return b < buckets ? b : buckets - 1;
 }
 
 // Sets ws.blocked to `flag` for the frames of `frame`'s clip closer than `apart_by` to it.
@@ -129,7 +152,7 @@ void take_greedily(const ServedIndex& index, std::uint32_t k, std::int64_t apart
   const std::size_t m = ws.scored.size();
   if (m == 0) return;
   const Workspace::Scored* s = ws.scored.data();
-  const std::uint32_t lowest = key_of(range.lowest);
+  const std::uint32_t lowest = std::min(key_of(range.lowest), key_of(range.highest));
   const std::uint32_t highest = key_of(range.highest);
   int shift = 0;
   while (((highest - lowest) >> shift) >= kBuckets) ++shift;
@@ -137,13 +160,17 @@ void take_greedily(const ServedIndex& index, std::uint32_t k, std::int64_t apart
   std::vector<std::uint32_t>& end = ws.histogram;
   end.assign(kBuckets, 0);
   for (std::size_t i = 0; i < m; ++i) {
-    const std::uint32_t b = (key_of(s[i].distance) - lowest) >> shift;
+    const std::uint32_t b = bucket_of(key_of(s[i].distance), lowest, shift, kBuckets);
     if (b + 1 < kBuckets) ++end[b + 1];
   }
   for (std::uint32_t b = 1; b < kBuckets; ++b) end[b] += end[b - 1];
   ws.bucketed.resize(m);
-  for (std::size_t i = 0; i < m; ++i)
-    ws.bucketed[end[(key_of(s[i].distance) - lowest) >> shift]++] = s[i];
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::uint32_t key = key_of(s[i].distance);
+    Workspace::Scored& slot = ws.bucketed[end[bucket_of(key, lowest, shift, kBuckets)]++];
+    slot = s[i];
+    std::memcpy(&slot.distance, &key, sizeof key);  // NaN became +inf
+  }
   Workspace::Scored* ordered = ws.bucketed.data();
   std::uint32_t begin = 0;
   for (std::uint32_t b = 0; b < kBuckets && ws.matches.size() < k; begin = end[b++]) {

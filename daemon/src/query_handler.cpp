@@ -4,6 +4,8 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <exception>
+#include <new>
 
 #include "handlers.h"
 
@@ -75,7 +77,12 @@ Outcome handle_tree(const ServedIndex& index, Workspace& ws) {
   const auto leaves =
       b.CreateUninitializedVectorOfStructs(static_cast<std::size_t>(tree.leaf_count), &leaves_out);
   for (std::int32_t e = 0; e < tree.leaf_count; ++e) {
+    // Read from the mapping: checked again, so that bytes changed under the daemon stay in bounds.
     const std::int64_t frame = index.view().exemplar_frame(e);
+    if (frame < 0 || frame >= index.frame_count())
+      return fail(ws, pr::StatusCode::Internal,
+                  "tree: exemplar %d's frame %lld is not in the index (was the file changed?)", e,
+                  static_cast<long long>(frame));
     const std::int32_t clip = index.clip_of(frame);
     leaves_out[e] = pr::FrameRef(static_cast<std::uint32_t>(clip),
                                  static_cast<std::uint32_t>(frame - index.first_frame(clip)));
@@ -186,30 +193,51 @@ Outcome handle_stats(const RequestStats& stats, Workspace& ws) {
                                      s.p50_us, s.p99_us, s.p999_us);
   }
   const auto list = b.CreateVector(rows, kRequestTypes);
+  using Event = RequestStats::Event;
   return done(pr::ResponseBody::StatsResponse,
-              pr::CreateStatsResponse(b, stats.uptime_s(), list, stats.reloads(),
-                                      proc_status_kib("VmRSS"), proc_status_kib("VmHWM")));
+              pr::CreateStatsResponse(
+                  b, stats.uptime_s(), list, stats.reloads(), proc_status_kib("VmRSS"),
+                  proc_status_kib("VmHWM"), stats.events(Event::kBusy),
+                  stats.events(Event::kExpired), stats.events(Event::kDroppedReply),
+                  stats.events(Event::kReloadRefused), stats.events(Event::kDetachedCopy)));
+}
+
+// The body of a request whose body_type names it; absent is Malformed, never dereferenced (a
+// union value is optional, so the Verifier passes a body_type without a body).
+template <class Body, class Handler>
+Outcome with_body(const Body* body, const char* type_name, Workspace& ws, Handler&& handler) {
+  if (body == nullptr)
+    return fail(ws, pr::StatusCode::Malformed, "request: body_type is %s but body is absent",
+                type_name);
+  return handler(*body);
 }
 
 Outcome dispatch(const ServedIndex& index, const pr::Request& request, const Limits& limits,
                  const RequestStats& stats, Workspace& ws) {
+  // Info, Tree and Stats bodies have no fields, so an absent one asks the same question.
   switch (request.body_type()) {
     case pr::RequestBody::InfoRequest:
       return handle_info(index, limits, ws);
     case pr::RequestBody::TreeRequest:
       return handle_tree(index, ws);
     case pr::RequestBody::CenterViewRequest:
-      return handle_center(index, *request.body_as_CenterViewRequest(), ws);
+      return with_body(request.body_as_CenterViewRequest(), "CenterViewRequest", ws,
+                       [&](const auto& r) { return handle_center(index, r, ws); });
     case pr::RequestBody::RegionRequest:
-      return handle_region(index, *request.body_as_RegionRequest(), limits, ws);
+      return with_body(request.body_as_RegionRequest(), "RegionRequest", ws,
+                       [&](const auto& r) { return handle_region(index, r, limits, ws); });
     case pr::RequestBody::KnnRequest:
-      return handle_knn(index, *request.body_as_KnnRequest(), limits, ws);
+      return with_body(request.body_as_KnnRequest(), "KnnRequest", ws,
+                       [&](const auto& r) { return handle_knn(index, r, limits, ws); });
     case pr::RequestBody::ReclusterRequest:
-      return handle_recluster(index, *request.body_as_ReclusterRequest(), limits, ws);
+      return with_body(request.body_as_ReclusterRequest(), "ReclusterRequest", ws,
+                       [&](const auto& r) { return handle_recluster(index, r, limits, ws); });
     case pr::RequestBody::PosesRequest:
-      return handle_poses(index, *request.body_as_PosesRequest(), limits, ws);
+      return with_body(request.body_as_PosesRequest(), "PosesRequest", ws,
+                       [&](const auto& r) { return handle_poses(index, r, limits, ws); });
     case pr::RequestBody::ClipRequest:
-      return handle_clip(index, *request.body_as_ClipRequest(), limits, ws);
+      return with_body(request.body_as_ClipRequest(), "ClipRequest", ws,
+                       [&](const auto& r) { return handle_clip(index, r, limits, ws); });
     case pr::RequestBody::StatsRequest:
       return handle_stats(stats, ws);
     case pr::RequestBody::NONE:
@@ -217,6 +245,18 @@ Outcome dispatch(const ServedIndex& index, const pr::Request& request, const Lim
   }
   return fail(ws, pr::StatusCode::UnknownRequest, "request: body type %d is unknown to this daemon",
               static_cast<int>(request.body_type()));
+}
+
+// dispatch, with any exception (an allocation that failed, above all) as an Internal reply.
+Outcome dispatch_safely(const ServedIndex& index, const pr::Request& request, const Limits& limits,
+                        const RequestStats& stats, Workspace& ws) {
+  try {
+    return dispatch(index, request, limits, stats, ws);
+  } catch (const std::bad_alloc&) {
+    return fail(ws, pr::StatusCode::Internal, "request: out of memory while answering");
+  } catch (const std::exception& e) {
+    return fail(ws, pr::StatusCode::Internal, "request: %s", e.what());
+  }
 }
 
 // The request in `bytes`, or nullptr when it is not one this daemon can read.
@@ -232,21 +272,53 @@ const pr::Request* verified_request(const std::uint8_t* bytes, std::size_t size)
 }  // namespace
 }  // namespace detail
 
-RequestCost request_cost(const void* data, std::size_t size, const Limits& limits) {
+RequestTraits classify_request(const void* data, std::size_t size, const Limits& limits) {
   using namespace detail;
   constexpr std::size_t kSmallRequest = 64 * 1024;
-  if (size > limits.max_message_bytes) return RequestCost::kMicroseconds;  // refused unread
-  if (size > kSmallRequest) return RequestCost::kUnbounded;
+  RequestTraits traits;
+  if (size > limits.max_message_bytes) return traits;  // refused unread
   const pr::Request* request = verified_request(static_cast<const std::uint8_t*>(data), size);
-  if (request == nullptr) return RequestCost::kMicroseconds;
-  switch (request->body_type()) {
-    case pr::RequestBody::KnnRequest:
-      return RequestCost::kMilliseconds;
-    case pr::RequestBody::ReclusterRequest:
-      return RequestCost::kUnbounded;
-    default:
-      return RequestCost::kMicroseconds;
+  if (request == nullptr) return traits;
+  traits.id = request->id();
+  traits.timeout_ms = request->timeout_ms();
+  if (size > kSmallRequest) {
+    traits.cost = RequestCost::kUnbounded;
+    return traits;
   }
+  switch (request->body_type()) {
+    case pr::RequestBody::KnnRequest: {
+      // A raw window is resampled, normalized and encoded: never on the front end.
+      const pr::KnnRequest* knn = request->body_as_KnnRequest();
+      const bool window = knn != nullptr && knn->query_type() == pr::KnnQuery::WindowQuery;
+      traits.cost = window ? RequestCost::kUnbounded : RequestCost::kMilliseconds;
+      break;
+    }
+    case pr::RequestBody::ReclusterRequest:
+      traits.cost = RequestCost::kUnbounded;
+      break;
+    default:
+      break;
+  }
+  return traits;
+}
+
+RequestCost request_cost(const void* data, std::size_t size, const Limits& limits) {
+  return classify_request(data, size, limits).cost;
+}
+
+HandledRequest refuse_request(std::uint64_t id, protocol::StatusCode status, const char* message,
+                              Workspace& ws) {
+  using namespace detail;
+  fb::FlatBufferBuilder& b = ws.builder;
+  b.Clear();
+  std::snprintf(ws.message, sizeof ws.message, "%s", message);
+  const auto text = b.CreateString(ws.message);
+  b.Finish(pr::CreateResponse(b, id, status, text), protocol::kResponseIdentifier);
+  HandledRequest refused;
+  refused.data = b.GetBufferPointer();
+  refused.size = b.GetSize();
+  refused.status = status;
+  return refused;
 }
 
 HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,
@@ -271,7 +343,7 @@ HandledRequest handle_request(const ServedIndex& index, const void* data, std::s
       id = request->id();
       handled.type = static_cast<int>(request->body_type());
       if (handled.type >= kRequestTypes) handled.type = 0;
-      outcome = dispatch(index, *request, limits, stats, ws);
+      outcome = dispatch_safely(index, *request, limits, stats, ws);
     }
   }
   if (outcome.status != pr::StatusCode::Ok) {

@@ -1,3 +1,4 @@
+#include <chrono>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -7,6 +8,9 @@
 
 namespace posetree::daemon::detail {
 namespace {
+
+// Thrown from AP's progress callback to stop a run nobody waits for.
+struct ReclusterAbandoned {};
 
 // The motions to cluster into ws.motions / ws.motion_frames: the list, or the region's segments.
 bool collect_motions(const ServedIndex& index, const pr::ReclusterRequest& request,
@@ -74,6 +78,17 @@ Outcome handle_recluster(const ServedIndex& index, const pr::ReclusterRequest& r
   if (!collect_motions(index, request, limits, ws, failure)) return failure;
   const auto m = static_cast<std::int64_t>(ws.motions.size());
   if (m == 0) return fail(ws, pr::StatusCode::InvalidArgument, "recluster: no motions");
+  // Early stopping is the client's to disable (convergence_iter >= max_iter), so the bound is on
+  // the most work the request may do.
+  const auto work =
+      static_cast<std::uint64_t>(m) * static_cast<std::uint64_t>(m) * request.max_iter();
+  if (work > limits.max_recluster_work)
+    return fail(ws, pr::StatusCode::Oversized,
+                "recluster: %lld motions x %u iterations is %llu updates, more than the limit "
+                "%llu; ask for fewer motions or iterations",
+                static_cast<long long>(m), request.max_iter(),
+                static_cast<unsigned long long>(work),
+                static_cast<unsigned long long>(limits.max_recluster_work));
 
   // AP's matrices are per request: recluster is bounded by max_recluster, not allocation-free.
   using Code = Eigen::Matrix<float, kCodeDimension, 1>;
@@ -86,7 +101,19 @@ Outcome handle_recluster(const ServedIndex& index, const pr::ReclusterRequest& r
       similarity[a * m + b] = similarity[b * m + a] = s;
     }
   }
-  Result<ApResult> ap = affinity_propagation(std::move(similarity), m, options);
+  // Checked every iteration: nobody waits for the answer any more, so the worker moves on.
+  options.progress = [&](const ApProgress&) {
+    if ((ws.stopping != nullptr && ws.stopping->load(std::memory_order_relaxed)) ||
+        std::chrono::steady_clock::now() > ws.deadline)
+      throw ReclusterAbandoned();
+  };
+  Result<ApResult> ap = Error{"recluster: not run"};
+  try {
+    ap = affinity_propagation(std::move(similarity), m, options);
+  } catch (const ReclusterAbandoned&) {
+    return fail(ws, pr::StatusCode::Internal,
+                "recluster: stopped early (the client's timeout passed or the daemon is stopping)");
+  }
   if (!ap) return fail(ws, pr::StatusCode::Internal, "recluster: %s", ap.error().message.c_str());
 
   // Clusters in exemplar order; a point AP left unassigned becomes its own cluster.

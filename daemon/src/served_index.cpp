@@ -1,8 +1,14 @@
 #include "posetree/daemon/served_index.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 
 #include <nlohmann/json.hpp>
 
@@ -44,14 +50,63 @@ void hang_tree(const UnrootedTree& tree, int root, std::vector<int>& parent,
 
 }  // namespace
 
+FileDescriptor& FileDescriptor::operator=(FileDescriptor&& o) noexcept {
+  if (this != &o) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = o.fd_;
+    o.fd_ = -1;
+  }
+  return *this;
+}
+
+FileDescriptor::~FileDescriptor() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
 Result<std::shared_ptr<const ServedIndex>> ServedIndex::load(const std::string& path) {
+  // The descriptor names the very file that gets mapped (checked by inode), so a lease taken on
+  // it protects the mapping; it stays open as long as the mapping.
+  FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0) return Error{path + ": cannot open: " + std::strerror(errno)};
+  struct stat opened {};
+  if (::fstat(fd.get(), &opened) != 0) return Error{path + ": cannot stat"};
   Result<MappedIndex> mapped = MappedIndex::open(path, /*deep=*/true);
   if (!mapped) return mapped.error();
+  struct stat now {};
+  if (::stat(path.c_str(), &now) != 0 || now.st_ino != opened.st_ino ||
+      now.st_dev != opened.st_dev || now.st_size != opened.st_size)
+    return Error{path + ": the file was replaced while it was being loaded; reload again"};
+  return build(path, std::move(mapped.value()), std::move(fd), {});
+}
+
+Result<std::shared_ptr<const ServedIndex>> ServedIndex::private_copy() const {
+  if (fd_.get() < 0) return Error{path_ + ": no descriptor to copy the index from"};
+  struct stat st {};
+  if (::fstat(fd_.get(), &st) != 0) return Error{path_ + ": cannot stat"};
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(st.st_size));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n =
+        ::pread(fd_.get(), bytes.data() + done, bytes.size() - done, static_cast<off_t>(done));
+    if (n <= 0) return Error{path_ + ": cannot read the index for a private copy"};
+    done += static_cast<std::size_t>(n);
+  }
+  Result<MappedIndex> view =
+      MappedIndex::view(bytes.data(), bytes.size(), path_ + " (private copy)", /*deep=*/true);
+  if (!view) return view.error();
+  return build(path_, std::move(view.value()), FileDescriptor(-1), std::move(bytes));
+}
+
+Result<std::shared_ptr<const ServedIndex>> ServedIndex::build(const std::string& path,
+                                                              MappedIndex mapped, FileDescriptor fd,
+                                                              std::vector<unsigned char> copy) {
   static std::atomic<std::uint64_t> loads{0};
   std::shared_ptr<ServedIndex> s(new ServedIndex());
   s->path_ = path;
   s->load_id_ = ++loads;
-  s->mapped_.emplace(std::move(mapped.value()));
+  s->fd_ = std::move(fd);
+  s->copy_ = std::move(copy);  // a vector's move keeps its buffer, so the view stays valid
+  s->mapped_.emplace(std::move(mapped));
   Result<IndexView> view = IndexView::from(*s->mapped_);
   if (!view) return view.error();
   s->view_ = std::move(view.value());

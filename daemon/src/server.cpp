@@ -1,6 +1,7 @@
 #include "posetree/daemon/server.h"
 
 #include <signal.h>
+#include <sys/eventfd.h>
 #include <sys/signalfd.h>
 #include <unistd.h>
 
@@ -9,129 +10,197 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <thread>
 #include <vector>
 
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "index_lease.h"
+#include "message_frames.h"
+#include "peer_table.h"
 #include "posetree/atomic_file.h"
 #include "posetree/daemon/query_handler.h"
-#include "posetree/daemon/request_stats.h"
-#include "posetree/daemon/served_index.h"
+#include "server_state.h"
+#include "worker_pool.h"
 
 namespace posetree::daemon {
 namespace {
 
-constexpr const char* kBackend = "inproc://posetree-workers";
-constexpr std::size_t kMaxFrames = 16;  // envelope frames plus the request
+using Clock = std::chrono::steady_clock;
+using Event = RequestStats::Event;
 
-// What the workers share: the index now served (swapped whole on reload) and the counters.
-struct Shared {
-  std::shared_ptr<const ServedIndex> index;
-  RequestStats stats;
-  Limits limits;
+// The front end: the main loop's sockets, tables and buffers.
+struct FrontEnd {
+  zmq::socket_t& socket;
+  WorkerPool& pool;
+  Shared& shared;
+  PeerTable peers;
+  Workspace ws;
+  Frames frames;
 };
 
-// Receives every frame of one message into `frames`; returns how many were kept (extra frames
-// of an absurd message are drained and dropped).
-std::size_t receive_message(zmq::socket_t& socket, std::array<zmq::message_t, kMaxFrames>& frames) {
-  std::size_t count = 0;
-  bool more = true;
-  while (more) {
-    zmq::message_t& target = count < kMaxFrames ? frames[count] : frames[kMaxFrames - 1];
-    if (!socket.recv(target, zmq::recv_flags::none)) return 0;
-    more = target.more();
-    if (count < kMaxFrames) ++count;
+// Sends a reply to the client whose envelope is frames[0, count); a client that does not read
+// its replies gets none until it does (its queue is bounded by ZMQ_SNDHWM).
+void reply(FrontEnd& front, zmq::message_t* envelope, std::size_t count, const void* data,
+           std::size_t size) {
+  const std::string peer = envelope[0].to_string();
+  if (send_without_waiting(front.socket, envelope, count, zmq::const_buffer(data, size))) {
+    front.peers.reply_queued(peer);
+  } else {
+    front.peers.reply_dropped(peer, Clock::now());
+    front.shared.stats.count(Event::kDroppedReply);
   }
-  return count;
 }
 
-// Answers the message in frames[0, count): the reply carries back whatever envelope came in, so
-// REQ and DEALER clients both work.
-void answer(zmq::socket_t& socket, std::array<zmq::message_t, kMaxFrames>& frames,
-            std::size_t count, Shared& shared, Workspace& ws) {
-  const auto started = std::chrono::steady_clock::now();
-  const std::shared_ptr<const ServedIndex> index = std::atomic_load(&shared.index);
-  const zmq::message_t& request = frames[count - 1];
-  const HandledRequest handled =
-      handle_request(*index, request.data(), request.size(), shared.limits, shared.stats, ws);
-  for (std::size_t f = 0; f + 1 < count; ++f) socket.send(frames[f], zmq::send_flags::sndmore);
-  socket.send(zmq::const_buffer(handled.data, handled.size), zmq::send_flags::none);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  shared.stats.record(handled.type, handled.status == protocol::StatusCode::Ok, seconds);
+void answer_here(FrontEnd& front, std::size_t count, Clock::time_point arrival) {
+  const std::shared_ptr<const ServedIndex> index = std::atomic_load(&front.shared.index);
+  const zmq::message_t& request = front.frames[count - 1];
+  front.ws.deadline = Clock::time_point::max();
+  const HandledRequest handled = handle_request(*index, request.data(), request.size(),
+                                                front.shared.limits, front.shared.stats, front.ws);
+  reply(front, front.frames.data(), count - 1, handled.data, handled.size);
+  const double seconds = std::chrono::duration<double>(Clock::now() - arrival).count();
+  front.shared.stats.record(handled.type, handled.status == protocol::StatusCode::Ok, seconds);
   if (handled.status != protocol::StatusCode::Ok)
-    spdlog::debug("request type {} failed: {}", handled.type, ws.message);
+    spdlog::debug("request type {} failed: {}", handled.type, front.ws.message);
 }
 
-// Answers one message waiting on `socket` (a worker's DEALER).
-void serve_one(zmq::socket_t& socket, std::array<zmq::message_t, kMaxFrames>& frames,
-               Shared& shared, Workspace& ws) {
-  const std::size_t count = receive_message(socket, frames);
-  if (count >= 2) answer(socket, frames, count, shared, ws);  // else not routed through a ROUTER
+void refuse_busy(FrontEnd& front, std::size_t count, std::uint64_t id, const char* why) {
+  const HandledRequest refused = refuse_request(id, protocol::StatusCode::Busy, why, front.ws);
+  reply(front, front.frames.data(), count - 1, refused.data, refused.size);
+  front.shared.stats.count(Event::kBusy);
 }
 
 // The front end's share of the work. Requests that take microseconds are answered on the spot,
 // two socket hops shorter. A KNN request is too while the pool is idle and nothing else waits
 // (one client's KNN then costs no hand-over); otherwise it goes to the pool, and so do
-// Recluster and long lists always, so that the front end keeps answering the rest.
-// `in_flight` counts the requests handed to the pool and not yet answered.
-void take_request(zmq::socket_t& frontend, zmq::socket_t& backend, bool pool, int& in_flight,
-                  std::array<zmq::message_t, kMaxFrames>& frames, Shared& shared, Workspace& ws) {
-  const std::size_t count = receive_message(frontend, frames);
+// Recluster, raw windows and long lists always, so that the front end keeps answering the rest.
+void take_request(FrontEnd& front) {
+  const std::size_t count = receive_message(front.socket, front.frames);
   if (count < 2) return;
-  const zmq::message_t& request = frames[count - 1];
-  const RequestCost cost = request_cost(request.data(), request.size(), shared.limits);
-  const bool others_wait = (frontend.get(zmq::sockopt::events) & ZMQ_POLLIN) != 0;
-  const bool here = !pool || cost == RequestCost::kMicroseconds ||
-                    (cost == RequestCost::kMilliseconds && in_flight == 0 && !others_wait);
-  if (here) {
-    answer(frontend, frames, count, shared, ws);
+  const Clock::time_point arrival = Clock::now();
+  const std::string peer = front.frames[0].to_string();
+  if (front.peers.stalled(peer, arrival)) {
+    front.shared.stats.count(Event::kDroppedReply);  // its reply could not be queued either
     return;
   }
-  for (std::size_t f = 0; f < count; ++f)
-    backend.send(frames[f], f + 1 < count ? zmq::send_flags::sndmore : zmq::send_flags::none);
-  ++in_flight;
-}
-
-void worker(zmq::context_t& context, Shared& shared) {
-  zmq::socket_t socket(context, zmq::socket_type::dealer);
-  socket.set(zmq::sockopt::linger, 0);
-  socket.connect(kBackend);
-  Workspace ws;
-  std::array<zmq::message_t, kMaxFrames> frames;
-  try {
-    for (;;) serve_one(socket, frames, shared, ws);
-  } catch (const zmq::error_t& e) {
-    if (e.num() != ETERM) spdlog::error("worker stopped: {}", e.what());
+  const zmq::message_t& request = front.frames[count - 1];
+  const Limits& limits = front.shared.limits;
+  const RequestTraits traits = classify_request(request.data(), request.size(), limits);
+  const bool others_wait = (front.socket.get(zmq::sockopt::events) & ZMQ_POLLIN) != 0;
+  if (traits.cost == RequestCost::kMicroseconds ||
+      (traits.cost == RequestCost::kMilliseconds && front.pool.idle() && !others_wait)) {
+    answer_here(front, count, arrival);
+    return;
+  }
+  if (!front.peers.admit(peer, limits.max_in_flight_per_client)) {
+    refuse_busy(front, count, traits.id,
+                "busy: this client already has its share of requests "
+                "queued or being answered; retry later");
+    return;
+  }
+  WorkerPool::Job job;
+  job.arrival = arrival;
+  job.deadline = traits.timeout_ms > 0 ? arrival + std::chrono::milliseconds(traits.timeout_ms)
+                                       : Clock::time_point::max();
+  for (std::size_t f = 0; f < count; ++f) job.frames.push_back(std::move(front.frames[f]));
+  if (!front.pool.submit(job, limits.max_queued)) {
+    for (std::size_t f = 0; f < count; ++f) front.frames[f] = std::move(job.frames[f]);
+    front.peers.finished(peer);
+    refuse_busy(front, count, traits.id,
+                "busy: every worker is busy and the queue is full; "
+                "retry later");
   }
 }
 
-// Moves one whole message from `from` to `to`; false when none was waiting.
-bool forward(zmq::socket_t& from, zmq::socket_t& to) {
-  zmq::message_t frame;
-  bool more = true;
-  bool moved = false;
-  while (more) {
-    if (!from.recv(frame, zmq::recv_flags::dontwait)) return moved;
-    more = frame.more();
-    to.send(frame, more ? zmq::send_flags::sndmore : zmq::send_flags::none);
-    moved = true;
+// Forwards one worker's reply to its client; drops the queued work whose clients gave up.
+void take_worker_message(FrontEnd& front) {
+  std::vector<zmq::message_t> answer;
+  std::vector<WorkerPool::Job> expired;
+  const bool answered = front.pool.receive(answer, expired);
+  for (const WorkerPool::Job& job : expired) {
+    front.peers.finished(job.frames[0].to_string());
+    front.shared.stats.count(Event::kExpired);
   }
-  return moved;
+  if (!answered) return;
+  front.peers.finished(answer[0].to_string());
+  const zmq::message_t& response = answer.back();
+  reply(front, answer.data(), answer.size() - 1, response.data(), response.size());
 }
 
-void reload(const std::string& path, Shared& shared) {
-  Result<std::shared_ptr<const ServedIndex>> next = ServedIndex::load(path);
+// Loads the index on a thread of its own (the deep check reads the whole file), so the main
+// loop keeps answering; the result is swapped in by the main loop.
+class Reloader {
+ public:
+  explicit Reloader(int event_fd) : event_fd_(event_fd) {}
+  ~Reloader() {
+    if (thread_.joinable()) thread_.join();
+  }
+  bool busy() const { return thread_.joinable(); }
+  void start(const std::string& path) {
+    thread_ = std::thread([this, path] {
+      result_.emplace(ServedIndex::load(path));
+      const std::uint64_t one = 1;
+      if (write(event_fd_, &one, sizeof one) != sizeof one) spdlog::error("reload: eventfd");
+    });
+  }
+  Result<std::shared_ptr<const ServedIndex>> finish() {
+    std::uint64_t value = 0;
+    if (read(event_fd_, &value, sizeof value) != sizeof value) spdlog::error("reload: eventfd");
+    thread_.join();
+    Result<std::shared_ptr<const ServedIndex>> loaded = std::move(*result_);
+    result_.reset();
+    return loaded;
+  }
+
+ private:
+  int event_fd_;
+  std::thread thread_;
+  std::optional<Result<std::shared_ptr<const ServedIndex>>> result_;
+};
+
+// Serves `next` from now on; requests in flight finish on the index they started with.
+void swap_in(Shared& shared, std::shared_ptr<const ServedIndex> next) {
+  if (next->file_descriptor() >= 0) {
+    if (const Status leased = take_read_lease(*next); !leased)
+      spdlog::warn("{}", leased.error().message);
+  }
+  std::atomic_store(&shared.index, std::move(next));
+}
+
+void finish_reload(const std::string& path, Shared& shared, Reloader& reloader) {
+  Result<std::shared_ptr<const ServedIndex>> next = reloader.finish();
   if (!next) {
+    shared.stats.count(Event::kReloadRefused);
     spdlog::error("reload refused, still serving the previous index: {}", next.error().message);
     return;
   }
-  std::atomic_store(&shared.index, std::shared_ptr<const ServedIndex>(next.value()));
+  const std::shared_ptr<const ServedIndex> loaded = next.value();
+  swap_in(shared, loaded);
   shared.stats.record_reload();
-  spdlog::info("reloaded {}: {} frames, {} exemplars, {} clips", path, next.value()->frame_count(),
-               next.value()->exemplar_count(), next.value()->clip_count());
+  spdlog::info("reloaded {}: {} frames, {} exemplars, {} clips", path, loaded->frame_count(),
+               loaded->exemplar_count(), loaded->clip_count());
+}
+
+// A writer opened the mapped file: serve a private copy, and let the writer go once no request
+// reads the mapping any more (the old index's last owner closes the leased descriptor).
+void detach_from_file(Shared& shared, int fd) {
+  const std::shared_ptr<const ServedIndex> current = std::atomic_load(&shared.index);
+  if (current->file_descriptor() != fd) return;  // an older index, released as requests finish
+  Result<std::shared_ptr<const ServedIndex>> copy = current->private_copy();
+  if (!copy) {
+    spdlog::error("{} is being overwritten in place and no private copy could be made: {}",
+                  current->path(), copy.error().message);
+    return;
+  }
+  std::atomic_store(&shared.index, copy.value());
+  shared.stats.count(Event::kDetachedCopy);
+  spdlog::warn(
+      "{} is being overwritten in place: serving a private copy of it until SIGHUP "
+      "(replace index files by rename, then SIGHUP)",
+      current->path());
 }
 
 }  // namespace
@@ -140,13 +209,12 @@ int run_server(const ServerOptions& options) {
   // Signals arrive through a descriptor the main loop polls, so no thread is interrupted.
   sigset_t signals;
   sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGHUP);
+  for (const int s : {SIGINT, SIGTERM, SIGHUP, kLeaseBreakSignal}) sigaddset(&signals, s);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);  // before any thread starts: they inherit it
   const int signal_fd = signalfd(-1, &signals, SFD_CLOEXEC);
-  if (signal_fd < 0) {
-    spdlog::error("signalfd failed");
+  const int reload_fd = eventfd(0, EFD_CLOEXEC);
+  if (signal_fd < 0 || reload_fd < 0) {
+    spdlog::error("signalfd or eventfd failed");
     return 1;
   }
 
@@ -156,84 +224,96 @@ int run_server(const ServerOptions& options) {
   if (!loaded) {
     spdlog::error("{}", loaded.error().message);
     close(signal_fd);
+    close(reload_fd);
     return 1;
   }
-  shared.index = loaded.value();
+  swap_in(shared, loaded.value());
   spdlog::info("mapped {}: {} frames, {} exemplars, {} clips, build {}", options.index_path,
                shared.index->frame_count(), shared.index->exemplar_count(),
                shared.index->clip_count(), shared.index->build_id());
 
   zmq::context_t context(1);
   zmq::socket_t frontend(context, zmq::socket_type::router);
-  zmq::socket_t backend(context, zmq::socket_type::dealer);
   std::string endpoint;
   try {
     frontend.set(zmq::sockopt::linger, 0);
     // Beyond 4x the request limit a peer is dropped unread; below it, it gets an error reply.
     frontend.set(zmq::sockopt::maxmsgsize,
                  static_cast<std::int64_t>(4 * options.limits.max_message_bytes));
+    // Unread replies queue up to this many per client; then a send fails instead of growing.
+    frontend.set(zmq::sockopt::sndhwm, static_cast<int>(options.limits.max_queued_replies));
+    frontend.set(zmq::sockopt::router_mandatory, 1);
     frontend.bind(options.bind);
     endpoint = frontend.get(zmq::sockopt::last_endpoint);
-    backend.set(zmq::sockopt::linger, 0);
-    backend.bind(kBackend);
   } catch (const zmq::error_t& e) {
     spdlog::error("cannot bind {}: {}", options.bind, e.what());
     close(signal_fd);
+    close(reload_fd);
     return 1;
   }
 
-  // One thread: the main loop answers requests itself, two socket hops shorter per request.
-  const bool direct = options.threads == 1;
-  std::vector<std::thread> workers;
-  for (int t = 0; t < options.threads && !direct; ++t)
-    workers.emplace_back([&context, &shared] { worker(context, shared); });
-  spdlog::info("serving on {} with {} {}", endpoint, options.threads,
-               direct ? "thread (no worker pool)" : "workers");
+  // The main loop answers what takes microseconds; the workers (at least one, so a long request
+  // never delays a signal) take the rest.
+  WorkerPool pool(context, shared, options.threads);
+  spdlog::info("serving on {} with {} workers", endpoint, options.threads);
   if (!options.ready_file.empty()) {
     if (const Status written = write_file_atomically(options.ready_file, endpoint + "\n"); !written)
       spdlog::error("{}", written.error().message);
   }
 
-  std::array<zmq::pollitem_t, 3> items = {{{frontend.handle(), 0, ZMQ_POLLIN, 0},
-                                           {backend.handle(), 0, ZMQ_POLLIN, 0},
-                                           {nullptr, signal_fd, ZMQ_POLLIN, 0}}};
-  int in_flight = 0;  // requests handed to the pool, not yet answered
-  Workspace front_ws;
-  std::array<zmq::message_t, kMaxFrames> front_frames;
+  std::array<zmq::pollitem_t, 4> items = {{{frontend.handle(), 0, ZMQ_POLLIN, 0},
+                                           {pool.backend().handle(), 0, ZMQ_POLLIN, 0},
+                                           {nullptr, signal_fd, ZMQ_POLLIN, 0},
+                                           {nullptr, reload_fd, ZMQ_POLLIN, 0}}};
+  FrontEnd front{frontend, pool, shared, {}, {}, {}};
+  Reloader reloader(reload_fd);
+  bool reload_again = false;  // a SIGHUP came while a reload was running
+  auto last_sweep = Clock::now();
   bool running = true;
   while (running) {
     try {
-      zmq::poll(items.data(), items.size(), std::chrono::milliseconds(-1));
+      zmq::poll(items.data(), items.size(), std::chrono::milliseconds(1000));
+      if (items[0].revents & ZMQ_POLLIN) take_request(front);
+      if (items[1].revents & ZMQ_POLLIN) take_worker_message(front);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
-      spdlog::error("poll failed: {}", e.what());
-      break;
+      spdlog::error("serving failed: {}", e.what());
     }
-    if (items[0].revents & ZMQ_POLLIN) {
-      try {
-        take_request(frontend, backend, !direct, in_flight, front_frames, shared, front_ws);
-      } catch (const zmq::error_t& e) {
-        spdlog::error("serving failed: {}", e.what());
+    if (items[3].revents & ZMQ_POLLIN) {
+      finish_reload(options.index_path, shared, reloader);
+      if (reload_again) {
+        reload_again = false;
+        reloader.start(options.index_path);
       }
     }
-    if ((items[1].revents & ZMQ_POLLIN) && forward(backend, frontend)) --in_flight;
     if (items[2].revents & ZMQ_POLLIN) {
       signalfd_siginfo info{};
-      if (read(signal_fd, &info, sizeof info) != static_cast<ssize_t>(sizeof info)) continue;
-      if (info.ssi_signo == SIGHUP) {
-        spdlog::info("SIGHUP: reloading {}", options.index_path);
-        reload(options.index_path, shared);
-      } else {
-        spdlog::info("signal {}: stopping", info.ssi_signo);
-        running = false;
+      if (read(signal_fd, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
+        if (info.ssi_signo == static_cast<std::uint32_t>(kLeaseBreakSignal)) {
+          detach_from_file(shared, info.ssi_fd);
+        } else if (info.ssi_signo == SIGHUP) {
+          spdlog::info("SIGHUP: reloading {}", options.index_path);
+          if (reloader.busy())
+            reload_again = true;
+          else
+            reloader.start(options.index_path);
+        } else {
+          spdlog::info("signal {}: stopping", info.ssi_signo);
+          running = false;
+        }
       }
     }
+    if (const auto now = Clock::now(); now - last_sweep > std::chrono::seconds(10)) {
+      front.peers.sweep(now);
+      last_sweep = now;
+    }
   }
+  shared.stopping = true;  // a Recluster in progress gives up at its next iteration
   frontend.close();
-  backend.close();
   context.shutdown();  // workers blocked in recv get ETERM
-  for (std::thread& w : workers) w.join();
+  pool.join();
   close(signal_fd);
+  close(reload_fd);
   spdlog::info("stopped");
   return 0;
 }

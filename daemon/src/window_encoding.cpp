@@ -83,6 +83,14 @@ bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const
   std::size_t count = frames;
   JointTrack resampled;
   if (std::abs(fps - index.fps()) > 1e-6 * index.fps()) {
+    // The bound holds after resampling too: 900 frames at 1 fps would be 26,971 at 30 fps.
+    const std::size_t at_index_rate = resampled_frame_count(frames, fps, index.fps());
+    if (at_index_rate > limits.max_window_frames) {
+      failure = fail(ws, pr::StatusCode::Oversized,
+                     "knn: a window of %u frames at %g fps is %zu frames at %g fps, more than %u",
+                     frames, fps, at_index_rate, index.fps(), limits.max_window_frames);
+      return false;
+    }
     // Another rate: resample as the importer does (this path allocates; same-rate windows do not).
     JointTrack source;
     source.fps = fps;
@@ -90,27 +98,28 @@ bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const
     resampled = resample(source, index.fps());
     xyz = resampled.xyz.data();
     count = resampled.frame_count();
-    if (count == 0) {
-      failure = fail(ws, pr::StatusCode::InvalidArgument,
-                     "knn: a window of %u frames at %g fps is shorter than one frame at %g fps",
-                     frames, fps, index.fps());
-      return false;
-    }
+  }
+  // Only the centre frame's segment reaches its code; frames after it are neither normalized
+  // nor encoded (facing carries forward, so the frames before it are normalized in order).
+  const int centre = static_cast<int>(count / 2);
+  const Result<encoder::Segment> segment =
+      encoder::stretch_segment(*model, static_cast<int>(count), centre);
+  if (!segment) {
+    failure = fail(ws, pr::StatusCode::Internal, "knn: %s", segment.error().message.c_str());
+    return false;
   }
   static const std::array<double, kPoseFloats> rest = standard_rest_pose();
-  ws.window_poses.resize(count * kPoseFloats);
+  const auto needed = static_cast<std::size_t>(segment.value().input_end);
+  ws.window_poses.resize(needed * kPoseFloats);
   FacingState facing;
-  for (std::size_t f = 0; f < count; ++f)
+  for (std::size_t f = 0; f < needed; ++f)
     normalize_frame(xyz + f * kPoseFloats, rest.data(), facing, &ws.window_poses[f * kPoseFloats]);
-  ws.window_codes.resize(count * kCodeDimension);
-  const Status encoded = encoder::encode_stretch(
-      *model, ws.window_poses.data(), static_cast<int>(count), ws.window_codes.data(), ws.tape);
+  const Status encoded = encoder::encode_segment_frame(
+      *model, ws.window_poses.data(), segment.value(), centre, ws.query_code.data(), ws.tape);
   if (!encoded) {
     failure = fail(ws, pr::StatusCode::Internal, "knn: %s", encoded.error().message.c_str());
     return false;
   }
-  const float* centre = &ws.window_codes[(count / 2) * kCodeDimension];
-  std::copy(centre, centre + kCodeDimension, ws.query_code.begin());
   return true;
 }
 

@@ -24,7 +24,6 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   query_code.assign(kCodeDimension, 0.0f);
   window_xyz.reserve(window * kPoseFloats);
   window_poses.reserve(window * kPoseFloats);
-  window_codes.reserve(window * kCodeDimension);
   motions.reserve(limits.max_recluster);
   motion_frames.reserve(limits.max_recluster);
   prepared_for = index.load_id();
@@ -38,7 +37,11 @@ std::string limits_json(const Limits& limits) {
                         {"max_window_frames", limits.max_window_frames},
                         {"max_clip_frames", limits.max_clip_frames},
                         {"max_segments", limits.max_segments},
-                        {"max_ap_iterations", limits.max_ap_iterations}}
+                        {"max_ap_iterations", limits.max_ap_iterations},
+                        {"max_recluster_work", limits.max_recluster_work},
+                        {"max_queued", limits.max_queued},
+                        {"max_in_flight_per_client", limits.max_in_flight_per_client},
+                        {"max_queued_replies", limits.max_queued_replies}}
       .dump();
 }
 

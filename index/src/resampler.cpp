@@ -4,6 +4,13 @@
 
 namespace posetree {
 
+std::size_t resampled_frame_count(std::size_t frames, double source_fps, double target_fps) {
+  if (frames == 0 || source_fps == target_fps) return frames;
+  const double ratio = source_fps / target_fps;  // source frames per target frame
+  // Frames whose time falls within the source; the epsilon keeps 120 -> 30 exact at the end.
+  return static_cast<std::size_t>(std::floor((frames - 1) / ratio + 1e-9)) + 1;
+}
+
 JointTrack resample(const JointTrack& source, double target_fps) {
   const std::size_t n = source.frame_count();
   if (n == 0 || source.fps == target_fps) {
@@ -12,8 +19,7 @@ JointTrack resample(const JointTrack& source, double target_fps) {
     return same;
   }
   const double ratio = source.fps / target_fps;  // source frames per target frame
-  // Frames whose time falls within the source; the epsilon keeps 120 -> 30 exact at the end.
-  const auto count = static_cast<std::size_t>(std::floor((n - 1) / ratio + 1e-9)) + 1;
+  const std::size_t count = resampled_frame_count(n, source.fps, target_fps);
   JointTrack out;
   out.fps = target_fps;
   out.xyz.resize(count * kPoseFloats);

@@ -1,5 +1,6 @@
 #include "posetree/client/client.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <zmq.hpp>
@@ -48,36 +49,62 @@ std::string Reply::error() const {
 
 Client::Client(const std::string& endpoint, int timeout_ms)
     : context_(std::make_unique<zmq::context_t>(1)),
-      socket_(std::make_unique<zmq::socket_t>(*context_, zmq::socket_type::dealer)),
       builder_(std::make_unique<fb::FlatBufferBuilder>(1024)),
+      endpoint_(endpoint),
       timeout_ms_(timeout_ms) {
-  socket_->set(zmq::sockopt::linger, 0);
-  socket_->connect(endpoint);
+  reconnect();
 }
 
 Client::~Client() = default;
 
+void Client::reconnect() {
+  socket_.reset();  // linger 0: whatever the old socket still held is dropped, never sent later
+  socket_ = std::make_unique<zmq::socket_t>(*context_, zmq::socket_type::dealer);
+  socket_->set(zmq::sockopt::linger, 0);
+  // Queue only to a live connection, and wait at most the timeout for one: a request is never
+  // parked to run when a daemon that was down comes back.
+  socket_->set(zmq::sockopt::immediate, 1);
+  socket_->set(zmq::sockopt::sndtimeo, timeout_ms_);
+  socket_->connect(endpoint_);
+}
+
 Reply Client::call(pr::RequestBody type, fb::Offset<void> body) {
   const std::uint64_t id = next_id_++;
   fb::FlatBufferBuilder& b = *builder_;
-  b.Finish(pr::CreateRequest(b, id, pr::kProtocolVersion, type, body), pr::kRequestIdentifier);
+  pr::RequestBuilder request(b);
+  request.add_id(id);
+  request.add_version(pr::kProtocolVersion);
+  request.add_body_type(type);
+  request.add_body(body);
+  request.add_timeout_ms(static_cast<std::uint32_t>(std::max(timeout_ms_, 0)));
+  b.Finish(request.Finish(), pr::kRequestIdentifier);
   return send_raw(b.GetBufferPointer(), b.GetSize(), id);
 }
 
 Reply Client::send_raw(const void* data, std::size_t size, std::uint64_t expect_id) {
-  try {
-    // The empty frame makes the envelope a REQ socket's, so the daemon treats both alike.
-    socket_->send(zmq::const_buffer(nullptr, 0), zmq::send_flags::sndmore);
-    socket_->send(zmq::const_buffer(data, size), zmq::send_flags::none);
-  } catch (const zmq::error_t& e) {
-    return Reply::failure(std::string("send failed: ") + e.what());
-  }
-  return exchange(expect_id);
-}
-
-Reply Client::exchange(std::uint64_t id) {
   using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms_);
+  try {
+    // The empty frame makes the envelope a REQ socket's, so the daemon treats both alike.
+    if (!socket_->send(zmq::const_buffer(nullptr, 0), zmq::send_flags::sndmore) ||
+        !socket_->send(zmq::const_buffer(data, size), zmq::send_flags::none)) {
+      reconnect();
+      return Reply::failure("no daemon reachable at " + endpoint_ + " within " +
+                            std::to_string(timeout_ms_) + " ms (the request was not sent)");
+    }
+  } catch (const zmq::error_t& e) {
+    reconnect();
+    return Reply::failure(std::string("send failed: ") + e.what());
+  }
+  Reply reply = exchange(expect_id, deadline);
+  // Lazy Pirate: after a timeout the socket is replaced, so a late reply to this request can
+  // never be taken for the answer to the next one.
+  if (reply.response() == nullptr) reconnect();
+  return reply;
+}
+
+Reply Client::exchange(std::uint64_t id, std::chrono::steady_clock::time_point deadline) {
+  using Clock = std::chrono::steady_clock;
   try {
     for (;;) {
       const auto left =
@@ -86,8 +113,7 @@ Reply Client::exchange(std::uint64_t id) {
       zmq::pollitem_t item{socket_->handle(), 0, ZMQ_POLLIN, 0};
       zmq::poll(&item, 1, left);
       if (!(item.revents & ZMQ_POLLIN)) continue;
-      // A reply is [empty, payload]; anything else (or a late reply to an earlier request that
-      // timed out) is skipped.
+      // A reply is [empty, payload]; anything else is skipped.
       zmq::message_t frame;
       std::vector<zmq::message_t> frames;
       bool more = true;
@@ -100,7 +126,8 @@ Reply Client::exchange(std::uint64_t id) {
       const zmq::message_t& payload = frames.back();
       const auto* bytes = static_cast<const std::uint8_t*>(payload.data());
       Reply reply = Reply::from_bytes(std::vector<std::uint8_t>(bytes, bytes + payload.size()));
-      // Replies to unreadable requests carry id 0: accept them for the request in flight.
+      // Replies to unreadable requests carry id 0. Only one request is ever outstanding on this
+      // socket (it is replaced after a timeout), so such a reply answers this one.
       if (reply.response() != nullptr && reply.response()->id() != id &&
           reply.response()->id() != 0)
         continue;

@@ -9,4 +9,7 @@ namespace posetree {
 // slightly short; normalize_frame restores the standard lengths afterwards.
 JointTrack resample(const JointTrack& source, double target_fps);
 
+// How many frames resample() makes of `frames` at `source_fps` (known before any work).
+std::size_t resampled_frame_count(std::size_t frames, double source_fps, double target_fps);
+
 }  // namespace posetree

@@ -16,6 +16,13 @@ struct Limits {
   std::uint32_t max_clip_frames = 20000;  // one Clip reply (3.8 MB)
   std::uint32_t max_segments = 100000;    // one Region reply
   std::uint32_t max_ap_iterations = 2000;
+  // One Recluster's AP updates, motions^2 x max_iter: 2000 motions at the default 200 iterations.
+  std::uint64_t max_recluster_work = 2000ull * 2000ull * 200ull;
+  // The server's queues: requests waiting for a worker, a client's requests queued or being
+  // answered (beyond either: a Busy reply), and replies a client has not read (beyond: dropped).
+  std::uint32_t max_queued = 64;
+  std::uint32_t max_in_flight_per_client = 8;
+  std::uint32_t max_queued_replies = 8;
 };
 
 // The limits as JSON, for Info replies and logs.

@@ -1,6 +1,8 @@
 // Requests in, responses out: the daemon's query logic, free of sockets so tests call it directly.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -27,6 +29,10 @@ struct FrameSpan {
 struct Workspace {
   flatbuffers::FlatBufferBuilder builder{1 << 20};
   char message[512] = {};
+  // Long requests (Recluster) stop early, answering Internal, once the client's deadline has
+  // passed or the daemon is stopping; the server sets both before each request.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  const std::atomic<bool>* stopping = nullptr;
   // Region
   std::vector<std::pair<std::int32_t, std::int32_t>> slices;  // leaf-order slices of the nodes
   std::vector<std::uint8_t> marked;                           // per exemplar
@@ -51,7 +57,6 @@ struct Workspace {
   // Raw windows
   std::vector<double> window_xyz;
   std::vector<float> window_poses;
-  std::vector<float> window_codes;
   encoder::ForwardTape<float> tape;
   // Recluster
   std::vector<protocol::FrameRef> motions;
@@ -78,6 +83,18 @@ enum class RequestCost {
   kUnbounded,     // Recluster, or any message over 64 KiB (a long list): always the pool
 };
 RequestCost request_cost(const void* data, std::size_t size, const Limits& limits);
+
+// What the server reads from a request before deciding who answers it.
+struct RequestTraits {
+  RequestCost cost = RequestCost::kMicroseconds;
+  std::uint64_t id = 0;          // 0 when the request is unreadable
+  std::uint32_t timeout_ms = 0;  // the client's wait; 0: no limit
+};
+RequestTraits classify_request(const void* data, std::size_t size, const Limits& limits);
+
+// A reply refusing request `id` with `status` (Busy, ...) without looking at it, built in `ws`.
+HandledRequest refuse_request(std::uint64_t id, protocol::StatusCode status, const char* message,
+                              Workspace& ws);
 
 // Verifies and answers one request; never throws, whatever the bytes.
 HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,

@@ -20,6 +20,15 @@ class RequestStats {
   void record(int type, bool ok, double seconds);
   void record_reload() { reloads_.fetch_add(1, std::memory_order_relaxed); }
 
+  // What the server did instead of answering, or around the answers (Stats reports each).
+  enum class Event { kBusy, kExpired, kDroppedReply, kReloadRefused, kDetachedCopy, kCount };
+  void count(Event event) {
+    events_[static_cast<int>(event)].fetch_add(1, std::memory_order_relaxed);
+  }
+  std::uint64_t events(Event event) const {
+    return events_[static_cast<int>(event)].load(std::memory_order_relaxed);
+  }
+
   struct Summary {
     std::uint64_t served = 0, errors = 0;
     double p50_us = 0, p99_us = 0, p999_us = 0;
@@ -39,6 +48,7 @@ class RequestStats {
   };
   std::array<PerType, kRequestTypes> types_;
   std::atomic<std::uint64_t> reloads_{0};
+  std::array<std::atomic<std::uint64_t>, static_cast<int>(Event::kCount)> events_{};
   std::chrono::steady_clock::time_point start_;
 };
 

@@ -22,10 +22,31 @@ struct ClusterRun {
   std::int32_t exemplar = 0;
 };
 
+// An open file descriptor, closed with its owner (closing the index's also ends its lease).
+class FileDescriptor {
+ public:
+  explicit FileDescriptor(int fd = -1) : fd_(fd) {}
+  FileDescriptor(FileDescriptor&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+  FileDescriptor& operator=(FileDescriptor&& o) noexcept;
+  FileDescriptor(const FileDescriptor&) = delete;
+  FileDescriptor& operator=(const FileDescriptor&) = delete;
+  ~FileDescriptor();
+  int get() const { return fd_; }
+
+ private:
+  int fd_;
+};
+
 class ServedIndex {
  public:
   // Maps `path` (deep check: every checksum), validates the contents and builds the tables.
   static Result<std::shared_ptr<const ServedIndex>> load(const std::string& path);
+  // The same index from a copy in memory, read through the open descriptor: what the daemon
+  // serves while the mapped file is being overwritten in place.
+  Result<std::shared_ptr<const ServedIndex>> private_copy() const;
+  // The open descriptor of the mapped file (-1 for a private copy), for a lease on it.
+  int file_descriptor() const { return fd_.get(); }
+  bool is_private_copy() const { return !copy_.empty(); }
 
   const std::string& path() const { return path_; }
   // Distinct for every load in this process (never 0), so per-load state can tell loads apart.
@@ -64,8 +85,13 @@ class ServedIndex {
 
  private:
   ServedIndex() = default;
+  static Result<std::shared_ptr<const ServedIndex>> build(const std::string& path,
+                                                          MappedIndex mapped, FileDescriptor fd,
+                                                          std::vector<unsigned char> copy);
 
   std::string path_;
+  FileDescriptor fd_;
+  std::vector<unsigned char> copy_;  // the private copy's bytes, which mapped_ then views
   std::uint64_t load_id_ = 0;
   std::optional<MappedIndex> mapped_;
   IndexView view_;

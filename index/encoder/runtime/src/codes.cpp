@@ -10,10 +10,11 @@ namespace {
 // How many runs share one forward pass; more only adds padding at this size.
 constexpr int kRunsPerBatch = 16;
 
-// Codes the segments [begin, end) of `segs`, writing each coded frame's row of `codes`.
-void encode_segments(const EncoderModel<float>& model, const float* poses,
-                     const std::vector<Segment>& segs, std::size_t begin, std::size_t end,
-                     float* codes, ForwardTape<float>& tape) {
+// Codes the segments [begin, end) of `segs`, writing each coded frame's row of `codes`; with
+// `only_frame` >= 0, just that frame's code, into codes' first row.
+void encode_segments(const EncoderModel<float>& model, const float* poses, const Segment* segs,
+                     std::size_t begin, std::size_t end, float* codes, ForwardTape<float>& tape,
+                     std::int64_t only_frame = -1) {
   const int D = model.config.input_dim;
   const int C = model.config.code_dim;
   std::vector<const float*> seqs;
@@ -32,8 +33,10 @@ void encode_segments(const EncoderModel<float>& model, const float* poses,
       const Segment& s = segs[k];
       const int b = static_cast<int>(k - first);
       for (std::int64_t f = s.code_begin; f < s.code_end; ++f) {
+        if (only_frame >= 0 && f != only_frame) continue;
         const int t = static_cast<int>(f - s.input_begin);
-        Eigen::Map<Eigen::VectorXf>(codes + f * C, C) = tape.z.col(tape.shape.col(t, b));
+        float* row = only_frame >= 0 ? codes : codes + f * C;
+        Eigen::Map<Eigen::VectorXf>(row, C) = tape.z.col(tape.shape.col(t, b));
       }
     }
   }
@@ -74,7 +77,7 @@ Result<std::vector<float>> encode_frames(const EncoderModel<float>& model, const
   for (int w = 0; w < n; ++w) {
     workers.emplace_back([&, w]() {
       ForwardTape<float> tape;
-      encode_segments(model, poses, segs, segs.size() * w / n, segs.size() * (w + 1) / n,
+      encode_segments(model, poses, segs.data(), segs.size() * w / n, segs.size() * (w + 1) / n,
                       codes.data(), tape);
     });
   }
@@ -90,7 +93,31 @@ Status encode_stretch(const EncoderModel<float>& model, const float* poses, int 
   if (!finite) return finite;
   const std::vector<Segment> segs =
       cut_segments({ClipSpan{0, frames}}, model.config.segment, model.config.context);
-  encode_segments(model, poses, segs, 0, segs.size(), codes, tape);
+  encode_segments(model, poses, segs.data(), 0, segs.size(), codes, tape);
+  return Ok{};
+}
+
+Result<Segment> stretch_segment(const EncoderModel<float>& model, int frames, int frame) {
+  if (frames < 1 || frame < 0 || frame >= frames)
+    return Error{"encoder: frame " + std::to_string(frame) + " is not in a stretch of " +
+                 std::to_string(frames) + " frames"};
+  for (const Segment& s :
+       cut_segments({ClipSpan{0, frames}}, model.config.segment, model.config.context)) {
+    if (frame >= s.code_begin && frame < s.code_end) return s;
+  }
+  return Error{"encoder: no segment codes frame " + std::to_string(frame)};
+}
+
+Status encode_segment_frame(const EncoderModel<float>& model, const float* poses,
+                            const Segment& segment, std::int64_t frame, float* code,
+                            ForwardTape<float>& tape) {
+  if (frame < segment.code_begin || frame >= segment.code_end)
+    return Error{"encoder: frame " + std::to_string(frame) + " is not coded by the segment"};
+  const std::int64_t D = model.config.input_dim;
+  Status finite = check_finite(poses + segment.input_begin * D,
+                               (segment.input_end - segment.input_begin) * D, "stretch");
+  if (!finite) return finite;
+  encode_segments(model, poses, &segment, 0, 1, code, tape, frame);
   return Ok{};
 }
 

@@ -2,6 +2,7 @@
 // only). One Client is one connection; use one per thread.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -62,7 +63,9 @@ struct ReclusterOptions {
 
 class Client {
  public:
-  // Connects (lazily, as ZeroMQ does) to `endpoint`; a call waits at most `timeout_ms`.
+  // Connects (lazily, as ZeroMQ does) to `endpoint`; a call waits at most `timeout_ms`, in all
+  // (for a connection, then for the reply), and tells the daemon so: work still queued when the
+  // client has stopped waiting is dropped there. After a timeout the connection is replaced.
   explicit Client(const std::string& endpoint = protocol::kDefaultEndpoint, int timeout_ms = 5000);
   ~Client();
   Client(const Client&) = delete;
@@ -90,11 +93,14 @@ class Client {
  private:
   // Finishes `body` of `type` (built in builder_) into a request with the next id and sends it.
   Reply call(protocol::RequestBody type, flatbuffers::Offset<void> body);
-  Reply exchange(std::uint64_t id);
+  Reply exchange(std::uint64_t id, std::chrono::steady_clock::time_point deadline);
+  // A fresh socket to endpoint_ (Lazy Pirate): nothing queued on the old one is ever sent.
+  void reconnect();
 
   std::unique_ptr<zmq::context_t> context_;
   std::unique_ptr<zmq::socket_t> socket_;
   std::unique_ptr<flatbuffers::FlatBufferBuilder> builder_;
+  std::string endpoint_;
   std::uint64_t next_id_ = 1;
   int timeout_ms_;
 };

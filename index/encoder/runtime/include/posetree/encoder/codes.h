@@ -21,4 +21,14 @@ Result<std::vector<float>> encode_frames(const EncoderModel<float>& model, const
 Status encode_stretch(const EncoderModel<float>& model, const float* poses, int frames,
                       float* codes, ForwardTape<float>& tape);
 
+// The segment of a stretch of `frames` poses (cut like a clip) that codes frame `frame`: only
+// its poses [input_begin, input_end) decide that frame's code.
+Result<Segment> stretch_segment(const EncoderModel<float>& model, int frames, int frame);
+
+// Frame `frame`'s code from `segment` alone (poses outside it are not read), equal to
+// encode_stretch's row for that frame when `segment` comes from stretch_segment.
+Status encode_segment_frame(const EncoderModel<float>& model, const float* poses,
+                            const Segment& segment, std::int64_t frame, float* code,
+                            ForwardTape<float>& tape);
+
 }  // namespace posetree::encoder

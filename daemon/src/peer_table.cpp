@@ -1,0 +1,51 @@
+#include "peer_table.h"
+
+#include <algorithm>
+
+namespace posetree::daemon {
+namespace {
+
+constexpr auto kFirstStall = std::chrono::milliseconds(10);
+constexpr auto kLongestStall = std::chrono::milliseconds(2000);
+
+}  // namespace
+
+bool PeerTable::stalled(const std::string& peer, Clock::time_point now) const {
+  const auto it = peers_.find(peer);
+  return it != peers_.end() && now < it->second.stalled_until;
+}
+
+void PeerTable::reply_dropped(const std::string& peer, Clock::time_point now) {
+  Peer& p = peers_[peer];
+  p.backoff = p.backoff == Clock::duration{}
+                  ? Clock::duration(kFirstStall)
+                  : std::min<Clock::duration>(2 * p.backoff, kLongestStall);
+  p.stalled_until = now + p.backoff;
+}
+
+void PeerTable::reply_queued(const std::string& peer) {
+  const auto it = peers_.find(peer);
+  if (it != peers_.end()) it->second.backoff = Clock::duration{};
+}
+
+bool PeerTable::admit(const std::string& peer, unsigned limit) {
+  Peer& p = peers_[peer];
+  if (p.in_flight >= limit) return false;
+  ++p.in_flight;
+  return true;
+}
+
+void PeerTable::finished(const std::string& peer) {
+  const auto it = peers_.find(peer);
+  if (it != peers_.end() && it->second.in_flight > 0) --it->second.in_flight;
+}
+
+void PeerTable::sweep(Clock::time_point now) {
+  for (auto it = peers_.begin(); it != peers_.end();) {
+    const Peer& p = it->second;
+    const bool idle = p.in_flight == 0 && now >= p.stalled_until + kLongestStall;
+    it = idle ? peers_.erase(it) : std::next(it);
+  }
+}
+
+}  // namespace posetree::daemon

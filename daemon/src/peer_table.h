@@ -1,0 +1,38 @@
+// Per-client bookkeeping of the front end: requests a client has with the workers, and whether it
+// stopped reading its replies (then its requests are dropped unanswered for a while, doubling).
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <unordered_map>
+
+namespace posetree::daemon {
+
+class PeerTable {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  // True while `peer`'s last reply could not be queued: answering it would only be dropped again.
+  bool stalled(const std::string& peer, Clock::time_point now) const;
+  // A reply to `peer` was dropped (its queue of unread replies is full): stall it, backing off.
+  void reply_dropped(const std::string& peer, Clock::time_point now);
+  // A reply to `peer` was queued: it reads again.
+  void reply_queued(const std::string& peer);
+  // Counts one more of `peer`'s requests with the workers; false (and nothing counted) at `limit`.
+  bool admit(const std::string& peer, unsigned limit);
+  // One of `peer`'s requests with the workers is done (answered or dropped).
+  void finished(const std::string& peer);
+  // Forgets clients with nothing in flight and no stall, so that churn does not grow the table.
+  void sweep(Clock::time_point now);
+  std::size_t size() const { return peers_.size(); }
+
+ private:
+  struct Peer {
+    unsigned in_flight = 0;
+    Clock::time_point stalled_until{};
+    Clock::duration backoff{};
+  };
+  std::unordered_map<std::string, Peer> peers_;
+};
+
+}  // namespace posetree::daemon
