@@ -105,7 +105,8 @@ add_test(NAME daemon/tiny-index
                  ${PROJECT_SOURCE_DIR}/data/cmu/asf-amc/01/01_02.amc
                  --preset quick --epochs 5 --out ${POSETREE_DAEMON_TEST_INDEX})
 set_tests_properties(daemon/tiny-index PROPERTIES FIXTURES_SETUP daemon_index)
-add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp)
+add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp
+               daemon_review_handler_test.cpp daemon_review_server_test.cpp)
 target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
                       posetree_encoder cppzmq)
 target_compile_definitions(posetree_daemon_tests PRIVATE

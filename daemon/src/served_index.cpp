@@ -69,7 +69,8 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::load(const std::string& 
   FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
   if (fd.get() < 0) return Error{path + ": cannot open: " + std::strerror(errno)};
   struct stat opened {};
-  if (::fstat(fd.get(), &opened) != 0) return Error{path + ": cannot stat"};
+  if (::fstat(fd.get(), &opened) != 0 || !S_ISREG(opened.st_mode))
+    return Error{path + ": not a regular file"};
   Result<MappedIndex> mapped = MappedIndex::open(path, /*deep=*/true);
   if (!mapped) return mapped.error();
   struct stat now {};

@@ -131,34 +131,42 @@ void take_worker_message(FrontEnd& front) {
 }
 
 // Loads the index on a thread of its own (the deep check reads the whole file), so the main
-// loop keeps answering; the result is swapped in by the main loop.
+// loop keeps answering; the main loop swaps the result in when the eventfd says it is there.
 class Reloader {
  public:
   explicit Reloader(int event_fd) : event_fd_(event_fd) {}
+  // A load that never ends (a FIFO, a hung NFS server) must not keep the daemon from stopping:
+  // the thread owns what it touches and is left behind.
   ~Reloader() {
-    if (thread_.joinable()) thread_.join();
+    if (thread_.joinable()) thread_.detach();
   }
   bool busy() const { return thread_.joinable(); }
   void start(const std::string& path) {
-    thread_ = std::thread([this, path] {
-      result_.emplace(ServedIndex::load(path));
+    slot_ = std::make_shared<Slot>();
+    thread_ = std::thread([slot = slot_, path, fd = dup(event_fd_)] {
+      slot->result.emplace(ServedIndex::load(path));
       const std::uint64_t one = 1;
-      if (write(event_fd_, &one, sizeof one) != sizeof one) spdlog::error("reload: eventfd");
+      if (write(fd, &one, sizeof one) != sizeof one) spdlog::error("reload: eventfd write failed");
+      close(fd);
     });
   }
   Result<std::shared_ptr<const ServedIndex>> finish() {
     std::uint64_t value = 0;
-    if (read(event_fd_, &value, sizeof value) != sizeof value) spdlog::error("reload: eventfd");
+    if (read(event_fd_, &value, sizeof value) != sizeof value)
+      spdlog::error("reload: eventfd read failed");
     thread_.join();
-    Result<std::shared_ptr<const ServedIndex>> loaded = std::move(*result_);
-    result_.reset();
+    Result<std::shared_ptr<const ServedIndex>> loaded = std::move(*slot_->result);
+    slot_.reset();
     return loaded;
   }
 
  private:
+  struct Slot {
+    std::optional<Result<std::shared_ptr<const ServedIndex>>> result;
+  };
   int event_fd_;
+  std::shared_ptr<Slot> slot_;
   std::thread thread_;
-  std::optional<Result<std::shared_ptr<const ServedIndex>>> result_;
 };
 
 // Serves `next` from now on; requests in flight finish on the index they started with.
@@ -227,7 +235,7 @@ int run_server(const ServerOptions& options) {
     close(reload_fd);
     return 1;
   }
-  swap_in(shared, loaded.value());
+  swap_in(shared, std::move(loaded.value()));  // no other owner: a lease break can release it
   spdlog::info("mapped {}: {} frames, {} exemplars, {} clips, build {}", options.index_path,
                shared.index->frame_count(), shared.index->exemplar_count(),
                shared.index->clip_count(), shared.index->build_id());

@@ -22,7 +22,7 @@ struct Limits {
   // answered (beyond either: a Busy reply), and replies a client has not read (beyond: dropped).
   std::uint32_t max_queued = 64;
   std::uint32_t max_in_flight_per_client = 8;
-  std::uint32_t max_queued_replies = 8;
+  std::uint32_t max_queued_replies = 32;
 };
 
 // The limits as JSON, for Info replies and logs.
