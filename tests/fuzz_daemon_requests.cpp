@@ -1,6 +1,7 @@
 // libFuzzer target: the daemon's request handler must answer any bytes without crashing. Odd first
 // bytes are sent as they are (the verifier's side); even ones build a well-formed request of a
-// type and field values drawn from the bytes (the handlers' bounds and argument checks).
+// type and field values drawn from the bytes (the handlers' bounds and argument checks), and a
+// flags byte leaves out what the schema makes optional: the body, a KNN query, a query's fields.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -32,15 +33,21 @@ struct Bytes {
 
 const posetree::daemon::ServedIndex& served() {
   static const std::shared_ptr<const posetree::daemon::ServedIndex> index = [] {
-    auto loaded = posetree::daemon::ServedIndex::load(POSETREE_SOURCE_DIR
-                                                      "/tests/fixtures/golden-v1.ptree");
+    auto loaded =
+        posetree::daemon::ServedIndex::load(POSETREE_SOURCE_DIR "/tests/fixtures/golden-v1.ptree");
     if (!loaded) std::abort();
     return loaded.value();
   }();
   return *index;
 }
 
-fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type) {
+// What a request leaves out (the flags byte after the type).
+constexpr std::uint8_t kOmitBody = 1;         // body_type set, body absent
+constexpr std::uint8_t kOmitQuery = 2;        // a KNN query_type set, query absent
+constexpr std::uint8_t kOmitQueryFields = 4;  // a KNN query without its motion, code or positions
+
+fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type,
+                      std::uint8_t omit) {
   const auto ints = [&](std::uint32_t n) {
     std::vector<std::int32_t> v;
     for (std::uint32_t i = 0; i < n; ++i) v.push_back(in.next<std::int32_t>() % 64);
@@ -67,23 +74,25 @@ fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type)
     case pr::RequestBody::KnnRequest: {
       const auto kind = static_cast<pr::KnnQuery>(in.next<std::uint8_t>() % 4);
       fb::Offset<void> query;
+      const bool empty_query = (omit & kOmitQueryFields) != 0;
       if (kind == pr::KnnQuery::FrameQuery) {
         const pr::FrameRef f(in.next<std::uint8_t>() % 3, in.next<std::uint16_t>() % 64);
-        query = pr::CreateFrameQuery(b, &f).Union();
+        query = pr::CreateFrameQuery(b, empty_query ? nullptr : &f).Union();
       } else if (kind == pr::KnnQuery::CodeQuery) {
-        query = pr::CreateCodeQuery(b, floats(in.next<std::uint8_t>() % 2 ? 128 : in.small(200)))
-                    .Union();
+        const auto code = floats(in.next<std::uint8_t>() % 2 ? 128 : in.small(200));
+        query = pr::CreateCodeQuery(b, empty_query ? 0 : code).Union();
       } else if (kind == pr::KnnQuery::WindowQuery) {
-        query = pr::CreateWindowQuery(b, floats(48 * in.small(70) + in.small(2)),
+        const auto positions = floats(48 * in.small(70) + in.small(2));
+        query = pr::CreateWindowQuery(b, empty_query ? 0 : positions,
                                       in.next<std::uint8_t>() % 2 ? 30.0f : in.next<float>())
                     .Union();
       }
+      if (omit & kOmitQuery) query = 0;  // query_type set, query absent
       const std::uint32_t k = in.small(40);
       const auto scope = static_cast<pr::Scope>(in.next<std::uint8_t>() % 4);
       const auto nodes = ints(in.small(4));
       const auto motions = frames(in.small(6));
-      return pr::CreateKnnRequest(b, kind, query, k, scope, nodes, motions,
-                                  in.next<std::int8_t>())
+      return pr::CreateKnnRequest(b, kind, query, k, scope, nodes, motions, in.next<std::int8_t>())
           .Union();
     }
     case pr::RequestBody::ReclusterRequest: {
@@ -127,11 +136,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   Bytes in{data + 1, size - 1};
   const auto type = static_cast<pr::RequestBody>(in.next<std::uint8_t>() % 11);
+  const auto omit = in.next<std::uint8_t>();
   fb::FlatBufferBuilder b;
-  const fb::Offset<void> payload = body(b, in, type);
+  const fb::Offset<void> built = body(b, in, type, omit);
+  const fb::Offset<void> payload = (omit & kOmitBody) ? fb::Offset<void>() : built;
   b.Finish(pr::CreateRequest(b, 1, 1, type, payload), pr::kRequestIdentifier);
-  const auto handled =
-      posetree::daemon::handle_request(served(), b.GetBufferPointer(), b.GetSize(), limits, stats, ws);
+  const auto handled = posetree::daemon::handle_request(served(), b.GetBufferPointer(), b.GetSize(),
+                                                        limits, stats, ws);
   if (handled.size == 0) std::abort();  // every request gets a reply
   return 0;
 }

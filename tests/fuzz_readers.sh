@@ -16,7 +16,18 @@ cp "$src/tests/fixtures/mixamo_tiny.bvh" "$corpus/motion/"
 head -c 20000 "$src/data/cmu/bvh-daz/09_01.bvh" > "$corpus/motion/daz_head.bvh"
 printf '\x00' > "$corpus/index/valid"
 printf '\x02\x00\x50\x01' > "$corpus/index/edit"
-for t in 0 1 2 3 4 5 6 7 8 9; do printf "\\x00\\x0$t" > "$corpus/requests/type$t"; done
+# Seeds: each request type, whole and bodiless (flags 1), and KNN queries without query (2) or
+# without fields (4) for each query kind (the byte after the flags).
+for t in 0 1 2 3 4 5 6 7 8 9; do
+  printf "\\x00\\x0$t" > "$corpus/requests/type$t"
+  [ -n "${POSETREE_FUZZ_NO_BODILESS_SEEDS:-}" ] || printf "\\x00\\x0$t\\x01" > "$corpus/requests/bodiless$t"
+done
+if [ -z "${POSETREE_FUZZ_NO_BODILESS_SEEDS:-}" ]; then
+  for q in 1 2 3; do
+    printf "\\x00\\x05\\x02\\x0$q" > "$corpus/requests/no_query$q"
+    printf "\\x00\\x05\\x04\\x0$q" > "$corpus/requests/empty_query$q"
+  done
+fi
 for target in fuzz_motion_readers:motion fuzz_index_reader:index fuzz_daemon_requests:requests; do
   exe=${target%%:*}
   dir=${target##*:}

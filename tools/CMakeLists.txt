@@ -34,6 +34,10 @@ if(POSETREE_BUILD_BENCHMARKS)
   target_link_libraries(bench-handlers PRIVATE posetree_service CLI11::CLI11)
   posetree_warnings(bench-handlers)
   # A bare ZeroMQ echo: the round-trip floor under posetreed's latency on this machine.
+  # Hostile peers (never reading, Recluster floods) beside one well-behaved KNN client.
+  add_executable(bench-flood bench_flood.cpp)
+  target_link_libraries(bench-flood PRIVATE posetree_client cppzmq CLI11::CLI11 Threads::Threads)
+  posetree_warnings(bench-flood)
   add_executable(bench-transport bench_transport.cpp)
   target_link_libraries(bench-transport PRIVATE cppzmq CLI11::CLI11 Threads::Threads)
   posetree_warnings(bench-transport)

@@ -75,8 +75,9 @@ void refuse_busy(FrontEnd& front, std::size_t count, std::uint64_t id, const cha
 
 // The front end's share of the work. Requests that take microseconds are answered on the spot,
 // two socket hops shorter. A KNN request is too while the pool is idle and nothing else waits
-// (one client's KNN then costs no hand-over); otherwise it goes to the pool, and so do
-// Recluster, raw windows and long lists always, so that the front end keeps answering the rest.
+// (one client's KNN then costs no hand-over), and when no worker is free (it never queues behind
+// seconds of Recluster); otherwise a free worker takes it. Recluster, raw windows and long lists
+// always go to the pool, so that the front end keeps answering the rest.
 void take_request(FrontEnd& front) {
   const std::size_t count = receive_message(front.socket, front.frames);
   if (count < 2) return;
@@ -90,8 +91,9 @@ void take_request(FrontEnd& front) {
   const Limits& limits = front.shared.limits;
   const RequestTraits traits = classify_request(request.data(), request.size(), limits);
   const bool others_wait = (front.socket.get(zmq::sockopt::events) & ZMQ_POLLIN) != 0;
-  if (traits.cost == RequestCost::kMicroseconds ||
-      (traits.cost == RequestCost::kMilliseconds && front.pool.idle() && !others_wait)) {
+  const bool knn_here = traits.cost == RequestCost::kMilliseconds &&
+                        ((front.pool.idle() && !others_wait) || !front.pool.has_idle_worker());
+  if (traits.cost == RequestCost::kMicroseconds || knn_here) {
     answer_here(front, count, arrival);
     return;
   }

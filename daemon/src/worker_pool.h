@@ -34,6 +34,8 @@ class WorkerPool {
   zmq::socket_t& backend() { return backend_; }
   // No request running or queued.
   bool idle() const { return running_ == 0 && queue_.empty(); }
+  // A worker is waiting for work (a job submitted now starts at once).
+  bool has_idle_worker() const { return !idle_.empty(); }
   // Starts `job` on an idle worker, or queues it; false (the job untouched) when the queue is full.
   bool submit(Job& job, std::size_t max_queued);
   // Reads one message from a worker: false for a worker saying it is ready, true for a reply
