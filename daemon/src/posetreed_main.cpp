@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--bind", options.bind, "ZeroMQ endpoint (loopback by default)")
       ->capture_default_str();
-  app.add_option("--threads", options.threads, "Worker threads (1: the main loop answers itself)")
+  app.add_option("--threads", options.threads,
+                 "Worker threads (the main loop answers the cheap requests itself)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
   app.add_option("--ready-file", options.ready_file,
@@ -25,6 +26,19 @@ int main(int argc, char** argv) {
   app.add_option("--max-recluster", options.limits.max_recluster,
                  "Most motions one Recluster may cluster")
       ->capture_default_str();
+  app.add_option("--max-recluster-work", options.limits.max_recluster_work,
+                 "Most AP updates (motions^2 x iterations) one Recluster may do")
+      ->capture_default_str();
+  app.add_option("--max-queued", options.limits.max_queued,
+                 "Requests waiting for a worker before Busy replies")
+      ->capture_default_str();
+  app.add_option("--max-in-flight-per-client", options.limits.max_in_flight_per_client,
+                 "One client's requests queued or with the workers before Busy replies")
+      ->capture_default_str();
+  app.add_option("--max-queued-replies", options.limits.max_queued_replies,
+                 "Unread replies kept per client; beyond, replies are dropped")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
