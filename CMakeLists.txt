@@ -27,11 +27,17 @@ find_package(cppzmq REQUIRED)
 find_package(spdlog REQUIRED)
 
 add_subdirectory(index)
-add_subdirectory(index/encoder)
 add_subdirectory(protocol)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 include(PosetreeInstall)
+
+# The daemon serves an index; it must never link the offline stages it does not run.
+include(PosetreeLinkCheck)
+set(POSETREE_DAEMON_FORBIDDEN posetree_import posetree_tree posetree_encoder_train posetree_eval
+    posetree_build)
+posetree_check_links(posetreed FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
+posetree_check_links(posetree_service FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 if(POSETREE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -12,9 +12,12 @@ add_library(posetree_service
   src/workspace.cpp
 )
 target_include_directories(posetree_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Inference only: the daemon never links the training code.
-target_link_libraries(posetree_service PUBLIC posetree_encoder posetree_protocol
-                      PRIVATE nlohmann_json::nlohmann_json)
+# What serving needs and nothing more: the index reader (format), the encoder's inference, dense AP
+# for Recluster (abstraction) and core (16-joint frame normalization and resampling for raw
+# windows, the tree layout). Never import, tree (quartets, wQMC), training or eval: see
+# posetree_check_links() at the end of the top-level CMakeLists.txt.
+target_link_libraries(posetree_service PUBLIC posetree_format posetree_encoder posetree_protocol
+                      PRIVATE posetree_abstraction posetree_core nlohmann_json::nlohmann_json)
 posetree_warnings(posetree_service)
 
 add_executable(posetreed src/posetreed_main.cpp src/server.cpp)

@@ -1,56 +1,12 @@
-# The offline library: readers, normalization and (later) the index stages. Depends on Eigen only.
-add_library(posetree_index
-  src/affinity_propagation.cpp
-  src/amc_reader.cpp
-  src/ap_float_pass.cpp
-  src/ap_implicit_pass.cpp
-  src/ap_kernels.cpp
-  src/asf_reader.cpp
-  src/atomic_file.cpp
-  src/bvh_reader.cpp
-  src/cluster_agreement.cpp
-  src/davies_bouldin.cpp
-  src/crc32.cpp
-  src/hierarchical_kmeans.cpp
-  src/index_contents.cpp
-  src/index_file.cpp
-  src/joint_detect.cpp
-  src/joint_map.cpp
-  src/kmeans.cpp
-  src/mt19937_block.cpp
-  src/motion_importer.cpp
-  src/neighbor_joining.cpp
-  src/neighborhood_eval.cpp
-  src/newick_reader.cpp
-  src/npy.cpp
-  src/numpy_random.cpp
-  src/off_diagonal_median.cpp
-  src/pose_features.cpp
-  src/pose_normalizer.cpp
-  src/pose_set.cpp
-  src/quartet_maxcut.cpp
-  src/quartets.cpp
-  src/pose_similarity.cpp
-  src/pose_vp_tree.cpp
-  src/raw_clip.cpp
-  src/resampler.cpp
-  src/rotation.cpp
-  src/similarity_graph.cpp
-  src/similarity_rows.cpp
-  src/skeleton16.cpp
-  src/sklearn_noise.cpp
-  src/sparse_affinity_propagation.cpp
-  src/splitting.cpp
-  src/text_input.cpp
-  src/tree_layout.cpp
-  src/unrooted_tree.cpp
-)
-target_include_directories(posetree_index PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(posetree_index PUBLIC Eigen3::Eigen)
-posetree_warnings(posetree_index)
-# AP must round exactly as numpy does, so no fused multiply-adds even under -march=native.
-set_source_files_properties(src/ap_kernels.cpp src/ap_implicit_pass.cpp
-                            src/affinity_propagation.cpp src/pose_similarity.cpp
-                            src/pose_vp_tree.cpp src/similarity_rows.cpp
-                            src/numpy_random.cpp src/sklearn_noise.cpp
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The offline pipeline, one library per stage; links point one way:
+#   core <- import, abstraction, tree, format, encoder <- build (the whole job), eval.
+# Each stage keeps its public headers in <stage>/include/posetree/<stage>/ and its private ones in
+# <stage>/src/. The daemon links core, format, abstraction and the encoder runtime only.
+add_subdirectory(core)
+add_subdirectory(import)
+add_subdirectory(abstraction)
+add_subdirectory(tree)
+add_subdirectory(encoder)
+add_subdirectory(format)
+add_subdirectory(eval)
+add_subdirectory(build)

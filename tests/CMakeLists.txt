@@ -1,60 +1,60 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-add_library(posetree_test_main STATIC test_main.cpp test_support.cpp)
-target_link_libraries(posetree_test_main PUBLIC Catch2::Catch2 posetree_index)
+add_library(posetree_test_main STATIC support/test_main.cpp support/test_support.cpp)
+target_include_directories(posetree_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(posetree_test_main PUBLIC Catch2::Catch2 posetree_core)
 target_compile_definitions(posetree_test_main PUBLIC
   POSETREE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   POSETREE_SHARED_DATA="${POSETREE_SHARED_DATA}")
 posetree_warnings(posetree_test_main)
 
-# Core tests: tiny fixtures and the bundled sample in data/ only.
-add_executable(posetree_tests
-  affinity_propagation_test.cpp
-  ap_float_pass_test.cpp
-  ap_implicit_pass_test.cpp
-  ap_invariants_test.cpp
-  abstraction_baselines_test.cpp
-  bad_input_test.cpp
-  bvh_reader_test.cpp
-  encoder_codes_test.cpp
-  encoder_dtw_test.cpp
-  encoder_eval_test.cpp
-  encoder_gradient_test.cpp
-  encoder_model_file_test.cpp
-  encoder_training_test.cpp
-  asf_amc_reader_test.cpp
-  index_contents_test.cpp
-  index_file_test.cpp
-  index_golden_test.cpp
-  joint_map_test.cpp
-  motion_importer_test.cpp
-  npy_test.cpp
-  pose_normalizer_test.cpp
-  pose_similarity_test.cpp
-  sklearn_noise_test.cpp
-  sparse_ap_test.cpp
-  text_input_test.cpp
-  tree_stage_test.cpp
-)
-target_link_libraries(posetree_tests PRIVATE posetree_test_main posetree_encoder_train
-  posetree_encoder_eval)
-posetree_warnings(posetree_tests)
-# ap_implicit_pass_test.cpp and sklearn_noise_test.cpp test index/src's internal headers directly.
-target_include_directories(posetree_tests PRIVATE ${PROJECT_SOURCE_DIR}/index/src)
-catch_discover_tests(posetree_tests TEST_PREFIX "core/")
+# One Catch2 executable per stage, its cases under the stage's ctest prefix ("import/...").
+# Tiny fixtures and the bundled sample in data/ only.
+function(posetree_stage_tests stage)
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "" "SOURCES;LINKS")
+  add_executable(posetree_${stage}_tests ${ARG_SOURCES})
+  target_link_libraries(posetree_${stage}_tests PRIVATE posetree_test_main ${ARG_LINKS})
+  posetree_warnings(posetree_${stage}_tests)
+  catch_discover_tests(posetree_${stage}_tests TEST_PREFIX "${stage}/")
+endfunction()
+
+posetree_stage_tests(core SOURCES core/npy_test.cpp core/text_input_test.cpp LINKS posetree_core)
+posetree_stage_tests(import
+  SOURCES import/asf_amc_reader_test.cpp import/bad_input_test.cpp import/bvh_reader_test.cpp
+          import/joint_map_test.cpp import/motion_importer_test.cpp import/pose_normalizer_test.cpp
+  LINKS posetree_import)
+# ap_implicit_pass_test.cpp, pose_similarity_test.cpp and sklearn_noise_test.cpp check the
+# stage's private headers, through its INTERFACE target.
+posetree_stage_tests(abstraction
+  SOURCES abstraction/affinity_propagation_test.cpp abstraction/ap_float_pass_test.cpp
+          abstraction/ap_implicit_pass_test.cpp abstraction/ap_invariants_test.cpp
+          abstraction/pose_similarity_test.cpp abstraction/sklearn_noise_test.cpp
+          abstraction/sparse_ap_test.cpp
+  LINKS posetree_abstraction_internals posetree_import posetree_eval)
+posetree_stage_tests(tree SOURCES tree/tree_stage_test.cpp LINKS posetree_tree posetree_eval)
+posetree_stage_tests(encoder
+  SOURCES encoder/encoder_codes_test.cpp encoder/encoder_dtw_test.cpp
+          encoder/encoder_gradient_test.cpp encoder/encoder_model_file_test.cpp
+          encoder/encoder_training_test.cpp
+  LINKS posetree_encoder_train)
+posetree_stage_tests(format
+  SOURCES format/index_contents_test.cpp format/index_file_test.cpp format/index_golden_test.cpp
+  LINKS posetree_format posetree_import posetree_abstraction posetree_tree)
+posetree_stage_tests(eval SOURCES eval/abstraction_baselines_test.cpp eval/encoder_eval_test.cpp
+  LINKS posetree_eval posetree_abstraction)
 
 # Tests over ../shared/data: each exits with 77 (ctest: skipped) when the folder is absent.
-add_executable(posetree_shared_tests shared_data_test.cpp shared_encoder_eval_test.cpp)
-target_link_libraries(posetree_shared_tests PRIVATE posetree_test_main posetree_encoder_train
-  posetree_encoder_eval)
+add_executable(posetree_shared_tests shared/shared_data_test.cpp shared/shared_encoder_eval_test.cpp)
+target_link_libraries(posetree_shared_tests PRIVATE posetree_test_main posetree_import
+  posetree_encoder_train posetree_eval)
 posetree_warnings(posetree_shared_tests)
 catch_discover_tests(posetree_shared_tests TEST_PREFIX "shared/" PROPERTIES SKIP_RETURN_CODE 77)
 
 # The command line: exit codes, --json, and that a failed run leaves earlier outputs whole.
-add_test(NAME cli/import COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_import_test.sh
+add_test(NAME cli/import COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_import_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
-add_test(NAME cli/abstract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_abstract_test.sh
+add_test(NAME cli/abstract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_abstract_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
 
 # libFuzzer over the motion readers (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DPOSETREE_FUZZ=ON
@@ -63,12 +63,12 @@ if(POSETREE_FUZZ)
   add_executable(fuzz_motion_readers fuzz_motion_readers.cpp)
   target_compile_options(fuzz_motion_readers PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_motion_readers PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_motion_readers PRIVATE posetree_index)
+  target_link_libraries(fuzz_motion_readers PRIVATE posetree_import)
   posetree_warnings(fuzz_motion_readers)
   add_executable(fuzz_index_reader fuzz_index_reader.cpp)
   target_compile_options(fuzz_index_reader PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_index_reader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_index_reader PRIVATE posetree_index)
+  target_link_libraries(fuzz_index_reader PRIVATE posetree_format)
   posetree_warnings(fuzz_index_reader)
   add_executable(fuzz_daemon_requests fuzz_daemon_requests.cpp)
   target_compile_options(fuzz_daemon_requests PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -84,16 +84,16 @@ if(POSETREE_CLANGXX AND NOT POSETREE_FUZZ)
   add_test(NAME fuzz/readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_readers.sh
            ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz ${POSETREE_CLANGXX})
 endif()
-add_test(NAME cli/tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tree_test.sh
+add_test(NAME cli/tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tree_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
 
 # posetree-build train and encode: outputs, resume, refusals.
-add_test(NAME cli/encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_encoder_test.sh
+add_test(NAME cli/encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_encoder_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
 # posetree-eval encoder on the bundled sample: the report, saved models, refusals.
-add_test(NAME cli/eval-encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval_encoder_test.sh
+add_test(NAME cli/eval-encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_eval_encoder_test.sh
          $<TARGET_FILE:posetree-eval> ${PROJECT_SOURCE_DIR})
-add_test(NAME cli/index COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_index_test.sh
+add_test(NAME cli/index COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_index_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
 
 # posetreed end to end over a tiny index that the fixture test builds first (about 10 s).
@@ -107,13 +107,22 @@ add_test(NAME daemon/tiny-index
 set_tests_properties(daemon/tiny-index PROPERTIES FIXTURES_SETUP daemon_index)
 add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp)
 target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
-                      posetree_encoder cppzmq)
+                      posetree_encoder posetree_abstraction cppzmq)
 target_compile_definitions(posetree_daemon_tests PRIVATE
   POSETREED_PATH="$<TARGET_FILE:posetreed>"
   POSETREE_DAEMON_TEST_INDEX="${POSETREE_DAEMON_TEST_INDEX}")
 add_dependencies(posetree_daemon_tests posetreed)
 posetree_warnings(posetree_daemon_tests)
 catch_discover_tests(posetree_daemon_tests TEST_PREFIX "daemon/"
+                     PROPERTIES FIXTURES_REQUIRED daemon_index)
+# posetree_service in process, no daemon: request costs and the KNN handler against brute force.
+add_executable(posetree_service_tests service/request_handling_test.cpp)
+target_link_libraries(posetree_service_tests PRIVATE posetree_test_main posetree_client
+                      posetree_service)
+target_compile_definitions(posetree_service_tests PRIVATE
+  POSETREE_DAEMON_TEST_INDEX="${POSETREE_DAEMON_TEST_INDEX}")
+posetree_warnings(posetree_service_tests)
+catch_discover_tests(posetree_service_tests TEST_PREFIX "service/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
 # No heap allocation per request on the hot paths once warm (counts global operator new).
 add_executable(posetree_daemon_allocation_test daemon_allocation_test.cpp)

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "posetree/crc32.h"
-#include "posetree/index_file.h"
+#include "posetree/core/crc32.h"
+#include "posetree/format/index_file.h"
 
 namespace {
 

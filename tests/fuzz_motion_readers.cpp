@@ -3,10 +3,10 @@
 #include <cstdint>
 #include <string_view>
 
-#include "posetree/asf_amc_reader.h"
-#include "posetree/bvh_reader.h"
-#include "posetree/joint_map.h"
-#include "posetree/pose_normalizer.h"
+#include "posetree/import/asf_amc_reader.h"
+#include "posetree/import/bvh_reader.h"
+#include "posetree/import/joint_map.h"
+#include "posetree/import/pose_normalizer.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -6,28 +6,29 @@ add_executable(posetree-build
   import_command.cpp
   index_command.cpp
   inspect_command.cpp
-  process_stats.cpp
+  
   render_tree_command.cpp
   train_command.cpp
   tree_command.cpp
 )
-target_link_libraries(posetree-build PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(posetree-build PRIVATE posetree_build posetree_abstraction posetree_tree
+                      posetree_format posetree_eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(posetree-build PRIVATE posetree_encoder_train)
 posetree_warnings(posetree-build)
 
 if(POSETREE_BUILD_BENCHMARKS)
-  add_executable(bench-import bench_import.cpp process_stats.cpp)
-  target_link_libraries(bench-import PRIVATE posetree_index)
+  add_executable(bench-import bench_import.cpp )
+  target_link_libraries(bench-import PRIVATE posetree_import)
   posetree_warnings(bench-import)
-  add_executable(bench-tree bench_tree.cpp process_stats.cpp)
-  target_link_libraries(bench-tree PRIVATE posetree_index)
+  add_executable(bench-tree bench_tree.cpp )
+  target_link_libraries(bench-tree PRIVATE posetree_tree)
   posetree_warnings(bench-tree)
-  add_executable(bench-encoder bench_encoder.cpp process_stats.cpp)
+  add_executable(bench-encoder bench_encoder.cpp )
   target_link_libraries(bench-encoder PRIVATE posetree_encoder_train)
   posetree_warnings(bench-encoder)
   # posetree-build index per stage on the sample and the shared data; time to map and check.
-  add_executable(bench-index bench_index.cpp process_stats.cpp)
-  target_link_libraries(bench-index PRIVATE posetree_index nlohmann_json::nlohmann_json)
+  add_executable(bench-index bench_index.cpp )
+  target_link_libraries(bench-index PRIVATE posetree_format nlohmann_json::nlohmann_json)
   posetree_warnings(bench-index)
   # The daemon's handlers without sockets: where a request's time goes, transport aside.
   add_executable(bench-handlers bench_handlers.cpp)
@@ -38,32 +39,26 @@ if(POSETREE_BUILD_BENCHMARKS)
   target_link_libraries(bench-transport PRIVATE cppzmq CLI11::CLI11 Threads::Threads)
   posetree_warnings(bench-transport)
   # Dense and sparse AP beside scikit-learn (bench_ap_sklearn.py) on the same poses.
-  add_executable(bench-ap bench_ap.cpp process_stats.cpp)
-  target_link_libraries(bench-ap PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
+  add_executable(bench-ap bench_ap.cpp )
+  target_link_libraries(bench-ap PRIVATE posetree_abstraction posetree_eval CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
   target_compile_definitions(bench-ap PRIVATE POSETREE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   posetree_warnings(bench-ap)
   # Dense AP's noise stage alone: sequential LegacyNormal against the pipelined draws.
-  add_executable(bench-noise bench_noise.cpp process_stats.cpp)
-  target_link_libraries(bench-noise PRIVATE posetree_index)
-  target_include_directories(bench-noise PRIVATE ${PROJECT_SOURCE_DIR}/index/src)
+  add_executable(bench-noise bench_noise.cpp )
+  target_link_libraries(bench-noise PRIVATE posetree_abstraction_internals)
   posetree_warnings(bench-noise)
 endif()
 
-# The encoder's evaluation (held-out split, labels, Spearman, recall-precision), also for tests.
-add_library(posetree_encoder_eval STATIC encoder_eval.cpp)
-target_include_directories(posetree_encoder_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(posetree_encoder_eval PUBLIC posetree_encoder)
-posetree_warnings(posetree_encoder_eval)
-
 add_executable(posetree-eval posetree_eval.cpp eval_abstraction_command.cpp eval_tree_command.cpp
-  eval_encoder_command.cpp process_stats.cpp)
-target_link_libraries(posetree-eval PRIVATE posetree_index CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_link_libraries(posetree-eval PRIVATE posetree_encoder_train posetree_encoder_eval)
+  eval_encoder_command.cpp )
+target_link_libraries(posetree-eval PRIVATE posetree_import posetree_abstraction posetree_tree
+                      posetree_eval posetree_encoder_train CLI11::CLI11 nlohmann_json::nlohmann_json)
 posetree_warnings(posetree-eval)
 
 # posetree: the command line over the daemon's client library.
 add_executable(posetree posetree_cli.cpp)
-target_link_libraries(posetree PRIVATE posetree_client posetree_index CLI11::CLI11
+target_link_libraries(posetree PRIVATE posetree_client posetree_import CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 posetree_warnings(posetree)
 

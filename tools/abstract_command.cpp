@@ -9,13 +9,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "posetree/affinity_propagation.h"
-#include "posetree/atomic_file.h"
-#include "posetree/npy.h"
-#include "posetree/pose_similarity.h"
-#include "posetree/skeleton16.h"
-#include "posetree/sparse_affinity_propagation.h"
-#include "process_stats.h"
+#include "posetree/abstraction/affinity_propagation.h"
+#include "posetree/abstraction/pose_similarity.h"
+#include "posetree/abstraction/sparse_affinity_propagation.h"
+#include "posetree/core/atomic_file.h"
+#include "posetree/core/npy.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/core/skeleton16.h"
 
 namespace posetree {
 namespace {

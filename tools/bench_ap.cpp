@@ -24,15 +24,15 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "posetree/affinity_propagation.h"
-#include "posetree/atomic_file.h"
-#include "posetree/cluster_agreement.h"
-#include "posetree/npy.h"
-#include "posetree/pose_set.h"
-#include "posetree/pose_similarity.h"
-#include "posetree/similarity_graph.h"
-#include "posetree/sparse_affinity_propagation.h"
-#include "process_stats.h"
+#include "posetree/abstraction/affinity_propagation.h"
+#include "posetree/abstraction/pose_similarity.h"
+#include "posetree/abstraction/similarity_graph.h"
+#include "posetree/abstraction/sparse_affinity_propagation.h"
+#include "posetree/core/atomic_file.h"
+#include "posetree/core/npy.h"
+#include "posetree/core/pose_set.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/eval/cluster_agreement.h"
 
 namespace fs = std::filesystem;
 using posetree::Stopwatch;

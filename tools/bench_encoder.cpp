@@ -4,11 +4,11 @@
 #include <cstdlib>
 #include <vector>
 
+#include "posetree/core/process_stats.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/dtw.h"
 #include "posetree/encoder/seeded_random.h"
 #include "posetree/encoder/segment_gradient.h"
-#include "process_stats.h"
 
 using namespace posetree;
 using namespace posetree::encoder;

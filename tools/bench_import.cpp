@@ -3,8 +3,8 @@
 #include <string>
 #include <vector>
 
-#include "posetree/motion_importer.h"
-#include "process_stats.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/import/motion_importer.h"
 
 int main(int argc, char** argv) {
   if (argc < 2) {

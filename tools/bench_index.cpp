@@ -30,10 +30,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "posetree/index_contents.h"
-#include "posetree/index_file.h"
-#include "posetree/result.h"
-#include "process_stats.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/core/result.h"
+#include "posetree/format/index_contents.h"
+#include "posetree/format/index_file.h"
 
 extern char** environ;
 

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <vector>
 
-#include "process_stats.h"
+#include "posetree/core/process_stats.h"
 #include "sklearn_noise.h"
 
 using posetree::Stopwatch;

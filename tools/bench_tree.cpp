@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "posetree/pose_set.h"
-#include "posetree/quartet_maxcut.h"
-#include "process_stats.h"
+#include "posetree/core/pose_set.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/tree/quartet_maxcut.h"
 
 int main(int argc, char** argv) {
   if (argc < 2) {

@@ -3,12 +3,12 @@
 #include <cstdio>
 #include <memory>
 
-#include "encoder_presets.h"
+#include "posetree/core/npy.h"
+#include "posetree/core/pose_set.h"
+#include "posetree/core/process_stats.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/model_file.h"
-#include "posetree/npy.h"
-#include "posetree/pose_set.h"
-#include "process_stats.h"
+#include "posetree/encoder/presets.h"
 
 namespace posetree {
 namespace {

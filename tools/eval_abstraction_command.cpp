@@ -6,12 +6,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "posetree/affinity_propagation.h"
-#include "posetree/davies_bouldin.h"
-#include "posetree/kmeans.h"
-#include "posetree/motion_importer.h"
-#include "posetree/splitting.h"
-#include "process_stats.h"
+#include "posetree/abstraction/affinity_propagation.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/eval/davies_bouldin.h"
+#include "posetree/eval/kmeans.h"
+#include "posetree/eval/splitting.h"
+#include "posetree/import/motion_importer.h"
 
 namespace posetree {
 namespace {

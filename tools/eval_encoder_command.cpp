@@ -9,13 +9,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "encoder_eval.h"
-#include "encoder_presets.h"
+#include "posetree/core/process_stats.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/dtw.h"
 #include "posetree/encoder/model_file.h"
+#include "posetree/encoder/presets.h"
 #include "posetree/encoder/trainer.h"
-#include "process_stats.h"
+#include "posetree/eval/encoder_eval.h"
 
 namespace posetree {
 namespace {

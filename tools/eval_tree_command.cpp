@@ -10,12 +10,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "posetree/hierarchical_kmeans.h"
-#include "posetree/neighbor_joining.h"
-#include "posetree/neighborhood_eval.h"
-#include "posetree/pose_set.h"
-#include "posetree/quartet_maxcut.h"
-#include "process_stats.h"
+#include "posetree/core/pose_set.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/eval/hierarchical_kmeans.h"
+#include "posetree/eval/neighbor_joining.h"
+#include "posetree/eval/neighborhood_eval.h"
+#include "posetree/tree/quartet_maxcut.h"
 
 namespace posetree {
 namespace {

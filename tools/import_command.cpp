@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "posetree/motion_importer.h"
-#include "process_stats.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/import/motion_importer.h"
 
 namespace posetree {
 namespace {

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "posetree/index_contents.h"
-#include "process_stats.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/format/index_contents.h"
 
 namespace posetree {
 namespace {

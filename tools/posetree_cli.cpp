@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "posetree/client/client.h"
-#include "posetree/motion_importer.h"
-#include "posetree/skeleton16.h"
+#include "posetree/core/skeleton16.h"
+#include "posetree/import/motion_importer.h"
 
 namespace {
 

@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "posetree/atomic_file.h"
-#include "posetree/pose_set.h"
-#include "posetree/text_input.h"
-#include "posetree/tree_layout.h"
+#include "posetree/core/atomic_file.h"
+#include "posetree/core/pose_set.h"
+#include "posetree/core/text_input.h"
+#include "posetree/core/tree_layout.h"
 
 namespace posetree {
 namespace {

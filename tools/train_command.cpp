@@ -4,11 +4,11 @@
 #include <memory>
 #include <optional>
 
-#include "encoder_presets.h"
+#include "posetree/core/pose_set.h"
+#include "posetree/core/process_stats.h"
 #include "posetree/encoder/model_file.h"
+#include "posetree/encoder/presets.h"
 #include "posetree/encoder/trainer.h"
-#include "posetree/pose_set.h"
-#include "process_stats.h"
 
 namespace posetree {
 namespace {

@@ -7,13 +7,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "posetree/atomic_file.h"
-#include "posetree/hierarchical_kmeans.h"
-#include "posetree/neighbor_joining.h"
-#include "posetree/neighborhood_eval.h"
-#include "posetree/pose_set.h"
-#include "posetree/quartet_maxcut.h"
-#include "process_stats.h"
+#include "posetree/core/atomic_file.h"
+#include "posetree/core/pose_set.h"
+#include "posetree/core/process_stats.h"
+#include "posetree/eval/hierarchical_kmeans.h"
+#include "posetree/eval/neighbor_joining.h"
+#include "posetree/eval/neighborhood_eval.h"
+#include "posetree/tree/quartet_maxcut.h"
 
 namespace posetree {
 namespace {

@@ -10,7 +10,7 @@
 #endif
 #endif
 
-#include "posetree/index_contents.h"
+#include "posetree/format/index_contents.h"
 
 namespace posetree::daemon::detail {
 namespace {

@@ -3,7 +3,7 @@
 #include <Eigen/Core>
 
 #include "handlers.h"
-#include "posetree/affinity_propagation.h"
+#include "posetree/abstraction/affinity_propagation.h"
 
 namespace posetree::daemon::detail {
 namespace {

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "posetree/core/tree_layout.h"
 #include "posetree/encoder/model_file.h"
-#include "posetree/tree_layout.h"
 
 namespace posetree::daemon {
 namespace {

@@ -15,7 +15,7 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
-#include "posetree/atomic_file.h"
+#include "posetree/core/atomic_file.h"
 #include "posetree/daemon/query_handler.h"
 #include "posetree/daemon/request_stats.h"
 #include "posetree/daemon/served_index.h"

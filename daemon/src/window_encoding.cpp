@@ -2,10 +2,10 @@
 #include <cmath>
 
 #include "handlers.h"
+#include "posetree/core/frame_normalizer.h"
+#include "posetree/core/resampler.h"
+#include "posetree/core/skeleton16.h"
 #include "posetree/encoder/codes.h"
-#include "posetree/pose_normalizer.h"
-#include "posetree/resampler.h"
-#include "posetree/skeleton16.h"
 
 namespace posetree::daemon::detail {
 namespace {

@@ -8,7 +8,7 @@ add_library(posetree_encoder
   runtime/src/segments.cpp
 )
 target_include_directories(posetree_encoder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/include)
-target_link_libraries(posetree_encoder PUBLIC posetree_index Eigen3::Eigen Threads::Threads)
+target_link_libraries(posetree_encoder PUBLIC posetree_core Eigen3::Eigen Threads::Threads)
 posetree_warnings(posetree_encoder)
 
 add_library(posetree_encoder_train

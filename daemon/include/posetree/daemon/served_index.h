@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "posetree/core/result.h"
 #include "posetree/encoder/model.h"
-#include "posetree/index_contents.h"
-#include "posetree/index_file.h"
-#include "posetree/result.h"
+#include "posetree/format/index_contents.h"
+#include "posetree/format/index_file.h"
 
 namespace posetree::daemon {
 

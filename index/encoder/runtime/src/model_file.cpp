@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "posetree/atomic_file.h"
+#include "posetree/core/atomic_file.h"
 #include "posetree/encoder/byte_io.h"
 
 namespace posetree::encoder {

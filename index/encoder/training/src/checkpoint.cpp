@@ -1,6 +1,6 @@
 #include "posetree/encoder/checkpoint.h"
 
-#include "posetree/atomic_file.h"
+#include "posetree/core/atomic_file.h"
 #include "posetree/encoder/byte_io.h"
 #include "posetree/encoder/model_file.h"
 

@@ -4,9 +4,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "posetree/core/result.h"
 #include "posetree/encoder/forward.h"
 #include "posetree/encoder/segments.h"
-#include "posetree/result.h"
 
 namespace posetree::encoder {
 

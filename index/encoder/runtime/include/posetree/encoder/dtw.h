@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "posetree/result.h"
+#include "posetree/core/result.h"
 
 namespace posetree::encoder {
 

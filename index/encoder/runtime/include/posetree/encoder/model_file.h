@@ -6,8 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "posetree/core/result.h"
 #include "posetree/encoder/model.h"
-#include "posetree/result.h"
 
 namespace posetree::encoder {
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "posetree/core/result.h"
 #include "posetree/encoder/model.h"
 #include "posetree/encoder/segments.h"
-#include "posetree/result.h"
 
 namespace posetree::encoder {
 

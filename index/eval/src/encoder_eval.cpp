@@ -1,0 +1,454 @@
+#include "posetree/eval/encoder_eval.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <set>
+
+#include "posetree/core/text_input.h"
+#include "posetree/encoder/codes.h"
+#include "posetree/encoder/dtw.h"
+#include "posetree/import/motion_importer.h"
+
+namespace posetree::encoder_eval {
+namespace fs = std::filesystem;
+
+Result<std::vector<CsvRecord>> parse_csv(std::string_view text, const std::string& path) {
+  std::vector<CsvRecord> records;
+  CsvRecord record;
+  std::string field;
+  int line = 1;
+  record.line = 1;
+  bool quoted = false;
+  bool any = false;  // the current record has content
+  int quote_line = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"') {
+        if (i + 1 < text.size() && text[i + 1] == '"') {
+          field.push_back('"');
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        if (c == '\n') ++line;
+        field.push_back(c);
+      }
+      continue;
+    }
+    if (c == '"') {
+      quoted = true;
+      quote_line = line;
+      any = true;
+    } else if (c == ',') {
+      record.fields.push_back(std::move(field));
+      field.clear();
+      any = true;
+    } else if (c == '\n' || c == '\r') {
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      if (any || !field.empty()) {
+        record.fields.push_back(std::move(field));
+        records.push_back(std::move(record));
+      }
+      field.clear();
+      record = CsvRecord{};
+      any = false;
+      ++line;
+      record.line = line;
+    } else {
+      field.push_back(c);
+      any = true;
+    }
+  }
+  if (quoted) return Error{where(path, quote_line) + "quoted field is not closed"};
+  if (any || !field.empty()) {
+    record.fields.push_back(std::move(field));
+    records.push_back(std::move(record));
+  }
+  return records;
+}
+
+namespace {
+
+std::string trim(std::string_view s) {
+  std::size_t a = 0;
+  std::size_t b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+Result<std::vector<CsvRecord>> read_csv(const std::string& path) {
+  Result<std::string> text = read_text_file(path, std::size_t{64} << 20);
+  if (!text) return text.error();
+  return parse_csv(text.value(), path);
+}
+
+// The files with extension `ext` anywhere below `dir` (CMU's subject folders or a flat folder).
+std::vector<fs::path> files_with(const fs::path& dir, const std::string& ext) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  for (fs::recursive_directory_iterator
+           it(dir, fs::directory_options::follow_directory_symlink, ec),
+       last;
+       !ec && it != last; it.increment(ec)) {
+    if (it->is_regular_file(ec) && it->path().extension() == ext) out.push_back(it->path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+Result<std::vector<Take>> distinct_takes(const std::string& cmu_dir) {
+  const fs::path root(cmu_dir);
+  std::vector<Take> takes;
+  std::set<std::string> names;
+  for (const fs::path& p : files_with(root / "asf-amc", ".amc")) {
+    if (names.insert(p.stem().string()).second) takes.push_back({p.stem().string(), p.string(), 0});
+  }
+  if (takes.empty()) return Error{cmu_dir + ": no ASF/AMC trials in asf-amc/*/ (is it CMU data?)"};
+  std::vector<fs::path> bvh = files_with(root / "bvh-daz", ".bvh");
+  for (const fs::path& p : files_with(root / "bvh-mb", ".bvh")) bvh.push_back(p);
+  for (const fs::path& p : bvh) {
+    if (names.insert(p.stem().string()).second) takes.push_back({p.stem().string(), p.string(), 1});
+  }
+  std::sort(takes.begin(), takes.end(),
+            [](const Take& a, const Take& b) { return a.name < b.name; });
+  return takes;
+}
+
+TakeSplit split_takes(const std::vector<Take>& takes, int every) {
+  TakeSplit split;
+  for (std::size_t k = 0; k < takes.size(); ++k) {
+    const bool held = every > 0 && static_cast<int>(k % every) == every - 1;
+    (held ? split.held_out : split.train).push_back(takes[k]);
+  }
+  return split;
+}
+
+Result<PoseSet> import_takes(const std::vector<Take>& takes, double fps) {
+  PoseSet set;
+  for (const Take& t : takes) {
+    ImportOptions options;
+    options.target_fps = fps;
+    options.skip_frames = t.skip_frames;
+    Result<ImportedClip> clip = import_clip(t.path, options);
+    if (!clip) return clip.error();
+    ClipRecord rec;
+    rec.name = t.name;
+    rec.source = t.path;
+    rec.first_frame = set.frame_count();
+    rec.frame_count = static_cast<std::int64_t>(clip.value().poses.size() / kPoseFloats);
+    rec.fps = fps;
+    set.poses.insert(set.poses.end(), clip.value().poses.begin(), clip.value().poses.end());
+    set.clips.push_back(rec);
+  }
+  return set;
+}
+
+ActionRange convert_24fps_range(std::int64_t a, std::int64_t b, double fps) {
+  // First frame k with k / fps >= (a - 1) / 24; last with k / fps < b / 24. The small slack
+  // keeps exact multiples (k / fps == t) on the right side despite rounding.
+  ActionRange r;
+  r.first = static_cast<std::int64_t>(std::ceil((a - 1) * fps / 24.0 - 1e-9));
+  r.last = static_cast<std::int64_t>(std::ceil(b * fps / 24.0 - 1e-9)) - 1;
+  return r;
+}
+
+namespace {
+
+// "a - b" (spaces optional) with 1 <= a <= b.
+Result<ActionRange> parse_range(std::string_view text, double fps, const std::string& path,
+                                int line) {
+  const std::string s = trim(text);
+  const std::size_t dash = s.find('-');
+  if (dash == std::string::npos) {
+    return Error{where(path, line) + "range '" + s + "' is not 'first - last'"};
+  }
+  const std::string a_text = trim(std::string_view(s).substr(0, dash));
+  const std::string b_text = trim(std::string_view(s).substr(dash + 1));
+  Result<long long> a = parse_count(a_text, 100'000'000, path, line);
+  if (!a) return a.error();
+  Result<long long> b = parse_count(b_text, 100'000'000, path, line);
+  if (!b) return b.error();
+  if (a.value() < 1 || b.value() < a.value()) {
+    return Error{where(path, line) + "range '" + s + "' is empty or starts before frame 1"};
+  }
+  return convert_24fps_range(a.value(), b.value(), fps);
+}
+
+}  // namespace
+
+Result<std::map<std::string, std::vector<ActionRange>>> read_action_annotations(
+    const std::string& path, double fps) {
+  Result<std::vector<CsvRecord>> csv = read_csv(path);
+  if (!csv) return csv.error();
+  const std::vector<CsvRecord>& rows = csv.value();
+  if (rows.empty() || rows[0].fields.empty() || trim(rows[0].fields[0]) != "file") {
+    return Error{where(path, 1) + "expected a header starting with 'file'"};
+  }
+  // Action columns are headed "N - name".
+  std::vector<std::pair<std::size_t, std::string>> columns;
+  for (std::size_t c = 1; c < rows[0].fields.size(); ++c) {
+    const std::string h = trim(rows[0].fields[c]);
+    const std::size_t dash = h.find(" - ");
+    if (dash == std::string::npos || dash == 0 ||
+        !std::all_of(h.begin(), h.begin() + dash, [](char ch) { return std::isdigit(ch); })) {
+      continue;
+    }
+    columns.push_back({c, to_lower(trim(h.substr(dash + 3)))});
+  }
+  if (columns.empty()) return Error{where(path, 1) + "no action columns ('N - name')"};
+  std::map<std::string, std::vector<ActionRange>> out;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const CsvRecord& row = rows[r];
+    if (row.fields.size() != rows[0].fields.size()) {
+      return Error{where(path, row.line) + std::to_string(row.fields.size()) +
+                   " fields, the header " + std::to_string(rows[0].fields.size())};
+    }
+    const std::string take = trim(row.fields[0]);
+    if (take.empty()) return Error{where(path, row.line) + "no take name"};
+    std::vector<ActionRange>& ranges = out[take];
+    for (const auto& [c, action] : columns) {
+      std::string_view cell = row.fields[c];
+      if (trim(cell).empty()) continue;
+      std::size_t start = 0;
+      while (start <= cell.size()) {
+        std::size_t end = cell.find(',', start);
+        if (end == std::string_view::npos) end = cell.size();
+        Result<ActionRange> range =
+            parse_range(cell.substr(start, end - start), fps, path, row.line);
+        if (!range) return range.error();
+        range.value().action = action;
+        ranges.push_back(range.value());
+        start = end + 1;
+      }
+    }
+  }
+  return out;
+}
+
+std::string description_category(std::string_view long_label) {
+  std::string first = trim(long_label.substr(0, long_label.find(',')));
+  const std::size_t dash = first.find(" - ");
+  if (dash != std::string::npos) first = trim(std::string_view(first).substr(dash + 3));
+  return to_lower(first);
+}
+
+Result<std::map<std::string, std::string>> read_description_categories(const std::string& path) {
+  Result<std::vector<CsvRecord>> csv = read_csv(path);
+  if (!csv) return csv.error();
+  const std::vector<CsvRecord>& rows = csv.value();
+  if (rows.empty() || rows[0].fields.size() != 3 || trim(rows[0].fields[0]) != "motion_id") {
+    return Error{where(path, 1) + "expected the header 'motion_id,short_label,long_label'"};
+  }
+  std::map<std::string, std::string> out;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const CsvRecord& row = rows[r];
+    if (row.fields.size() != 3) {
+      return Error{where(path, row.line) + std::to_string(row.fields.size()) +
+                   " fields, expected 3"};
+    }
+    const std::string category = description_category(row.fields[2]);
+    if (trim(row.fields[0]).empty() || category.empty()) {
+      return Error{where(path, row.line) + "empty motion id or description"};
+    }
+    out[trim(row.fields[0])] = category;
+  }
+  return out;
+}
+
+std::vector<Window> choose_windows(const PoseSet& set, int count, int context) {
+  std::vector<Window> all;
+  for (std::size_t c = 0; c < set.clips.size(); ++c) {
+    const ClipRecord& clip = set.clips[c];
+    for (std::int64_t t = context; t + context < clip.frame_count; ++t) {
+      all.push_back({static_cast<int>(c), clip.first_frame + t, t, {}});
+    }
+  }
+  if (count <= 0 || static_cast<std::size_t>(count) >= all.size()) return all;
+  std::vector<Window> chosen;
+  const double m = static_cast<double>(all.size());
+  for (int i = 0; i < count; ++i) {
+    chosen.push_back(all[static_cast<std::size_t>((i + 0.5) * m / count)]);
+  }
+  return chosen;
+}
+
+void label_windows(const PoseSet& set,
+                   const std::map<std::string, std::vector<ActionRange>>& actions,
+                   const std::map<std::string, std::string>& descriptions,
+                   std::vector<Window>& windows) {
+  for (Window& w : windows) {
+    const std::string& take = set.clips[w.clip].name;
+    w.labels.clear();
+    if (auto it = actions.find(take); it != actions.end()) {
+      for (const ActionRange& r : it->second) {
+        if (w.local_centre >= r.first && w.local_centre <= r.last &&
+            std::find(w.labels.begin(), w.labels.end(), r.action) == w.labels.end()) {
+          w.labels.push_back(r.action);
+        }
+      }
+    }
+    if (w.labels.empty()) {
+      if (auto it = descriptions.find(take); it != descriptions.end())
+        w.labels.push_back(it->second);
+    }
+    std::sort(w.labels.begin(), w.labels.end());
+  }
+}
+
+namespace {
+
+std::vector<double> average_ranks(const std::vector<double>& x) {
+  std::vector<std::size_t> order(x.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  std::vector<double> rank(x.size());
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t j = i + 1;
+    while (j < order.size() && x[order[j]] == x[order[i]]) ++j;
+    const double r = 0.5 * static_cast<double>(i + j - 1) + 1.0;  // 1-based average
+    for (std::size_t k = i; k < j; ++k) rank[order[k]] = r;
+    i = j;
+  }
+  return rank;
+}
+
+}  // namespace
+
+double spearman(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size() || a.size() < 2) return std::nan("");
+  const std::vector<double> ra = average_ranks(a);
+  const std::vector<double> rb = average_ranks(b);
+  const double mean = 0.5 * static_cast<double>(a.size() + 1);
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sab += (ra[i] - mean) * (rb[i] - mean);
+    saa += (ra[i] - mean) * (ra[i] - mean);
+    sbb += (rb[i] - mean) * (rb[i] - mean);
+  }
+  if (saa == 0 || sbb == 0) return std::nan("");
+  return sab / std::sqrt(saa * sbb);
+}
+
+std::vector<double> upper_triangle(const std::vector<double>& matrix, int n) {
+  std::vector<double> out;
+  out.reserve(static_cast<std::size_t>(n) * (n - 1) / 2);
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) out.push_back(matrix[static_cast<std::size_t>(i) * n + j]);
+  }
+  return out;
+}
+
+std::vector<double> els_matrix(const std::vector<float>& codes, int code_dim,
+                               const std::vector<Window>& windows) {
+  const std::size_t n = windows.size();
+  std::vector<double> d(n * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* a = codes.data() + windows[i].centre * code_dim;
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const float* b = codes.data() + windows[j].centre * code_dim;
+      double s = 0;
+      for (int k = 0; k < code_dim; ++k) {
+        const double e = static_cast<double>(a[k]) - b[k];
+        s += e * e;
+      }
+      d[i * n + j] = d[j * n + i] = std::sqrt(s);
+    }
+  }
+  return d;
+}
+
+Result<std::vector<double>> dtw_matrix(const PoseSet& set, const std::vector<Window>& windows,
+                                       int context, int threads) {
+  std::vector<encoder::PoseWindow> w;
+  for (const Window& x : windows) {
+    w.push_back({set.poses.data() + (x.centre - context) * kPoseFloats, 2 * context + 1});
+  }
+  return encoder::dtw_distance_matrix(w, kPoseFloats, -1, threads);
+}
+
+namespace {
+
+bool share_label(const Window& a, const Window& b) {
+  for (const std::string& x : a.labels) {
+    if (std::find(b.labels.begin(), b.labels.end(), x) != b.labels.end()) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+RecallPrecision recall_precision(const std::vector<double>& distances,
+                                 const std::vector<Window>& windows, bool same_clip,
+                                 const std::vector<double>& levels) {
+  RecallPrecision out;
+  out.recall = levels;
+  out.precision.assign(levels.size(), 0.0);
+  const std::size_t n = windows.size();
+  std::vector<std::size_t> candidates;
+  std::vector<double> hit_precision;
+  double ap_sum = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    candidates.clear();
+    std::size_t relevant = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == q || (!same_clip && windows[j].clip == windows[q].clip)) continue;
+      candidates.push_back(j);
+      if (share_label(windows[q], windows[j])) ++relevant;
+    }
+    if (relevant == 0) continue;
+    const double* row = distances.data() + q * n;
+    std::sort(candidates.begin(), candidates.end(), [&](std::size_t a, std::size_t b) {
+      return row[a] < row[b] || (row[a] == row[b] && a < b);
+    });
+    hit_precision.clear();
+    for (std::size_t rank = 0; rank < candidates.size(); ++rank) {
+      if (share_label(windows[q], windows[candidates[rank]])) {
+        hit_precision.push_back(static_cast<double>(hit_precision.size() + 1) / (rank + 1));
+      }
+    }
+    // Interpolated: the best precision among hits h (1-based) with h / relevant >= level.
+    std::vector<double> best_from(hit_precision.size() + 1, 0.0);
+    for (std::size_t h = hit_precision.size(); h-- > 0;) {
+      best_from[h] = std::max(best_from[h + 1], hit_precision[h]);
+    }
+    for (std::size_t l = 0; l < levels.size(); ++l) {
+      const double need = levels[l] * static_cast<double>(relevant);
+      std::size_t h = static_cast<std::size_t>(std::ceil(need - 1e-9));  // hits needed
+      h = h == 0 ? 0 : h - 1;                                            // 0-based hit index
+      out.precision[l] += h < hit_precision.size() ? best_from[h] : 0.0;
+    }
+    ap_sum += std::accumulate(hit_precision.begin(), hit_precision.end(), 0.0) /
+              static_cast<double>(relevant);
+    ++out.queries;
+  }
+  if (out.queries > 0) {
+    for (double& p : out.precision) p /= out.queries;
+    out.mean_average_precision = ap_sum / out.queries;
+  }
+  return out;
+}
+
+Result<std::vector<float>> encode_window(const encoder::EncoderModel<float>& model,
+                                         const PoseSet& set, const Window& window, int context) {
+  const int frames = 2 * context + 1;
+  const int c = model.config.code_dim;
+  std::vector<float> codes(static_cast<std::size_t>(frames) * c);
+  encoder::ForwardTape<float> tape;
+  Status s =
+      encoder::encode_stretch(model, set.poses.data() + (window.centre - context) * kPoseFloats,
+                              frames, codes.data(), tape);
+  if (!s) return s.error();
+  return std::vector<float>(codes.begin() + static_cast<std::ptrdiff_t>(context) * c,
+                            codes.begin() + static_cast<std::ptrdiff_t>(context + 1) * c);
+}
+
+}  // namespace posetree::encoder_eval

@@ -1,0 +1,8 @@
+# The .ptree index file: sections, checksums, mapping, and its typed contents.
+add_library(posetree_format
+  src/index_contents.cpp
+  src/index_file.cpp
+)
+target_include_directories(posetree_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(posetree_format PUBLIC posetree_core)
+posetree_warnings(posetree_format)

@@ -1,0 +1,74 @@
+// What an index holds, as typed data: the builder fills IndexContents, readers get an IndexView.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "posetree/core/pose_set.h"
+#include "posetree/core/unrooted_tree.h"
+#include "posetree/format/index_file.h"
+
+namespace posetree {
+
+constexpr int kCodeDimension = 128;
+
+struct IndexContents {
+  std::string metadata_json;                // build parameters, tool version, build id, ...
+  std::vector<ClipRecord> clips;            // tile the frames in order
+  std::vector<float> poses;                 // N x 16 x 3
+  std::vector<std::int32_t> frame_cluster;  // N: index into exemplars of each frame's exemplar
+  std::vector<std::int64_t> exemplars;      // K sorted frame indices
+  UnrootedTree tree;                        // leaves 0..K-1 are the exemplars in order
+  std::vector<float> codes;                 // N x 128, or empty before the encoder stage
+  std::string encoder;                      // the encoder's model file bytes, or empty
+};
+
+// The sections of `contents` (the leaf edge-count matrix is derived from the tree here).
+Result<std::vector<IndexSection>> encode_contents(const IndexContents& contents);
+
+// One clip of the table, pointing into the mapped file.
+struct ClipView {
+  std::string_view name;
+  std::string_view source;
+  std::int64_t first_frame = 0;
+  std::int64_t frame_count = 0;
+  double fps = 0;
+};
+
+// Typed, validated views into a MappedIndex (which must outlive it): every count is checked
+// against the others (clips tile the poses, labels point at exemplars, the tree has K leaves).
+class IndexView {
+ public:
+  static Result<IndexView> from(const MappedIndex& index);
+
+  std::int64_t frame_count() const { return frames_; }
+  std::int64_t exemplar_count() const { return exemplar_count_; }
+  std::string_view metadata_json() const { return metadata_; }
+  const std::vector<ClipView>& clips() const { return clips_; }
+  const float* pose(std::int64_t frame) const { return poses_ + frame * kPoseFloats; }
+  std::int32_t cluster_of(std::int64_t frame) const;  // index into the exemplars
+  std::int64_t exemplar_frame(std::int32_t exemplar) const;
+  const UnrootedTree& tree() const { return tree_; }
+  // Edge count between the leaves of exemplars a and b.
+  std::uint16_t tree_distance(std::int32_t a, std::int32_t b) const;
+  bool has_codes() const { return codes_ != nullptr; }
+  const float* code(std::int64_t frame) const { return codes_ + frame * kCodeDimension; }
+  std::string_view encoder() const { return encoder_; }
+
+ private:
+  std::int64_t frames_ = 0;
+  std::int64_t exemplar_count_ = 0;
+  std::string_view metadata_;
+  std::vector<ClipView> clips_;
+  const float* poses_ = nullptr;
+  const unsigned char* frame_cluster_ = nullptr;
+  const unsigned char* exemplars_ = nullptr;
+  const unsigned char* distances_ = nullptr;
+  UnrootedTree tree_;
+  const float* codes_ = nullptr;
+  std::string_view encoder_;
+};
+
+}  // namespace posetree

@@ -1,0 +1,224 @@
+#include "posetree/format/index_contents.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace posetree {
+namespace {
+
+constexpr std::size_t kClipEntrySize = 48;
+
+template <class T>
+void append(std::string& out, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));  // the host is little-endian (static_assert in npy.cpp)
+  out.append(b, sizeof(T));
+}
+
+template <class T>
+T read(const unsigned char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+template <class T>
+std::string raw(const std::vector<T>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+std::string encode_clips(const std::vector<ClipRecord>& clips) {
+  std::string table, strings;
+  append<std::uint64_t>(table, clips.size());
+  for (const ClipRecord& c : clips) {
+    append<std::int64_t>(table, c.first_frame);
+    append<std::int64_t>(table, c.frame_count);
+    append<double>(table, c.fps);
+    append<std::uint32_t>(table, static_cast<std::uint32_t>(strings.size()));
+    append<std::uint32_t>(table, static_cast<std::uint32_t>(c.name.size()));
+    strings += c.name;
+    append<std::uint32_t>(table, static_cast<std::uint32_t>(strings.size()));
+    append<std::uint32_t>(table, static_cast<std::uint32_t>(c.source.size()));
+    strings += c.source;
+    append<std::uint64_t>(table, 0);
+  }
+  return table + strings;
+}
+
+std::uint32_t u32(SectionType t) {
+  return static_cast<std::uint32_t>(t);
+}
+
+}  // namespace
+
+Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
+  const auto n = static_cast<std::int64_t>(c.poses.size() / kPoseFloats);
+  const auto k = static_cast<std::int64_t>(c.exemplars.size());
+  if (static_cast<std::int64_t>(c.frame_cluster.size()) != n)
+    return Error{"index: frame_cluster size differs from the poses"};
+  if (c.tree.leaf_count != k) return Error{"index: the tree's leaves differ from the exemplars"};
+  // Leaf edge counts are stored as a K x K uint16 matrix: 512 MB at this bound.
+  if (k > 16384)
+    return Error{"index: more than 16384 exemplars; the tree-distance matrix would be too large"};
+  if (!c.codes.empty() && static_cast<std::int64_t>(c.codes.size()) != n * kCodeDimension) {
+    return Error{"index: codes size differs from the poses"};
+  }
+  std::string tree;
+  append<std::uint32_t>(tree, static_cast<std::uint32_t>(c.tree.leaf_count));
+  append<std::uint32_t>(tree, static_cast<std::uint32_t>(c.tree.node_count));
+  append<std::uint32_t>(tree, static_cast<std::uint32_t>(c.tree.edges.size()));
+  append<std::uint32_t>(tree, 0);
+  for (const auto& [u, v] : c.tree.edges) {
+    append<std::uint32_t>(tree, static_cast<std::uint32_t>(u));
+    append<std::uint32_t>(tree, static_cast<std::uint32_t>(v));
+  }
+  const std::vector<int> d = c.tree.leaf_distances();
+  std::vector<std::uint16_t> distances(d.begin(), d.end());
+  std::vector<IndexSection> sections = {{u32(SectionType::kMetadata), c.metadata_json},
+                                        {u32(SectionType::kClips), encode_clips(c.clips)},
+                                        {u32(SectionType::kPoses), raw(c.poses)},
+                                        {u32(SectionType::kFrameCluster), raw(c.frame_cluster)},
+                                        {u32(SectionType::kExemplars), raw(c.exemplars)},
+                                        {u32(SectionType::kTree), tree},
+                                        {u32(SectionType::kTreeDistances), raw(distances)}};
+  if (!c.codes.empty()) sections.push_back({u32(SectionType::kCodes), raw(c.codes)});
+  if (!c.encoder.empty()) sections.push_back({u32(SectionType::kEncoder), c.encoder});
+  return sections;
+}
+
+std::int32_t IndexView::cluster_of(std::int64_t frame) const {
+  return read<std::int32_t>(frame_cluster_ + 4 * frame);
+}
+
+std::int64_t IndexView::exemplar_frame(std::int32_t exemplar) const {
+  return read<std::int64_t>(exemplars_ + 8 * static_cast<std::int64_t>(exemplar));
+}
+
+std::uint16_t IndexView::tree_distance(std::int32_t a, std::int32_t b) const {
+  return read<std::uint16_t>(distances_ + 2 * (static_cast<std::int64_t>(a) * exemplar_count_ + b));
+}
+
+Result<IndexView> IndexView::from(const MappedIndex& index) {
+  const auto fail = [](SectionType t, const std::string& what) {
+    return Error{
+        "corrupt section " + std::string(section_name(static_cast<std::uint32_t>(t))) + ": " + what,
+        kIndexCorrupt};
+  };
+  for (SectionType t : {SectionType::kMetadata, SectionType::kClips, SectionType::kPoses,
+                        SectionType::kFrameCluster, SectionType::kExemplars, SectionType::kTree,
+                        SectionType::kTreeDistances}) {
+    if (!index.has(t)) return fail(t, "missing");
+  }
+  IndexView v;
+  v.metadata_ = index.section(SectionType::kMetadata);
+  const std::string_view poses = index.section(SectionType::kPoses);
+  if (poses.size() % (kPoseFloats * sizeof(float)) != 0)
+    return fail(SectionType::kPoses, "size is not N x 16 x 3 floats");
+  v.frames_ = static_cast<std::int64_t>(poses.size() / (kPoseFloats * sizeof(float)));
+  v.poses_ = reinterpret_cast<const float*>(poses.data());
+  for (std::int64_t i = 0; i < v.frames_ * kPoseFloats; ++i) {
+    if (!std::isfinite(v.poses_[i])) return fail(SectionType::kPoses, "NaN or infinite value");
+  }
+
+  const std::string_view clips = index.section(SectionType::kClips);
+  const auto* cp = reinterpret_cast<const unsigned char*>(clips.data());
+  if (clips.size() < 8) return fail(SectionType::kClips, "too short");
+  const auto count = read<std::uint64_t>(cp);
+  if (count == 0 || count > (clips.size() - 8) / kClipEntrySize)
+    return fail(SectionType::kClips, "bad clip count");
+  const std::size_t strings_at = 8 + count * kClipEntrySize;
+  const std::size_t strings_size = clips.size() - strings_at;
+  std::int64_t next = 0;
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const unsigned char* e = cp + 8 + i * kClipEntrySize;
+    ClipView c;
+    c.first_frame = read<std::int64_t>(e);
+    c.frame_count = read<std::int64_t>(e + 8);
+    c.fps = read<double>(e + 16);
+    const auto name_at = read<std::uint32_t>(e + 24), name_len = read<std::uint32_t>(e + 28);
+    const auto src_at = read<std::uint32_t>(e + 32), src_len = read<std::uint32_t>(e + 36);
+    if (static_cast<std::uint64_t>(name_at) + name_len > strings_size ||
+        static_cast<std::uint64_t>(src_at) + src_len > strings_size) {
+      return fail(SectionType::kClips, "clip " + std::to_string(i) + " names bytes past the end");
+    }
+    if (c.first_frame != next || c.frame_count <= 0 || c.frame_count > v.frames_ - next) {
+      return fail(SectionType::kClips,
+                  "clip " + std::to_string(i) + " does not continue the frames");
+    }
+    if (!(c.fps > 0 && c.fps < 1e4))
+      return fail(SectionType::kClips, "clip " + std::to_string(i) + " has a bad fps");
+    c.name = clips.substr(strings_at + name_at, name_len);
+    c.source = clips.substr(strings_at + src_at, src_len);
+    next += c.frame_count;
+    v.clips_.push_back(c);
+  }
+  if (next != v.frames_)
+    return fail(SectionType::kClips, "clips cover " + std::to_string(next) + " of the frames");
+
+  const std::string_view ex = index.section(SectionType::kExemplars);
+  if (ex.size() % 8 != 0 || ex.size() < 16) return fail(SectionType::kExemplars, "size");
+  v.exemplar_count_ = static_cast<std::int64_t>(ex.size() / 8);
+  v.exemplars_ = reinterpret_cast<const unsigned char*>(ex.data());
+  for (std::int64_t k = 0; k < v.exemplar_count_; ++k) {
+    const std::int64_t f = read<std::int64_t>(v.exemplars_ + 8 * k);
+    if (f < 0 || f >= v.frames_ || (k > 0 && f <= read<std::int64_t>(v.exemplars_ + 8 * (k - 1)))) {
+      return fail(SectionType::kExemplars, "entry " + std::to_string(k) + " is not a sorted frame");
+    }
+  }
+  const std::string_view fc = index.section(SectionType::kFrameCluster);
+  if (static_cast<std::int64_t>(fc.size()) != 4 * v.frames_)
+    return fail(SectionType::kFrameCluster, "size");
+  v.frame_cluster_ = reinterpret_cast<const unsigned char*>(fc.data());
+  for (std::int64_t f = 0; f < v.frames_; ++f) {
+    const std::int32_t c = v.cluster_of(f);
+    if (c < 0 || c >= v.exemplar_count_)
+      return fail(SectionType::kFrameCluster, "frame " + std::to_string(f));
+  }
+  for (std::int32_t k = 0; k < v.exemplar_count_; ++k) {
+    if (v.cluster_of(v.exemplar_frame(k)) != k)
+      return fail(SectionType::kFrameCluster, "an exemplar outside its own cluster");
+  }
+
+  const std::string_view tree = index.section(SectionType::kTree);
+  const auto* tp = reinterpret_cast<const unsigned char*>(tree.data());
+  if (tree.size() < 16) return fail(SectionType::kTree, "too short");
+  v.tree_.leaf_count = static_cast<int>(read<std::uint32_t>(tp));
+  v.tree_.node_count = static_cast<int>(read<std::uint32_t>(tp + 4));
+  const auto edges = read<std::uint32_t>(tp + 8);
+  if (v.tree_.leaf_count != v.exemplar_count_ || v.tree_.node_count < 0 ||
+      v.tree_.node_count > 2 * v.tree_.leaf_count || edges != (tree.size() - 16) / 8 ||
+      (tree.size() - 16) % 8) {
+    return fail(SectionType::kTree, "counts disagree with the exemplars or the size");
+  }
+  for (std::uint32_t e = 0; e < edges; ++e) {
+    v.tree_.edges.push_back({static_cast<int>(read<std::uint32_t>(tp + 16 + 8 * e)),
+                             static_cast<int>(read<std::uint32_t>(tp + 20 + 8 * e))});
+  }
+  if (Status s = validate_tree(v.tree_); !s) return fail(SectionType::kTree, s.error().message);
+  const std::string_view dist = index.section(SectionType::kTreeDistances);
+  if (static_cast<std::int64_t>(dist.size()) != 2 * v.exemplar_count_ * v.exemplar_count_) {
+    return fail(SectionType::kTreeDistances, "size is not K x K");
+  }
+  v.distances_ = reinterpret_cast<const unsigned char*>(dist.data());
+  for (std::int32_t a = 0; a < v.exemplar_count_; ++a) {
+    if (v.tree_distance(a, a) != 0) return fail(SectionType::kTreeDistances, "non-zero diagonal");
+    for (std::int32_t b = a + 1; b < v.exemplar_count_; ++b) {
+      const std::uint16_t d = v.tree_distance(a, b);
+      if (d < 2 || d != v.tree_distance(b, a))
+        return fail(SectionType::kTreeDistances, "not a leaf distance matrix");
+    }
+  }
+  if (index.has(SectionType::kCodes)) {
+    const std::string_view codes = index.section(SectionType::kCodes);
+    if (static_cast<std::int64_t>(codes.size()) != v.frames_ * kCodeDimension * 4)
+      return fail(SectionType::kCodes, "size is not N x 128 floats");
+    v.codes_ = reinterpret_cast<const float*>(codes.data());
+    for (std::int64_t i = 0; i < v.frames_ * kCodeDimension; ++i) {
+      if (!std::isfinite(v.codes_[i])) return fail(SectionType::kCodes, "NaN or infinite value");
+    }
+  }
+  v.encoder_ = index.section(SectionType::kEncoder);
+  return v;
+}
+
+}  // namespace posetree

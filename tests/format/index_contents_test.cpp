@@ -1,0 +1,109 @@
+#include <catch2/catch.hpp>
+
+#include <cstring>
+
+#include "posetree/abstraction/affinity_propagation.h"
+#include "posetree/format/index_contents.h"
+#include "posetree/import/motion_importer.h"
+#include "posetree/tree/quartet_maxcut.h"
+#include "test_support.h"
+
+using namespace posetree;
+using Catch::Matchers::Contains;
+
+namespace {
+
+// A real small index: one bundled clip, its AP exemplars, their wQMC tree, made-up codes.
+IndexContents small_contents() {
+  Result<ImportReport> report =
+      import_motions({test::source_path("data/cmu/bvh-daz/09_01.bvh")}, ImportOptions{});
+  REQUIRE(report.ok());
+  IndexContents c;
+  c.metadata_json = R"({"tool": "posetree test"})";
+  c.clips = report.value().poses.clips;
+  c.poses = report.value().poses.poses;
+  const auto n = static_cast<std::int64_t>(c.poses.size() / kPoseFloats);
+  Result<ApResult> ap = abstract_poses(c.poses.data(), n, ApOptions{});
+  REQUIRE(ap.ok());
+  c.exemplars = ap.value().exemplars;
+  for (std::int64_t label : ap.value().labels) {
+    c.frame_cluster.push_back(static_cast<std::int32_t>(
+        std::lower_bound(c.exemplars.begin(), c.exemplars.end(), label) - c.exemplars.begin()));
+  }
+  std::vector<const float*> ex;
+  for (std::int64_t f : c.exemplars) ex.push_back(&c.poses[f * kPoseFloats]);
+  c.tree = quartet_maxcut_tree(static_cast<int>(ex.size()),
+                               pose_quartets(ex, QuartetOptions{}, nullptr), MaxCutOptions{});
+  for (std::int64_t i = 0; i < n * kCodeDimension; ++i)
+    c.codes.push_back(static_cast<float>(i % 97) / 97.0f);
+  c.encoder = "model bytes";
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("index contents survive the file and are checked on the way in", "[index]") {
+  const IndexContents c = small_contents();
+  REQUIRE(c.exemplars.size() >= 2);
+  Result<std::vector<IndexSection>> sections = encode_contents(c);
+  REQUIRE(sections.ok());
+  const std::string path = test::write_temp_file("small.ptree", "");
+  REQUIRE(write_index_file(path, sections.value()).ok());
+  Result<MappedIndex> mapped = MappedIndex::open(path, true);
+  REQUIRE(mapped.ok());
+  Result<IndexView> view = IndexView::from(mapped.value());
+  REQUIRE(view.ok());
+  const IndexView& v = view.value();
+  CHECK(v.frame_count() == 38);
+  CHECK(v.metadata_json() == c.metadata_json);
+  REQUIRE(v.clips().size() == 1);
+  CHECK(v.clips()[0].name == "09_01");
+  CHECK(v.clips()[0].frame_count == 38);
+  CHECK(v.clips()[0].fps == 30);
+  CHECK_THAT(std::string(v.clips()[0].source), Contains("09_01.bvh"));
+  CHECK(std::memcmp(v.pose(0), c.poses.data(), c.poses.size() * sizeof(float)) == 0);
+  CHECK(v.exemplar_count() == static_cast<std::int64_t>(c.exemplars.size()));
+  for (std::int64_t f = 0; f < v.frame_count(); ++f) CHECK(v.cluster_of(f) == c.frame_cluster[f]);
+  const std::vector<int> d = c.tree.leaf_distances();
+  for (int a = 0; a < v.exemplar_count(); ++a) {
+    CHECK(v.exemplar_frame(a) == c.exemplars[a]);
+    for (int b = 0; b < v.exemplar_count(); ++b)
+      CHECK(v.tree_distance(a, b) == d[a * v.exemplar_count() + b]);
+  }
+  CHECK(v.tree().edges == c.tree.edges);
+  REQUIRE(v.has_codes());
+  CHECK(v.code(37)[5] == c.codes[37 * kCodeDimension + 5]);
+  CHECK(v.encoder() == "model bytes");
+}
+
+TEST_CASE("index contents that disagree are refused, naming the section", "[index]") {
+  const IndexContents good = small_contents();
+  const auto refused = [](const IndexContents& c) {
+    Result<std::vector<IndexSection>> sections = encode_contents(c);
+    REQUIRE(sections.ok());
+    Result<std::string> bytes = encode_index(sections.value());
+    REQUIRE(bytes.ok());
+    Result<MappedIndex> m =
+        MappedIndex::view(bytes.value().data(), bytes.value().size(), "x.ptree", true);
+    REQUIRE(m.ok());  // checksums are fine: the contents themselves are wrong
+    Result<IndexView> v = IndexView::from(m.value());
+    REQUIRE_FALSE(v.ok());
+    CHECK(v.error().code == kIndexCorrupt);
+    return v.error().message;
+  };
+  IndexContents c = good;
+  c.frame_cluster[3] = static_cast<std::int32_t>(c.exemplars.size());
+  CHECK_THAT(refused(c), Contains("corrupt section frame_cluster: frame 3"));
+  c = good;
+  c.clips[0].frame_count -= 1;
+  CHECK_THAT(refused(c), Contains("corrupt section clips"));
+  c = good;
+  c.poses[7] = std::nanf("");
+  CHECK_THAT(refused(c), Contains("corrupt section poses: NaN"));
+  c = good;
+  std::swap(c.exemplars.front(), c.exemplars.back());
+  CHECK_THAT(refused(c), Contains("corrupt section exemplars"));
+  c = good;
+  c.codes.resize(c.codes.size() - kCodeDimension);
+  CHECK_THAT(encode_contents(c).error().message, Contains("codes size"));
+}
