@@ -49,7 +49,7 @@ add_custom_target(sample
   COMMAND $<TARGET_FILE:posetree-build> index ${CMAKE_CURRENT_SOURCE_DIR}/data
           --out ${CMAKE_BINARY_DIR}/sample/sample.ptree --preset quick
   COMMAND $<TARGET_FILE:posetree-build> inspect ${CMAKE_BINARY_DIR}/sample/sample.ptree
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/sample_queries.sh $<TARGET_FILE:posetreed>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli/sample_queries.sh $<TARGET_FILE:posetreed>
           $<TARGET_FILE:posetree> ${CMAKE_BINARY_DIR}/sample/sample.ptree
           ${CMAKE_CURRENT_SOURCE_DIR}/data
   DEPENDS posetree-build posetreed posetree

@@ -1,15 +1,16 @@
-# Command-line tools over the index library.
+# The programs, a folder each, every one a thin shell over library calls; all land in build/tools/.
+# build/: posetree-build (one file per command); eval/: posetree-eval; cli/: posetree, over the
+# daemon's client library (one file per command family); bench/: benchmarks and posetree-bench.
 add_executable(posetree-build
-  posetree_build.cpp
-  abstract_command.cpp
-  encode_command.cpp
-  import_command.cpp
-  index_command.cpp
-  inspect_command.cpp
-  
-  render_tree_command.cpp
-  train_command.cpp
-  tree_command.cpp
+  build/posetree_build.cpp
+  build/abstract_command.cpp
+  build/encode_command.cpp
+  build/import_command.cpp
+  build/index_command.cpp
+  build/inspect_command.cpp
+  build/render_tree_command.cpp
+  build/train_command.cpp
+  build/tree_command.cpp
 )
 target_link_libraries(posetree-build PRIVATE posetree_build posetree_abstraction posetree_tree
                       posetree_format posetree_eval CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -17,53 +18,54 @@ target_link_libraries(posetree-build PRIVATE posetree_encoder_train)
 posetree_warnings(posetree-build)
 
 if(POSETREE_BUILD_BENCHMARKS)
-  add_executable(bench-import bench_import.cpp )
+  add_executable(bench-import bench/bench_import.cpp)
   target_link_libraries(bench-import PRIVATE posetree_import)
   posetree_warnings(bench-import)
-  add_executable(bench-tree bench_tree.cpp )
+  add_executable(bench-tree bench/bench_tree.cpp)
   target_link_libraries(bench-tree PRIVATE posetree_tree)
   posetree_warnings(bench-tree)
-  add_executable(bench-encoder bench_encoder.cpp )
+  add_executable(bench-encoder bench/bench_encoder.cpp)
   target_link_libraries(bench-encoder PRIVATE posetree_encoder_train)
   posetree_warnings(bench-encoder)
   # posetree-build index per stage on the sample and the shared data; time to map and check.
-  add_executable(bench-index bench_index.cpp )
+  add_executable(bench-index bench/bench_index.cpp)
   target_link_libraries(bench-index PRIVATE posetree_format nlohmann_json::nlohmann_json)
   posetree_warnings(bench-index)
   # The daemon's handlers without sockets: where a request's time goes, transport aside.
-  add_executable(bench-handlers bench_handlers.cpp)
+  add_executable(bench-handlers bench/bench_handlers.cpp)
   target_link_libraries(bench-handlers PRIVATE posetree_service CLI11::CLI11)
   posetree_warnings(bench-handlers)
   # A bare ZeroMQ echo: the round-trip floor under posetreed's latency on this machine.
-  add_executable(bench-transport bench_transport.cpp)
+  add_executable(bench-transport bench/bench_transport.cpp)
   target_link_libraries(bench-transport PRIVATE cppzmq CLI11::CLI11 Threads::Threads)
   posetree_warnings(bench-transport)
   # Dense and sparse AP beside scikit-learn (bench_ap_sklearn.py) on the same poses.
-  add_executable(bench-ap bench_ap.cpp )
+  add_executable(bench-ap bench/bench_ap.cpp)
   target_link_libraries(bench-ap PRIVATE posetree_abstraction posetree_eval CLI11::CLI11
                       nlohmann_json::nlohmann_json)
   target_compile_definitions(bench-ap PRIVATE POSETREE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   posetree_warnings(bench-ap)
   # Dense AP's noise stage alone: sequential LegacyNormal against the pipelined draws.
-  add_executable(bench-noise bench_noise.cpp )
+  add_executable(bench-noise bench/bench_noise.cpp)
   target_link_libraries(bench-noise PRIVATE posetree_abstraction_internals)
   posetree_warnings(bench-noise)
 endif()
 
-add_executable(posetree-eval posetree_eval.cpp eval_abstraction_command.cpp eval_tree_command.cpp
-  eval_encoder_command.cpp )
+add_executable(posetree-eval eval/posetree_eval.cpp eval/eval_abstraction_command.cpp
+  eval/eval_tree_command.cpp eval/eval_encoder_command.cpp)
 target_link_libraries(posetree-eval PRIVATE posetree_import posetree_abstraction posetree_tree
                       posetree_eval posetree_encoder_train CLI11::CLI11 nlohmann_json::nlohmann_json)
 posetree_warnings(posetree-eval)
 
 # posetree: the command line over the daemon's client library.
-add_executable(posetree posetree_cli.cpp)
+add_executable(posetree cli/posetree_cli.cpp cli/cli_common.cpp cli/browse_commands.cpp
+  cli/search_commands.cpp cli/frame_commands.cpp)
 target_link_libraries(posetree PRIVATE posetree_client posetree_import CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 posetree_warnings(posetree)
 
 # posetree-bench: a load generator against a running posetreed (not a test).
-add_executable(posetree-bench posetree_bench.cpp)
+add_executable(posetree-bench bench/posetree_bench.cpp)
 target_link_libraries(posetree-bench PRIVATE posetree_client CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
 posetree_warnings(posetree-bench)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Starts posetreed on INDEX and runs posetree-bench for every request type with 1, 8 and 64
 # clients, SECONDS each; prints one line per run (add --json to get JSON lines).
-# usage: tools/bench_daemon.sh BUILD_DIR INDEX [SECONDS] [TYPES...]
+# usage: tools/bench/bench_daemon.sh BUILD_DIR INDEX [SECONDS] [TYPES...]
 # env: POSETREED_THREADS (default 2), POSETREED (another daemon binary, e.g. an older build),
 #      POSETREED_BIND (default tcp://127.0.0.1:*; e.g. ipc:///tmp/posetree.sock),
 #      BENCH_CLIENTS (default "1 8 64"), BENCH_JSON (set: JSON lines)

@@ -53,7 +53,7 @@ struct Args {
   int convergence_iter = 15;
   int threads = 2;
   std::string python = "/usr/bin/python3";
-  std::string script = POSETREE_SOURCE_DIR "/tools/bench_ap_sklearn.py";
+  std::string script = POSETREE_SOURCE_DIR "/tools/bench/bench_ap_sklearn.py";
   std::string work;
   std::string json_out;
 };

@@ -1,0 +1,200 @@
+// posetree info, tree, center, region and stats: what the index holds and how the daemon fares.
+#include <cstdio>
+
+#include "cli_common.h"
+
+namespace posetree::cli {
+namespace {
+
+int run_info(Client& client, const Common& common) {
+  const Reply reply = client.info();
+  if (!reply.ok()) return report_failure(reply);
+  const auto* info = reply.body<pr::InfoResponse>();
+  json clips = json::array();
+  if (info->clips()) {
+    for (const pr::ClipInfo* c : *info->clips())
+      clips.push_back({{"name", c->name() ? c->name()->str() : ""},
+                       {"source", c->source() ? c->source()->str() : ""},
+                       {"first_frame", c->first_frame()},
+                       {"frames", c->frame_count()}});
+  }
+  if (common.json) {
+    print({{"protocol_version", info->protocol_version()},
+           {"build_id", info->build_id() ? info->build_id()->str() : ""},
+           {"frames", info->frame_count()},
+           {"exemplars", info->exemplar_count()},
+           {"fps", info->fps()},
+           {"has_codes", info->has_codes()},
+           {"window_frames", info->window_frames()},
+           {"clips", clips},
+           {"limits", json::parse(info->limits_json() ? info->limits_json()->str() : "{}")},
+           {"metadata", json::parse(info->metadata_json() ? info->metadata_json()->str() : "{}",
+                                    nullptr, false)}});
+    return 0;
+  }
+  std::printf("build %s: %llu frames at %g fps, %u exemplars, %zu clips, codes %s, window %u\n",
+              info->build_id() ? info->build_id()->c_str() : "?",
+              static_cast<unsigned long long>(info->frame_count()), info->fps(),
+              info->exemplar_count(), clips.size(), info->has_codes() ? "yes" : "no",
+              info->window_frames());
+  for (std::size_t i = 0; i < clips.size(); ++i)
+    std::printf("  %3zu  %-12s %6llu frames  %s\n", i, clips[i]["name"].get<std::string>().c_str(),
+                static_cast<unsigned long long>(clips[i]["frames"].get<std::uint64_t>()),
+                clips[i]["source"].get<std::string>().c_str());
+  return 0;
+}
+
+int run_tree(Client& client, const Common& common) {
+  ClipTable clips;
+  int code = 0;
+  if (!load_clips(client, clips, code)) return code;
+  const Reply reply = client.tree();
+  if (!reply.ok()) return report_failure(reply);
+  const auto* tree = reply.body<pr::TreeResponse>();
+  if (common.json) {
+    json edges = json::array(), leaves = json::array(), layout = json::array();
+    for (const pr::Edge* e : *tree->edges()) edges.push_back({e->a(), e->b()});
+    for (const pr::FrameRef* f : *tree->leaf_exemplars())
+      leaves.push_back({{"clip", clips.name(f->clip())}, {"frame", f->frame()}});
+    for (const pr::Point* p : *tree->layout()) layout.push_back({p->x(), p->y()});
+    print({{"leaves", tree->leaf_count()},
+           {"nodes", tree->node_count()},
+           {"root", tree->root()},
+           {"edges", edges},
+           {"leaf_exemplars", leaves},
+           {"layout", layout}});
+    return 0;
+  }
+  std::printf(
+      "unrooted tree: %u leaves (exemplars), %u nodes, %u edges; regions hang from node %d\n",
+      tree->leaf_count(), tree->node_count(), tree->edges()->size(), tree->root());
+  const std::uint32_t shown = std::min<std::uint32_t>(tree->leaf_count(), 10);
+  for (std::uint32_t i = 0; i < shown; ++i) {
+    const pr::FrameRef* f = tree->leaf_exemplars()->Get(i);
+    const pr::Point* p = tree->layout()->Get(i);
+    std::printf("  leaf %3u  %s:%u  at (%.2f, %.2f)\n", i, clips.name(f->clip()).c_str(),
+                f->frame(), p->x(), p->y());
+  }
+  if (shown < tree->leaf_count()) std::printf("  ... (--json lists all)\n");
+  return 0;
+}
+
+int run_center(Client& client, const Common& common, int exemplar) {
+  const Reply reply = client.center(exemplar);
+  if (!reply.ok()) return report_failure(reply);
+  const auto* view = reply.body<pr::CenterViewResponse>();
+  std::vector<int> ring(view->max_edge_count() + 1u, 0);
+  for (const std::uint16_t d : *view->edge_counts()) ++ring[d];
+  if (common.json) {
+    print({{"exemplar", view->exemplar()},
+           {"edge_counts",
+            std::vector<std::uint16_t>(view->edge_counts()->begin(), view->edge_counts()->end())},
+           {"ring_sizes", ring}});
+    return 0;
+  }
+  std::printf("center view of exemplar %d: exemplars per ring, as edges:count\n", view->exemplar());
+  int shown = 0;
+  for (std::size_t d = 1; d < ring.size(); ++d) {
+    if (ring[d] == 0) continue;
+    std::printf("%s%zu:%d", shown % 12 == 0 ? (shown ? "\n  " : "  ") : "  ", d, ring[d]);
+    ++shown;
+  }
+  std::printf("\n");
+  return 0;
+}
+
+void print_segments(const pr::RegionResponse* region, const ClipTable& clips, bool as_json) {
+  if (as_json) {
+    json segments = json::array();
+    for (const pr::Segment* s : *region->segments())
+      segments.push_back({{"clip", clips.name(s->clip())},
+                          {"start", s->start()},
+                          {"end", s->end()},
+                          {"centre", s->centre()}});
+    print(
+        {{"exemplars", std::vector<int>(region->exemplars()->begin(), region->exemplars()->end())},
+         {"total_segments", region->total_segments()},
+         {"total_frames", region->total_frames()},
+         {"segments", segments}});
+    return;
+  }
+  std::printf("%u exemplars, %u segments, %llu frames\n", region->exemplars()->size(),
+              region->total_segments(), static_cast<unsigned long long>(region->total_frames()));
+  for (const pr::Segment* s : *region->segments())
+    std::printf("  %-12s frames %5u..%-5u (centre %u)\n", clips.name(s->clip()).c_str(), s->start(),
+                s->end(), s->centre());
+}
+
+int run_region(Client& client, const Common& common, const std::vector<int>& nodes,
+               unsigned min_length, unsigned limit) {
+  ClipTable clips;
+  int code = 0;
+  if (!load_clips(client, clips, code)) return code;
+  const Reply reply = client.region(nodes, min_length, limit);
+  if (!reply.ok()) return report_failure(reply);
+  print_segments(reply.body<pr::RegionResponse>(), clips, common.json);
+  return 0;
+}
+
+int run_stats(Client& client, const Common& common) {
+  const Reply reply = client.stats();
+  if (!reply.ok()) return report_failure(reply);
+  const auto* s = reply.body<pr::StatsResponse>();
+  json rows = json::array();
+  for (const pr::RequestStats* r : *s->requests())
+    rows.push_back({{"type", r->type()->str()},
+                    {"served", r->served()},
+                    {"errors", r->errors()},
+                    {"p50_us", r->p50_us()},
+                    {"p99_us", r->p99_us()},
+                    {"p999_us", r->p999_us()}});
+  if (common.json) {
+    print({{"uptime_s", s->uptime_s()},
+           {"reloads", s->reloads()},
+           {"rss_kib", s->rss_kib()},
+           {"peak_rss_kib", s->peak_rss_kib()},
+           {"requests", rows}});
+    return 0;
+  }
+  std::printf(
+      "up %.1f s, %llu reloads, memory %.1f MiB (peak %.1f MiB)\n  %-10s %8s %7s %9s %9s %9s\n",
+      s->uptime_s(), static_cast<unsigned long long>(s->reloads()), s->rss_kib() / 1024.0,
+      s->peak_rss_kib() / 1024.0, "type", "served", "errors", "p50 us", "p99 us", "p99.9 us");
+  for (const json& r : rows)
+    std::printf("  %-10s %8llu %7llu %9.1f %9.1f %9.1f\n", r["type"].get<std::string>().c_str(),
+                r["served"].get<unsigned long long>(), r["errors"].get<unsigned long long>(),
+                r["p50_us"].get<double>(), r["p99_us"].get<double>(), r["p999_us"].get<double>());
+  return 0;
+}
+
+}  // namespace
+
+void add_browse_commands(CLI::App& app, const Common& common, int& exit_code) {
+  app.add_subcommand("info", "Index metadata, counts and clips")->callback([&] {
+    exit_code = run_info(*connect(common), common);
+  });
+  app.add_subcommand("tree", "The unrooted tree: nodes, edges, leaf exemplars, layout")
+      ->callback([&] { exit_code = run_tree(*connect(common), common); });
+
+  auto* center = app.add_subcommand("center", "Edge counts from one exemplar (the center view)");
+  static int exemplar = 0;
+  center->add_option("exemplar", exemplar, "Exemplar (leaf) index")->required();
+  center->callback([&] { exit_code = run_center(*connect(common), common, exemplar); });
+
+  auto* region = app.add_subcommand("region", "Segments whose exemplars lie below tree nodes");
+  static std::vector<int> region_nodes;
+  static unsigned min_length = 1, limit = 10000;
+  region->add_option("nodes", region_nodes, "Tree nodes (leaves or inner nodes)")->required();
+  region->add_option("--min-length", min_length, "Shortest segment, in frames");
+  region->add_option("--limit", limit, "Most segments listed");
+  region->callback(
+      [&] { exit_code = run_region(*connect(common), common, region_nodes, min_length, limit); });
+}
+
+void add_stats_command(CLI::App& app, const Common& common, int& exit_code) {
+  app.add_subcommand("stats", "Requests served, errors, latency percentiles")->callback([&] {
+    exit_code = run_stats(*connect(common), common);
+  });
+}
+
+}  // namespace posetree::cli

@@ -1,0 +1,63 @@
+#include "cli_common.h"
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace posetree::cli {
+
+std::unique_ptr<Client> connect(const Common& common) {
+  return std::make_unique<Client>(common.endpoint, common.timeout_ms);
+}
+
+int report_failure(const Reply& reply) {
+  std::fprintf(stderr, "posetree: %s\n", reply.error().c_str());
+  return reply.response() ? 1 : 2;  // 2: no reply at all
+}
+
+void print(const json& j) {
+  std::printf("%s\n", j.dump(2).c_str());
+}
+
+bool load_clips(Client& client, ClipTable& table, int& exit_code) {
+  const Reply reply = client.info();
+  if (!reply.ok()) {
+    exit_code = report_failure(reply);
+    return false;
+  }
+  const auto* info = reply.body<pr::InfoResponse>();
+  if (info->clips()) {
+    for (const pr::ClipInfo* c : *info->clips()) {
+      table.names.push_back(c->name() ? c->name()->str() : "");
+      table.frames.push_back(c->frame_count());
+    }
+  }
+  table.window = static_cast<int>(info->window_frames());
+  return true;
+}
+
+bool parse_frame_ref(const std::string& text, const ClipTable& clips, pr::FrameRef& out) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos) return false;
+  const long clip = clips.find(text.substr(0, colon));
+  char* end = nullptr;
+  const long frame = std::strtol(text.c_str() + colon + 1, &end, 10);
+  if (clip < 0 || *end != '\0' || frame < 0) return false;
+  out = pr::FrameRef(static_cast<std::uint32_t>(clip), static_cast<std::uint32_t>(frame));
+  return true;
+}
+
+bool parse_frame_refs(const std::vector<std::string>& texts, const ClipTable& clips,
+                      std::vector<pr::FrameRef>& out) {
+  for (const std::string& t : texts) {
+    pr::FrameRef ref;
+    if (!parse_frame_ref(t, clips, ref)) {
+      std::fprintf(stderr, "posetree: '%s' is not CLIP:FRAME with a clip of this index\n",
+                   t.c_str());
+      return false;
+    }
+    out.push_back(ref);
+  }
+  return true;
+}
+
+}  // namespace posetree::cli

@@ -1,0 +1,70 @@
+// What every posetree command shares: the connection flags, error reporting, JSON printing, and
+// clip names and CLIP:FRAME references resolved through Info.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "posetree/client/client.h"
+
+namespace posetree::cli {
+
+namespace pr = posetree::protocol;
+using nlohmann::json;
+using posetree::client::Client;
+using posetree::client::Reply;
+
+struct Common {
+  std::string endpoint = pr::kDefaultEndpoint;
+  int timeout_ms = 10000;
+  bool json = false;
+};
+
+// A client for the daemon that `common` names.
+std::unique_ptr<Client> connect(const Common& common);
+
+// Prints the reply's error; the exit code: 1 for an error reply, 2 for no reply at all.
+int report_failure(const Reply& reply);
+
+void print(const json& j);
+
+// Clip names by index, from Info.
+struct ClipTable {
+  std::vector<std::string> names;
+  std::vector<std::uint32_t> frames;
+  int window = 61;
+  std::string name(std::uint32_t clip) const {
+    return clip < names.size() ? names[clip] : "#" + std::to_string(clip);
+  }
+  // A clip named by its name or its index; -1 when there is none.
+  long find(const std::string& text) const {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == text) return static_cast<long>(i);
+    char* end = nullptr;
+    const long n = std::strtol(text.c_str(), &end, 10);
+    if (!text.empty() && *end == '\0' && n >= 0 && n < static_cast<long>(names.size())) return n;
+    return -1;
+  }
+};
+
+// Fills `table` from the daemon's Info; on failure sets exit_code and returns false.
+bool load_clips(Client& client, ClipTable& table, int& exit_code);
+
+// "CLIP:FRAME" with CLIP a name or an index.
+bool parse_frame_ref(const std::string& text, const ClipTable& clips, pr::FrameRef& out);
+// Every text as CLIP:FRAME; prints the first one that is not and returns false.
+bool parse_frame_refs(const std::vector<std::string>& texts, const ClipTable& clips,
+                      std::vector<pr::FrameRef>& out);
+
+// The command families, each adding its subcommands to `app` (their results go to exit_code).
+void add_browse_commands(CLI::App& app, const Common& common, int& exit_code);
+void add_search_commands(CLI::App& app, const Common& common, int& exit_code);
+void add_frame_commands(CLI::App& app, const Common& common, int& exit_code);
+void add_stats_command(CLI::App& app, const Common& common, int& exit_code);
+
+}  // namespace posetree::cli
