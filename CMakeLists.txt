@@ -27,11 +27,17 @@ find_package(cppzmq REQUIRED)
 find_package(spdlog REQUIRED)
 
 add_subdirectory(index)
-add_subdirectory(index/encoder)
 add_subdirectory(protocol)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 include(PosetreeInstall)
+
+# The daemon serves an index; it must never link the offline stages it does not run.
+include(PosetreeLinkCheck)
+set(POSETREE_DAEMON_FORBIDDEN posetree_import posetree_tree posetree_encoder_train posetree_eval
+    posetree_build)
+posetree_check_links(posetreed FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
+posetree_check_links(posetree_service FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 if(POSETREE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -43,7 +49,7 @@ add_custom_target(sample
   COMMAND $<TARGET_FILE:posetree-build> index ${CMAKE_CURRENT_SOURCE_DIR}/data
           --out ${CMAKE_BINARY_DIR}/sample/sample.ptree --preset quick
   COMMAND $<TARGET_FILE:posetree-build> inspect ${CMAKE_BINARY_DIR}/sample/sample.ptree
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/sample_queries.sh $<TARGET_FILE:posetreed>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli/sample_queries.sh $<TARGET_FILE:posetreed>
           $<TARGET_FILE:posetree> ${CMAKE_BINARY_DIR}/sample/sample.ptree
           ${CMAKE_CURRENT_SOURCE_DIR}/data
   DEPENDS posetree-build posetreed posetree

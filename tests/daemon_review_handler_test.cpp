@@ -14,7 +14,7 @@
 #include "posetree/daemon/query_handler.h"
 #include "posetree/daemon/served_index.h"
 #include "posetree/encoder/codes.h"
-#include "posetree/index_contents.h"
+#include "posetree/format/index_contents.h"
 #include "test_support.h"
 
 namespace {

@@ -5,7 +5,7 @@
 #include <csignal>
 
 #include "posetree/daemon/served_index.h"
-#include "posetree/result.h"
+#include "posetree/core/result.h"
 
 namespace posetree::daemon {
 

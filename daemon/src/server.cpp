@@ -20,7 +20,7 @@
 #include "index_lease.h"
 #include "message_frames.h"
 #include "peer_table.h"
-#include "posetree/atomic_file.h"
+#include "posetree/core/atomic_file.h"
 #include "posetree/daemon/query_handler.h"
 #include "server_state.h"
 #include "worker_pool.h"

@@ -1,0 +1,84 @@
+#include "index_command.h"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "posetree/build/build_index.h"
+
+namespace posetree {
+namespace {
+
+struct IndexArgs {
+  std::vector<std::string> inputs;
+  BuildOptions options;
+  bool json = false;
+};
+
+nlohmann::json summary_json(const BuildReport& r) {
+  nlohmann::json seconds, peak_mib;
+  for (const auto& [stage, t] : r.stages) {
+    seconds[stage] = t.seconds;
+    peak_mib[stage] = t.peak_mib;
+  }
+  return {{"out", r.out},
+          {"frames", r.frames},
+          {"clips", r.clips},
+          {"exemplars", r.exemplars},
+          {"ap", r.ap},
+          {"seconds", seconds},
+          {"peak_rss_mib_per_stage", peak_mib},
+          {"peak_rss_per_stage", r.per_stage_peaks ? "stage" : "process so far"},
+          {"cache", r.cache},
+          {"total_seconds", r.total_seconds},
+          {"peak_rss_mib", r.peak_mib}};
+}
+
+int run(IndexArgs& a) {
+  a.options.progress = [](const std::string& line) { std::fputs(line.c_str(), stderr); };
+  Result<BuildReport> built = build_index(a.inputs, a.options);
+  if (!built) return std::fprintf(stderr, "error: %s\n", built.error().message.c_str()), 1;
+  const BuildReport& r = built.value();
+  if (a.json) {
+    std::cout << summary_json(r).dump(2) << "\n";
+  } else {
+    std::printf("wrote %s: %lld frames, %zu clips, %zu exemplars in %.1f s\n", r.out.c_str(),
+                static_cast<long long>(r.frames), r.clips, r.exemplars, r.total_seconds);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_index_command(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<IndexArgs>();
+  BuildOptions* a = &args->options;
+  CLI::App* cmd = app.add_subcommand("index", "Run the whole pipeline into one index file");
+  cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc) or folders")->required();
+  cmd->add_option("--out", a->out, "The index file to write (atomically)")->required();
+  cmd->add_option("--preset", a->preset, "quick (sample, tests) or default")->capture_default_str();
+  cmd->add_option("--model", a->model, "Use this trained encoder instead of training one");
+  cmd->add_option("--cache", a->cache, "Stage cache folder (default: OUT.cache)");
+  cmd->add_option("--fps", a->fps, "Target frame rate")->capture_default_str();
+  cmd->add_option("--skip-frames", a->skip_frames, "Drop this many leading frames of each clip");
+  cmd->add_flag("--skip-bad", a->skip_bad, "Index the other files when one is bad");
+  cmd->add_option("--delta", a->delta, "AP preference factor")->capture_default_str();
+  CLI::Option* dense = cmd->add_flag(
+      "--dense", a->dense, "Dense AP (default: dense up to 30000 poses, sparse with K = 64 above)");
+  cmd->add_option("--sparse", a->sparse, "Sparse AP over each pose's K nearest poses")
+      ->check(CLI::Range(1, 100000))
+      ->excludes(dense);
+  cmd->add_option("--K", a->neighbours, "Quartet neighbours")->capture_default_str();
+  cmd->add_option("--ratio", a->ratio, "Quartet reliability ratio R")->capture_default_str();
+  cmd->add_option("--decay", a->decay, "Quartet rank decay")->capture_default_str();
+  cmd->add_option("--max-quartets", a->max_quartets, "Quartet cap")->capture_default_str();
+  cmd->add_option("--epochs", a->epochs, "Encoder epochs (default: the preset's)");
+  cmd->add_option("--hidden", a->hidden, "Encoder LSTM units (default: the preset's)");
+  cmd->add_option("--seed", a->seed, "Seed of every stage")->capture_default_str();
+  cmd->add_flag("--json", args->json, "Print the summary as JSON");
+  cmd->callback([args, &exit_code]() { exit_code = run(*args); });
+}
+
+}  // namespace posetree
