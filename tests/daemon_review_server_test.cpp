@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <memory>
 #include <thread>
 
 #include <catch2/catch.hpp>
@@ -213,22 +214,28 @@ TEST_CASE("SIGTERM stops the daemon promptly while a long Recluster runs, with o
 TEST_CASE("Stats latency counts the time a request waited for a worker") {
   DaemonProcess daemon(kTinyIndex, log_path("queue-time"), 1);
   REQUIRE(daemon.running());
-  RawPeer a(daemon.endpoint());
-  RawPeer b(daemon.endpoint());
+  // Three equal Reclusters at once on one worker: they take about T, 2T and 3T from arrival.
+  std::vector<std::unique_ptr<RawPeer>> peers;
+  for (int p = 0; p < 3; ++p) peers.push_back(std::make_unique<RawPeer>(daemon.endpoint()));
   const auto start = Clock::now();
-  a.send(long_recluster(1, 1200, 200));
-  b.send(long_recluster(2, 1200, 200));
-  REQUIRE(a.receive(60000).ok());
-  const double first = seconds_since(start);
-  REQUIRE(b.receive(60000).ok());
+  for (std::uint64_t p = 0; p < 3; ++p) peers[p]->send(long_recluster(p + 1, 1000, 200));
+  double first = 1e9;
+  for (auto& peer : peers) {
+    REQUIRE(peer->receive(60000).ok());
+    first = std::min(first, seconds_since(start));
+  }
   Client client(daemon.endpoint());
   const pr::StatsResponse* s = stats_of(client.stats());
+  bool found = false;
   for (const auto* row : *s->requests()) {
     if (row->type()->str() != "recluster") continue;
-    CHECK(row->served() == 2);
-    // The second waited for the first: its latency is about twice one run's.
-    CHECK(row->p99_us() > 1.5 * first * 1e6 * 0.91);
+    found = true;
+    CHECK(row->served() == 3);
+    // The median one waited a whole run for a worker (histogram buckets are within 9 %).
+    INFO("first answer after " << first << " s; Stats p50 " << row->p50_us() << " us");
+    CHECK(row->p50_us() > 1.4 * first * 1e6);
   }
+  CHECK(found);
   CHECK(daemon.stop() == 0);
 }
 

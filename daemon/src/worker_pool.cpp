@@ -49,12 +49,13 @@ void work(zmq::context_t& context, Shared& shared) {
       const zmq::message_t& request = frames[count - 1];
       const HandledRequest handled =
           handle_request(*index, request.data(), request.size(), shared.limits, shared.stats, ws);
-      for (std::size_t f = 1; f + 1 < count; ++f) socket.send(frames[f], zmq::send_flags::sndmore);
-      socket.send(zmq::const_buffer(handled.data, handled.size), zmq::send_flags::none);
+      // Counted before the reply leaves, so a Stats request sent after it sees this one.
       const double seconds =
           std::chrono::duration<double>(WorkerPool::Clock::now() - from_ns(stamp.arrival_ns))
               .count();
       shared.stats.record(handled.type, handled.status == protocol::StatusCode::Ok, seconds);
+      for (std::size_t f = 1; f + 1 < count; ++f) socket.send(frames[f], zmq::send_flags::sndmore);
+      socket.send(zmq::const_buffer(handled.data, handled.size), zmq::send_flags::none);
       if (handled.status != protocol::StatusCode::Ok)
         spdlog::debug("request type {} failed: {}", handled.type, ws.message);
     }
