@@ -131,3 +131,102 @@ TEST_CASE("training refuses bad options", "[encoder][training]") {
   o.config.hidden = 0;
   CHECK_THAT(train(m, o).error().message, Contains("hidden = 0"));
 }
+
+TEST_CASE("a training budget draws its segments across the library, inside each clip",
+          "[encoder][training]") {
+  TrainOptions o = small_options();
+  o.budget_segments = 1000;
+  o.round_segments = 300;
+  const std::vector<ClipSpan> clips = {{0, 120}, {120, 10}, {130, 270}};  // 400 frames
+  CHECK(training_rounds(o) == 4);
+  std::vector<double> coded(3, 0.0);
+  std::int64_t total = 0;
+  for (int round = 0; round < training_rounds(o); ++round) {
+    const std::vector<Segment> segs = epoch_segments(clips, o, round);
+    CHECK(segs.size() == (round < 3 ? 300u : 100u));
+    for (const Segment& s : segs) {
+      const ClipSpan& c = clips[static_cast<std::size_t>(s.clip)];
+      CHECK(s.input_begin >= c.first);
+      CHECK(s.input_begin <= s.code_begin);
+      CHECK(s.code_begin < s.code_end);
+      CHECK(s.code_end <= s.input_end);
+      CHECK(s.input_end <= c.first + c.count);
+      CHECK(s.code_end - s.code_begin == std::min<std::int64_t>(o.config.segment, c.count));
+      CHECK(s.code_begin - s.input_begin ==
+            std::min<std::int64_t>(o.config.context, s.code_begin - c.first));
+      coded[static_cast<std::size_t>(s.clip)] += 1;
+    }
+    total += static_cast<std::int64_t>(segs.size());
+  }
+  CHECK(total == 1000);
+  // Segments start at frames drawn uniformly over the library: clips count by their length.
+  CHECK(coded[0] / total == Approx(120.0 / 400).margin(0.05));
+  CHECK(coded[1] / total == Approx(10.0 / 400).margin(0.02));
+  CHECK(coded[2] / total == Approx(270.0 / 400).margin(0.05));
+  // Seeded: the same round again is the same draw; another round is another.
+  CHECK(epoch_segments(clips, o, 1)[7].code_begin == epoch_segments(clips, o, 1)[7].code_begin);
+  const auto a = epoch_segments(clips, o, 0);
+  const auto b = epoch_segments(clips, o, 1);
+  int same = 0;
+  for (std::size_t k = 0; k < 100; ++k) same += a[k].code_begin == b[k].code_begin;
+  CHECK(same < 20);
+}
+
+TEST_CASE("the preset's cap switches only libraries whose epochs would cost more",
+          "[encoder][training]") {
+  TrainOptions o = small_options();  // 4 epochs; segment 24
+  const std::vector<ClipSpan> small = {{0, 120}, {120, 80}};
+  const std::int64_t per_epoch = segments_per_epoch(small, o);
+  CHECK(per_epoch == 9);  // 5 cuts of 24 in 120 frames, 4 in 80
+  CHECK(segment_steps(small, o) == 36);
+  CHECK_FALSE(cap_training(small, 36, o));
+  CHECK(o.budget_segments == 0);
+  CHECK(cap_training(small, 35, o));
+  CHECK(o.budget_segments == 35);
+  CHECK(segment_steps(small, o) == 35);
+  CHECK(training_rounds(o) == 1);
+}
+
+TEST_CASE("budgeted training learns, repeats for a seed, and resumes to the same model",
+          "[encoder][training]") {
+  const Motion m;
+  TrainOptions o = small_options();
+  o.budget_segments = 240;
+  o.round_segments = 24;
+  std::vector<EpochReport> reports;
+  auto first = train(m, o, &reports);
+  REQUIRE(first.ok());
+  REQUIRE(reports.size() == 10);
+  CHECK(reports.back().epochs == 10);
+  CHECK(reports.back().steps == 8);  // 24 segments, 3 a step
+  CHECK(reports.back().reconstruction < reports.front().reconstruction);
+  auto again = train(m, o);
+  REQUIRE(again.ok());
+  CHECK(again.value().params == first.value().params);
+
+  // Resumed from the checkpoint after round 2, it ends with the uninterrupted run's model.
+  const std::string dir = test::make_temp_dir("budget-resume");
+  o.checkpoint_path = dir + "/full.ckpt";
+  o.checkpoint_every = 2;
+  const std::string midway = dir + "/midway.ckpt";
+  auto full = train_encoder(m.poses.data(), 200, m.clips, o, [&](const EpochReport& r) {
+    if (r.epoch == 2) std::filesystem::copy_file(o.checkpoint_path, midway);
+  });
+  REQUIRE(full.ok());
+  CHECK(full.value().params == first.value().params);
+  o.checkpoint_path = midway;
+  o.resume = true;
+  std::vector<EpochReport> resumed_reports;
+  auto resumed = train(m, o, &resumed_reports);
+  REQUIRE(resumed.ok());
+  REQUIRE(resumed_reports.size() == 8);
+  CHECK(resumed_reports.front().epoch == 3);
+  CHECK(resumed.value().params == first.value().params);
+  // A checkpoint of a budgeted run is not one of an epoch run.
+  TrainOptions epochs = small_options();
+  epochs.checkpoint_path = midway;
+  epochs.resume = true;
+  auto refused = train(m, epochs);
+  REQUIRE_FALSE(refused.ok());
+  CHECK_THAT(refused.error().message, Contains("other training options"));
+}

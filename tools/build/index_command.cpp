@@ -75,6 +75,10 @@ void add_index_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--decay", a->decay, "Quartet rank decay")->capture_default_str();
   cmd->add_option("--max-quartets", a->max_quartets, "Quartet cap")->capture_default_str();
   cmd->add_option("--epochs", a->epochs, "Encoder epochs (default: the preset's)");
+  cmd->add_option("--budget-segments", a->budget_segments,
+                  "Encoder segment-steps drawn across the library instead of epochs (default: "
+                  "epochs, capped at 16384 quick / 32768 default)")
+      ->check(CLI::Range(1LL, 1LL << 40));
   cmd->add_option("--hidden", a->hidden, "Encoder LSTM units (default: the preset's)");
   cmd->add_option("--seed", a->seed, "Seed of every stage")->capture_default_str();
   cmd->add_flag("--json", args->json, "Print the summary as JSON");

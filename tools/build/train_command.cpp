@@ -23,6 +23,7 @@ struct TrainArgs {
   std::optional<int> decoder_width;
   std::optional<int> epochs;
   std::optional<int> batch;
+  long long budget_segments = 0;
   double beta = 1.0;
   std::uint64_t seed = 1;
   int threads = 2;
@@ -49,11 +50,15 @@ int run_train(const TrainArgs& a) {
     return 1;
   }
   const PoseSet& s = set.value();
+  apply_training_budget(clip_spans(s.clips), a.preset, a.budget_segments, a.epochs.has_value(), o);
+  const std::string length = o.budget_segments > 0
+                                 ? std::to_string(o.budget_segments) + " segments drawn across it"
+                                 : std::to_string(o.epochs) + " epochs";
   std::fprintf(stderr,
-               "training on %lld frames of %zu clips: hidden %d, decoder %d, beta %g, %d epochs, "
+               "training on %lld frames of %zu clips: hidden %d, decoder %d, beta %g, %s, "
                "%d segments a step, seed %llu, %d threads\n",
                static_cast<long long>(s.frame_count()), s.clips.size(), o.config.hidden,
-               o.config.decoder_width, o.beta, o.epochs, o.batch_segments,
+               o.config.decoder_width, o.beta, length.c_str(), o.batch_segments,
                static_cast<unsigned long long>(o.seed), o.threads);
   Result<encoder::EncoderModel<float>> model = encoder::train_encoder(
       s.poses.data(), s.frame_count(), clip_spans(s.clips), o, [](const encoder::EpochReport& r) {
@@ -99,6 +104,10 @@ void add_train_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--epochs", args->epochs, "Epochs (preset: 60 quick, 200)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--budget-segments", args->budget_segments,
+                  "Segment-steps drawn across the library instead of epochs (default: epochs, "
+                  "capped at 16384 quick / 32768 default)")
+      ->check(CLI::Range(1LL, 1LL << 40));
   cmd->add_option("--batch", args->batch, "Segments per Adam step (preset: 4 quick, 16)")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", args->seed, "Seed of weights, segment phases and order")

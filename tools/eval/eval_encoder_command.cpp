@@ -28,6 +28,7 @@ struct EvalEncoderArgs {
   int windows = 737;
   std::string preset = "default";
   std::optional<int> epochs;
+  long long budget_segments = 0;
   std::optional<int> hidden;
   double beta = 1.0;
   std::uint64_t seed = 1;
@@ -67,9 +68,13 @@ Result<ModelInfo> obtain_model(const EvalEncoderArgs& a, const PoseSet& train, d
   o.beta = beta;
   o.seed = a.seed;
   o.threads = a.threads;
-  std::fprintf(stderr, "training (beta %g): %lld frames of %zu takes, hidden %d, %d epochs\n", beta,
-               static_cast<long long>(train.frame_count()), train.clips.size(), o.config.hidden,
-               o.epochs);
+  apply_training_budget(clip_spans(train.clips), a.preset, a.budget_segments, a.epochs.has_value(),
+                        o);
+  std::fprintf(stderr,
+               "training (beta %g): %lld frames of %zu takes, hidden %d, %d epochs, %lld budget "
+               "segments\n",
+               beta, static_cast<long long>(train.frame_count()), train.clips.size(),
+               o.config.hidden, o.epochs, static_cast<long long>(o.budget_segments));
   const Stopwatch clock;
   Result<encoder::EncoderModel<float>> trained = encoder::train_encoder(
       train.poses.data(), train.frame_count(), clip_spans(train.clips), o,
@@ -83,6 +88,7 @@ Result<ModelInfo> obtain_model(const EvalEncoderArgs& a, const PoseSet& train, d
             {"preset", a.preset},
             {"hidden", o.config.hidden},
             {"epochs", o.epochs},
+            {"budget_segments", o.budget_segments},
             {"beta", beta},
             {"seed", o.seed},
             {"threads", o.threads},
@@ -347,6 +353,9 @@ void add_eval_encoder_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--preset", args->preset, "Training preset (quick or default)")
       ->check(CLI::IsMember({"quick", "default"}))
       ->capture_default_str();
+  cmd->add_option("--budget-segments", args->budget_segments,
+                  "Segment-steps drawn across the training takes instead of epochs")
+      ->check(CLI::Range(1LL, 1LL << 40));
   cmd->add_option("--epochs", args->epochs, "Training epochs (preset: 60 quick, 200)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--hidden", args->hidden, "LSTM units per direction (preset: 64 quick, 128)")

@@ -150,11 +150,20 @@ Result<encoder::EncoderModel<float>> cached_encoder(const PoseSet& set, const Bu
   if (a.epochs > 0) o.epochs = a.epochs;
   if (a.hidden > 0) o.config.hidden = a.hidden;
   o.seed = a.seed;
+  const std::vector<encoder::ClipSpan> spans = clip_spans(set.clips);
+  if (apply_training_budget(spans, a.preset, a.budget_segments, a.epochs > 0, o))
+    say(a, "  encoder: %lld segment-steps drawn across the library (epochs would take %lld)\n",
+        static_cast<long long>(o.budget_segments),
+        static_cast<long long>(encoder::segments_per_epoch(spans, o) * o.epochs));
   std::string clips;
   for (const ClipRecord& c : set.clips)
     clips += std::to_string(c.first_frame) + "+" + std::to_string(c.frame_count) + ";";
-  const std::string parameters = clips + a.preset + " e" + std::to_string(o.epochs) + " h" +
-                                 std::to_string(o.config.hidden) + " s" + std::to_string(o.seed);
+  // Epoch-trained keys stay as they were, so earlier caches still hit.
+  const std::string budget =
+      o.budget_segments > 0 ? " b" + std::to_string(o.budget_segments) : std::string();
+  const std::string parameters = clips + a.preset + " e" + std::to_string(o.epochs) + budget +
+                                 " h" + std::to_string(o.config.hidden) + " s" +
+                                 std::to_string(o.seed);
   const std::string path =
       dir + "/encoder-" + key(parameters, set.poses.data(), set.poses.size() * 4) + ".bin";
   if (Result<encoder::EncoderModel<float>> hit = encoder::read_model(path); hit) {
@@ -162,8 +171,7 @@ Result<encoder::EncoderModel<float>> cached_encoder(const PoseSet& set, const Bu
     return hit;
   }
   Result<encoder::EncoderModel<float>> model = encoder::train_encoder(
-      set.poses.data(), set.frame_count(), clip_spans(set.clips), o,
-      [&a](const encoder::EpochReport& r) {
+      set.poses.data(), set.frame_count(), spans, o, [&a](const encoder::EpochReport& r) {
         if (r.epoch == 1 || r.epoch == r.epochs || r.epoch % 10 == 0) {
           say(a, "  epoch %d/%d: loss %.5f, %.2f s\n", r.epoch, r.epochs, r.loss, r.seconds);
         }

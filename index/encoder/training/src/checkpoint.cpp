@@ -22,6 +22,10 @@ std::string options_bytes(const TrainOptions& o) {
   put_f64(out, o.lr_start);
   put_f64(out, o.lr_end);
   put_f64(out, o.clip_norm);
+  if (o.budget_segments > 0) {  // absent for epochs, so earlier checkpoints still resume
+    put_u64(out, static_cast<std::uint64_t>(o.budget_segments));
+    put_u32(out, static_cast<std::uint32_t>(o.round_segments));
+  }
   return out;
 }
 
@@ -83,7 +87,8 @@ Result<Checkpoint> read_checkpoint(const std::string& path, const TrainOptions& 
   c.adam.v.resize(n);
   for (float& v : c.adam.m) v = tail.f32();
   for (float& v : c.adam.v) v = tail.f32();
-  if (c.epochs_done < 0 || c.epochs_done > o.epochs) return fail("epoch count out of range");
+  if (c.epochs_done < 0 || c.epochs_done > training_rounds(o))
+    return fail("epoch count out of range");
   return c;
 }
 

@@ -1,5 +1,6 @@
 #include "posetree/encoder/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -31,16 +32,51 @@ void set_normalization(EncoderModel<float>& m, const float* poses, std::int64_t 
   m.input_scale = static_cast<float>(std::max(std::sqrt(var / (frames * D)), 1e-6));
 }
 
-// The epoch's segments, with seeded per-clip phases, in seeded order.
+// A budget round's segments: each codes up to `segment` frames around a frame drawn uniformly
+// from the whole library (so clips count by their length), with context inside its clip.
+std::vector<Segment> sampled_segments(const std::vector<ClipSpan>& clips, const TrainOptions& o,
+                                      int round, SeededRandom& rng) {
+  const std::int64_t done = static_cast<std::int64_t>(round) * o.round_segments;
+  const std::int64_t count = std::min<std::int64_t>(o.round_segments, o.budget_segments - done);
+  const std::int64_t frames = clips.back().first + clips.back().count;
+  const std::int64_t segment = o.config.segment;
+  std::vector<Segment> segs;
+  segs.reserve(static_cast<std::size_t>(count));
+  for (std::int64_t k = 0; k < count; ++k) {
+    const auto f = static_cast<std::int64_t>(rng.below(static_cast<std::uint64_t>(frames)));
+    const auto it = std::upper_bound(clips.begin(), clips.end(), f,
+                                     [](std::int64_t v, const ClipSpan& c) { return v < c.first; });
+    const ClipSpan& clip = *(it - 1);
+    const std::int64_t end = clip.first + clip.count;
+    // The coded stretch holds f at a random place, moved inside the clip where it would stick out.
+    std::int64_t begin =
+        f - static_cast<std::int64_t>(rng.below(static_cast<std::uint64_t>(segment)));
+    begin = std::max(clip.first, std::min(begin, end - segment));
+    Segment s;
+    s.code_begin = begin;
+    s.code_end = std::min(end, begin + segment);
+    s.input_begin = std::max(clip.first, s.code_begin - o.config.context);
+    s.input_end = std::min(end, s.code_end + o.config.context);
+    s.clip = static_cast<int>(it - 1 - clips.begin());
+    segs.push_back(s);
+  }
+  return segs;
+}
+
+}  // namespace
+
 std::vector<Segment> epoch_segments(const std::vector<ClipSpan>& clips, const TrainOptions& o,
                                     int epoch) {
   SeededRandom rng(o.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(epoch) + 1);
+  if (o.budget_segments > 0) return sampled_segments(clips, o, epoch, rng);
   std::vector<int> phases(clips.size());
   for (int& p : phases) p = static_cast<int>(rng.below(o.config.segment));
   std::vector<Segment> segs = cut_segments(clips, o.config.segment, o.config.context, phases);
   for (std::size_t k = segs.size(); k > 1; --k) std::swap(segs[k - 1], segs[rng.below(k)]);
   return segs;
 }
+
+namespace {
 
 // One Adam step over segs[0..count): the threads split the segments, their gradients are summed
 // in a fixed order so the result does not depend on timing.
@@ -92,11 +128,33 @@ Status validate_train_options(const TrainOptions& o) {
   if (o.threads < 1 || o.threads > 256) return Error{"--threads must be in 1..256"};
   if (!(o.lr_start > 0) || !(o.lr_end > 0)) return Error{"learning rates must be positive"};
   if (o.checkpoint_every < 1) return Error{"--checkpoint-every must be at least 1"};
+  if (o.budget_segments < 0) return Error{"--budget-segments must be at least 0"};
+  if (o.round_segments < 1) return Error{"the budget's round must be at least one segment"};
   return Ok{};
 }
 
+int training_rounds(const TrainOptions& o) {
+  if (o.budget_segments <= 0) return o.epochs;
+  return static_cast<int>((o.budget_segments + o.round_segments - 1) / o.round_segments);
+}
+
+std::int64_t segments_per_epoch(const std::vector<ClipSpan>& clips, const TrainOptions& o) {
+  return static_cast<std::int64_t>(cut_segments(clips, o.config.segment, o.config.context).size());
+}
+
+std::int64_t segment_steps(const std::vector<ClipSpan>& clips, const TrainOptions& o) {
+  if (o.budget_segments > 0) return o.budget_segments;
+  return segments_per_epoch(clips, o) * o.epochs;
+}
+
+bool cap_training(const std::vector<ClipSpan>& clips, std::int64_t cap, TrainOptions& o) {
+  if (cap <= 0 || o.budget_segments > 0 || segment_steps(clips, o) <= cap) return false;
+  o.budget_segments = cap;
+  return true;
+}
+
 double learning_rate(const TrainOptions& o, int epoch) {
-  const double frac = static_cast<double>(epoch) / o.epochs;
+  const double frac = static_cast<double>(epoch) / training_rounds(o);
   if (frac <= 0.1) return o.lr_start;
   if (frac >= 0.8) return o.lr_end;
   return o.lr_start + (o.lr_end - o.lr_start) * (frac - 0.1) / 0.7;
@@ -108,6 +166,8 @@ Result<EncoderModel<float>> train_encoder(const float* poses, std::int64_t frame
   Status valid = validate_train_options(o);
   if (!valid) return valid.error();
   if (frames < 2) return Error{"training needs at least two frames"};
+  if (clips.empty()) return Error{"training needs at least one clip"};
+  const int rounds = training_rounds(o);
   Checkpoint state;
   const bool resuming =
       o.resume && !o.checkpoint_path.empty() && std::filesystem::exists(o.checkpoint_path);
@@ -127,12 +187,12 @@ Result<EncoderModel<float>> train_encoder(const float* poses, std::int64_t frame
   }
   std::vector<StepWorkspace<float>> ws(o.threads);
   std::vector<std::vector<float>> grads(o.threads, std::vector<float>(state.model.params.size()));
-  for (int epoch = state.epochs_done; epoch < o.epochs; ++epoch) {
+  for (int epoch = state.epochs_done; epoch < rounds; ++epoch) {
     const auto start = std::chrono::steady_clock::now();
     const std::vector<Segment> segs = epoch_segments(clips, o, epoch);
     EpochReport report;
     report.epoch = epoch + 1;
-    report.epochs = o.epochs;
+    report.epochs = rounds;
     report.lr = learning_rate(o, epoch);
     for (std::size_t first = 0; first < segs.size(); first += o.batch_segments) {
       const int count =
@@ -152,7 +212,7 @@ Result<EncoderModel<float>> train_encoder(const float* poses, std::int64_t frame
     }
     state.epochs_done = epoch + 1;
     if (!o.checkpoint_path.empty() &&
-        (state.epochs_done % o.checkpoint_every == 0 || state.epochs_done == o.epochs)) {
+        (state.epochs_done % o.checkpoint_every == 0 || state.epochs_done == rounds)) {
       Status saved = write_checkpoint(o.checkpoint_path, state, o);
       if (!saved) return saved.error();
     }

@@ -1,6 +1,7 @@
 // What `train`, `encode` and `index` hand the encoder: presets (flags override) and clip spans.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,25 @@ inline encoder::TrainOptions encoder_preset(const std::string& preset) {
     o.batch_segments = 16;
   }
   return o;
+}
+
+// The most segment-steps a preset's training costs on any library, once its epochs would cost
+// more (the sample and the shared CMU data stay below: they train by epochs, as before; 10^6
+// frames would take 1.25 M segment-steps by the default preset's 200 epochs).
+inline std::int64_t training_cap(const std::string& preset) {
+  return preset == "quick" ? 16384 : 32768;
+}
+
+// An explicit budget (> 0) wins; otherwise the preset's cap applies unless epochs were given.
+// Returns whether training runs on a budget.
+inline bool apply_training_budget(const std::vector<encoder::ClipSpan>& clips,
+                                  const std::string& preset, std::int64_t budget, bool epochs_given,
+                                  encoder::TrainOptions& o) {
+  if (budget > 0) {
+    o.budget_segments = budget;
+    return true;
+  }
+  return !epochs_given && encoder::cap_training(clips, training_cap(preset), o);
 }
 
 // The encoder's view of a clip table: where each clip's frames start and how many there are.

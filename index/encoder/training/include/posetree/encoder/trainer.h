@@ -26,7 +26,30 @@ struct TrainOptions {
   std::string checkpoint_path;  // empty: no checkpoints
   int checkpoint_every = 10;    // epochs between checkpoints (and always after the last)
   bool resume = false;          // continue from checkpoint_path when it exists
+  // > 0: train on this many segments, each drawn at a seeded random frame of the whole library
+  // (clips weighted by length), in rounds of round_segments that stand for epochs (learning-rate
+  // schedule, progress, checkpoints); `epochs` is then ignored. The cost no longer grows with the
+  // library: segments x (segment + 2 x context) frames, whatever its size.
+  std::int64_t budget_segments = 0;
+  int round_segments = 256;
 };
+
+// Segments one epoch over `clips` trains on (cut as in training), and the whole run's total.
+std::int64_t segments_per_epoch(const std::vector<ClipSpan>& clips, const TrainOptions& options);
+std::int64_t segment_steps(const std::vector<ClipSpan>& clips, const TrainOptions& options);
+
+// What epoch (or budget round) `epoch` trains on: every segment of every clip with seeded
+// per-clip phases in seeded order, or the round's share of the budget drawn across the library.
+std::vector<Segment> epoch_segments(const std::vector<ClipSpan>& clips, const TrainOptions& options,
+                                    int epoch);
+
+// The rounds (epochs) a run has: `epochs`, or the budget's rounds when it has one.
+int training_rounds(const TrainOptions& options);
+
+// Switches `options` to a budget of `cap` segments where epochs over `clips` would train on more,
+// so a library of any size trains at a bounded cost; smaller libraries train exactly as before.
+// Returns whether it switched.
+bool cap_training(const std::vector<ClipSpan>& clips, std::int64_t cap, TrainOptions& options);
 
 // Refuses bad option values, naming the option.
 Status validate_train_options(const TrainOptions& options);
@@ -42,7 +65,7 @@ struct EpochReport {
   double seconds = 0;
 };
 
-// The learning rate of `epoch` (0-based) out of `epochs`.
+// The learning rate of `epoch` (0-based) out of training_rounds(options).
 double learning_rate(const TrainOptions& options, int epoch);
 
 // Trains on `frames` poses (input_dim floats each) tiled by `clips`; `progress` sees every epoch.
