@@ -214,28 +214,26 @@ TEST_CASE("SIGTERM stops the daemon promptly while a long Recluster runs, with o
 TEST_CASE("Stats latency counts the time a request waited for a worker") {
   DaemonProcess daemon(kTinyIndex, log_path("queue-time"), 1);
   REQUIRE(daemon.running());
-  // Three equal Reclusters at once on one worker: they take about T, 2T and 3T from arrival.
+  Client client(daemon.endpoint(), 60000);
+  const auto recluster_p99 = [&] {
+    const pr::StatsResponse* s = stats_of(client.stats());
+    for (const auto* row : *s->requests())
+      if (row->type()->str() == "recluster") return row->p99_us();
+    return 0.0;
+  };
   std::vector<std::unique_ptr<RawPeer>> peers;
   for (int p = 0; p < 3; ++p) peers.push_back(std::make_unique<RawPeer>(daemon.endpoint()));
-  const auto start = Clock::now();
-  for (std::uint64_t p = 0; p < 3; ++p) peers[p]->send(long_recluster(p + 1, 1000, 200));
-  double first = 1e9;
-  for (auto& peer : peers) {
-    REQUIRE(peer->receive(60000).ok());
-    first = std::min(first, seconds_since(start));
-  }
-  Client client(daemon.endpoint());
-  const pr::StatsResponse* s = stats_of(client.stats());
-  bool found = false;
-  for (const auto* row : *s->requests()) {
-    if (row->type()->str() != "recluster") continue;
-    found = true;
-    CHECK(row->served() == 3);
-    // The median one waited a whole run for a worker (histogram buckets are within 9 %).
-    INFO("first answer after " << first << " s; Stats p50 " << row->p50_us() << " us");
-    CHECK(row->p50_us() > 1.4 * first * 1e6);
-  }
-  CHECK(found);
+  // One Recluster alone: its latency is one run.
+  peers[0]->send(long_recluster(1, 1000, 200));
+  REQUIRE(peers[0]->receive(60000).ok());
+  const double alone = recluster_p99();
+  // Three at once on one worker: the last waits for two runs before its own.
+  for (std::uint64_t p = 0; p < 3; ++p) peers[p]->send(long_recluster(p + 2, 1000, 200));
+  for (auto& peer : peers) REQUIRE(peer->receive(60000).ok());
+  const double queued = recluster_p99();
+  INFO("one run alone " << alone << " us; the slowest of three queued " << queued << " us");
+  CHECK(alone > 0);
+  CHECK(queued > 1.8 * alone);
   CHECK(daemon.stop() == 0);
 }
 
