@@ -32,7 +32,8 @@ posetree_stage_tests(abstraction
           abstraction/pose_similarity_test.cpp abstraction/sklearn_noise_test.cpp
           abstraction/sparse_ap_test.cpp
   LINKS posetree_abstraction_internals posetree_import posetree_eval)
-posetree_stage_tests(tree SOURCES tree/tree_stage_test.cpp LINKS posetree_tree posetree_eval)
+posetree_stage_tests(tree SOURCES tree/tree_stage_test.cpp tree/tree_progress_test.cpp
+  LINKS posetree_tree posetree_eval)
 posetree_stage_tests(encoder
   SOURCES encoder/encoder_codes_test.cpp encoder/encoder_dtw_test.cpp
           encoder/encoder_gradient_test.cpp encoder/encoder_model_file_test.cpp
@@ -41,6 +42,7 @@ posetree_stage_tests(encoder
 posetree_stage_tests(format
   SOURCES format/index_contents_test.cpp format/index_file_test.cpp format/index_golden_test.cpp
   LINKS posetree_format posetree_import posetree_abstraction posetree_tree)
+posetree_stage_tests(build SOURCES build/build_index_test.cpp LINKS posetree_build)
 posetree_stage_tests(eval SOURCES eval/abstraction_baselines_test.cpp eval/encoder_eval_test.cpp
   LINKS posetree_eval posetree_abstraction)
 

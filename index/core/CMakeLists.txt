@@ -1,6 +1,6 @@
 # What every stage shares: Result, atomic files, CRC-32, .npy, the 16-joint skeleton, pose sets,
-# per-frame normalization and resampling, the unrooted tree with Newick and its layout, process
-# time and memory.
+# per-frame normalization and resampling, the unrooted tree with Newick, its layout and flat
+# adjacency, process time and memory.
 add_library(posetree_core
   src/atomic_file.cpp
   src/crc32.cpp
@@ -12,6 +12,7 @@ add_library(posetree_core
   src/skeleton16.cpp
   src/text_input.cpp
   src/tree_layout.cpp
+  src/tree_neighbors.cpp
   src/unrooted_tree.cpp
   src/unrooted_tree_newick.cpp
 )

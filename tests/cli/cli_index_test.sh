@@ -14,9 +14,14 @@ grep -q '"encoder": "trained"' "$tmp/first.json" || fail "first run did not trai
 grep -q '\[tree\]' "$tmp/first.err" || fail "no per-stage progress"
 "$build" verify "$tmp/lib.ptree" > "$tmp/verify.txt" || fail "verify refused a fresh index: $(cat "$tmp/verify.txt")"
 "$build" inspect "$tmp/lib.ptree" --json > "$tmp/inspect.json"
-for name in metadata clips poses frame_cluster exemplars tree tree_distances codes encoder; do
+for name in metadata clips poses frame_cluster exemplars tree codes encoder; do
   grep -q "\"name\": \"$name\"" "$tmp/inspect.json" || fail "inspect lacks section $name"
 done
+grep -q '"format_version": 2' "$tmp/inspect.json" || fail "not format version 2"
+if grep -q '"name": "tree_distances"' "$tmp/inspect.json"; then fail "version 2 has no K x K section"; fi
+# The version-1 golden file is still read and verified.
+"$build" verify "$src/tests/fixtures/golden-v1.ptree" > /dev/null || fail "verify refused the v1 golden file"
+"$build" inspect "$src/tests/fixtures/golden-v1.ptree" | grep -q "tree_distances" || fail "inspect v1: no tree_distances"
 grep -q '"frames": 118' "$tmp/inspect.json" || fail "inspect frame count: $(grep frames "$tmp/inspect.json")"
 
 # Only the tree parameters change: AP and the encoder come from the cache.

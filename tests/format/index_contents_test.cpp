@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "posetree/abstraction/affinity_propagation.h"
+#include "posetree/core/tree_neighbors.h"
 #include "posetree/format/index_contents.h"
 #include "posetree/import/motion_importer.h"
 #include "posetree/tree/quartet_maxcut.h"
@@ -64,12 +65,9 @@ TEST_CASE("index contents survive the file and are checked on the way in", "[ind
   CHECK(std::memcmp(v.pose(0), c.poses.data(), c.poses.size() * sizeof(float)) == 0);
   CHECK(v.exemplar_count() == static_cast<std::int64_t>(c.exemplars.size()));
   for (std::int64_t f = 0; f < v.frame_count(); ++f) CHECK(v.cluster_of(f) == c.frame_cluster[f]);
-  const std::vector<int> d = c.tree.leaf_distances();
-  for (int a = 0; a < v.exemplar_count(); ++a) {
-    CHECK(v.exemplar_frame(a) == c.exemplars[a]);
-    for (int b = 0; b < v.exemplar_count(); ++b)
-      CHECK(v.tree_distance(a, b) == d[a * v.exemplar_count() + b]);
-  }
+  for (int a = 0; a < v.exemplar_count(); ++a) CHECK(v.exemplar_frame(a) == c.exemplars[a]);
+  CHECK(mapped.value().version() == 2);
+  CHECK_FALSE(mapped.value().has(SectionType::kTreeDistances));  // no K x K section in version 2
   CHECK(v.tree().edges == c.tree.edges);
   REQUIRE(v.has_codes());
   CHECK(v.code(37)[5] == c.codes[37 * kCodeDimension + 5]);
@@ -106,4 +104,117 @@ TEST_CASE("index contents that disagree are refused, naming the section", "[inde
   c = good;
   c.codes.resize(c.codes.size() - kCodeDimension);
   CHECK_THAT(encode_contents(c).error().message, Contains("codes size"));
+}
+
+namespace {
+
+// The version-1 file of `c`: version 2's sections plus the K x K uint16 edge counts.
+std::string version1_bytes(const IndexContents& c, const std::vector<int>& distances) {
+  Result<std::vector<IndexSection>> sections = encode_contents(c);
+  REQUIRE(sections.ok());
+  std::vector<std::uint16_t> d(distances.begin(), distances.end());
+  sections.value().push_back({static_cast<std::uint32_t>(SectionType::kTreeDistances),
+                              std::string(reinterpret_cast<const char*>(d.data()), 2 * d.size())});
+  Result<std::string> bytes = encode_index(sections.value(), 1);
+  REQUIRE(bytes.ok());
+  return bytes.value();
+}
+
+Result<IndexView> view_of(const std::string& bytes, Result<MappedIndex>& mapped) {
+  mapped = MappedIndex::view(bytes.data(), bytes.size(), "v1.ptree", true);
+  REQUIRE(mapped.ok());
+  return IndexView::from(mapped.value());
+}
+
+}  // namespace
+
+TEST_CASE("version-1 files are read; their edge-count matrix must be the tree's", "[index]") {
+  const IndexContents c = small_contents();
+  const std::vector<int> d = c.tree.leaf_distances();
+  Result<MappedIndex> mapped = Error{"unset"};
+  {
+    const std::string bytes = version1_bytes(c, d);
+    Result<IndexView> v = view_of(bytes, mapped);
+    REQUIRE(v.ok());
+    CHECK(mapped.value().version() == 1);
+    CHECK(v.value().tree().edges == c.tree.edges);
+  }
+  std::vector<int> wrong = d;
+  const auto k = static_cast<std::size_t>(c.exemplars.size());
+  wrong[1 * k + 2] += 2;  // still even, symmetric no more
+  Result<IndexView> refused = view_of(version1_bytes(c, wrong), mapped);
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().code == kIndexCorrupt);
+  CHECK_THAT(refused.error().message,
+             Contains("corrupt section tree_distances: row 1 differs from the tree"));
+  // A version-1 file without its matrix is refused; a version-2 one needs none.
+  Result<std::vector<IndexSection>> sections = encode_contents(c);
+  REQUIRE(sections.ok());
+  const std::string no_matrix = encode_index(sections.value(), 1).value();
+  Result<IndexView> missing = view_of(no_matrix, mapped);
+  REQUIRE_FALSE(missing.ok());
+  CHECK_THAT(missing.error().message, Contains("corrupt section tree_distances: missing"));
+}
+
+namespace {
+
+// A caterpillar over k leaves, its longest leaf-to-leaf path k - 1 edges: a chain of inner nodes
+// k .. 2k - 3, leaves 0 and 1 on the first, k - 2 and k - 1 on the last, one on each other.
+UnrootedTree caterpillar(int k) {
+  UnrootedTree t;
+  t.leaf_count = k;
+  t.node_count = 2 * k - 2;
+  const int first = k, last = 2 * k - 3;
+  for (int v = first; v < last; ++v) t.edges.push_back({v, v + 1});
+  t.edges.push_back({0, first});
+  t.edges.push_back({1, first});
+  for (int leaf = 2; leaf < k - 2; ++leaf) t.edges.push_back({leaf, first + leaf - 1});
+  t.edges.push_back({k - 2, last});
+  t.edges.push_back({k - 1, last});
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("an index of 20,000 exemplars is written and read (no K x K section)", "[index]") {
+  constexpr int kLeaves = 20000;  // above version 1's cap of 16384
+  IndexContents c;
+  c.metadata_json = "{}";
+  c.clips = {ClipRecord{"many", "synthetic", 0, kLeaves, 30}};
+  c.poses.assign(static_cast<std::size_t>(kLeaves) * kPoseFloats, 0.0f);
+  for (int f = 0; f < kLeaves; ++f) {
+    c.frame_cluster.push_back(f);  // every frame its own exemplar
+    c.exemplars.push_back(f);
+  }
+  c.tree = caterpillar(kLeaves);
+  REQUIRE(validate_tree(c.tree).ok());
+  Result<std::vector<IndexSection>> sections = encode_contents(c);
+  REQUIRE(sections.ok());
+  Result<std::string> bytes = encode_index(sections.value());
+  REQUIRE(bytes.ok());
+  CHECK(bytes.value().size() < 4'500'000);  // poses (3.84 MB) and the tree; v1 would add 800 MB
+  Result<MappedIndex> mapped =
+      MappedIndex::view(bytes.value().data(), bytes.value().size(), "many.ptree", true);
+  REQUIRE(mapped.ok());
+  Result<IndexView> view = IndexView::from(mapped.value());
+  REQUIRE(view.ok());
+  CHECK(view.value().exemplar_count() == kLeaves);
+  const TreeNeighbors neighbours = tree_neighbors(view.value().tree());
+  std::vector<std::int32_t> counts(2 * kLeaves - 2), queue(counts.size());
+  edge_counts_from(neighbours, 0, counts.data(), queue.data());
+  CHECK(counts[1] == 2);
+  CHECK(counts[kLeaves - 1] == kLeaves - 1);  // the longest path of a tree over K leaves
+  CHECK(counts[kLeaves / 2] == kLeaves / 2 + 1);
+}
+
+TEST_CASE("the exemplar limit: 16-bit edge counts hold trees of up to 65536 leaves", "[index]") {
+  CHECK(kMaxIndexExemplars == 65536);
+  CHECK(check_exemplar_count(65536).ok());
+  const Status over = check_exemplar_count(65537);
+  REQUIRE_FALSE(over.ok());
+  CHECK_THAT(over.error().message, Contains("65537 exemplars, more than an index holds (65536"));
+  IndexContents c = small_contents();
+  c.exemplars.resize(65537);  // refused before anything is encoded
+  c.tree.leaf_count = 65537;
+  CHECK_THAT(encode_contents(c).error().message, Contains("65537 exemplars"));
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -175,4 +176,57 @@ TEST_CASE("KNN selection equals brute force over many queries, k, gaps and scope
     }
   }
   CHECK(compared == 128);
+}
+
+// CenterView's edge counts, computed per request from the tree, on every pair of exemplars of
+// `path`: against a plain breadth-first search of the tree and, in a version-1 file, against the
+// stored K x K matrix. Returns the pairs compared.
+static std::int64_t check_center_views(const std::string& path, bool version1) {
+  const Direct d = open_direct(path);
+  auto served = posetree::daemon::ServedIndex::load(path);
+  REQUIRE(served.ok());
+  const posetree::daemon::Limits limits;
+  posetree::daemon::RequestStats stats;
+  auto ws = std::make_unique<posetree::daemon::Workspace>();
+  const std::string_view matrix = d.mapped.section(posetree::SectionType::kTreeDistances);
+  const std::int64_t k = d.view.exemplar_count();
+  CHECK(matrix.size() == (version1 ? static_cast<std::size_t>(2 * k * k) : 0));
+  std::int64_t pairs = 0, wrong_bfs = 0, wrong_matrix = 0, wrong_max = 0;
+  for (std::int32_t e = 0; e < k; ++e) {
+    flatbuffers::FlatBufferBuilder b;
+    b.Finish(pr::CreateRequest(b, 3, 1, pr::RequestBody::CenterViewRequest,
+                               pr::CreateCenterViewRequest(b, e).Union()),
+             pr::kRequestIdentifier);
+    const auto handled = posetree::daemon::handle_request(*served.value(), b.GetBufferPointer(),
+                                                          b.GetSize(), limits, stats, *ws);
+    const Reply reply =
+        Reply::from_bytes(std::vector<std::uint8_t>(handled.data, handled.data + handled.size));
+    REQUIRE(reply.ok());
+    const auto* center = reply.body<pr::CenterViewResponse>();
+    REQUIRE(center->edge_counts()->size() == static_cast<std::uint32_t>(k));
+    const std::vector<int> bfs = d.view.tree().edge_counts_from(e);
+    int furthest = 0;
+    for (std::int32_t o = 0; o < k; ++o) {
+      const int got = center->edge_counts()->Get(static_cast<flatbuffers::uoffset_t>(o));
+      wrong_bfs += got != bfs[o];
+      furthest = std::max(furthest, bfs[o]);
+      if (version1) {
+        std::uint16_t stored = 0;
+        std::memcpy(&stored, matrix.data() + 2 * (e * k + o), 2);
+        wrong_matrix += got != stored;
+      }
+      ++pairs;
+    }
+    wrong_max += center->max_edge_count() != furthest;
+  }
+  CHECK(wrong_bfs == 0);
+  CHECK(wrong_matrix == 0);
+  CHECK(wrong_max == 0);
+  return pairs;
+}
+
+TEST_CASE("CenterView equals a breadth-first search on every pair, and the v1 golden's matrix") {
+  const std::int64_t tiny = check_center_views(kTinyIndex, false);
+  CHECK(tiny > 100 * 100);
+  CHECK(check_center_views(POSETREE_SOURCE_DIR "/tests/fixtures/golden-v1.ptree", true) == 400);
 }

@@ -14,6 +14,7 @@
 #include "posetree/eval/neighbor_joining.h"
 #include "posetree/eval/neighborhood_eval.h"
 #include "posetree/tree/quartet_maxcut.h"
+#include "posetree/tree/tree_progress.h"
 
 namespace posetree {
 namespace {
@@ -81,6 +82,8 @@ int run_tree(const TreeArgs& a) {
     options.weighted = a.method == "wqmc";
     options.max_per_type = a.max_quartets / kFeatureTypeCount;
     options.seed = a.seed;
+    TreeProgressPrinter printer([](const std::string& line) { std::fputs(line.c_str(), stderr); });
+    options.progress = printer.callback();
     std::vector<QuartetStats> stats;
     const Stopwatch quartet_clock;
     std::vector<Quartet> quartets = pose_quartets(ex, options, &stats);
@@ -101,6 +104,7 @@ int run_tree(const TreeArgs& a) {
     }
     MaxCutOptions cut;
     cut.seed = a.seed;
+    cut.progress = printer.callback();
     const Stopwatch cut_clock;
     const std::vector<Quartet> kept = quartets;
     tree = quartet_maxcut_tree(n, std::move(quartets), cut);

@@ -19,6 +19,7 @@
 #include "posetree/encoder/presets.h"
 #include "posetree/format/index_contents.h"
 #include "posetree/tree/quartet_maxcut.h"
+#include "posetree/tree/tree_progress.h"
 
 namespace posetree {
 
@@ -212,6 +213,13 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   c.poses = set.poses;
   c.exemplars = ap.value().exemplars;
   if (c.exemplars.size() < 2) return fail("AP found fewer than 2 exemplars; lower --delta");
+  // Known now, so refused now: not after the tree and encoder stages' work.
+  const auto k = static_cast<std::int64_t>(c.exemplars.size());
+  if (Status s = check_exemplar_count(k); !s) return fail(s.error().message);
+  if (a.max_exemplars > 0 && k > a.max_exemplars) {
+    return fail("AP found " + std::to_string(k) + " exemplars, more than the " +
+                std::to_string(a.max_exemplars) + " allowed; a larger --delta gives fewer");
+  }
   for (std::int64_t label : ap.value().labels) {
     c.frame_cluster.push_back(static_cast<std::int32_t>(
         std::lower_bound(c.exemplars.begin(), c.exemplars.end(), label) - c.exemplars.begin()));
@@ -227,6 +235,8 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
     qo.seed = a.seed;
     MaxCutOptions mo;
     mo.seed = a.seed;
+    TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
+    if (a.progress) qo.progress = mo.progress = printer.callback();
     return quartet_maxcut_tree(static_cast<int>(ex.size()), pose_quartets(ex, qo, nullptr), mo);
   });
   Result<encoder::EncoderModel<float>> model =

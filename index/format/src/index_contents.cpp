@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "posetree/core/tree_neighbors.h"
+
 namespace posetree {
 namespace {
 
@@ -51,15 +53,20 @@ std::uint32_t u32(SectionType t) {
 
 }  // namespace
 
+Status check_exemplar_count(std::int64_t exemplars) {
+  if (exemplars <= kMaxIndexExemplars) return Ok{};
+  return Error{"index: " + std::to_string(exemplars) + " exemplars, more than an index holds (" +
+               std::to_string(kMaxIndexExemplars) +
+               ": CenterView's edge counts are 16-bit); a larger --delta gives fewer exemplars"};
+}
+
 Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
   const auto n = static_cast<std::int64_t>(c.poses.size() / kPoseFloats);
   const auto k = static_cast<std::int64_t>(c.exemplars.size());
   if (static_cast<std::int64_t>(c.frame_cluster.size()) != n)
     return Error{"index: frame_cluster size differs from the poses"};
   if (c.tree.leaf_count != k) return Error{"index: the tree's leaves differ from the exemplars"};
-  // Leaf edge counts are stored as a K x K uint16 matrix: 512 MB at this bound.
-  if (k > 16384)
-    return Error{"index: more than 16384 exemplars; the tree-distance matrix would be too large"};
+  if (Status s = check_exemplar_count(k); !s) return s.error();
   if (!c.codes.empty() && static_cast<std::int64_t>(c.codes.size()) != n * kCodeDimension) {
     return Error{"index: codes size differs from the poses"};
   }
@@ -72,15 +79,12 @@ Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
     append<std::uint32_t>(tree, static_cast<std::uint32_t>(u));
     append<std::uint32_t>(tree, static_cast<std::uint32_t>(v));
   }
-  const std::vector<int> d = c.tree.leaf_distances();
-  std::vector<std::uint16_t> distances(d.begin(), d.end());
   std::vector<IndexSection> sections = {{u32(SectionType::kMetadata), c.metadata_json},
                                         {u32(SectionType::kClips), encode_clips(c.clips)},
                                         {u32(SectionType::kPoses), raw(c.poses)},
                                         {u32(SectionType::kFrameCluster), raw(c.frame_cluster)},
                                         {u32(SectionType::kExemplars), raw(c.exemplars)},
-                                        {u32(SectionType::kTree), tree},
-                                        {u32(SectionType::kTreeDistances), raw(distances)}};
+                                        {u32(SectionType::kTree), tree}};
   if (!c.codes.empty()) sections.push_back({u32(SectionType::kCodes), raw(c.codes)});
   if (!c.encoder.empty()) sections.push_back({u32(SectionType::kEncoder), c.encoder});
   return sections;
@@ -94,9 +98,28 @@ std::int64_t IndexView::exemplar_frame(std::int32_t exemplar) const {
   return read<std::int64_t>(exemplars_ + 8 * static_cast<std::int64_t>(exemplar));
 }
 
-std::uint16_t IndexView::tree_distance(std::int32_t a, std::int32_t b) const {
-  return read<std::uint16_t>(distances_ + 2 * (static_cast<std::int64_t>(a) * exemplar_count_ + b));
+namespace {
+
+// Version 1's K x K edge counts must be the tree's: then answers computed from the tree (as for
+// version 2) equal what the matrix says.
+Status check_stored_distances(std::string_view matrix, const UnrootedTree& tree) {
+  const std::int64_t k = tree.leaf_count;
+  if (static_cast<std::int64_t>(matrix.size()) != 2 * k * k) return Error{"size is not K x K"};
+  const TreeNeighbors neighbours = tree_neighbors(tree);
+  std::vector<std::int32_t> counts(static_cast<std::size_t>(tree.node_count));
+  std::vector<std::int32_t> queue(counts.size());
+  const auto* p = reinterpret_cast<const unsigned char*>(matrix.data());
+  for (std::int32_t a = 0; a < k; ++a) {
+    edge_counts_from(neighbours, a, counts.data(), queue.data());
+    for (std::int32_t b = 0; b < k; ++b) {
+      if (read<std::uint16_t>(p + 2 * (a * k + b)) != counts[b])
+        return Error{"row " + std::to_string(a) + " differs from the tree's edge counts"};
+    }
+  }
+  return Ok{};
 }
+
+}  // namespace
 
 Result<IndexView> IndexView::from(const MappedIndex& index) {
   const auto fail = [](SectionType t, const std::string& what) {
@@ -105,10 +128,11 @@ Result<IndexView> IndexView::from(const MappedIndex& index) {
         kIndexCorrupt};
   };
   for (SectionType t : {SectionType::kMetadata, SectionType::kClips, SectionType::kPoses,
-                        SectionType::kFrameCluster, SectionType::kExemplars, SectionType::kTree,
-                        SectionType::kTreeDistances}) {
+                        SectionType::kFrameCluster, SectionType::kExemplars, SectionType::kTree}) {
     if (!index.has(t)) return fail(t, "missing");
   }
+  if (index.version() == 1 && !index.has(SectionType::kTreeDistances))
+    return fail(SectionType::kTreeDistances, "missing (format version 1)");
   IndexView v;
   v.metadata_ = index.section(SectionType::kMetadata);
   const std::string_view poses = index.section(SectionType::kPoses);
@@ -158,6 +182,8 @@ Result<IndexView> IndexView::from(const MappedIndex& index) {
   const std::string_view ex = index.section(SectionType::kExemplars);
   if (ex.size() % 8 != 0 || ex.size() < 16) return fail(SectionType::kExemplars, "size");
   v.exemplar_count_ = static_cast<std::int64_t>(ex.size() / 8);
+  if (Status s = check_exemplar_count(v.exemplar_count_); !s)
+    return fail(SectionType::kExemplars, s.error().message);
   v.exemplars_ = reinterpret_cast<const unsigned char*>(ex.data());
   for (std::int64_t k = 0; k < v.exemplar_count_; ++k) {
     const std::int64_t f = read<std::int64_t>(v.exemplars_ + 8 * k);
@@ -195,18 +221,9 @@ Result<IndexView> IndexView::from(const MappedIndex& index) {
                              static_cast<int>(read<std::uint32_t>(tp + 20 + 8 * e))});
   }
   if (Status s = validate_tree(v.tree_); !s) return fail(SectionType::kTree, s.error().message);
-  const std::string_view dist = index.section(SectionType::kTreeDistances);
-  if (static_cast<std::int64_t>(dist.size()) != 2 * v.exemplar_count_ * v.exemplar_count_) {
-    return fail(SectionType::kTreeDistances, "size is not K x K");
-  }
-  v.distances_ = reinterpret_cast<const unsigned char*>(dist.data());
-  for (std::int32_t a = 0; a < v.exemplar_count_; ++a) {
-    if (v.tree_distance(a, a) != 0) return fail(SectionType::kTreeDistances, "non-zero diagonal");
-    for (std::int32_t b = a + 1; b < v.exemplar_count_; ++b) {
-      const std::uint16_t d = v.tree_distance(a, b);
-      if (d < 2 || d != v.tree_distance(b, a))
-        return fail(SectionType::kTreeDistances, "not a leaf distance matrix");
-    }
+  if (index.has(SectionType::kTreeDistances)) {
+    const Status s = check_stored_distances(index.section(SectionType::kTreeDistances), v.tree_);
+    if (!s) return fail(SectionType::kTreeDistances, s.error().message);
   }
   if (index.has(SectionType::kCodes)) {
     const std::string_view codes = index.section(SectionType::kCodes);

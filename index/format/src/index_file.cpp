@@ -41,7 +41,7 @@ std::string_view section_name(std::uint32_t type) {
   return type > 0 && type < std::size(kNames) ? kNames[type] : "unknown";
 }
 
-Result<std::string> encode_index(const std::vector<IndexSection>& sections) {
+Result<std::string> encode_index(const std::vector<IndexSection>& sections, std::uint32_t version) {
   if (sections.size() > kIndexMaxSections) return Error{"index: too many sections"};
   for (std::size_t i = 0; i < sections.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
@@ -60,7 +60,7 @@ Result<std::string> encode_index(const std::vector<IndexSection>& sections) {
   }
   std::string out(offset, '\0');
   std::memcpy(out.data(), kIndexMagic, sizeof kIndexMagic);
-  put32(out, 8, kIndexFormatVersion);
+  put32(out, 8, version);
   put32(out, 12, 0);
   put64(out, 16, out.size());
   put32(out, 24, static_cast<std::uint32_t>(sections.size()));
@@ -107,7 +107,8 @@ Status MappedIndex::check(bool deep) {
   unsigned char header[kIndexHeaderSize];
   std::memcpy(header, data_, kIndexHeaderSize);
   std::memset(header + 32, 0, 4);
-  if (version_ == 0 || crc32(header, kIndexHeaderSize) != get32(data_ + 32)) {
+  if (version_ < kIndexOldestFormatVersion ||
+      crc32(header, kIndexHeaderSize) != get32(data_ + 32)) {
     return fail(kIndexCorrupt, "corrupt header (checksum mismatch)");
   }
   const std::uint64_t declared = get64(data_ + 16);

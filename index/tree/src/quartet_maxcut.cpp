@@ -143,6 +143,12 @@ struct Builder {
   MaxCutOptions options;
   std::vector<int> local;  // global taxon id -> index in the current subproblem
   int next_node = 0;       // next id for an artificial taxon or an inner node
+  std::int64_t cuts_done = 0;
+  std::int64_t cuts_total = 0;  // n - 3: a cut of m taxa leaves subproblems of m1 + 1 and m2 + 1
+
+  void report() const {
+    if (options.progress) options.progress(TreeProgress{"wqmc: cuts", cuts_done, cuts_total});
+  }
 
   // The cut of `taxa` with the largest alpha whose max-cut of good - alpha * bad stays positive.
   std::vector<char> best_cut(const std::vector<int>& taxa, const std::vector<Quartet>& quartets) {
@@ -166,6 +172,7 @@ struct Builder {
         } else {
           hi = alpha;
         }
+        report();
       }
     }
     if (best.empty()) {  // no constraint left: any split with two taxa a side is consistent
@@ -186,6 +193,8 @@ struct Builder {
       return star;
     }
     const std::vector<char> side = best_cut(taxa, quartets);
+    ++cuts_done;
+    report();
     const int for_right = next_node++;  // stands for the right side within the left subproblem
     const int for_left = next_node++;
     std::vector<int> left, right;
@@ -239,11 +248,14 @@ UnrootedTree quartet_maxcut_tree(int n, std::vector<Quartet> quartets,
   Builder builder;
   builder.options = options;
   builder.next_node = n;
+  builder.cuts_total = std::max(n - 3, 0);
   // Ids: n leaves, two artificial taxa per cut (n - 3 cuts) and one centre per star: < 4n.
   builder.local.assign(static_cast<std::size_t>(4 * n + 8), 0);
   std::vector<int> taxa(n);
   std::iota(taxa.begin(), taxa.end(), 0);
   std::vector<std::array<int, 2>> edges = builder.build(taxa, std::move(quartets));
+  builder.cuts_done = builder.cuts_total;
+  builder.report();
   // Renumber: leaves keep 0..n-1, inner nodes get n.. in order of appearance.
   std::vector<int> id(static_cast<std::size_t>(builder.next_node), -1);
   for (int i = 0; i < n; ++i) id[i] = i;

@@ -1,6 +1,7 @@
 #include "posetree/tree/quartets.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
@@ -17,8 +18,16 @@ struct Pair {
   float decay;  // lambda ^ O_ab
 };
 
-std::vector<float> distance_matrix(const std::vector<float>& x, int dim, int n, int threads) {
+// Reports `done` of `total` for `step` when a callback is set.
+void report(const TreeProgressCallback& progress, std::string_view step, std::int64_t done,
+            std::int64_t total) {
+  if (progress) progress(TreeProgress{step, done, total});
+}
+
+std::vector<float> distance_matrix(const std::vector<float>& x, int dim, int n, int threads,
+                                   const TreeProgressCallback& progress) {
   std::vector<float> d(static_cast<std::size_t>(n) * n);
+  std::atomic<std::int64_t> rows_done{0};
   auto rows = [&](int t) {
     for (int i = t; i < n; i += threads) {
       for (int j = 0; j < n; ++j) {
@@ -30,12 +39,15 @@ std::vector<float> distance_matrix(const std::vector<float>& x, int dim, int n, 
         }
         d[static_cast<std::size_t>(i) * n + j] = static_cast<float>(std::sqrt(s));
       }
+      const std::int64_t done = ++rows_done;
+      if (t == 0) report(progress, "distances", done, n);  // the calling thread reports
     }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(rows, t);
   rows(0);
   for (std::thread& th : pool) th.join();
+  report(progress, "distances", n, n);
   return d;
 }
 
@@ -100,10 +112,21 @@ std::vector<Quartet> exhaustive_quartets(const std::vector<Pair>& pairs,
   const std::size_t block = 64;
   const std::size_t blocks = (pairs.size() + block - 1) / block;
   std::vector<std::int64_t> counts(blocks, 0);
+  // Progress in pairs of pairs tested, over both passes; pair p is tested against those after it.
+  const auto p_count = static_cast<std::int64_t>(pairs.size());
+  const std::int64_t total = p_count * (p_count - 1);
+  std::atomic<std::int64_t> tested{0};
+  const auto block_done = [&](int t, std::size_t b) {
+    const auto lo = static_cast<std::int64_t>(b * block);
+    const std::int64_t hi = std::min<std::int64_t>(p_count, lo + static_cast<std::int64_t>(block));
+    const std::int64_t done = tested += (hi - lo) * (2 * p_count - lo - hi - 1) / 2;
+    if (t == 0) report(options.progress, "pairs of pairs", done, total);
+  };
   run_threads(threads, [&](int t) {
     for (std::size_t b = t; b < blocks; b += threads) {
       scan_pairs(pairs, d, n, options.ratio, options.weighted, b * block,
                  std::min(pairs.size(), (b + 1) * block), [&](const Quartet&) { ++counts[b]; });
+      block_done(t, b);
     }
   });
   st.reliable = std::accumulate(counts.begin(), counts.end(), std::int64_t{0});
@@ -118,8 +141,10 @@ std::vector<Quartet> exhaustive_quartets(const std::vector<Pair>& pairs,
                  std::min(pairs.size(), (b + 1) * block), [&](const Quartet& q) {
                    if (!sample || quartet_hash(q, options.seed) <= threshold) found[b].push_back(q);
                  });
+      block_done(t, b);
     }
   });
+  report(options.progress, "pairs of pairs", total, total);
   std::vector<Quartet> out;
   for (const std::vector<Quartet>& f : found) out.insert(out.end(), f.begin(), f.end());
   return out;
@@ -160,6 +185,8 @@ std::vector<Quartet> sampled_quartets(const std::vector<Pair>& pairs, const std:
       accepted += static_cast<std::int64_t>(found[c].size());
       out.insert(out.end(), found[c].begin(), found[c].end());
     }
+    report(options.progress, "sampling", std::min(out.size(), target),
+           static_cast<std::int64_t>(target));
   }
   const double combos = 0.5 * static_cast<double>(p_count) * static_cast<double>(p_count - 1);
   st.reliable = draws > 0 ? static_cast<std::int64_t>(combos * accepted / draws) : 0;
@@ -192,7 +219,7 @@ std::vector<Quartet> quartets_for_features(const std::vector<float>& features, i
   st = QuartetStats{};
   if (n < 4) return {};
   const int threads = std::max(1, options.threads);
-  const std::vector<float> d = distance_matrix(features, dim, n, threads);
+  const std::vector<float> d = distance_matrix(features, dim, n, threads, options.progress);
   const int k = std::min(options.neighbours, n - 1);
   // rank[j * n + i]: position (1..K) of i in j's neighbour list, K + 1 when absent.
   std::vector<std::uint16_t> rank(static_cast<std::size_t>(n) * n,
@@ -210,6 +237,7 @@ std::vector<Quartet> quartets_for_features(const std::vector<float>& features, i
       rank[static_cast<std::size_t>(j) * n + order[i]] = static_cast<std::uint16_t>(++r);
       pairs.push_back({std::min(j, order[i]), std::max(j, order[i]), row[order[i]], 0});
     }
+    report(options.progress, "neighbours", j + 1, n);
   }
   std::sort(pairs.begin(), pairs.end(),
             [](const Pair& x, const Pair& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
@@ -240,6 +268,13 @@ std::vector<Quartet> pose_quartets(const std::vector<const float*>& poses,
     const auto type = static_cast<FeatureType>(t);
     QuartetOptions typed = options;
     typed.seed = options.seed + static_cast<std::uint64_t>(t);
+    std::string step;
+    if (options.progress) {
+      typed.progress = [&](const TreeProgress& p) {
+        step.assign("quartets ").append(kFeatureTypeNames[t]).append(": ").append(p.step);
+        options.progress(TreeProgress{step, p.done, p.total});
+      };
+    }
     const std::vector<Quartet> q =
         quartets_for_features(features_of(poses, type), feature_dimension(type), typed,
                               per_type ? &(*per_type)[t] : nullptr);

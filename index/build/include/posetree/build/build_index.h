@@ -17,25 +17,28 @@ namespace posetree {
 const char* posetree_version();
 
 struct BuildOptions {
-  std::string out;             // the index file to write (atomically)
-  std::string model;           // a trained encoder to use instead of training one
-  std::string cache;           // stage cache folder; empty: OUT.cache
+  std::string out;                 // the index file to write (atomically)
+  std::string model;               // a trained encoder to use instead of training one
+  std::string cache;               // stage cache folder; empty: OUT.cache
   std::string preset = "default";  // "quick" (sample, tests) or "default"
   double fps = 30;
-  double delta = 0.2;          // AP preference factor
+  double delta = 0.2;           // AP preference factor
   std::size_t skip_frames = 0;  // leading frames dropped from each clip
-  bool skip_bad = false;       // index the other files when one is bad
-  bool dense = false;          // dense AP even above the automatic limit (if memory allows)
-  int sparse = 0;              // K of sparse AP's nearest-neighbour graph; 0: chosen by the pose count
-  int neighbours = 30;         // quartet neighbours K
-  int epochs = 0;              // encoder epochs; 0: the preset's
-  int hidden = 0;              // encoder LSTM units; 0: the preset's
-  double ratio = 1.2;          // quartet reliability ratio R
-  double decay = 0.95;         // quartet rank decay
+  bool skip_bad = false;        // index the other files when one is bad
+  bool dense = false;           // dense AP even above the automatic limit (if memory allows)
+  int sparse = 0;       // K of sparse AP's nearest-neighbour graph; 0: chosen by the pose count
+  int neighbours = 30;  // quartet neighbours K
+  int epochs = 0;       // encoder epochs; 0: the preset's
+  int hidden = 0;       // encoder LSTM units; 0: the preset's
+  double ratio = 1.2;   // quartet reliability ratio R
+  double decay = 0.95;  // quartet rank decay
   long long max_quartets = 4'000'000;
   unsigned long long seed = 1;  // of every stage
-  // Progress lines (stage starts and ends, AP method, encoder epochs, skipped files), each ending
-  // in a newline; empty: silent.
+  // Refuse more exemplars than this as soon as AP ends (the index's own limit, 65536, always
+  // applies); 0: only that limit.
+  std::int64_t max_exemplars = 0;
+  // Progress lines (stage starts and ends, AP method, the tree stage's steps at most every 3 s,
+  // encoder epochs, skipped files), each ending in a newline; empty: silent.
   std::function<void(const std::string&)> progress;
 };
 
@@ -54,13 +57,15 @@ struct BuildReport {
   std::vector<SkippedFile> skipped;           // with skip_bad
   std::map<std::string, StageTiming> stages;  // import, abstraction, tree, encoder, codes, write
   bool per_stage_peaks = true;  // false: a stage's peak is the process's so far (no /proc reset)
-  std::map<std::string, std::string> cache;  // abstraction: cached|computed; encoder: given|cached|trained
+  std::map<std::string, std::string>
+      cache;  // abstraction: cached|computed; encoder: given|cached|trained
   double total_seconds = 0;
   double peak_mib = 0;  // the process's peak over all stages
 };
 
 // Runs every stage (reusing cached AP labels and encoders whose inputs and parameters are
 // unchanged) and writes the index only once a reader has accepted its bytes.
-Result<BuildReport> build_index(const std::vector<std::string>& inputs, const BuildOptions& options);
+Result<BuildReport> build_index(const std::vector<std::string>& inputs,
+                                const BuildOptions& options);
 
 }  // namespace posetree

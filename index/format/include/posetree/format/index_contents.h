@@ -25,7 +25,11 @@ struct IndexContents {
   std::string encoder;                      // the encoder's model file bytes, or empty
 };
 
-// The sections of `contents` (the leaf edge-count matrix is derived from the tree here).
+// Whether an index may hold `exemplars` exemplars (at most kMaxIndexExemplars); the builder asks
+// as soon as the abstraction stage ends, before the tree stage's work.
+Status check_exemplar_count(std::int64_t exemplars);
+
+// The sections of `contents` for format version 2 (no leaf edge-count matrix: O(frames + K)).
 Result<std::vector<IndexSection>> encode_contents(const IndexContents& contents);
 
 // One clip of the table, pointing into the mapped file.
@@ -39,6 +43,8 @@ struct ClipView {
 
 // Typed, validated views into a MappedIndex (which must outlive it): every count is checked
 // against the others (clips tile the poses, labels point at exemplars, the tree has K leaves).
+// Versions 1 and 2 are read; a version-1 file's edge-count matrix must equal the tree's edge
+// counts, so readers compute them from the tree for either version.
 class IndexView {
  public:
   static Result<IndexView> from(const MappedIndex& index);
@@ -51,8 +57,6 @@ class IndexView {
   std::int32_t cluster_of(std::int64_t frame) const;  // index into the exemplars
   std::int64_t exemplar_frame(std::int32_t exemplar) const;
   const UnrootedTree& tree() const { return tree_; }
-  // Edge count between the leaves of exemplars a and b.
-  std::uint16_t tree_distance(std::int32_t a, std::int32_t b) const;
   bool has_codes() const { return codes_ != nullptr; }
   const float* code(std::int64_t frame) const { return codes_ + frame * kCodeDimension; }
   std::string_view encoder() const { return encoder_; }
@@ -65,7 +69,6 @@ class IndexView {
   const float* poses_ = nullptr;
   const unsigned char* frame_cluster_ = nullptr;
   const unsigned char* exemplars_ = nullptr;
-  const unsigned char* distances_ = nullptr;
   UnrootedTree tree_;
   const float* codes_ = nullptr;
   std::string_view encoder_;

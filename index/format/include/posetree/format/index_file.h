@@ -18,7 +18,9 @@ struct IndexSection {
 };
 
 // The whole file's bytes: header, table, sections aligned to 64 bytes, checksums filled in.
-Result<std::string> encode_index(const std::vector<IndexSection>& sections);
+// `version` goes into the header as given (an older one only for tests of old files).
+Result<std::string> encode_index(const std::vector<IndexSection>& sections,
+                                 std::uint32_t version = kIndexFormatVersion);
 
 // encode_index, written atomically (temporary file, fsync, rename): an interrupted or failed
 // write never leaves a partial index at `path` and never destroys the previous one.

@@ -9,7 +9,9 @@ namespace posetree {
 // "PTREEIDX" at offset 0.
 constexpr char kIndexMagic[8] = {'P', 'T', 'R', 'E', 'E', 'I', 'D', 'X'};
 // Bumped on any incompatible change; readers refuse newer versions and keep reading older ones.
-constexpr std::uint32_t kIndexFormatVersion = 1;
+// 1: with the K x K leaf edge-count section. 2: without it (edge counts come from the tree).
+constexpr std::uint32_t kIndexFormatVersion = 2;
+constexpr std::uint32_t kIndexOldestFormatVersion = 1;
 constexpr std::size_t kIndexHeaderSize = 64;
 constexpr std::size_t kIndexSectionEntrySize = 32;
 constexpr std::size_t kIndexAlignment = 64;
@@ -29,10 +31,14 @@ enum class SectionType : std::uint32_t {
   kFrameCluster = 4,   // N x int32: each frame's exemplar (index into kExemplars)
   kExemplars = 5,      // K x int64 frame indices
   kTree = 6,           // the unrooted tree over the exemplars
-  kTreeDistances = 7,  // K x K uint16 leaf edge counts
+  kTreeDistances = 7,  // K x K uint16 leaf edge counts: version 1 only (required there)
   kCodes = 8,          // N x 128 float32
   kEncoder = 9,        // encoder weights
 };
+
+// The most exemplars an index holds: leaf-to-leaf edge counts, at most K - 1, are uint16 in the
+// protocol's CenterView.
+constexpr std::int64_t kMaxIndexExemplars = 65536;
 
 // The name of a section type for messages ("poses"), or "unknown".
 std::string_view section_name(std::uint32_t type);

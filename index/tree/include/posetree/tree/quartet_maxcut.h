@@ -6,6 +6,7 @@
 
 #include "posetree/core/unrooted_tree.h"
 #include "posetree/tree/quartets.h"
+#include "posetree/tree/tree_progress.h"
 
 namespace posetree {
 
@@ -13,6 +14,9 @@ struct MaxCutOptions {
   std::uint64_t seed = 1;
   int sweeps = 40;      // coordinate-ascent sweeps of the rank-2 embedding per alpha
   int alpha_steps = 8;  // bisection steps on alpha
+  // When set: cuts made of the n - 3 a tree over n taxa takes ("wqmc: cuts"), also called after
+  // each alpha step so that the first cuts (the largest) show too.
+  TreeProgressCallback progress;
 };
 
 // A tree over taxa 0..n-1 that satisfies much of the quartets' weight; deterministic for a seed.

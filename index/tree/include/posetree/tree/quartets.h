@@ -7,6 +7,7 @@
 
 #include "posetree/core/result.h"
 #include "posetree/tree/pose_features.h"
+#include "posetree/tree/tree_progress.h"
 
 namespace posetree {
 
@@ -27,6 +28,9 @@ struct QuartetOptions {
   std::int64_t exhaustive_limit = 50'000'000;
   std::uint64_t seed = 1;
   int threads = 2;
+  // When set: rows of distances and of neighbour lists, pairs of pairs tested (both passes) or
+  // quartets sampled, each step named ("distances"; pose_quartets adds "quartets <type>: ").
+  TreeProgressCallback progress;
 };
 
 struct QuartetStats {
