@@ -19,7 +19,8 @@ function(posetree_stage_tests stage)
   catch_discover_tests(posetree_${stage}_tests TEST_PREFIX "${stage}/")
 endfunction()
 
-posetree_stage_tests(core SOURCES core/npy_test.cpp core/text_input_test.cpp LINKS posetree_core)
+posetree_stage_tests(core SOURCES core/npy_test.cpp core/text_input_test.cpp core/tree_preorder_test.cpp
+  LINKS posetree_core)
 posetree_stage_tests(import
   SOURCES import/asf_amc_reader_test.cpp import/bad_input_test.cpp import/bvh_reader_test.cpp
           import/joint_map_test.cpp import/motion_importer_test.cpp import/pose_normalizer_test.cpp

@@ -105,16 +105,17 @@ Outcome handle_center(const ServedIndex& index, const pr::CenterViewRequest& req
   if (e < 0 || e >= index.exemplar_count())
     return fail(ws, pr::StatusCode::OutOfRange, "center: exemplar %d is not in 0..%d", e,
                 index.exemplar_count() - 1);
-  // A breadth-first search from leaf e, O(nodes), into the workspace's buffers (the index holds
+  // One pass over the tree in preorder, O(nodes), into the workspace's buffers (the index holds
   // at most 65536 exemplars, so leaf edge counts, at most K - 1, fit 16 bits).
-  edge_counts_from(index.neighbours(), e, ws.edge_counts.data(), ws.search_queue.data());
+  const TreePreorder& tree = index.preorder();
+  edge_counts_from(tree, e, ws.edge_counts.data(), ws.root_path.data());
   fb::FlatBufferBuilder& b = ws.builder;
   std::uint16_t* out = nullptr;
   const auto counts =
       b.CreateUninitializedVector(static_cast<std::size_t>(index.exemplar_count()), &out);
   std::uint16_t furthest = 0;
   for (std::int32_t o = 0; o < index.exemplar_count(); ++o) {
-    out[o] = static_cast<std::uint16_t>(ws.edge_counts[o]);
+    out[o] = static_cast<std::uint16_t>(ws.edge_counts[tree.position[o]]);
     furthest = std::max(furthest, out[o]);
   }
   return done(pr::ResponseBody::CenterViewResponse,

@@ -10,7 +10,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   const auto frames = static_cast<std::size_t>(index.frame_count());
   const std::size_t window = limits.max_window_frames;
   edge_counts.assign(static_cast<std::size_t>(index.node_count()), 0);
-  search_queue.assign(static_cast<std::size_t>(index.node_count()), 0);
+  root_path.assign(static_cast<std::size_t>(index.node_count()), 0);
   marked.assign(static_cast<std::size_t>(index.exemplar_count()), 0);
   slices.reserve(limits.max_list);
   marked_list.clear();

@@ -1,5 +1,5 @@
 # What every stage shares: Result, atomic files, CRC-32, .npy, the 16-joint skeleton, pose sets,
-# per-frame normalization and resampling, the unrooted tree with Newick, its layout and flat
+# per-frame normalization and resampling, the unrooted tree with Newick, its layout and preorder
 # adjacency, process time and memory.
 add_library(posetree_core
   src/atomic_file.cpp
@@ -12,7 +12,7 @@ add_library(posetree_core
   src/skeleton16.cpp
   src/text_input.cpp
   src/tree_layout.cpp
-  src/tree_neighbors.cpp
+  src/tree_preorder.cpp
   src/unrooted_tree.cpp
   src/unrooted_tree_newick.cpp
 )

@@ -3,7 +3,7 @@
 #include <cstring>
 
 #include "posetree/abstraction/affinity_propagation.h"
-#include "posetree/core/tree_neighbors.h"
+#include "posetree/core/tree_preorder.h"
 #include "posetree/format/index_contents.h"
 #include "posetree/import/motion_importer.h"
 #include "posetree/tree/quartet_maxcut.h"
@@ -199,12 +199,20 @@ TEST_CASE("an index of 20,000 exemplars is written and read (no K x K section)",
   Result<IndexView> view = IndexView::from(mapped.value());
   REQUIRE(view.ok());
   CHECK(view.value().exemplar_count() == kLeaves);
-  const TreeNeighbors neighbours = tree_neighbors(view.value().tree());
-  std::vector<std::int32_t> counts(2 * kLeaves - 2), queue(counts.size());
-  edge_counts_from(neighbours, 0, counts.data(), queue.data());
-  CHECK(counts[1] == 2);
-  CHECK(counts[kLeaves - 1] == kLeaves - 1);  // the longest path of a tree over K leaves
-  CHECK(counts[kLeaves / 2] == kLeaves / 2 + 1);
+  const TreePreorder preorder = tree_preorder(view.value().tree(), kLeaves);
+  std::vector<std::int32_t> counts(2 * kLeaves - 2), path(counts.size());
+  edge_counts_from(preorder, 0, counts.data(), path.data());
+  const auto count = [&](int leaf) { return counts[preorder.position[leaf]]; };
+  CHECK(count(0) == 0);
+  CHECK(count(1) == 2);
+  CHECK(count(kLeaves - 1) == kLeaves - 1);  // the longest path of a tree over K leaves
+  CHECK(count(kLeaves / 2) == kLeaves / 2 + 1);
+  // Against a plain breadth-first search, from a leaf in the middle, at every node.
+  edge_counts_from(preorder, 777, counts.data(), path.data());
+  const std::vector<int> bfs = view.value().tree().edge_counts_from(777);
+  int differ = 0;
+  for (int v = 0; v < 2 * kLeaves - 2; ++v) differ += counts[preorder.position[v]] != bfs[v];
+  CHECK(differ == 0);
 }
 
 TEST_CASE("the exemplar limit: 16-bit edge counts hold trees of up to 65536 leaves", "[index]") {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "posetree/core/tree_neighbors.h"
+#include "posetree/core/tree_preorder.h"
 
 namespace posetree {
 namespace {
@@ -105,14 +105,14 @@ namespace {
 Status check_stored_distances(std::string_view matrix, const UnrootedTree& tree) {
   const std::int64_t k = tree.leaf_count;
   if (static_cast<std::int64_t>(matrix.size()) != 2 * k * k) return Error{"size is not K x K"};
-  const TreeNeighbors neighbours = tree_neighbors(tree);
+  const TreePreorder preorder = tree_preorder(tree, 0);
   std::vector<std::int32_t> counts(static_cast<std::size_t>(tree.node_count));
-  std::vector<std::int32_t> queue(counts.size());
+  std::vector<std::int32_t> path(counts.size());
   const auto* p = reinterpret_cast<const unsigned char*>(matrix.data());
   for (std::int32_t a = 0; a < k; ++a) {
-    edge_counts_from(neighbours, a, counts.data(), queue.data());
+    edge_counts_from(preorder, a, counts.data(), path.data());
     for (std::int32_t b = 0; b < k; ++b) {
-      if (read<std::uint16_t>(p + 2 * (a * k + b)) != counts[b])
+      if (read<std::uint16_t>(p + 2 * (a * k + b)) != counts[preorder.position[b]])
         return Error{"row " + std::to_string(a) + " differs from the tree's edge counts"};
     }
   }

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "posetree/core/result.h"
-#include "posetree/core/tree_neighbors.h"
+#include "posetree/core/tree_preorder.h"
 #include "posetree/encoder/model.h"
 #include "posetree/format/index_contents.h"
 #include "posetree/format/index_file.h"
@@ -72,8 +72,8 @@ class ServedIndex {
   std::int32_t leaf_begin(int node) const { return leaf_begin_[node]; }
   std::int32_t leaf_end(int node) const { return leaf_end_[node]; }
   const std::vector<float>& layout() const { return layout_; }  // x, y per node
-  // The tree's adjacency as flat arrays, for CenterView's search per request.
-  const TreeNeighbors& neighbours() const { return neighbours_; }
+  // The tree hung from root() in preorder, for CenterView's edge counts per request.
+  const TreePreorder& preorder() const { return preorder_; }
 
   // Cluster runs grouped by exemplar, each group in frame order.
   const std::vector<ClusterRun>& runs() const { return runs_; }
@@ -104,7 +104,7 @@ class ServedIndex {
   std::vector<int> parent_;
   std::vector<std::int32_t> leaf_order_, leaf_begin_, leaf_end_;
   std::vector<float> layout_;
-  TreeNeighbors neighbours_;
+  TreePreorder preorder_;
   std::vector<ClusterRun> runs_;
   std::vector<std::int64_t> run_offsets_;
   std::vector<std::int64_t> runs_in_frame_order_;
