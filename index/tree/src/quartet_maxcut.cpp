@@ -145,10 +145,20 @@ struct Builder {
   int next_node = 0;       // next id for an artificial taxon or an inner node
   std::int64_t cuts_done = 0;
   std::int64_t cuts_total = 0;  // n - 3: a cut of m taxa leaves subproblems of m1 + 1 and m2 + 1
+  // For the time left, a cut of m taxa weighs m^2 and a subproblem still to cut 2 m^2 (itself
+  // and, split evenly, all below it): the work done, the cut under way, the subproblems waiting.
+  double done_work = 0;
+  double cutting = 0;  // m^2 of the cut under way, 0 between cuts
+  double waiting = 0;  // sum of m^2 over subproblems of more than 3 taxa not yet begun
 
-  void report() const {
-    if (options.progress) options.progress(TreeProgress{"wqmc: cuts", cuts_done, cuts_total});
+  void report(double part_of_cut = 0) const {
+    if (!options.progress) return;
+    const double done = done_work + part_of_cut * cutting;
+    const double total = done_work + 2 * cutting + 2 * waiting;
+    options.progress(
+        TreeProgress{"wqmc: cuts", cuts_done, cuts_total, total > 0 ? done / total : 1});
   }
+  static double weight(std::size_t taxa) { return taxa > 3 ? static_cast<double>(taxa) * taxa : 0; }
 
   // The cut of `taxa` with the largest alpha whose max-cut of good - alpha * bad stays positive.
   std::vector<char> best_cut(const std::vector<int>& taxa, const std::vector<Quartet>& quartets) {
@@ -172,7 +182,7 @@ struct Builder {
         } else {
           hi = alpha;
         }
-        report();
+        report(static_cast<double>(step + 1) / options.alpha_steps);
       }
     }
     if (best.empty()) {  // no constraint left: any split with two taxa a side is consistent
@@ -192,9 +202,12 @@ struct Builder {
       for (int t : taxa) star.push_back({centre, t});
       return star;
     }
+    waiting -= weight(taxa.size());
+    cutting = weight(taxa.size());
     const std::vector<char> side = best_cut(taxa, quartets);
+    done_work += cutting;
+    cutting = 0;
     ++cuts_done;
-    report();
     const int for_right = next_node++;  // stands for the right side within the left subproblem
     const int for_left = next_node++;
     std::vector<int> left, right;
@@ -205,6 +218,8 @@ struct Builder {
     }
     left.push_back(for_right);
     right.push_back(for_left);
+    waiting += weight(left.size()) + weight(right.size());
+    report();
     std::vector<Quartet> lq, rq;
     for (Quartet q : quartets) {
       const int n_left = in_left[q.a] + in_left[q.b] + in_left[q.c] + in_left[q.d];
@@ -249,6 +264,7 @@ UnrootedTree quartet_maxcut_tree(int n, std::vector<Quartet> quartets,
   builder.options = options;
   builder.next_node = n;
   builder.cuts_total = std::max(n - 3, 0);
+  builder.waiting = Builder::weight(static_cast<std::size_t>(n));
   // Ids: n leaves, two artificial taxa per cut (n - 3 cuts) and one centre per star: < 4n.
   builder.local.assign(static_cast<std::size_t>(4 * n + 8), 0);
   std::vector<int> taxa(n);

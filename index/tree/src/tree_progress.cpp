@@ -1,5 +1,6 @@
 #include "posetree/tree/tree_progress.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <utility>
 
@@ -34,10 +35,13 @@ void TreeProgressPrinter::operator()(const TreeProgress& p) {
   }
   const bool finished = p.done >= p.total;
   const double since_last = std::chrono::duration<double>(now - last_).count();
-  if (!(since_last >= interval_s_ || (finished && shown_))) return;
   const double elapsed = std::chrono::duration<double>(now - begun_).count();
+  // A step just begun has no rate yet: it is shown once it has run for a second (or the interval).
+  const bool due = since_last >= interval_s_ && elapsed >= std::min(1.0, interval_s_);
+  if (!(due || (finished && shown_))) return;
   const double rate = elapsed > 0 ? static_cast<double>(p.done) / elapsed : 0;
   const double share = p.total > 0 ? 100.0 * static_cast<double>(p.done) / p.total : 100.0;
+  const double worked = p.share >= 0 ? p.share : share / 100;
   char text[256];
   if (finished) {
     std::snprintf(text, sizeof text, "  %s: %lld/%lld done in %s\n", step_.c_str(),
@@ -45,8 +49,8 @@ void TreeProgressPrinter::operator()(const TreeProgress& p) {
                   duration_text(elapsed).c_str());
   } else {
     const std::string left =
-        rate > 0 ? "about " + duration_text(static_cast<double>(p.total - p.done) / rate) + " left"
-                 : "time left unknown";
+        worked > 0 ? "about " + duration_text(elapsed * (1 - worked) / worked) + " left"
+                   : "time left unknown";
     std::snprintf(text, sizeof text, "  %s: %lld/%lld (%.1f %%), %.4g/s, %s\n", step_.c_str(),
                   static_cast<long long>(p.done), static_cast<long long>(p.total), share, rate,
                   left.c_str());

@@ -14,6 +14,9 @@ struct TreeProgress {
   std::string_view step;  // e.g. "quartets j2jd: distances", "wqmc: cuts"
   std::int64_t done = 0;
   std::int64_t total = 0;
+  // The estimated share of the step's work done, where units differ in cost (wQMC's cuts: a cut
+  // of m taxa costs about m^2); -1: done / total. The time left comes from it.
+  double share = -1;
 };
 
 // Called often from the calling thread while the work advances (throttle in the callback).
