@@ -128,7 +128,7 @@ Result<IndexView> view_of(const std::string& bytes, Result<MappedIndex>& mapped)
 
 }  // namespace
 
-TEST_CASE("version-1 files are read; their edge-count matrix must be the tree's", "[index]") {
+TEST_CASE("version-1 files are read, and their edge-count matrix must be the tree's", "[index]") {
   const IndexContents c = small_contents();
   const std::vector<int> d = c.tree.leaf_distances();
   Result<MappedIndex> mapped = Error{"unset"};
