@@ -124,9 +124,10 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::build(const std::string&
 
   const UnrootedTree& tree = v.tree();
   s->root_ = tree.node_count > tree.leaf_count ? tree.leaf_count : 0;
-  if (tree.node_count > 0)
+  if (tree.node_count > 0) {
     hang_tree(tree, s->root_, s->parent_, s->leaf_order_, s->leaf_begin_, s->leaf_end_);
-  if (tree.node_count > 0) s->preorder_ = tree_preorder(tree, s->root_);
+    s->preorder_ = tree_preorder(tree, s->root_);
+  }
   const std::vector<Point2> points = equal_angle_layout(tree);
   s->layout_.reserve(2 * points.size());
   for (const Point2& p : points) {
