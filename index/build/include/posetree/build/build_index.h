@@ -35,8 +35,11 @@ struct BuildOptions {
   double decay = 0.95;            // quartet rank decay
   long long max_quartets = 4'000'000;
   unsigned long long seed = 1;  // of every stage
-  // Progress lines (stage starts and ends, AP method, encoder epochs, skipped files), each ending
-  // in a newline; empty: silent.
+  // Refuse more exemplars than this as soon as AP ends (the index's own limit, 65536, always
+  // applies); 0: only that limit.
+  std::int64_t max_exemplars = 0;
+  // Progress lines (stage starts and ends, AP method, the tree stage's steps at most every 3 s,
+  // encoder epochs, skipped files), each ending in a newline; empty: silent.
   std::function<void(const std::string&)> progress;
 };
 
