@@ -30,6 +30,15 @@ grep -q '"frames": 118' "$tmp/inspect.json" || fail "inspect frame count: $(grep
 grep -q '"encoder": "cached"' "$tmp/second.json" || fail "encoder retrained: $(cat "$tmp/second.json")"
 grep -q '"abstraction": "cached"' "$tmp/second.json" || fail "AP recomputed"
 grep -q '"ap": "dense"' "$tmp/second.json" || fail "118 poses should take dense AP: $(cat "$tmp/second.json")"
+grep -q '"tree": "computed"' "$tmp/second.json" || fail "a new ratio kept the cached tree"
+# Only the encoder's parameters change: the tree comes from the cache, and the file is the one a
+# full run makes.
+"$build" index "${clips[@]}" --out "$tmp/third.ptree" --preset quick --epochs 3 --hidden 8 --ratio 1.5 \
+  --cache "$tmp/lib.ptree.cache" --json > "$tmp/third.json" 2> /dev/null
+grep -q '"tree": "cached"' "$tmp/third.json" || fail "tree recomputed: $(cat "$tmp/third.json")"
+"$build" index "${clips[@]}" --out "$tmp/fresh.ptree" --preset quick --epochs 3 --hidden 8 --ratio 1.5 \
+  --cache "$tmp/fresh.cache" > /dev/null 2>&1
+cmp -s "$tmp/third.ptree" "$tmp/fresh.ptree" || fail "a cached tree made another file than a computed one"
 
 # A damaged cache entry (a labelling whose exemplars do not label themselves) is recomputed.
 python3 - "$tmp/lib.ptree.cache" <<'PY'

@@ -140,6 +140,62 @@ Result<ApResult> cached_abstraction(const PoseSet& set, const BuildOptions& a, i
   return r;
 }
 
+// The tree over the exemplars from the cache when their poses and the tree's parameters are
+// unchanged (a rerun after the encoder stage failed, or after a change of encoder options,
+// repeats neither quartets nor wQMC). Stored as its edges, so the numbering is exactly kept.
+Result<UnrootedTree> cached_tree(const IndexContents& c, const BuildOptions& a,
+                                 const std::string& dir,
+                                 std::map<std::string, std::string>& cache_log) {
+  std::vector<float> exemplar_poses;
+  for (std::int64_t f : c.exemplars)
+    exemplar_poses.insert(exemplar_poses.end(), &c.poses[f * kPoseFloats],
+                          &c.poses[f * kPoseFloats] + kPoseFloats);
+  const std::string parameters = "tree K=" + std::to_string(a.neighbours) +
+                                 " R=" + std::to_string(a.ratio) + " d=" + std::to_string(a.decay) +
+                                 " q=" + std::to_string(a.max_quartets) +
+                                 " s=" + std::to_string(a.seed);
+  const std::string path =
+      dir + "/tree-" + key(parameters, exemplar_poses.data(), exemplar_poses.size() * 4) + ".npy";
+  const auto k = static_cast<int>(c.exemplars.size());
+  if (Result<NpyArray<std::int64_t>> hit = read_npy_i64(path);
+      hit && hit.value().shape.size() == 2 && hit.value().shape[1] == 2) {
+    UnrootedTree tree;
+    tree.leaf_count = k;
+    tree.node_count = 2 * k - 2;
+    const std::vector<std::int64_t>& e = hit.value().data;
+    bool in_range = true;
+    for (std::size_t i = 0; i + 1 < e.size(); i += 2) {
+      in_range = in_range && e[i] >= 0 && e[i] < tree.node_count && e[i + 1] >= 0 &&
+                 e[i + 1] < tree.node_count;
+      tree.edges.push_back({static_cast<int>(e[i]), static_cast<int>(e[i + 1])});
+    }
+    // A cache file is trusted only if it is a whole tree over these exemplars.
+    if (in_range && validate_tree(tree)) {
+      cache_log["tree"] = "cached";
+      return tree;
+    }
+  }
+  std::vector<const float*> ex;
+  for (std::int64_t f : c.exemplars) ex.push_back(&c.poses[f * kPoseFloats]);
+  QuartetOptions qo;
+  qo.neighbours = a.neighbours;
+  qo.ratio = a.ratio;
+  qo.decay = a.decay;
+  qo.max_per_type = a.max_quartets / kFeatureTypeCount;
+  qo.seed = a.seed;
+  MaxCutOptions mo;
+  mo.seed = a.seed;
+  TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
+  if (a.progress) qo.progress = mo.progress = printer.callback();
+  UnrootedTree tree = quartet_maxcut_tree(k, pose_quartets(ex, qo, nullptr), mo);
+  std::vector<std::int64_t> edges;
+  for (const auto& e : tree.edges) edges.insert(edges.end(), {e[0], e[1]});
+  const auto rows = static_cast<std::int64_t>(tree.edges.size());
+  if (Status s = write_npy_i64(path, {rows, 2}, edges.data()); !s) return s.error();
+  cache_log["tree"] = "computed";
+  return tree;
+}
+
 Result<encoder::EncoderModel<float>> cached_encoder(const PoseSet& set, const BuildOptions& a,
                                                     const std::string& dir,
                                                     std::map<std::string, std::string>& cache_log) {
@@ -232,21 +288,10 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
     c.frame_cluster.push_back(static_cast<std::int32_t>(
         std::lower_bound(c.exemplars.begin(), c.exemplars.end(), label) - c.exemplars.begin()));
   }
-  c.tree = timed("tree", a, built, [&] {
-    std::vector<const float*> ex;
-    for (std::int64_t f : c.exemplars) ex.push_back(&c.poses[f * kPoseFloats]);
-    QuartetOptions qo;
-    qo.neighbours = a.neighbours;
-    qo.ratio = a.ratio;
-    qo.decay = a.decay;
-    qo.max_per_type = a.max_quartets / kFeatureTypeCount;
-    qo.seed = a.seed;
-    MaxCutOptions mo;
-    mo.seed = a.seed;
-    TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
-    if (a.progress) qo.progress = mo.progress = printer.callback();
-    return quartet_maxcut_tree(static_cast<int>(ex.size()), pose_quartets(ex, qo, nullptr), mo);
-  });
+  Result<UnrootedTree> tree =
+      timed("tree", a, built, [&] { return cached_tree(c, a, dir, cache_log); });
+  if (!tree) return fail(tree.error().message);
+  c.tree = std::move(tree.value());
   Result<encoder::EncoderModel<float>> model =
       timed("encoder", a, built, [&] { return cached_encoder(set, a, dir, cache_log); });
   if (!model) return fail(model.error().message);

@@ -59,7 +59,7 @@ struct BuildReport {
   std::map<std::string, StageTiming> stages;  // import, abstraction, tree, encoder, codes, write
   bool per_stage_peaks = true;  // false: a stage's peak is the process's so far (no /proc reset)
   std::map<std::string, std::string>
-      cache;  // abstraction: cached|computed; encoder: given|cached|trained
+      cache;  // abstraction, tree: cached|computed; encoder: given|cached|trained
   double total_seconds = 0;
   double peak_mib = 0;  // the process's peak over all stages
 };
