@@ -103,3 +103,24 @@ TEST_CASE("inference refuses poses it cannot code", "[encoder][codes]") {
   CHECK_THAT(encode_stretch(model, poses.data(), 0, codes.data(), tape).error().message,
              Contains("at least one frame"));
 }
+
+TEST_CASE("encoding reports its progress and codes exactly as without it", "[encoder][codes]") {
+  const EncoderModel<float> model = model48();
+  const std::int64_t frames = 170 * 70;  // 140 runs: several reports per thread
+  const std::vector<float> poses = test::synthetic_motion(static_cast<int>(frames), 48, 2);
+  std::vector<ClipSpan> clips;
+  for (std::int64_t c = 0; c < 70; ++c) clips.push_back({170 * c, 170});
+  Result<std::vector<float>> quiet = encode_frames(model, poses.data(), frames, 48, clips);
+  std::vector<std::int64_t> seen;
+  Result<std::vector<float>> told = encode_frames(model, poses.data(), frames, 48, clips, 2,
+                                                  [&](std::int64_t done, std::int64_t total) {
+                                                    CHECK(total == frames);
+                                                    seen.push_back(done);
+                                                  });
+  REQUIRE(quiet.ok());
+  REQUIRE(told.ok());
+  CHECK(quiet.value() == told.value());
+  REQUIRE(seen.size() >= 3);
+  CHECK(std::is_sorted(seen.begin(), seen.end()));
+  CHECK(seen.back() == frames);
+}

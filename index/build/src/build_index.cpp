@@ -296,8 +296,14 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
       timed("encoder", a, built, [&] { return cached_encoder(set, a, dir, cache_log); });
   if (!model) return fail(model.error().message);
   Result<std::vector<float>> codes = timed("codes", a, built, [&] {
+    TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
+    std::function<void(std::int64_t, std::int64_t)> coded;
+    if (a.progress)
+      coded = [&](std::int64_t done, std::int64_t total) {
+        printer({"codes: frames", done, total});
+      };
     return encoder::encode_frames(model.value(), set.poses.data(), set.frame_count(), kPoseFloats,
-                                  clip_spans(set.clips));
+                                  clip_spans(set.clips), 2, coded);
   });
   if (!codes) return fail(codes.error().message);
   if (model.value().config.code_dim != kCodeDimension)

@@ -1,6 +1,7 @@
 #include "posetree/encoder/codes.h"
 
 #include <cmath>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -53,9 +54,10 @@ Status check_finite(const float* poses, std::int64_t count, const char* what) {
 
 }  // namespace
 
-Result<std::vector<float>> encode_frames(const EncoderModel<float>& model, const float* poses,
-                                         std::int64_t frames, int pose_dim,
-                                         const std::vector<ClipSpan>& clips, int threads) {
+Result<std::vector<float>> encode_frames(
+    const EncoderModel<float>& model, const float* poses, std::int64_t frames, int pose_dim,
+    const std::vector<ClipSpan>& clips, int threads,
+    const std::function<void(std::int64_t done, std::int64_t total)>& progress) {
   if (pose_dim != model.config.input_dim) {
     return Error{"encoder: poses have " + std::to_string(pose_dim) +
                  " floats per frame, the model " + std::to_string(model.config.input_dim)};
@@ -74,11 +76,25 @@ Result<std::vector<float>> encode_frames(const EncoderModel<float>& model, const
   std::vector<float> codes(static_cast<std::size_t>(frames) * model.config.code_dim);
   const int n = std::max(1, std::min<int>(threads, static_cast<int>(segs.size())));
   std::vector<std::thread> workers;
+  std::mutex report;
+  std::int64_t coded = 0;
   for (int w = 0; w < n; ++w) {
     workers.emplace_back([&, w]() {
       ForwardTape<float> tape;
-      encode_segments(model, poses, segs.data(), segs.size() * w / n, segs.size() * (w + 1) / n,
-                      codes.data(), tape);
+      const std::size_t end = segs.size() * (w + 1) / n;
+      // Four forward passes between reports, so the passes hold the same segments as in one go.
+      const std::size_t chunk = progress ? 4 * kRunsPerBatch : end;
+      for (std::size_t first = segs.size() * w / n; first < end; first += chunk) {
+        const std::size_t last = std::min(end, first + chunk);
+        encode_segments(model, poses, segs.data(), first, last, codes.data(), tape);
+        if (!progress) continue;
+        std::int64_t frames_done = 0;
+        for (std::size_t k = first; k < last; ++k)
+          frames_done += segs[k].code_end - segs[k].code_begin;
+        const std::lock_guard<std::mutex> lock(report);
+        coded += frames_done;
+        progress(coded, frames);
+      }
     });
   }
   for (std::thread& t : workers) t.join();

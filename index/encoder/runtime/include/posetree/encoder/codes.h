@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "posetree/core/result.h"
@@ -12,9 +13,11 @@ namespace posetree::encoder {
 
 // Codes (frames x code_dim, row-major) for every frame of every clip. Each clip is cut into runs
 // as in training, so a frame's code never depends on another clip. pose_dim must match the model.
-Result<std::vector<float>> encode_frames(const EncoderModel<float>& model, const float* poses,
-                                         std::int64_t frames, int pose_dim,
-                                         const std::vector<ClipSpan>& clips, int threads = 2);
+// `progress` (when set) hears frames coded so far and the total, from one thread at a time.
+Result<std::vector<float>> encode_frames(
+    const EncoderModel<float>& model, const float* poses, std::int64_t frames, int pose_dim,
+    const std::vector<ClipSpan>& clips, int threads = 2,
+    const std::function<void(std::int64_t done, std::int64_t total)>& progress = {});
 
 // Codes for each of `frames` poses of one stretch (e.g. a 61-frame window; its centre frame's code
 // is the window's), cut like a clip; `codes` holds frames x code_dim. Reuses `tape`.
