@@ -325,6 +325,34 @@ HandledRequest refuse_request(std::uint64_t id, protocol::StatusCode status, con
   return refused;
 }
 
+namespace detail {
+namespace {
+
+// The Tree reply is the same for every request of a load but for its id: built once into the
+// workspace (with an id that is stored, not defaulted), then only the id is written per request.
+bool cached_tree_reply(const ServedIndex& index, std::uint64_t id, Workspace& ws,
+                       HandledRequest& handled) {
+  if (ws.tree_reply.empty()) {
+    fb::FlatBufferBuilder& b = ws.builder;
+    b.Clear();
+    const Outcome outcome = handle_tree(index, ws);
+    if (outcome.status != pr::StatusCode::Ok) return false;  // answered the usual way
+    b.Finish(
+        pr::CreateResponse(b, ~std::uint64_t{0}, pr::StatusCode::Ok, 0, outcome.type, outcome.body),
+        protocol::kResponseIdentifier);
+    ws.tree_reply.assign(b.GetBufferPointer(), b.GetBufferPointer() + b.GetSize());
+  }
+  auto* response = fb::GetMutableRoot<fb::Table>(ws.tree_reply.data());
+  fb::WriteScalar<std::uint64_t>(response->GetAddressOf(pr::Response::VT_ID), id);
+  handled.data = ws.tree_reply.data();
+  handled.size = ws.tree_reply.size();
+  handled.status = pr::StatusCode::Ok;
+  return true;
+}
+
+}  // namespace
+}  // namespace detail
+
 HandledRequest handle_request(const ServedIndex& index, const void* data, std::size_t size,
                               const Limits& limits, const RequestStats& stats, Workspace& ws) {
   using namespace detail;
@@ -347,6 +375,9 @@ HandledRequest handle_request(const ServedIndex& index, const void* data, std::s
       id = request->id();
       handled.type = static_cast<int>(request->body_type());
       if (handled.type >= kRequestTypes) handled.type = 0;
+      if (request->body_type() == pr::RequestBody::TreeRequest &&
+          cached_tree_reply(index, id, ws, handled))
+        return handled;
       outcome = dispatch_safely(index, *request, limits, stats, ws);
     }
   }

@@ -230,3 +230,48 @@ TEST_CASE("CenterView equals a breadth-first search on every pair, and the v1 go
   CHECK(tiny > 100 * 100);
   CHECK(check_center_views(POSETREE_SOURCE_DIR "/tests/fixtures/golden-v1.ptree", true) == 400);
 }
+
+TEST_CASE("Tree replies are built once a load and carry each request's id") {
+  namespace fb = flatbuffers;
+  auto tiny = posetree::daemon::ServedIndex::load(kTinyIndex);
+  auto golden =
+      posetree::daemon::ServedIndex::load(POSETREE_SOURCE_DIR "/tests/fixtures/golden-v2.ptree");
+  REQUIRE(tiny.ok());
+  REQUIRE(golden.ok());
+  posetree::daemon::Workspace ws;
+  posetree::daemon::RequestStats stats;
+  const auto tree = [&](const posetree::daemon::ServedIndex& index, std::uint64_t id) {
+    fb::FlatBufferBuilder b;
+    b.Finish(
+        pr::CreateRequest(b, id, 1, pr::RequestBody::TreeRequest, pr::CreateTreeRequest(b).Union()),
+        pr::kRequestIdentifier);
+    const auto handled = posetree::daemon::handle_request(index, b.GetBufferPointer(), b.GetSize(),
+                                                          posetree::daemon::Limits{}, stats, ws);
+    fb::Verifier verifier(handled.data, handled.size);
+    REQUIRE(verifier.VerifyBuffer<pr::Response>(pr::kResponseIdentifier));
+    return std::vector<std::uint8_t>(handled.data, handled.data + handled.size);
+  };
+  const auto first = tree(*tiny.value(), 5);
+  const auto second = tree(*tiny.value(), 9);
+  const auto zero = tree(*tiny.value(), 0);
+  const auto* r5 = fb::GetRoot<pr::Response>(first.data());
+  const auto* r9 = fb::GetRoot<pr::Response>(second.data());
+  CHECK(r5->id() == 5);
+  CHECK(r9->id() == 9);
+  CHECK(fb::GetRoot<pr::Response>(zero.data())->id() == 0);
+  CHECK(r9->status() == pr::StatusCode::Ok);
+  const auto* t = r9->body_as_TreeResponse();
+  REQUIRE(t != nullptr);
+  CHECK(t->leaf_count() == static_cast<std::uint32_t>(tiny.value()->exemplar_count()));
+  CHECK(t->edges()->size() == static_cast<std::uint32_t>(tiny.value()->view().tree().edges.size()));
+  // Only the id differs between the replies.
+  REQUIRE(first.size() == second.size());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < first.size(); ++i) differing += first[i] != second[i];
+  CHECK(differing == 1);
+  // Another load gets its own tree, not the cached one.
+  const auto other = tree(*golden.value(), 3);
+  const auto* g = fb::GetRoot<pr::Response>(other.data());
+  CHECK(g->id() == 3);
+  CHECK(g->body_as_TreeResponse()->leaf_count() == 20);
+}
