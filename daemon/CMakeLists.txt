@@ -2,6 +2,7 @@
 
 add_library(posetree_service
   src/code_scan.cpp
+  src/knn_lists.cpp
   src/knn_query.cpp
   src/query_handler.cpp
   src/recluster_query.cpp

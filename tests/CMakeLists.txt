@@ -96,14 +96,16 @@ add_test(NAME cli/eval-encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_
 add_test(NAME cli/index COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_index_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
 
-# posetreed end to end over a tiny index that the fixture test builds first (about 10 s).
+# posetreed end to end over a tiny index that the fixture test builds first (about 10 s), with
+# KNN's lists although it is small (they then probe every list), so the tests cover that path.
 set(POSETREE_DAEMON_TEST_INDEX ${CMAKE_CURRENT_BINARY_DIR}/daemon-test/tiny.ptree)
 add_test(NAME daemon/tiny-index
          COMMAND $<TARGET_FILE:posetree-build> index
                  ${PROJECT_SOURCE_DIR}/data/cmu/bvh-daz/07_01.bvh
                  ${PROJECT_SOURCE_DIR}/data/cmu/bvh-daz/09_01.bvh
                  ${PROJECT_SOURCE_DIR}/data/cmu/asf-amc/01/01_02.amc
-                 --preset quick --epochs 5 --out ${POSETREE_DAEMON_TEST_INDEX})
+                 --preset quick --epochs 5 --knn-lists-min-frames 1
+                 --out ${POSETREE_DAEMON_TEST_INDEX})
 set_tests_properties(daemon/tiny-index PROPERTIES FIXTURES_SETUP daemon_index)
 add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp
                daemon_review_handler_test.cpp daemon_review_server_test.cpp)
@@ -117,9 +119,10 @@ posetree_warnings(posetree_daemon_tests)
 catch_discover_tests(posetree_daemon_tests TEST_PREFIX "daemon/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
 # posetree_service in process, no daemon: request costs and the KNN handler against brute force.
-add_executable(posetree_service_tests service/request_handling_test.cpp)
+add_executable(posetree_service_tests service/request_handling_test.cpp
+               service/knn_lists_test.cpp)
 target_link_libraries(posetree_service_tests PRIVATE posetree_test_main posetree_client
-                      posetree_service)
+                      posetree_service posetree_build)
 target_compile_definitions(posetree_service_tests PRIVATE
   POSETREE_DAEMON_TEST_INDEX="${POSETREE_DAEMON_TEST_INDEX}")
 posetree_warnings(posetree_service_tests)

@@ -1,4 +1,5 @@
-// The daemon's hot paths do not allocate in the steady state: after one warm-up request per type,
+// The daemon's hot paths do not allocate in the steady state (KNN's lists and the exact scan both):
+// after one warm-up request per type,
 // further requests of the same kinds make no heap allocation (operator new and malloc counted),
 // except a raw window's pass through the encoder, which is held to its current 8.
 #include <atomic>
@@ -127,6 +128,15 @@ int main(int argc, char** argv) {
                                 b, i, 1, pr::RequestBody::KnnRequest,
                                 pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, q, 30).Union());
                           }));
+    requests.emplace_back("knn-exact", build([&](fb::FlatBufferBuilder& b) {
+                            const pr::FrameRef f = frame_of(i + 5);
+                            const auto q = pr::CreateFrameQuery(b, &f).Union();
+                            return pr::CreateRequest(
+                                b, i, 1, pr::RequestBody::KnnRequest,
+                                pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, q, 30,
+                                                     pr::Scope::Library, 0, 0, -1, true)
+                                    .Union());
+                          }));
     requests.emplace_back("knn-region", build([&](fb::FlatBufferBuilder& b) {
                             const pr::FrameRef f = frame_of(i + 3);
                             const auto q = pr::CreateFrameQuery(b, &f).Union();
@@ -165,14 +175,20 @@ int main(int argc, char** argv) {
                                                      pr::CreateCenterViewRequest(b, -5).Union());
                           }));
   }
+  if (index.view().code_lists() == nullptr) {
+    std::fprintf(stderr, "%s: needs KNN's lists (posetree-build index --knn-lists-min-frames)\n",
+                 argv[1]);
+    return 2;
+  }
+  const std::size_t per_round = requests.size() / 20;
   // Warm-up: the first round sizes every buffer.
-  for (std::size_t r = 0; r < 9; ++r) {
+  for (std::size_t r = 0; r < per_round; ++r) {
     const auto& [name, bytes] = requests[r];
     const auto handled =
         posetree::daemon::handle_request(index, bytes.data(), bytes.size(), limits, stats, ws);
     expect((handled.status == pr::StatusCode::Ok) == (name != "error"), name + " warm-up status");
   }
-  for (std::size_t r = 9; r < requests.size(); ++r) {
+  for (std::size_t r = per_round; r < requests.size(); ++r) {
     const auto& [name, bytes] = requests[r];
     const std::uint64_t before = g_allocations.load();
     const auto handled =
@@ -182,9 +198,9 @@ int main(int argc, char** argv) {
     // A raw window runs the encoder's forward pass: its segment list, batch pointers and
     // Eigen's GEMM packing buffers make 8 small allocations; everything else makes none.
     const std::uint64_t allowed = name == "knn-window" ? 8 : 0;
-    expect(made <= allowed, name + " request " + std::to_string(r / 9) + " allocated " +
+    expect(made <= allowed, name + " request " + std::to_string(r / per_round) + " allocated " +
                                 std::to_string(made) + " times");
   }
-  std::printf("%zu requests checked, %d failures\n", requests.size() - 9, failures);
+  std::printf("%zu requests checked, %d failures\n", requests.size() - per_round, failures);
   return failures == 0 ? 0 : 1;
 }

@@ -4,6 +4,7 @@
 
 #include "code_scan.h"
 #include "handlers.h"
+#include "knn_lists.h"
 
 namespace posetree::daemon::detail {
 namespace {
@@ -69,6 +70,10 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
   const float* query = ws.query_code.data();
   switch (request.scope()) {
     case pr::Scope::Library:
+      if (const CodeListsView* lists = index.view().code_lists(); lists && !request.exact()) {
+        score_nearest_lists(index, *lists, query, ws, range);
+        return true;
+      }
       ws.scored.resize(static_cast<std::size_t>(index.frame_count()));
       score_run(index.view().code(0), 0, index.frame_count(), query, ws.scored.data(), range);
       return true;

@@ -107,3 +107,64 @@ TEST_CASE("index contents that disagree are refused, naming the section", "[inde
   c.codes.resize(c.codes.size() - kCodeDimension);
   CHECK_THAT(encode_contents(c).error().message, Contains("codes size"));
 }
+
+TEST_CASE("KNN's lists survive the file; lists that do not tile the frames are refused",
+          "[index]") {
+  IndexContents c = small_contents();  // 38 frames
+  CodeLists& l = c.code_lists;
+  l.frames = 38;
+  l.centroids.assign(2 * kCodeDimension, 0.5f);
+  l.list_start = {0, 2, 3};
+  l.runs = {{0, 10}, {25, 13}, {10, 15}};
+  l.nprobe = 1;
+  l.min_candidates = 20;
+  const auto view_of = [](const IndexContents& contents, std::string& bytes) {
+    Result<std::vector<IndexSection>> sections = encode_contents(contents);
+    REQUIRE(sections.ok());
+    bytes = encode_index(sections.value()).value();
+    Result<MappedIndex> m = MappedIndex::view(bytes.data(), bytes.size(), "x.ptree", true);
+    REQUIRE(m.ok());
+    return IndexView::from(m.value());
+  };
+  std::string bytes;
+  Result<IndexView> good = view_of(c, bytes);
+  REQUIRE(good.ok());
+  const CodeListsView* v = good.value().code_lists();
+  REQUIRE(v != nullptr);
+  CHECK(v->list_count == 2);
+  CHECK(v->run_count == 3);
+  CHECK(v->nprobe == 1);
+  CHECK(v->min_candidates == 20);
+  CHECK(v->list_start[1] == 2);
+  CHECK(v->runs[2].first == 10);
+  CHECK(v->runs[2].count == 15);
+  CHECK(v->centroids[200] == 0.5f);
+  CHECK(reinterpret_cast<std::uintptr_t>(v->centroids) % 64 == 0);
+  const auto refused = [&](const IndexContents& bad) {
+    Result<IndexView> r = view_of(bad, bytes);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().code == kIndexCorrupt);
+    return r.error().message;
+  };
+  IndexContents bad = c;
+  bad.code_lists.runs[1].count = 14;  // past the last frame
+  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: run 1"));
+  bad = c;
+  bad.code_lists.runs[2].first = 5;  // frames 5..9 twice
+  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: frame 5 is in two runs"));
+  bad = c;
+  bad.code_lists.runs[2].count = 14;  // frame 24 in no run
+  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: runs cover 37"));
+  bad = c;
+  bad.code_lists.centroids[7] = std::nanf("");
+  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: a centroid"));
+  bad = c;
+  bad.code_lists.list_start = {0, 3, 2};
+  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: list starts"));
+  bad = c;
+  bad.code_lists.nprobe = 3;
+  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: nprobe"));
+  bad = c;
+  bad.code_lists.frames = 37;
+  CHECK_THAT(encode_contents(bad).error().message, Contains("code lists"));
+}

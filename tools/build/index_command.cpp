@@ -81,6 +81,9 @@ void add_index_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1LL, 1LL << 40));
   cmd->add_option("--hidden", a->hidden, "Encoder LSTM units (default: the preset's)");
   cmd->add_option("--seed", a->seed, "Seed of every stage")->capture_default_str();
+  cmd->add_option("--knn-lists-min-frames", a->code_lists.min_frames,
+                  "Store KNN's inverted file from this many frames up (below: the exact scan)")
+      ->capture_default_str();
   cmd->add_flag("--json", args->json, "Print the summary as JSON");
   cmd->callback([args, &exit_code]() { exit_code = run(*args); });
 }

@@ -149,6 +149,8 @@ void add_search_commands(CLI::App& app, const Common& common, int& exit_code) {
   knn->add_option("-k", knn_args.options.k, "How many")->capture_default_str();
   knn->add_option("--min-gap", knn_args.options.min_gap,
                   "Frames between results of one clip (-1: one window)");
+  knn->add_flag("--exact", knn_args.options.exact,
+                "Scan every code even where the index has KNN's lists");
   knn->add_option("--region", knn_args.region, "Rank only frames below these tree nodes");
   knn->add_option("--motions", knn_args.motions, "Rank only these CLIP:FRAME motions");
   knn->callback([&] {

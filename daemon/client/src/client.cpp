@@ -170,7 +170,7 @@ fb::Offset<pr::KnnRequest> knn_request(fb::FlatBufferBuilder& b, pr::KnnQuery ty
                                        fb::Offset<void> query, const KnnOptions& o) {
   const auto nodes = o.region_nodes.empty() ? 0 : b.CreateVector(o.region_nodes);
   const auto motions = o.motions.empty() ? 0 : b.CreateVectorOfStructs(o.motions);
-  return pr::CreateKnnRequest(b, type, query, o.k, o.scope, nodes, motions, o.min_gap);
+  return pr::CreateKnnRequest(b, type, query, o.k, o.scope, nodes, motions, o.min_gap, o.exact);
 }
 
 }  // namespace

@@ -249,6 +249,13 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
     return fail("the encoder's codes are not 128-d");
   c.codes = std::move(codes.value());
   c.encoder = encoder::serialize_model(model.value());
+  if (set.frame_count() >= a.code_lists.min_frames) {
+    CodeListOptions lo = a.code_lists;
+    lo.seed = a.seed;
+    c.code_lists = timed("knn-lists", a, built, [&] {
+      return build_code_lists(c.codes.data(), set.frame_count(), set.clips, lo);
+    });
+  }
   c.metadata_json = nlohmann::json{
       {"tool", "posetree-build"},
       {"tool_version", posetree_version()},

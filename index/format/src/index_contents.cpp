@@ -83,6 +83,11 @@ Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
                                         {u32(SectionType::kTreeDistances), raw(distances)}};
   if (!c.codes.empty()) sections.push_back({u32(SectionType::kCodes), raw(c.codes)});
   if (!c.encoder.empty()) sections.push_back({u32(SectionType::kEncoder), c.encoder});
+  if (!c.code_lists.list_start.empty()) {
+    if (c.codes.empty() || c.code_lists.frames != n)
+      return Error{"index: code lists without codes, or for other frames"};
+    sections.push_back({u32(SectionType::kCodeLists), encode_code_lists(c.code_lists)});
+  }
   return sections;
 }
 
@@ -218,6 +223,14 @@ Result<IndexView> IndexView::from(const MappedIndex& index) {
     }
   }
   v.encoder_ = index.section(SectionType::kEncoder);
+  if (index.has(SectionType::kCodeLists)) {
+    if (v.codes_ == nullptr) return fail(SectionType::kCodeLists, "present without codes");
+    Result<CodeListsView> lists =
+        view_code_lists(index.section(SectionType::kCodeLists), v.frames_);
+    if (!lists) return fail(SectionType::kCodeLists, lists.error().message);
+    v.code_lists_ = lists.value();
+    v.has_code_lists_ = true;
+  }
   return v;
 }
 

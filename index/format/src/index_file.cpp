@@ -38,6 +38,7 @@ std::string_view section_name(std::uint32_t type) {
   static constexpr std::string_view kNames[] = {
       "",          "metadata", "clips",          "poses", "frame_cluster",
       "exemplars", "tree",     "tree_distances", "codes", "encoder"};
+  if (type == static_cast<std::uint32_t>(SectionType::kCodeLists)) return "code_lists";
   return type > 0 && type < std::size(kNames) ? kNames[type] : "unknown";
 }
 

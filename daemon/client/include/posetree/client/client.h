@@ -46,7 +46,8 @@ class Reply {
 
 struct KnnOptions {
   std::uint32_t k = 10;
-  int min_gap = -1;  // frames between two results of one clip; -1: the daemon's window
+  int min_gap = -1;    // frames between two results of one clip; -1: the daemon's window
+  bool exact = false;  // scan every code even where the index has KNN's lists
   protocol::Scope scope = protocol::Scope::Library;
   std::vector<std::int32_t> region_nodes;   // scope Region
   std::vector<protocol::FrameRef> motions;  // scope Motions

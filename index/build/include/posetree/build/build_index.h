@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "posetree/build/code_lists_builder.h"
 #include "posetree/core/result.h"
 #include "posetree/import/motion_importer.h"
 
@@ -35,6 +36,7 @@ struct BuildOptions {
   double decay = 0.95;            // quartet rank decay
   long long max_quartets = 4'000'000;
   unsigned long long seed = 1;  // of every stage
+  CodeListOptions code_lists;   // KNN's inverted file, made above code_lists.min_frames frames
   // Progress lines (stage starts and ends, AP method, encoder epochs, skipped files), each ending
   // in a newline; empty: silent.
   std::function<void(const std::string&)> progress;

@@ -8,6 +8,7 @@
 
 #include "posetree/core/pose_set.h"
 #include "posetree/core/unrooted_tree.h"
+#include "posetree/format/code_lists.h"
 #include "posetree/format/index_file.h"
 
 namespace posetree {
@@ -23,6 +24,7 @@ struct IndexContents {
   UnrootedTree tree;                        // leaves 0..K-1 are the exemplars in order
   std::vector<float> codes;                 // N x 128, or empty before the encoder stage
   std::string encoder;                      // the encoder's model file bytes, or empty
+  CodeLists code_lists;                     // KNN's inverted file, or empty (list_start)
 };
 
 // The sections of `contents` (the leaf edge-count matrix is derived from the tree here).
@@ -56,6 +58,8 @@ class IndexView {
   bool has_codes() const { return codes_ != nullptr; }
   const float* code(std::int64_t frame) const { return codes_ + frame * kCodeDimension; }
   std::string_view encoder() const { return encoder_; }
+  // KNN's inverted file over the codes, or nullptr when the index has none.
+  const CodeListsView* code_lists() const { return has_code_lists_ ? &code_lists_ : nullptr; }
 
  private:
   std::int64_t frames_ = 0;
@@ -69,6 +73,8 @@ class IndexView {
   UnrootedTree tree_;
   const float* codes_ = nullptr;
   std::string_view encoder_;
+  CodeListsView code_lists_;
+  bool has_code_lists_ = false;
 };
 
 }  // namespace posetree

@@ -32,6 +32,7 @@ enum class SectionType : std::uint32_t {
   kTreeDistances = 7,  // K x K uint16 leaf edge counts
   kCodes = 8,          // N x 128 float32
   kEncoder = 9,        // encoder weights
+  kCodeLists = 16,     // the KNN inverted file over the codes (code_lists.h); optional
 };
 
 // The name of a section type for messages ("poses"), or "unknown".
