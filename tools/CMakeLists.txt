@@ -53,6 +53,23 @@ if(POSETREE_BUILD_BENCHMARKS)
   add_executable(bench-noise bench/bench_noise.cpp)
   target_link_libraries(bench-noise PRIVATE posetree_abstraction_internals)
   posetree_warnings(bench-noise)
+  # KNN beside FAISS and hnswlib on the same codes (Debian's libfaiss-dev, libhnswlib-dev; the
+  # benchmark is left out without them); bench-knn-index makes its large indexes.
+  add_executable(bench-knn-index bench/bench_knn_index.cpp)
+  target_link_libraries(bench-knn-index PRIVATE posetree_build CLI11::CLI11)
+  posetree_warnings(bench-knn-index)
+  find_package(faiss QUIET)
+  find_package(OpenMP QUIET)
+  find_path(HNSWLIB_INCLUDE_DIR hnswlib/hnswlib.h)
+  if(faiss_FOUND AND OpenMP_CXX_FOUND AND HNSWLIB_INCLUDE_DIR)
+    add_executable(bench-knn bench/bench_knn.cpp)
+    target_include_directories(bench-knn SYSTEM PRIVATE ${HNSWLIB_INCLUDE_DIR})
+    target_link_libraries(bench-knn PRIVATE posetree_service faiss OpenMP::OpenMP_CXX
+                          CLI11::CLI11 Threads::Threads)
+    posetree_warnings(bench-knn)
+  else()
+    message(STATUS "bench-knn left out: it needs libfaiss-dev and libhnswlib-dev")
+  endif()
 endif()
 
 add_executable(posetree-eval eval/posetree_eval.cpp eval/eval_abstraction_command.cpp
