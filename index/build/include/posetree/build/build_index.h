@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "posetree/build/code_lists_builder.h"
 #include "posetree/core/result.h"
 #include "posetree/import/motion_importer.h"
 
@@ -38,6 +39,7 @@ struct BuildOptions {
   // Refuse more exemplars than this as soon as AP ends (the index's own limit, 65536, always
   // applies); 0: only that limit.
   std::int64_t max_exemplars = 0;
+  CodeListOptions code_lists;  // KNN's inverted file, made above code_lists.min_frames frames
   // Progress lines (stage starts and ends, AP method, the tree stage's steps at most every 3 s,
   // encoder epochs, skipped files), each ending in a newline; empty: silent.
   std::function<void(const std::string&)> progress;

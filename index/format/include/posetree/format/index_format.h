@@ -34,6 +34,7 @@ enum class SectionType : std::uint32_t {
   kTreeDistances = 7,  // K x K uint16 leaf edge counts: version 1 only (required there)
   kCodes = 8,          // N x 128 float32
   kEncoder = 9,        // encoder weights
+  kCodeLists = 16,     // the KNN inverted file over the codes (code_lists.h); optional
 };
 
 // The most exemplars an index holds: leaf-to-leaf edge counts, at most K - 1, are uint16 in the
