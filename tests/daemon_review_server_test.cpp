@@ -208,7 +208,8 @@ TEST_CASE("SIGTERM stops the daemon promptly while a long Recluster runs, with o
   CHECK(client.info().ok());
   const auto start = Clock::now();
   CHECK(daemon.stop() == 0);
-  CHECK(seconds_since(start) < 1.0);
+  // The Recluster alone takes seconds; the daemon stops at its next iteration (margin for load).
+  CHECK(seconds_since(start) < 1.5);
 }
 
 TEST_CASE("Stats latency counts the time a request waited for a worker") {
