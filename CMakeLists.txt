@@ -34,8 +34,8 @@ include(PosetreeInstall)
 
 # The daemon serves an index; it must never link the offline stages it does not run.
 include(PosetreeLinkCheck)
-set(POSETREE_DAEMON_FORBIDDEN posetree_import posetree_tree posetree_encoder_train posetree_eval
-    posetree_build)
+set(POSETREE_DAEMON_FORBIDDEN posetree_import posetree_tree posetree_hierarchy
+    posetree_encoder_train posetree_eval posetree_build)
 posetree_check_links(posetreed FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_service FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 if(POSETREE_BUILD_TESTS)

@@ -35,6 +35,9 @@ posetree_stage_tests(abstraction
   LINKS posetree_abstraction_internals posetree_import posetree_eval)
 posetree_stage_tests(tree SOURCES tree/tree_stage_test.cpp tree/tree_progress_test.cpp
   LINKS posetree_tree posetree_eval)
+# Levels of exemplars on two bundled takes, with a small cap that forces two or three levels.
+posetree_stage_tests(hierarchy SOURCES hierarchy/exemplar_hierarchy_test.cpp
+  LINKS posetree_hierarchy posetree_import)
 posetree_stage_tests(encoder
   SOURCES encoder/encoder_codes_test.cpp encoder/encoder_dtw_test.cpp
           encoder/encoder_gradient_test.cpp encoder/encoder_model_file_test.cpp
@@ -144,3 +147,6 @@ add_test(NAME install/client-package
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_package_test.sh ${CMAKE_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} ${POSETREE_DAEMON_TEST_INDEX})
 set_tests_properties(install/client-package PROPERTIES FIXTURES_REQUIRED daemon_index)
+# posetree-build hierarchy: its files, --json, the top tree as `tree` makes it, refusals.
+add_test(NAME cli/hierarchy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_hierarchy_test.sh
+         $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})

@@ -5,6 +5,7 @@ add_executable(posetree-build
   build/posetree_build.cpp
   build/abstract_command.cpp
   build/encode_command.cpp
+  build/hierarchy_command.cpp
   build/import_command.cpp
   build/index_command.cpp
   build/inspect_command.cpp
@@ -13,6 +14,7 @@ add_executable(posetree-build
   build/tree_command.cpp
 )
 target_link_libraries(posetree-build PRIVATE posetree_build posetree_abstraction posetree_tree
+                      posetree_hierarchy
                       posetree_format posetree_eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(posetree-build PRIVATE posetree_encoder_train)
 posetree_warnings(posetree-build)

@@ -3,6 +3,7 @@
 
 #include "abstract_command.h"
 #include "encode_command.h"
+#include "hierarchy_command.h"
 #include "import_command.h"
 #include "index_command.h"
 #include "inspect_command.h"
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   posetree::add_import_command(app, exit_code);
   posetree::add_abstract_command(app, exit_code);
   posetree::add_tree_command(app, exit_code);
+  posetree::add_hierarchy_command(app, exit_code);
   posetree::add_render_tree_command(app, exit_code);
   posetree::add_train_command(app, exit_code);
   posetree::add_encode_command(app, exit_code);
