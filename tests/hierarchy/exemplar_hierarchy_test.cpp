@@ -67,7 +67,7 @@ TEST_CASE("a small cap forces levels, each a partition of the one below", "[hier
     const HierarchyLevel& below = h.levels[k - 1];
     const HierarchyLevel& up = h.levels[k];
     INFO("level " << k);
-    CHECK(up.exemplars.size() * 2 <= below.exemplars.size());
+    CHECK(up.exemplars.size() * 4 <= below.exemplars.size());
     CHECK(std::is_sorted(up.exemplars.begin(), up.exemplars.end()));
     REQUIRE(below.parents.size() == below.exemplars.size());
     REQUIRE(up.groups.size() == up.exemplars.size());
@@ -185,7 +185,7 @@ TEST_CASE("refusals name the field", "[hierarchy]") {
   r = build_hierarchy(lib.poses.data(), lib.frames, unsorted, o);
   REQUIRE_FALSE(r.ok());
   CHECK(r.error().message.find("exemplars: entry 1 (3)") == 0);
-  // One pass allowed and a delta too small to halve: a clear error, not a runaway.
+  // One pass allowed and a delta too small to shrink the level: a clear error, not a runaway.
   o.max_leaves = 2;
   o.delta = 1e-6;
   o.max_attempts = 1;
@@ -195,7 +195,7 @@ TEST_CASE("refusals name the field", "[hierarchy]") {
   CHECK(r.error().message.find("cannot reach max_leaves = 2") != std::string::npos);
 }
 
-TEST_CASE("a delta too small to halve a level is raised", "[hierarchy]") {
+TEST_CASE("a delta too small to shrink a level is raised", "[hierarchy]") {
   const Library& lib = library();
   HierarchyOptions o = small_options(50);
   o.delta = 0.04;  // preference near 0: every exemplar of level 0 stays its own
@@ -205,6 +205,6 @@ TEST_CASE("a delta too small to halve a level is raised", "[hierarchy]") {
   const HierarchyLevel& level1 = built.value().levels.at(1);
   CHECK(level1.attempts > 1);
   CHECK(level1.delta == Approx(0.04 * (1 << (level1.attempts - 1))));
-  CHECK(level1.exemplars.size() * 2 <= lib.exemplars.size());
+  CHECK(level1.exemplars.size() * 4 <= lib.exemplars.size());
   CHECK(built.value().levels.back().exemplars.size() <= 50);
 }

@@ -66,12 +66,14 @@ nlohmann::json summary(const Hierarchy& h, double seconds) {
                 {"ap", l.sparse ? "sparse" : "dense"},
                 {"iterations", l.iterations},
                 {"converged", l.converged},
-                {"attempts", l.attempts}});
+                {"attempts", l.attempts},
+                {"seconds", l.seconds}});
     }
     levels.push_back(j);
   }
   return {{"levels", levels},
           {"top", h.levels.back().exemplars.size()},
+          {"top_tree_seconds", h.top_tree_seconds},
           {"seconds", seconds},
           {"peak_rss_mib", peak_rss_mib()}};
 }

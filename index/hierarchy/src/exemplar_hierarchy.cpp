@@ -10,6 +10,7 @@
 
 #include "posetree/abstraction/affinity_propagation.h"
 #include "posetree/abstraction/sparse_affinity_propagation.h"
+#include "posetree/core/process_stats.h"
 #include "posetree/core/skeleton16.h"
 
 namespace posetree {
@@ -20,9 +21,11 @@ namespace {
 constexpr std::int64_t kDenseMaxPoses = 30'000;
 constexpr int kSparseK = 64;
 
-// A pass must at least halve its level: one that keeps more adds a level a person descends
-// without seeing much less, and the halving bounds the levels by log2(exemplars / max_leaves).
-constexpr double kMinShrink = 0.5;
+// A pass must keep at most a quarter of its level: groups then hold 4 members or more on average
+// (a group of 2 or 3 has only the trivial tree, nothing to browse), and 10^5 exemplars reach a
+// top of 2,000 in three levels (4^3 > 50): a person descends in two or three steps. It also
+// bounds the levels by log4(exemplars / max_leaves).
+constexpr double kMinShrink = 0.25;
 
 int ap_sparse_k(std::int64_t n, const HierarchyOptions& o) {
   if (o.sparse > 0) return o.sparse;
@@ -58,13 +61,17 @@ Result<ApResult> cluster(const std::vector<float>& level_poses, std::int64_t n, 
   return abstract_poses_sparse(level_poses.data(), n, k, ap, source);
 }
 
-// Clusters `below` into the next level, raising delta until the level at least halves.
+// Clusters `below` into the next level, raising delta until the level shrinks to a quarter.
 Result<HierarchyLevel> next_level(const float* poses, HierarchyLevel& below, int level,
                                   double& delta, const HierarchyOptions& o) {
   const std::vector<float> level_poses = gather(poses, below.exemplars);
   const auto n = static_cast<std::int64_t>(below.exemplars.size());
   const auto wanted = static_cast<std::int64_t>(std::floor(kMinShrink * static_cast<double>(n)));
   std::int64_t last = -1;
+  // Why a larger delta: higher levels hold exemplars already spread apart, so under a small
+  // delta * median most of them prefer themselves and the pass barely shrinks the level. How:
+  // delta doubles (a preference twice as far below every similarity) until the pass quarters the
+  // level, for at most max_attempts passes; then a clear error instead of a runaway.
   for (int attempt = 1; attempt <= o.max_attempts; ++attempt, delta *= 2) {
     HierarchyLevel up;
     Result<ApResult> r = cluster(level_poses, n, delta, level, o, &up.sparse);
@@ -97,7 +104,7 @@ Result<HierarchyLevel> next_level(const float* poses, HierarchyLevel& below, int
     return up;
   }
   return Error{"level " + std::to_string(level) + ": AP on " + std::to_string(n) +
-               " exemplars still left " + std::to_string(last) + " (more than half) after " +
+               " exemplars still left " + std::to_string(last) + " (more than a quarter) after " +
                std::to_string(o.max_attempts) + " passes, the last at delta " +
                std::to_string(delta / 2) +
                "; the hierarchy cannot reach max_leaves = " + std::to_string(o.max_leaves)};
@@ -172,14 +179,16 @@ Result<Hierarchy> build_hierarchy(const float* poses, std::int64_t frames,
   h.levels.emplace_back();
   h.levels[0].exemplars = exemplars;
   // Each level starts from the delta the level below ended with: exemplars are sparser higher
-  // up, so a level that needed a larger delta to halve spares the next the failed passes.
+  // up, so a level that needed a larger delta to shrink enough spares the next the failed passes.
   double delta = o.delta;
   while (static_cast<std::int64_t>(h.levels.back().exemplars.size()) > o.max_leaves) {
     const int level = static_cast<int>(h.levels.size());
+    const Stopwatch clock;
     Result<HierarchyLevel> up = next_level(poses, h.levels.back(), level, delta, o);
     if (!up) return up.error();
     h.levels.push_back(std::move(up.value()));
     build_group_trees(poses, h.levels.back().groups, level, o);
+    h.levels.back().seconds = clock.seconds();
   }
   const int top = static_cast<int>(h.levels.size()) - 1;
   QuartetOptions qo = o.quartets;
@@ -189,7 +198,9 @@ Result<Hierarchy> build_hierarchy(const float* poses, std::int64_t frames,
       o.progress(HierarchyProgress{top, p.step, p.done, p.total, p.share});
     };
   }
+  const Stopwatch clock;
   h.top_tree = exemplar_tree(poses, h.levels.back().exemplars, qo, mo);
+  h.top_tree_seconds = clock.seconds();
   return h;
 }
 

@@ -59,11 +59,13 @@ struct HierarchyLevel {
   bool converged = false;
   int attempts = 0;  // AP passes tried on the level below (more than 1: delta was raised)
   bool sparse = false;
+  double seconds = 0;  // AP's passes and the group trees
 };
 
 struct Hierarchy {
   std::vector<HierarchyLevel> levels;  // [0]: the given exemplars; back(): the top
   UnrootedTree top_tree;               // over levels.back().exemplars (leaf i: exemplar i)
+  double top_tree_seconds = 0;
 };
 
 // Checks the options; errors name the field ("max_leaves must be at least 2, got 1").
