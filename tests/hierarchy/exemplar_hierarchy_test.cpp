@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "posetree/abstraction/affinity_propagation.h"
+#include "posetree/core/npy.h"
 #include "posetree/hierarchy/exemplar_hierarchy.h"
+#include "posetree/hierarchy/hierarchy_files.h"
 #include "posetree/import/motion_importer.h"
 #include "test_support.h"
 
@@ -207,4 +210,52 @@ TEST_CASE("a delta too small to shrink a level is raised", "[hierarchy]") {
   CHECK(level1.delta == Approx(0.04 * (1 << (level1.attempts - 1))));
   CHECK(level1.exemplars.size() * 4 <= lib.exemplars.size());
   CHECK(built.value().levels.back().exemplars.size() <= 50);
+}
+
+TEST_CASE("the files hold every level's arrays and one Newick line per group", "[hierarchy]") {
+  const Library& lib = library();
+  Result<Hierarchy> built =
+      build_hierarchy(lib.poses.data(), lib.frames, lib.exemplars, small_options(50));
+  REQUIRE(built.ok());
+  const Hierarchy& h = built.value();
+  std::map<std::string, std::string> files;
+  for (auto& [name, bytes] : hierarchy_files(h)) files[name] = bytes;
+  for (std::size_t k = 0; k < h.levels.size(); ++k) {
+    const std::string prefix = "level-" + std::to_string(k) + "-";
+    INFO(prefix);
+    Result<NpyArray<std::int64_t>> ex = decode_npy_i64(files.at(prefix + "exemplars.npy"), "x");
+    REQUIRE(ex.ok());
+    CHECK(ex.value().data == h.levels[k].exemplars);
+    CHECK(files.count(prefix + "parents.npy") == (k + 1 < h.levels.size() ? 1u : 0u));
+    if (k + 1 < h.levels.size()) {
+      Result<NpyArray<std::int64_t>> p = decode_npy_i64(files.at(prefix + "parents.npy"), "p");
+      REQUIRE(p.ok());
+      CHECK(p.value().data == h.levels[k].parents);
+    }
+    if (k == 0) continue;
+    std::istringstream lines(files.at(prefix + "groups.nwk"));
+    std::size_t j = 0;
+    for (std::string line; std::getline(lines, line); ++j) {
+      REQUIRE(j < h.levels[k].groups.size());
+      const HierarchyGroup& g = h.levels[k].groups[j];
+      if (g.members.size() == 1) {
+        CHECK(line == std::to_string(g.members[0]) + ";");
+        continue;
+      }
+      // parse_newick refuses a two-leaf tree (rooted, it unroots to 3 nodes): checked as text.
+      if (g.members.size() == 2) {
+        CHECK(line ==
+              "(" + std::to_string(g.members[0]) + "," + std::to_string(g.members[1]) + ");");
+        continue;
+      }
+      Result<LabelledTree> parsed = parse_newick(line, prefix + "groups.nwk");
+      INFO(line << ": " << (parsed.ok() ? std::string() : parsed.error().message));
+      REQUIRE(parsed.ok());
+      std::vector<std::int64_t> labels = parsed.value().labels;
+      std::sort(labels.begin(), labels.end());
+      CHECK(labels == g.members);
+    }
+    CHECK(j == h.levels[k].groups.size());
+  }
+  CHECK(files.at("top.nwk") == to_newick(h.top_tree, h.levels.back().exemplars) + "\n");
 }
