@@ -70,7 +70,8 @@ TEST_CASE("a small cap forces levels, each a partition of the one below", "[hier
     const HierarchyLevel& below = h.levels[k - 1];
     const HierarchyLevel& up = h.levels[k];
     INFO("level " << k);
-    CHECK(up.exemplars.size() * 4 <= below.exemplars.size());
+    // Each pass keeps at most a quarter, or reaches the cap.
+    CHECK((up.exemplars.size() * 4 <= below.exemplars.size() || up.exemplars.size() <= 50));
     CHECK(std::is_sorted(up.exemplars.begin(), up.exemplars.end()));
     REQUIRE(below.parents.size() == below.exemplars.size());
     REQUIRE(up.groups.size() == up.exemplars.size());

@@ -61,12 +61,16 @@ Result<ApResult> cluster(const std::vector<float>& level_poses, std::int64_t n, 
   return abstract_poses_sparse(level_poses.data(), n, k, ap, source);
 }
 
-// Clusters `below` into the next level, raising delta until the level shrinks to a quarter.
+// Clusters `below` into the next level, raising delta until the level shrinks to a quarter (or
+// to max_leaves).
 Result<HierarchyLevel> next_level(const float* poses, HierarchyLevel& below, int level,
                                   double& delta, const HierarchyOptions& o) {
   const std::vector<float> level_poses = gather(poses, below.exemplars);
   const auto n = static_cast<std::int64_t>(below.exemplars.size());
-  const auto wanted = static_cast<std::int64_t>(std::floor(kMinShrink * static_cast<double>(n)));
+  // A pass that reaches max_leaves is taken as it is: shrinking further would only thin the top.
+  const auto wanted = std::max<std::int64_t>(
+      {1, static_cast<std::int64_t>(std::floor(kMinShrink * static_cast<double>(n))),
+       o.max_leaves});
   std::int64_t last = -1;
   // Why a larger delta: higher levels hold exemplars already spread apart, so under a small
   // delta * median most of them prefer themselves and the pass barely shrinks the level. How:
@@ -103,11 +107,11 @@ Result<HierarchyLevel> next_level(const float* poses, HierarchyLevel& below, int
     }
     return up;
   }
-  return Error{"level " + std::to_string(level) + ": AP on " + std::to_string(n) +
-               " exemplars still left " + std::to_string(last) + " (more than a quarter) after " +
-               std::to_string(o.max_attempts) + " passes, the last at delta " +
-               std::to_string(delta / 2) +
-               "; the hierarchy cannot reach max_leaves = " + std::to_string(o.max_leaves)};
+  return Error{
+      "level " + std::to_string(level) + ": AP on " + std::to_string(n) + " exemplars still left " +
+      std::to_string(last) + " (more than a quarter and than max_leaves) after " +
+      std::to_string(o.max_attempts) + " passes, the last at delta " + std::to_string(delta / 2) +
+      "; the hierarchy cannot reach max_leaves = " + std::to_string(o.max_leaves)};
 }
 
 // Every group's tree, groups spread over the threads (each tree on one thread: the same tree at
