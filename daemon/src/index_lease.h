@@ -4,8 +4,8 @@
 
 #include <csignal>
 
-#include "posetree/daemon/served_index.h"
 #include "posetree/core/result.h"
+#include "posetree/daemon/served_index.h"
 
 namespace posetree::daemon {
 

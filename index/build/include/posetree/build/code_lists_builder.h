@@ -11,11 +11,11 @@
 namespace posetree {
 
 struct CodeListOptions {
-  std::int64_t min_frames = 50'000;     // libraries below this keep the exact scan only
-  int segment = 8;                      // consecutive frames of a clip clustered as one point
-  int lists = 0;                        // 0: 2 sqrt(N)
-  int iterations = 10;                  // Lloyd iterations (on a sample of 64 segments a list)
-  std::uint32_t nprobe = 8;             // lists probed at least ...
+  std::int64_t min_frames = 50'000;      // libraries below this keep the exact scan only
+  int segment = 8;                       // consecutive frames of a clip clustered as one point
+  int lists = 0;                         // 0: 2 sqrt(N)
+  int iterations = 10;                   // Lloyd iterations (on a sample of 64 segments a list)
+  std::uint32_t nprobe = 8;              // lists probed at least ...
   std::uint32_t min_candidates = 16384;  // ... and until this many frames are scored
   std::uint64_t seed = 1;
 };
