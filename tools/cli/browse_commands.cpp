@@ -153,6 +153,11 @@ int run_stats(Client& client, const Common& common) {
            {"reloads", s->reloads()},
            {"rss_kib", s->rss_kib()},
            {"peak_rss_kib", s->peak_rss_kib()},
+           {"busy", s->busy()},
+           {"expired", s->expired()},
+           {"dropped_replies", s->dropped_replies()},
+           {"reload_refused", s->reload_refused()},
+           {"detached_copies", s->detached_copies()},
            {"requests", rows}});
     return 0;
   }
@@ -164,6 +169,13 @@ int run_stats(Client& client, const Common& common) {
     std::printf("  %-10s %8llu %7llu %9.1f %9.1f %9.1f\n", r["type"].get<std::string>().c_str(),
                 r["served"].get<unsigned long long>(), r["errors"].get<unsigned long long>(),
                 r["p50_us"].get<double>(), r["p99_us"].get<double>(), r["p999_us"].get<double>());
+  std::printf(
+      "  busy %llu, expired %llu, dropped replies %llu, reloads refused %llu, in-place "
+      "overwrites survived %llu\n",
+      static_cast<unsigned long long>(s->busy()), static_cast<unsigned long long>(s->expired()),
+      static_cast<unsigned long long>(s->dropped_replies()),
+      static_cast<unsigned long long>(s->reload_refused()),
+      static_cast<unsigned long long>(s->detached_copies()));
   return 0;
 }
 
