@@ -1,5 +1,7 @@
 #include "posetree/abstraction/affinity_propagation.h"
 
+#include <sys/sysinfo.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -209,6 +211,19 @@ Result<ApResult> abstract_poses(const float* poses, std::int64_t n, const ApOpti
   if (Status ok = validate_ap_options(options); !ok) return ok.error();
   if (Status ok = check_poses(poses, n, source); !ok) return ok.error();
   return affinity_propagation(similarity_matrix(poses, n, options.threads), n, options);
+}
+
+bool dense_ap_fits(std::int64_t n) {
+  struct sysinfo info {};
+  sysinfo(&info);
+  const std::uint64_t room = static_cast<std::uint64_t>(info.totalram) * info.mem_unit / 10 * 8;
+  return dense_ap_bytes(n, ApMessages::kDouble) <= room;
+}
+
+int automatic_sparse_k(std::int64_t n) {
+  constexpr std::int64_t kDenseMaxPoses = 30'000;  // S alone is 3.5 GiB there
+  constexpr int kSparseK = 64;
+  return n <= kDenseMaxPoses && dense_ap_fits(n) ? 0 : kSparseK;
 }
 
 }  // namespace posetree

@@ -1,7 +1,5 @@
 #include "posetree/build/build_index.h"
 
-#include <sys/sysinfo.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -64,22 +62,11 @@ auto timed(const char* stage, const BuildOptions& a, BuildReport& log, F&& f) {
   return result;
 }
 
-// Dense AP keeps S (4 B a pair) and gives scikit-learn's labels: all 25,932 distinct CMU frames
-// take about 16 s and 2.9 GB. It still grows as n^2, so the automatic choice is dense up to this
-// many poses (30k: about 3.5 GiB) and sparse over kAutoSparseK neighbours above it (a few hundred
-// MiB at any n; ARI 0.98 against dense on the CMU frames).
-constexpr std::int64_t kAutoDenseMaxPoses = 30'000;
-constexpr int kAutoSparseK = 64;
-
 // How AP runs: 0 for dense, else the K of sparse AP.
 Result<int> ap_method(std::int64_t n, const BuildOptions& a) {
   if (a.sparse > 0) return a.sparse;
-  struct sysinfo info {};
-  sysinfo(&info);
-  const std::uint64_t room = static_cast<std::uint64_t>(info.totalram) * info.mem_unit / 10 * 8;
-  const bool fits = dense_ap_bytes(n, ApMessages::kDouble) <= room;
   if (a.dense) {
-    if (fits) return 0;
+    if (dense_ap_fits(n)) return 0;
     char text[160];
     std::snprintf(text, sizeof text,
                   "--dense: dense AP on %lld poses needs %.1f GiB, more than 80 %% of this "
@@ -88,7 +75,7 @@ Result<int> ap_method(std::int64_t n, const BuildOptions& a) {
                   static_cast<double>(dense_ap_bytes(n, ApMessages::kDouble)) / (1 << 30));
     return Error{text};
   }
-  return fits && n <= kAutoDenseMaxPoses ? 0 : kAutoSparseK;
+  return automatic_sparse_k(n);
 }
 
 std::string ap_method_name(int sparse_k) {

@@ -1,7 +1,5 @@
 #include "posetree/hierarchy/exemplar_hierarchy.h"
 
-#include <sys/sysinfo.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -16,11 +14,6 @@
 namespace posetree {
 namespace {
 
-// As build_index's ap_method: dense AP (scikit-learn's labels, S at 4 B a pair) up to 30k poses
-// where it fits in 80 % of RAM, sparse AP over 64 neighbours beyond.
-constexpr std::int64_t kDenseMaxPoses = 30'000;
-constexpr int kSparseK = 64;
-
 // A pass must keep at most a quarter of its level: groups then hold 4 members or more on average
 // (a group of 2 or 3 has only the trivial tree, nothing to browse), and 10^5 exemplars reach a
 // top of 2,000 in three levels (4^3 > 50): a person descends in two or three steps. It also
@@ -29,11 +22,7 @@ constexpr double kMinShrink = 0.25;
 
 int ap_sparse_k(std::int64_t n, const HierarchyOptions& o) {
   if (o.sparse > 0) return o.sparse;
-  struct sysinfo info {};
-  sysinfo(&info);
-  const std::uint64_t room = static_cast<std::uint64_t>(info.totalram) * info.mem_unit / 10 * 8;
-  const bool fits = dense_ap_bytes(n, ApMessages::kDouble) <= room;
-  return fits && n <= kDenseMaxPoses ? 0 : kSparseK;
+  return automatic_sparse_k(n);  // as build_index chooses
 }
 
 std::vector<float> gather(const float* poses, const std::vector<std::int64_t>& frames) {

@@ -72,6 +72,15 @@ std::uint64_t dense_ap_bytes(std::int64_t n, ApMessages messages,
                              ApResponsibilities responsibilities = ApResponsibilities::kImplicit,
                              int max_iter = 200);
 
+// Whether dense AP over n poses fits in 80 % of this machine's memory.
+bool dense_ap_fits(std::int64_t n);
+
+// The automatic choice between the two: 0 (dense, scikit-learn's labels) up to 30,000 poses where
+// it fits, else the K of sparse AP (64). Dense keeps S (4 B a pair): all 25,932 distinct CMU frames
+// take about 16 s and 2.9 GB, and it grows as n^2; sparse stays at a few hundred MiB at any n
+// (ARI 0.98 against dense on the CMU frames).
+int automatic_sparse_k(std::int64_t n);
+
 // Runs AP on a row-major n x n similarity matrix (consumed: its diagonal and noise go in place).
 // With double messages the arithmetic is scikit-learn's, in its order, on a matrix of the same
 // dtype, so the labels equal its labels bit for bit; float messages do its steps in float32 (the
