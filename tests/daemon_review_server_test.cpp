@@ -177,8 +177,9 @@ TEST_CASE("a Recluster flood gets Busy replies, and queued work past its deadlin
   DaemonProcess daemon(kTinyIndex, log_path("flood"), 1);
   REQUIRE(daemon.running());
   RawPeer flood(daemon.endpoint());
-  // One client, twenty long requests at once: its share (8) is taken, the rest are Busy.
-  for (std::uint64_t id = 1; id <= 20; ++id) flood.send(long_recluster(id, 600, 200, 300));
+  // One client, twenty long requests at once (each runs past its 300 ms): its share (8) is
+  // taken, the rest are Busy.
+  for (std::uint64_t id = 1; id <= 20; ++id) flood.send(long_recluster(id, 1000, 200, 300));
   int busy = 0;
   int answered = 0;
   for (int i = 0; i < 20; ++i) {
