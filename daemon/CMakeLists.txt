@@ -9,6 +9,7 @@ add_library(posetree_service
   src/region_query.cpp
   src/request_stats.cpp
   src/served_index.cpp
+  src/served_tree.cpp
   src/window_encoding.cpp
   src/workspace.cpp
 )

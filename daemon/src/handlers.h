@@ -29,9 +29,16 @@ Outcome done(pr::ResponseBody type, fb::Offset<T> body) {
 bool resolve_frame(const ServedIndex& index, const pr::FrameRef& ref, const char* field,
                    std::int64_t& frame, Workspace& ws, Outcome& failure);
 
-// Marks the exemplars below `nodes` in ws.marked / ws.marked_list; clear_marks undoes it.
-bool mark_region(const ServedIndex& index, const fb::Vector<std::int32_t>* nodes,
-                 const Limits& limits, Workspace& ws, Outcome& failure);
+// The tree `ref` names (absent: the top tree), or nullptr with an OutOfRange failure whose
+// message starts with `field`.
+const ServedTree* resolve_tree(const ServedIndex& index, const pr::TreeRef* ref, const char* field,
+                               Workspace& ws, Outcome& failure);
+
+// Marks the level-0 exemplars below `nodes` of the tree `ref` names in ws.marked /
+// ws.marked_list, and the tree's leaves among them in ws.marked_leaves; clear_marks undoes it.
+bool mark_region(const ServedIndex& index, const pr::TreeRef* ref,
+                 const fb::Vector<std::int32_t>* nodes, const Limits& limits, Workspace& ws,
+                 Outcome& failure);
 void clear_marks(Workspace& ws);
 // The marked region's segments (maximal runs of consecutive frames of one clip whose exemplars
 // are marked), in frame order, at least `min_length` frames long, into ws.spans.

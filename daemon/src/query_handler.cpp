@@ -38,6 +38,28 @@ bool resolve_frame(const ServedIndex& index, const pr::FrameRef& ref, const char
   return true;
 }
 
+const ServedTree* resolve_tree(const ServedIndex& index, const pr::TreeRef* ref,
+                               const char* field, Workspace& ws, Outcome& failure) {
+  if (ref == nullptr) return &index.top_tree();
+  const int top = index.level_count() - 1;
+  if (ref->level() < 1 || ref->level() > static_cast<std::uint32_t>(top)) {
+    failure = top == 0 ? fail(ws, pr::StatusCode::OutOfRange,
+                              "%s: tree level %u: the index has one level, only the top tree",
+                              field, ref->level())
+                       : fail(ws, pr::StatusCode::OutOfRange,
+                              "%s: tree level %u is not in 1..%d", field, ref->level(), top);
+    return nullptr;
+  }
+  const int level = static_cast<int>(ref->level());
+  if (ref->node() >= static_cast<std::uint64_t>(index.level_size(level))) {
+    failure = fail(ws, pr::StatusCode::OutOfRange,
+                   "%s: tree node %u is not an exemplar of level %d (0..%lld)", field, ref->node(),
+                   level, static_cast<long long>(index.level_size(level) - 1));
+    return nullptr;
+  }
+  return &index.group_tree(level, static_cast<std::int32_t>(ref->node()));
+}
+
 namespace {
 
 fb::Offset<fb::String> view_string(fb::FlatBufferBuilder& b, std::string_view s) {
@@ -57,66 +79,103 @@ Outcome handle_info(const ServedIndex& index, const Limits& limits, Workspace& w
   const auto build_id = b.CreateString(index.build_id());
   const auto metadata = view_string(b, index.view().metadata_json());
   const auto limit_text = b.CreateString(limits_json(limits));
+  std::uint32_t* sizes_out = nullptr;
+  const auto sizes =
+      b.CreateUninitializedVector(static_cast<std::size_t>(index.level_count()), &sizes_out);
+  for (int k = 0; k < index.level_count(); ++k)
+    sizes_out[k] = static_cast<std::uint32_t>(index.level_size(k));
   return done(pr::ResponseBody::InfoResponse,
               pr::CreateInfoResponse(b, protocol::kProtocolVersion, build_id, metadata,
                                      static_cast<std::uint64_t>(index.frame_count()),
                                      static_cast<std::uint32_t>(index.exemplar_count()),
                                      index.fps(), index.view().has_codes(), kCodeDimension,
                                      static_cast<std::uint32_t>(index.window_frames()), clip_vector,
-                                     limit_text));
+                                     limit_text, sizes));
 }
 
-Outcome handle_tree(const ServedIndex& index, Workspace& ws) {
+Outcome handle_tree(const ServedIndex& index, const pr::TreeRef* ref, Workspace& ws) {
+  Outcome failure;
+  const ServedTree* served = resolve_tree(index, ref, "tree", ws, failure);
+  if (served == nullptr) return failure;
   fb::FlatBufferBuilder& b = ws.builder;
-  const UnrootedTree& tree = index.view().tree();
+  const UnrootedTree& tree = served->tree;
   pr::Edge* edges_out = nullptr;
   const auto edges = b.CreateUninitializedVectorOfStructs(tree.edges.size(), &edges_out);
   for (std::size_t i = 0; i < tree.edges.size(); ++i)
     edges_out[i] = pr::Edge(tree.edges[i][0], tree.edges[i][1]);
+  const auto leaf_count = static_cast<std::size_t>(tree.leaf_count);
   pr::FrameRef* leaves_out = nullptr;
-  const auto leaves =
-      b.CreateUninitializedVectorOfStructs(static_cast<std::size_t>(tree.leaf_count), &leaves_out);
-  for (std::int32_t e = 0; e < tree.leaf_count; ++e) {
+  const auto leaves = b.CreateUninitializedVectorOfStructs(leaf_count, &leaves_out);
+  std::uint32_t* nodes_out = nullptr;
+  const auto nodes = b.CreateUninitializedVector(leaf_count, &nodes_out);
+  std::uint32_t* members_out = nullptr;
+  const auto members = b.CreateUninitializedVector(leaf_count, &members_out);
+  std::uint64_t* frames_out = nullptr;
+  const auto frames = b.CreateUninitializedVector(leaf_count, &frames_out);
+  const int level = served->leaf_level;
+  for (std::size_t i = 0; i < leaf_count; ++i) {
+    const std::int32_t node = served->leaf_nodes[i];
     // Read from the mapping: checked again, so that bytes changed under the daemon stay in bounds.
-    const std::int64_t frame = index.view().exemplar_frame(e);
+    const std::int64_t frame = index.level_exemplar_frame(level, node);
     if (frame < 0 || frame >= index.frame_count())
       return fail(ws, pr::StatusCode::Internal,
-                  "tree: exemplar %d's frame %lld is not in the index (was the file changed?)", e,
-                  static_cast<long long>(frame));
+                  "tree: exemplar %d of level %d: frame %lld is not in the index (was the file "
+                  "changed?)",
+                  node, level, static_cast<long long>(frame));
     const std::int32_t clip = index.clip_of(frame);
-    leaves_out[e] = pr::FrameRef(static_cast<std::uint32_t>(clip),
+    leaves_out[i] = pr::FrameRef(static_cast<std::uint32_t>(clip),
                                  static_cast<std::uint32_t>(frame - index.first_frame(clip)));
+    nodes_out[i] = static_cast<std::uint32_t>(node);
+    members_out[i] = static_cast<std::uint32_t>(index.members_of(level, node));
+    frames_out[i] = static_cast<std::uint64_t>(index.frames_below(level, node));
   }
   pr::Point* points_out = nullptr;
-  const std::vector<float>& layout = index.layout();
+  const std::vector<float>& layout = served->layout;
   const auto points = b.CreateUninitializedVectorOfStructs(layout.size() / 2, &points_out);
   for (std::size_t i = 0; i < layout.size() / 2; ++i)
     points_out[i] = pr::Point(layout[2 * i], layout[2 * i + 1]);
-  const auto parent = b.CreateVector(index.parent());
-  return done(pr::ResponseBody::TreeResponse,
-              pr::CreateTreeResponse(b, static_cast<std::uint32_t>(tree.leaf_count),
-                                     static_cast<std::uint32_t>(tree.node_count), edges, leaves,
-                                     points, index.root(), parent));
+  const auto parent = b.CreateVector(served->parent);
+  pr::TreeResponseBuilder r(b);
+  r.add_leaf_count(static_cast<std::uint32_t>(tree.leaf_count));
+  r.add_node_count(static_cast<std::uint32_t>(tree.node_count));
+  r.add_edges(edges);
+  r.add_leaf_exemplars(leaves);
+  r.add_layout(points);
+  r.add_root(served->root);
+  r.add_parent(parent);
+  if (ref != nullptr) r.add_tree(ref);
+  r.add_leaf_level(static_cast<std::uint32_t>(level));
+  r.add_leaf_nodes(nodes);
+  r.add_leaf_members(members);
+  r.add_leaf_frames(frames);
+  return done(pr::ResponseBody::TreeResponse, r.Finish());
 }
 
 Outcome handle_center(const ServedIndex& index, const pr::CenterViewRequest& request,
                       Workspace& ws) {
+  Outcome failure;
+  const ServedTree* served = resolve_tree(index, request.tree(), "center", ws, failure);
+  if (served == nullptr) return failure;
   const std::int32_t e = request.exemplar();
-  if (e < 0 || e >= index.exemplar_count())
-    return fail(ws, pr::StatusCode::OutOfRange, "center: exemplar %d is not in 0..%d", e,
-                index.exemplar_count() - 1);
-  // One pass over the tree in preorder, O(nodes), into the workspace's buffers (the index holds
-  // at most 65536 exemplars, so leaf edge counts, at most K - 1, fit 16 bits).
-  const TreePreorder& tree = index.preorder();
-  edge_counts_from(tree, e, ws.edge_counts.data(), ws.root_path.data());
-  fb::FlatBufferBuilder& b = ws.builder;
+  const std::int32_t leaves = served->leaf_count();
+  if (e < 0 || e >= leaves)
+    return fail(ws, pr::StatusCode::OutOfRange, "center: exemplar %d is not a leaf (0..%d)", e,
+                leaves - 1);
+  // One pass over the tree in preorder, O(nodes), into the workspace's buffers (a tree holds at
+  // most 65536 leaves, so leaf edge counts, at most leaves - 1, fit 16 bits).
+  const TreePreorder& tree = served->preorder;
   std::uint16_t* out = nullptr;
-  const auto counts =
-      b.CreateUninitializedVector(static_cast<std::size_t>(index.exemplar_count()), &out);
+  fb::FlatBufferBuilder& b = ws.builder;
+  const auto counts = b.CreateUninitializedVector(static_cast<std::size_t>(leaves), &out);
   std::uint16_t furthest = 0;
-  for (std::int32_t o = 0; o < index.exemplar_count(); ++o) {
-    out[o] = static_cast<std::uint16_t>(ws.edge_counts[tree.position[o]]);
-    furthest = std::max(furthest, out[o]);
+  if (leaves > 1) {
+    edge_counts_from(tree, e, ws.edge_counts.data(), ws.root_path.data());
+    for (std::int32_t o = 0; o < leaves; ++o) {
+      out[o] = static_cast<std::uint16_t>(ws.edge_counts[tree.position[o]]);
+      furthest = std::max(furthest, out[o]);
+    }
+  } else {
+    out[0] = 0;
   }
   return done(pr::ResponseBody::CenterViewResponse,
               pr::CreateCenterViewResponse(b, e, counts, furthest));
@@ -218,12 +277,15 @@ Outcome with_body(const Body* body, const char* type_name, Workspace& ws, Handle
 
 Outcome dispatch(const ServedIndex& index, const pr::Request& request, const Limits& limits,
                  const RequestStats& stats, Workspace& ws) {
-  // Info, Tree and Stats bodies have no fields, so an absent one asks the same question.
+  // Info and Stats bodies have no fields, and Tree's is optional, so an absent one asks the same
+  // question.
   switch (request.body_type()) {
     case pr::RequestBody::InfoRequest:
       return handle_info(index, limits, ws);
-    case pr::RequestBody::TreeRequest:
-      return handle_tree(index, ws);
+    case pr::RequestBody::TreeRequest: {
+      const pr::TreeRequest* tree = request.body_as_TreeRequest();
+      return handle_tree(index, tree ? tree->tree() : nullptr, ws);
+    }
     case pr::RequestBody::CenterViewRequest:
       return with_body(request.body_as_CenterViewRequest(), "CenterViewRequest", ws,
                        [&](const auto& r) { return handle_center(index, r, ws); });
@@ -335,7 +397,7 @@ bool cached_tree_reply(const ServedIndex& index, std::uint64_t id, Workspace& ws
   if (ws.tree_reply.empty()) {
     fb::FlatBufferBuilder& b = ws.builder;
     b.Clear();
-    const Outcome outcome = handle_tree(index, ws);
+    const Outcome outcome = handle_tree(index, nullptr, ws);
     if (outcome.status != pr::StatusCode::Ok) return false;  // answered the usual way
     b.Finish(
         pr::CreateResponse(b, ~std::uint64_t{0}, pr::StatusCode::Ok, 0, outcome.type, outcome.body),
@@ -375,8 +437,9 @@ HandledRequest handle_request(const ServedIndex& index, const void* data, std::s
       id = request->id();
       handled.type = static_cast<int>(request->body_type());
       if (handled.type >= kRequestTypes) handled.type = 0;
+      const pr::TreeRequest* tree = request->body_as_TreeRequest();
       if (request->body_type() == pr::RequestBody::TreeRequest &&
-          cached_tree_reply(index, id, ws, handled))
+          (tree == nullptr || tree->tree() == nullptr) && cached_tree_reply(index, id, ws, handled))
         return handled;
       outcome = dispatch_safely(index, *request, limits, stats, ws);
     }

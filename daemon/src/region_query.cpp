@@ -4,8 +4,11 @@
 
 namespace posetree::daemon::detail {
 
-bool mark_region(const ServedIndex& index, const fb::Vector<std::int32_t>* nodes,
-                 const Limits& limits, Workspace& ws, Outcome& failure) {
+bool mark_region(const ServedIndex& index, const pr::TreeRef* ref,
+                 const fb::Vector<std::int32_t>* nodes, const Limits& limits, Workspace& ws,
+                 Outcome& failure) {
+  const ServedTree* tree = resolve_tree(index, ref, "region", ws, failure);
+  if (tree == nullptr) return false;
   if (nodes == nullptr || nodes->size() == 0) {
     failure = fail(ws, pr::StatusCode::InvalidArgument, "region: no tree nodes given");
     return false;
@@ -20,21 +23,34 @@ bool mark_region(const ServedIndex& index, const fb::Vector<std::int32_t>* nodes
   ws.slices.clear();
   for (std::uint32_t i = 0; i < nodes->size(); ++i) {
     const std::int32_t node = nodes->Get(i);
-    if (node < 0 || node >= index.node_count()) {
+    if (node < 0 || node >= tree->node_count()) {
       failure =
           fail(ws, pr::StatusCode::OutOfRange, "region: nodes[%u] = %d is not a tree node (0..%d)",
-               i, node, index.node_count() - 1);
+               i, node, tree->node_count() - 1);
       return false;
     }
-    ws.slices.emplace_back(index.leaf_begin(node), index.leaf_end(node));
+    ws.slices.emplace_back(tree->leaf_begin[node], tree->leaf_end[node]);
   }
   std::sort(ws.slices.begin(), ws.slices.end());
-  const std::vector<std::int32_t>& leaves = index.leaf_order();
+  // A leaf stands for the level-0 exemplars below it: one range of level0_order (itself on 0).
+  const int level = tree->leaf_level;
+  const std::vector<std::int32_t>& order = index.level0_order();
   std::int32_t covered = 0;
   for (const auto& [begin, end] : ws.slices) {
     for (std::int32_t p = std::max(begin, covered); p < end; ++p) {
-      ws.marked[leaves[p]] = 1;
-      ws.marked_list.push_back(leaves[p]);
+      const std::int32_t leaf = tree->leaf_order[p];
+      ws.marked_leaves.push_back(leaf);
+      const std::int32_t node = tree->leaf_nodes[leaf];
+      if (level == 0) {
+        ws.marked[node] = 1;
+        ws.marked_list.push_back(node);
+        continue;
+      }
+      const auto [first, last] = index.level0_range(level, node);
+      for (std::int32_t q = first; q < last; ++q) {
+        ws.marked[order[q]] = 1;
+        ws.marked_list.push_back(order[q]);
+      }
     }
     covered = std::max(covered, end);
   }
@@ -44,6 +60,7 @@ bool mark_region(const ServedIndex& index, const fb::Vector<std::int32_t>* nodes
 void clear_marks(Workspace& ws) {
   for (const std::int32_t e : ws.marked_list) ws.marked[e] = 0;
   ws.marked_list.clear();
+  ws.marked_leaves.clear();
 }
 
 void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace& ws) {
@@ -84,7 +101,7 @@ void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace
 Outcome handle_region(const ServedIndex& index, const pr::RegionRequest& request,
                       const Limits& limits, Workspace& ws) {
   Outcome failure;
-  if (!mark_region(index, request.nodes(), limits, ws, failure)) return failure;
+  if (!mark_region(index, request.tree(), request.nodes(), limits, ws, failure)) return failure;
   collect_spans(index, request.min_length(), ws);
   const std::size_t total = ws.spans.size();
   const std::size_t shown = std::min<std::size_t>({total, request.limit(), limits.max_segments});
@@ -106,10 +123,14 @@ Outcome handle_region(const ServedIndex& index, const pr::RegionRequest& request
   const auto exemplars = b.CreateUninitializedVector(ws.marked_list.size(), &ex);
   std::copy(ws.marked_list.begin(), ws.marked_list.end(), ex);
   std::sort(ex, ex + ws.marked_list.size());
+  std::int32_t* leaf_out = nullptr;
+  const auto leaves = b.CreateUninitializedVector(ws.marked_leaves.size(), &leaf_out);
+  std::copy(ws.marked_leaves.begin(), ws.marked_leaves.end(), leaf_out);
+  std::sort(leaf_out, leaf_out + ws.marked_leaves.size());
   clear_marks(ws);
-  return done(
-      pr::ResponseBody::RegionResponse,
-      pr::CreateRegionResponse(b, segments, static_cast<std::uint32_t>(total), frames, exemplars));
+  return done(pr::ResponseBody::RegionResponse,
+              pr::CreateRegionResponse(b, segments, static_cast<std::uint32_t>(total), frames,
+                                       exemplars, leaves));
 }
 
 }  // namespace posetree::daemon::detail

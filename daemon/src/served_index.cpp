@@ -12,38 +12,54 @@
 
 #include <nlohmann/json.hpp>
 
-#include "posetree/core/tree_layout.h"
 #include "posetree/encoder/model_file.h"
 
 namespace posetree::daemon {
 namespace {
 
-// Parent of every node with the tree hung from `root`, and the leaves in depth-first order with
-// each node's range in it, so that "the leaves below a node" is one contiguous slice.
-void hang_tree(const UnrootedTree& tree, int root, std::vector<int>& parent,
-               std::vector<std::int32_t>& order, std::vector<std::int32_t>& begin,
-               std::vector<std::int32_t>& end) {
-  const std::vector<std::vector<int>> adjacency = tree.adjacency();
-  const auto n = static_cast<std::size_t>(tree.node_count);
-  parent.assign(n, -1);
-  begin.assign(n, 0);
-  end.assign(n, 0);
-  order.clear();
-  std::vector<std::pair<int, std::size_t>> stack = {{root, 0}};  // node, next neighbour
-  begin[root] = 0;
-  if (root < tree.leaf_count) order.push_back(root);
-  while (!stack.empty()) {
-    auto& [node, next] = stack.back();
-    if (next < adjacency[node].size()) {
-      const int child = adjacency[node][next++];
-      if (child == parent[node]) continue;
-      parent[child] = node;
-      begin[child] = static_cast<std::int32_t>(order.size());
-      if (child < tree.leaf_count && child != root) order.push_back(child);
-      stack.emplace_back(child, 0);
-    } else {
-      end[node] = static_cast<std::int32_t>(order.size());
-      stack.pop_back();
+// Per level, its exemplars' frame counts (level 0: the frames of each cluster).
+std::vector<std::vector<std::int64_t>> count_frames_below(const IndexView& v) {
+  std::vector<std::vector<std::int64_t>> frames(v.levels().size() + 1);
+  frames[0].assign(static_cast<std::size_t>(v.exemplar_count()), 0);
+  for (std::int64_t f = 0; f < v.frame_count(); ++f) ++frames[0][v.cluster_of(f)];
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    const HierarchyLevelView& l = v.levels()[k - 1];
+    frames[k].assign(static_cast<std::size_t>(l.count), 0);
+    for (std::int64_t i = 0; i < l.below_count; ++i)
+      frames[k][l.below_owner[i]] += frames[k - 1][i];
+  }
+  return frames;
+}
+
+// Level 0's exemplars ordered so that the ones below any exemplar of any level are one
+// contiguous range of `order`, and that range per level and exemplar.
+void order_level0(const IndexView& v, std::vector<std::int32_t>& order,
+                  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>>& range) {
+  const std::size_t levels = v.levels().size() + 1;
+  // Top down: the top level in index order, then each level as its owners' members in turn.
+  order.resize(static_cast<std::size_t>(levels == 1 ? v.exemplar_count() : v.levels().back().count));
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::int32_t>(i);
+  for (std::size_t k = levels - 1; k >= 1; --k) {
+    const HierarchyLevelView& l = v.levels()[k - 1];
+    std::vector<std::int32_t> below;
+    below.reserve(static_cast<std::size_t>(l.below_count));
+    for (const std::int32_t j : order)
+      below.insert(below.end(), l.members.begin() + l.member_begin[j],
+                   l.members.begin() + l.member_begin[j + 1]);
+    order = std::move(below);
+  }
+  // Bottom up: level 0 by position, each level above spanning its members' ranges.
+  range.assign(levels, {});
+  range[0].resize(order.size());
+  for (std::size_t p = 0; p < order.size(); ++p)
+    range[0][order[p]] = {static_cast<std::int32_t>(p), static_cast<std::int32_t>(p + 1)};
+  for (std::size_t k = 1; k < levels; ++k) {
+    const HierarchyLevelView& l = v.levels()[k - 1];
+    range[k].assign(static_cast<std::size_t>(l.count), {INT32_MAX, 0});
+    for (std::int64_t i = 0; i < l.below_count; ++i) {
+      auto& r = range[k][l.below_owner[i]];
+      r.first = std::min(r.first, range[k - 1][i].first);
+      r.second = std::max(r.second, range[k - 1][i].second);
     }
   }
 }
@@ -122,18 +138,27 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::build(const std::string&
   }
   if (!v.clips().empty()) s->fps_ = v.clips().front().fps;
 
-  const UnrootedTree& tree = v.tree();
-  s->root_ = tree.node_count > tree.leaf_count ? tree.leaf_count : 0;
-  if (tree.node_count > 0) {
-    hang_tree(tree, s->root_, s->parent_, s->leaf_order_, s->leaf_begin_, s->leaf_end_);
-    s->preorder_ = tree_preorder(tree, s->root_);
+  // The top tree, then every group's (small: a level's groups hold its level below once).
+  const int top = s->level_count() - 1;
+  std::vector<std::int32_t> top_leaves(static_cast<std::size_t>(v.tree().leaf_count));
+  for (std::size_t i = 0; i < top_leaves.size(); ++i) top_leaves[i] = static_cast<std::int32_t>(i);
+  s->trees_.push_back(serve_tree(v.tree(), top, std::move(top_leaves)));
+  s->group_base_.assign(static_cast<std::size_t>(top) + 1, 0);
+  for (int k = 1; k <= top; ++k) {
+    const HierarchyLevelView& l = v.levels()[k - 1];
+    s->group_base_[k] = static_cast<std::int64_t>(s->trees_.size()) - 1;
+    for (std::int64_t j = 0; j < l.count; ++j) {
+      std::vector<std::int32_t> members(l.members.begin() + l.member_begin[j],
+                                        l.members.begin() + l.member_begin[j + 1]);
+      s->trees_.push_back(serve_tree(l.group_tree(j), k - 1, std::move(members)));
+    }
   }
-  const std::vector<Point2> points = equal_angle_layout(tree);
-  s->layout_.reserve(2 * points.size());
-  for (const Point2& p : points) {
-    s->layout_.push_back(static_cast<float>(p.x));
-    s->layout_.push_back(static_cast<float>(p.y));
+  for (const ServedTree& t : s->trees_) {
+    s->max_tree_nodes_ = std::max(s->max_tree_nodes_, t.node_count());
+    s->max_tree_leaves_ = std::max(s->max_tree_leaves_, t.leaf_count());
   }
+  s->frames_below_ = count_frames_below(v);
+  order_level0(v, s->level0_order_, s->level0_range_);
 
   // Runs in frame order, then grouped by exemplar (stable, so each group stays in frame order).
   for (std::int32_t c = 0; c < static_cast<std::int32_t>(v.clips().size()); ++c) {

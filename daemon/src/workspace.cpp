@@ -9,12 +9,14 @@ namespace posetree::daemon {
 void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   const auto frames = static_cast<std::size_t>(index.frame_count());
   const std::size_t window = limits.max_window_frames;
-  edge_counts.assign(static_cast<std::size_t>(index.node_count()), 0);
-  root_path.assign(static_cast<std::size_t>(index.node_count()), 0);
+  edge_counts.assign(static_cast<std::size_t>(index.max_tree_nodes()), 0);
+  root_path.assign(static_cast<std::size_t>(index.max_tree_nodes()), 0);
   marked.assign(static_cast<std::size_t>(index.exemplar_count()), 0);
   slices.reserve(limits.max_list);
   marked_list.clear();
   marked_list.reserve(static_cast<std::size_t>(index.exemplar_count()));
+  marked_leaves.clear();
+  marked_leaves.reserve(static_cast<std::size_t>(index.max_tree_leaves()));
   run_ids.reserve(index.runs().size());
   spans.reserve(index.runs().size());
   scored.reserve(std::max<std::size_t>(frames, limits.max_list));

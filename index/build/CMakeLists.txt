@@ -1,10 +1,10 @@
 # The whole offline job as a library call (build_index): every stage, the stage cache keys, the
 # dense/sparse AP choice and the index's metadata. posetree-build's `index` is a shell over it.
-add_library(posetree_build src/build_index.cpp src/code_lists_builder.cpp)
+add_library(posetree_build src/build_index.cpp src/code_lists_builder.cpp src/hierarchy_stage.cpp)
 target_include_directories(posetree_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(posetree_build
   PUBLIC posetree_import posetree_encoder_train posetree_format
-  PRIVATE posetree_abstraction posetree_tree nlohmann_json::nlohmann_json)
+  PRIVATE posetree_abstraction posetree_tree posetree_hierarchy nlohmann_json::nlohmann_json)
 # The version in every index's metadata is the project's (CMakeLists.txt's project()).
 target_compile_definitions(posetree_build PRIVATE POSETREE_VERSION="${PROJECT_VERSION}")
 posetree_warnings(posetree_build)

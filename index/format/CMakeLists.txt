@@ -1,6 +1,7 @@
 # The .ptree index file: sections, checksums, mapping, and its typed contents.
 add_library(posetree_format
   src/code_lists.cpp
+  src/hierarchy_section.cpp
   src/index_contents.cpp
   src/index_file.cpp
 )

@@ -27,6 +27,7 @@ nlohmann::json summary_json(const BuildReport& r) {
           {"frames", r.frames},
           {"clips", r.clips},
           {"exemplars", r.exemplars},
+          {"levels", r.levels},
           {"ap", r.ap},
           {"seconds", seconds},
           {"peak_rss_mib_per_stage", peak_mib},
@@ -44,8 +45,13 @@ int run(IndexArgs& a) {
   if (a.json) {
     std::cout << summary_json(r).dump(2) << "\n";
   } else {
-    std::printf("wrote %s: %lld frames, %zu clips, %zu exemplars in %.1f s\n", r.out.c_str(),
-                static_cast<long long>(r.frames), r.clips, r.exemplars, r.total_seconds);
+    std::string levels;
+    for (std::size_t k = 1; k < r.levels.size(); ++k)
+      levels += (k == 1 ? " (levels above:" : "") + std::string(" ") + std::to_string(r.levels[k]) +
+                (k + 1 == r.levels.size() ? ")" : "");
+    std::printf("wrote %s: %lld frames, %zu clips, %zu exemplars%s in %.1f s\n", r.out.c_str(),
+                static_cast<long long>(r.frames), r.clips, r.exemplars, levels.c_str(),
+                r.total_seconds);
   }
   return 0;
 }
@@ -56,7 +62,13 @@ void add_index_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<IndexArgs>();
   BuildOptions* a = &args->options;
   CLI::App* cmd = app.add_subcommand("index", "Run the whole pipeline into one index file");
-  cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc) or folders")->required();
+  CLI::Option* inputs =
+      cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc) or folders");
+  CLI::Option* poses = cmd->add_option("--poses", a->poses,
+                                       "Instead of motion files: an import's poses.npy (N x 16 x 3)");
+  CLI::Option* clips = cmd->add_option("--clips", a->clips, "With --poses: its clips.csv");
+  poses->needs(clips)->excludes(inputs);
+  clips->needs(poses);
   cmd->add_option("--out", a->out, "The index file to write (atomically)")->required();
   cmd->add_option("--preset", a->preset, "quick (sample, tests) or default")->capture_default_str();
   cmd->add_option("--model", a->model, "Use this trained encoder instead of training one");
@@ -80,12 +92,24 @@ void add_index_command(CLI::App& app, int& exit_code) {
                   "epochs, capped at 16384 quick / 32768 default)")
       ->check(CLI::Range(1LL, 1LL << 40));
   cmd->add_option("--hidden", a->hidden, "Encoder LSTM units (default: the preset's)");
+  cmd->add_option("--max-leaves", a->max_leaves,
+                  "Most leaves of the top tree: more exemplars get levels above them (0: one "
+                  "level, at most 65536 exemplars)")
+      ->check(CLI::Range(0LL, 65536LL))
+      ->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed of every stage")->capture_default_str();
   cmd->add_option("--knn-lists-min-frames", a->code_lists.min_frames,
                   "Store KNN's inverted file from this many frames up (below: the exact scan)")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "Print the summary as JSON");
-  cmd->callback([args, &exit_code]() { exit_code = run(*args); });
+  cmd->callback([args, &exit_code]() {
+    if (args->inputs.empty() && args->options.poses.empty()) {
+      std::fprintf(stderr, "error: give motion files or folders, or --poses and --clips\n");
+      exit_code = 2;
+      return;
+    }
+    exit_code = run(*args);
+  });
 }
 
 }  // namespace posetree

@@ -1,10 +1,28 @@
 // posetree info, tree, center, region and stats: what the index holds and how the daemon fares.
 #include <cstdio>
+#include <optional>
 
 #include "cli_common.h"
 
 namespace posetree::cli {
 namespace {
+
+// A tree of the hierarchy from --level and --node (level 0: the top tree).
+struct TreeChoice {
+  unsigned level = 0;
+  unsigned node = 0;
+  std::optional<pr::TreeRef> ref() const {
+    if (level == 0) return std::nullopt;
+    return pr::TreeRef(level, node);
+  }
+};
+
+void add_tree_choice(CLI::App* command, TreeChoice& choice) {
+  command->add_option("--level", choice.level,
+                      "With --node: the tree of exemplar NODE of level LEVEL (1 and up), over the "
+                      "members it owns one level down; default: the top tree");
+  command->add_option("--node", choice.node, "The exemplar of --level whose tree is meant");
+}
 
 int run_info(Client& client, const Common& common) {
   const Reply reply = client.info();
@@ -26,6 +44,10 @@ int run_info(Client& client, const Common& common) {
            {"fps", info->fps()},
            {"has_codes", info->has_codes()},
            {"window_frames", info->window_frames()},
+           {"level_exemplars", info->level_exemplars()
+                                   ? std::vector<std::uint32_t>(info->level_exemplars()->begin(),
+                                                                info->level_exemplars()->end())
+                                   : std::vector<std::uint32_t>{info->exemplar_count()}},
            {"clips", clips},
            {"limits", json::parse(info->limits_json() ? info->limits_json()->str() : "{}")},
            {"metadata", json::parse(info->metadata_json() ? info->metadata_json()->str() : "{}",
@@ -37,6 +59,11 @@ int run_info(Client& client, const Common& common) {
               static_cast<unsigned long long>(info->frame_count()), info->fps(),
               info->exemplar_count(), clips.size(), info->has_codes() ? "yes" : "no",
               info->window_frames());
+  if (info->level_exemplars() && info->level_exemplars()->size() > 1) {
+    std::printf("levels (exemplars, level 0 first):");
+    for (const std::uint32_t n : *info->level_exemplars()) std::printf(" %u", n);
+    std::printf("\n");
+  }
   for (std::size_t i = 0; i < clips.size(); ++i)
     std::printf("  %3zu  %-12s %6llu frames  %s\n", i, clips[i]["name"].get<std::string>().c_str(),
                 static_cast<unsigned long long>(clips[i]["frames"].get<std::uint64_t>()),
@@ -44,11 +71,11 @@ int run_info(Client& client, const Common& common) {
   return 0;
 }
 
-int run_tree(Client& client, const Common& common) {
+int run_tree(Client& client, const Common& common, const TreeChoice& choice) {
   ClipTable clips;
   int code = 0;
   if (!load_clips(client, clips, code)) return code;
-  const Reply reply = client.tree();
+  const Reply reply = client.tree(choice.ref());
   if (!reply.ok()) return report_failure(reply);
   const auto* tree = reply.body<pr::TreeResponse>();
   if (common.json) {
@@ -57,30 +84,45 @@ int run_tree(Client& client, const Common& common) {
     for (const pr::FrameRef* f : *tree->leaf_exemplars())
       leaves.push_back({{"clip", clips.name(f->clip())}, {"frame", f->frame()}});
     for (const pr::Point* p : *tree->layout()) layout.push_back({p->x(), p->y()});
+    const auto list = [](const auto* v) {
+      return v ? json(std::vector<std::uint64_t>(v->begin(), v->end())) : json::array();
+    };
     print({{"leaves", tree->leaf_count()},
            {"nodes", tree->node_count()},
            {"root", tree->root()},
            {"edges", edges},
            {"leaf_exemplars", leaves},
-           {"layout", layout}});
+           {"layout", layout},
+           {"leaf_level", tree->leaf_level()},
+           {"leaf_nodes", list(tree->leaf_nodes())},
+           {"leaf_members", list(tree->leaf_members())},
+           {"leaf_frames", list(tree->leaf_frames())}});
     return 0;
   }
   std::printf(
-      "unrooted tree: %u leaves (exemplars), %u nodes, %u edges; regions hang from node %d\n",
-      tree->leaf_count(), tree->node_count(), tree->edges()->size(), tree->root());
+      "unrooted tree: %u leaves (exemplars of level %u), %u nodes, %u edges; regions hang from "
+      "node %d\n",
+      tree->leaf_count(), tree->leaf_level(), tree->node_count(), tree->edges()->size(),
+      tree->root());
   const std::uint32_t shown = std::min<std::uint32_t>(tree->leaf_count(), 10);
   for (std::uint32_t i = 0; i < shown; ++i) {
     const pr::FrameRef* f = tree->leaf_exemplars()->Get(i);
     const pr::Point* p = tree->layout()->Get(i);
-    std::printf("  leaf %3u  %s:%u  at (%.2f, %.2f)\n", i, clips.name(f->clip()).c_str(),
-                f->frame(), p->x(), p->y());
+    std::printf("  leaf %3u  %s:%u  at (%.2f, %.2f)", i, clips.name(f->clip()).c_str(), f->frame(),
+                p->x(), p->y());
+    if (tree->leaf_nodes() && tree->leaf_frames() && tree->leaf_members())
+      std::printf("  exemplar %u, %llu frames below, %u members (--level %u --node %u)",
+                  tree->leaf_nodes()->Get(i),
+                  static_cast<unsigned long long>(tree->leaf_frames()->Get(i)),
+                  tree->leaf_members()->Get(i), tree->leaf_level(), tree->leaf_nodes()->Get(i));
+    std::printf("\n");
   }
   if (shown < tree->leaf_count()) std::printf("  ... (--json lists all)\n");
   return 0;
 }
 
-int run_center(Client& client, const Common& common, int exemplar) {
-  const Reply reply = client.center(exemplar);
+int run_center(Client& client, const Common& common, int exemplar, const TreeChoice& choice) {
+  const Reply reply = client.center(exemplar, choice.ref());
   if (!reply.ok()) return report_failure(reply);
   const auto* view = reply.body<pr::CenterViewResponse>();
   std::vector<int> ring(view->max_edge_count() + 1u, 0);
@@ -113,6 +155,9 @@ void print_segments(const pr::RegionResponse* region, const ClipTable& clips, bo
                           {"centre", s->centre()}});
     print(
         {{"exemplars", std::vector<int>(region->exemplars()->begin(), region->exemplars()->end())},
+         {"leaves", region->leaves() ? std::vector<int>(region->leaves()->begin(),
+                                                         region->leaves()->end())
+                                      : std::vector<int>{}},
          {"total_segments", region->total_segments()},
          {"total_frames", region->total_frames()},
          {"segments", segments}});
@@ -126,11 +171,11 @@ void print_segments(const pr::RegionResponse* region, const ClipTable& clips, bo
 }
 
 int run_region(Client& client, const Common& common, const std::vector<int>& nodes,
-               unsigned min_length, unsigned limit) {
+               unsigned min_length, unsigned limit, const TreeChoice& choice) {
   ClipTable clips;
   int code = 0;
   if (!load_clips(client, clips, code)) return code;
-  const Reply reply = client.region(nodes, min_length, limit);
+  const Reply reply = client.region(nodes, min_length, limit, choice.ref());
   if (!reply.ok()) return report_failure(reply);
   print_segments(reply.body<pr::RegionResponse>(), clips, common.json);
   return 0;
@@ -185,13 +230,18 @@ void add_browse_commands(CLI::App& app, const Common& common, int& exit_code) {
   app.add_subcommand("info", "Index metadata, counts and clips")->callback([&] {
     exit_code = run_info(*connect(common), common);
   });
-  app.add_subcommand("tree", "The unrooted tree: nodes, edges, leaf exemplars, layout")
-      ->callback([&] { exit_code = run_tree(*connect(common), common); });
+  static TreeChoice tree_choice, center_choice, region_choice;
+  auto* tree =
+      app.add_subcommand("tree", "The unrooted tree: nodes, edges, leaf exemplars, layout");
+  add_tree_choice(tree, tree_choice);
+  tree->callback([&] { exit_code = run_tree(*connect(common), common, tree_choice); });
 
   auto* center = app.add_subcommand("center", "Edge counts from one exemplar (the center view)");
   static int exemplar = 0;
   center->add_option("exemplar", exemplar, "Exemplar (leaf) index")->required();
-  center->callback([&] { exit_code = run_center(*connect(common), common, exemplar); });
+  add_tree_choice(center, center_choice);
+  center->callback(
+      [&] { exit_code = run_center(*connect(common), common, exemplar, center_choice); });
 
   auto* region = app.add_subcommand("region", "Segments whose exemplars lie below tree nodes");
   static std::vector<int> region_nodes;
@@ -199,8 +249,11 @@ void add_browse_commands(CLI::App& app, const Common& common, int& exit_code) {
   region->add_option("nodes", region_nodes, "Tree nodes (leaves or inner nodes)")->required();
   region->add_option("--min-length", min_length, "Shortest segment, in frames");
   region->add_option("--limit", limit, "Most segments listed");
-  region->callback(
-      [&] { exit_code = run_region(*connect(common), common, region_nodes, min_length, limit); });
+  add_tree_choice(region, region_choice);
+  region->callback([&] {
+    exit_code =
+        run_region(*connect(common), common, region_nodes, min_length, limit, region_choice);
+  });
 }
 
 void add_stats_command(CLI::App& app, const Common& common, int& exit_code) {

@@ -144,24 +144,33 @@ Reply Client::info() {
   return call(pr::RequestBody::InfoRequest, pr::CreateInfoRequest(*builder_).Union());
 }
 
-Reply Client::tree() {
-  builder_->Clear();
-  return call(pr::RequestBody::TreeRequest, pr::CreateTreeRequest(*builder_).Union());
+namespace {
+
+const pr::TreeRef* ref_or_null(const std::optional<pr::TreeRef>& tree) {
+  return tree ? &*tree : nullptr;
 }
 
-Reply Client::center(std::int32_t exemplar) {
+}  // namespace
+
+Reply Client::tree(const std::optional<pr::TreeRef>& tree) {
+  builder_->Clear();
+  return call(pr::RequestBody::TreeRequest,
+              pr::CreateTreeRequest(*builder_, ref_or_null(tree)).Union());
+}
+
+Reply Client::center(std::int32_t exemplar, const std::optional<pr::TreeRef>& tree) {
   builder_->Clear();
   return call(pr::RequestBody::CenterViewRequest,
-              pr::CreateCenterViewRequest(*builder_, exemplar).Union());
+              pr::CreateCenterViewRequest(*builder_, exemplar, ref_or_null(tree)).Union());
 }
 
 Reply Client::region(const std::vector<std::int32_t>& nodes, std::uint32_t min_length,
-                     std::uint32_t limit) {
+                     std::uint32_t limit, const std::optional<pr::TreeRef>& tree) {
   fb::FlatBufferBuilder& b = *builder_;
   b.Clear();
   const auto list = b.CreateVector(nodes);
   return call(pr::RequestBody::RegionRequest,
-              pr::CreateRegionRequest(b, list, min_length, limit).Union());
+              pr::CreateRegionRequest(b, list, min_length, limit, ref_or_null(tree)).Union());
 }
 
 namespace {
@@ -170,7 +179,8 @@ fb::Offset<pr::KnnRequest> knn_request(fb::FlatBufferBuilder& b, pr::KnnQuery ty
                                        fb::Offset<void> query, const KnnOptions& o) {
   const auto nodes = o.region_nodes.empty() ? 0 : b.CreateVector(o.region_nodes);
   const auto motions = o.motions.empty() ? 0 : b.CreateVectorOfStructs(o.motions);
-  return pr::CreateKnnRequest(b, type, query, o.k, o.scope, nodes, motions, o.min_gap, o.exact);
+  return pr::CreateKnnRequest(b, type, query, o.k, o.scope, nodes, motions, o.min_gap, o.exact,
+                              ref_or_null(o.region_tree));
 }
 
 }  // namespace
@@ -214,6 +224,7 @@ fb::Offset<pr::ReclusterRequest> recluster_request(
   r.add_damping(o.damping);
   r.add_max_iter(o.max_iter);
   r.add_convergence_iter(o.convergence_iter);
+  if (o.region_tree) r.add_region_tree(&*o.region_tree);
   return r.Finish();
 }
 

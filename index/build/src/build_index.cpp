@@ -18,6 +18,8 @@
 #include "posetree/format/index_contents.h"
 #include "posetree/tree/quartet_maxcut.h"
 #include "posetree/tree/tree_progress.h"
+#include "hierarchy_stage.h"
+#include "stage_cache.h"
 
 namespace posetree {
 
@@ -27,22 +29,8 @@ const char* posetree_version() {
 
 namespace {
 
-// A progress line through options.progress, printf-style.
-template <class... Args>
-void say(const BuildOptions& a, const char* format, Args... args) {
-  if (!a.progress) return;
-  char text[512];
-  std::snprintf(text, sizeof text, format, args...);
-  a.progress(text);
-}
-
-// A stage's cache key: CRC-32s of the inputs' bytes and of the parameters' text, in hex.
-std::string key(const std::string& parameters, const void* data, std::size_t size) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%08x%08x", crc32(data, size),
-                crc32(parameters.data(), parameters.size()));
-  return text;
-}
+using build_detail::key;
+using build_detail::say;
 
 // Each stage's wall time and peak resident memory (its own where /proc allows resetting the
 // high-water mark, else the process's so far), and the process's peak over all stages.
@@ -226,6 +214,13 @@ Result<encoder::EncoderModel<float>> cached_encoder(const PoseSet& set, const Bu
   return model;
 }
 
+// Exemplars per level, level 0 first.
+std::vector<std::size_t> level_sizes(const IndexContents& c) {
+  std::vector<std::size_t> sizes = {c.exemplars.size()};
+  for (const IndexLevel& l : c.levels) sizes.push_back(l.exemplars.size());
+  return sizes;
+}
+
 }  // namespace
 
 Result<BuildReport> build_index(const std::vector<std::string>& inputs, const BuildOptions& a) {
@@ -244,8 +239,16 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   io.target_fps = a.fps;
   io.skip_frames = a.skip_frames;
   io.skip_bad = a.skip_bad;
-  Result<ImportReport> report =
-      timed("import", a, built, [&] { return import_motions(inputs, io); });
+  Result<ImportReport> report = timed("import", a, built, [&]() -> Result<ImportReport> {
+    if (a.poses.empty()) return import_motions(inputs, io);
+    // An earlier import's arrays (posetree-build import, or poses made elsewhere).
+    if (!inputs.empty()) return Error{"give motion files or --poses and --clips, not both"};
+    Result<PoseSet> set = read_pose_set(a.poses, a.clips);
+    if (!set) return set.error();
+    ImportReport r;
+    r.poses = std::move(set.value());
+    return r;
+  });
   if (!report) return fail(report.error().message);
   for (const SkippedFile& s : report.value().skipped)
     say(a, "skipped %s: %s\n", s.path.c_str(), s.reason.c_str());
@@ -266,7 +269,8 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   if (c.exemplars.size() < 2) return fail("AP found fewer than 2 exemplars; lower --delta");
   // Known now, so refused now: not after the tree and encoder stages' work.
   const auto k = static_cast<std::int64_t>(c.exemplars.size());
-  if (Status s = check_exemplar_count(k); !s) return fail(s.error().message);
+  const bool levels = a.max_leaves > 0 && k > a.max_leaves;
+  if (Status s = check_exemplar_count(k); !s && !levels) return fail(s.error().message);
   if (a.max_exemplars > 0 && k > a.max_exemplars) {
     return fail("AP found " + std::to_string(k) + " exemplars, more than the " +
                 std::to_string(a.max_exemplars) + " allowed; a larger --delta gives fewer");
@@ -275,10 +279,18 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
     c.frame_cluster.push_back(static_cast<std::int32_t>(
         std::lower_bound(c.exemplars.begin(), c.exemplars.end(), label) - c.exemplars.begin()));
   }
-  Result<UnrootedTree> tree =
-      timed("tree", a, built, [&] { return cached_tree(c, a, dir, cache_log); });
-  if (!tree) return fail(tree.error().message);
-  c.tree = std::move(tree.value());
+  if (levels) {
+    say(a, "%lld exemplars, more than --max-leaves %lld: levels above them\n",
+        static_cast<long long>(k), static_cast<long long>(a.max_leaves));
+    const Status h = timed("hierarchy", a, built,
+                           [&] { return build_detail::hierarchy_stage(c, a, dir, cache_log); });
+    if (!h) return fail(h.error().message);
+  } else {
+    Result<UnrootedTree> tree =
+        timed("tree", a, built, [&] { return cached_tree(c, a, dir, cache_log); });
+    if (!tree) return fail(tree.error().message);
+    c.tree = std::move(tree.value());
+  }
   Result<encoder::EncoderModel<float>> model =
       timed("encoder", a, built, [&] { return cached_encoder(set, a, dir, cache_log); });
   if (!model) return fail(model.error().message);
@@ -313,6 +325,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
       {"frames", set.frame_count()},
       {"clips", set.clips.size()},
       {"exemplars", c.exemplars.size()},
+      {"levels", level_sizes(c)},
       {"parameters",
        {{"delta", a.delta},
         {"ap", ap_method_name(sparse_k)},
@@ -321,6 +334,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
         {"decay", a.decay},
         {"max_quartets", a.max_quartets},
         {"preset", a.preset},
+        {"max_leaves", a.max_leaves},
         {"seed",
          a.seed}}}}.dump();
   const Status written = timed("write", a, built, [&]() -> Status {
@@ -341,6 +355,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   built.frames = set.frame_count();
   built.clips = set.clips.size();
   built.exemplars = c.exemplars.size();
+  built.levels = level_sizes(c);
   built.ap = ap_method_name(sparse_k);
   built.total_seconds = clock.seconds();
   built.peak_mib = std::max(built.peak_mib, peak_rss_mib());

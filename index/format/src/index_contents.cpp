@@ -65,8 +65,10 @@ Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
   const auto k = static_cast<std::int64_t>(c.exemplars.size());
   if (static_cast<std::int64_t>(c.frame_cluster.size()) != n)
     return Error{"index: frame_cluster size differs from the poses"};
-  if (c.tree.leaf_count != k) return Error{"index: the tree's leaves differ from the exemplars"};
-  if (Status s = check_exemplar_count(k); !s) return s.error();
+  const auto top = c.levels.empty() ? k : static_cast<std::int64_t>(c.levels.back().exemplars.size());
+  if (c.tree.leaf_count != top)
+    return Error{"index: the tree's leaves differ from the top level's exemplars"};
+  if (Status s = check_exemplar_count(c.levels.empty() ? k : top); !s) return s.error();
   if (!c.codes.empty() && static_cast<std::int64_t>(c.codes.size()) != n * kCodeDimension) {
     return Error{"index: codes size differs from the poses"};
   }
@@ -85,6 +87,15 @@ Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
                                         {u32(SectionType::kFrameCluster), raw(c.frame_cluster)},
                                         {u32(SectionType::kExemplars), raw(c.exemplars)},
                                         {u32(SectionType::kTree), tree}};
+  if (!c.levels.empty()) {
+    std::string levels = encode_hierarchy(c.levels);
+    // Never write levels this reader would refuse (the same checks as at load).
+    if (Result<std::vector<HierarchyLevelView>> v =
+            view_hierarchy(levels, c.exemplars.data(), k);
+        !v)
+      return Error{"index: hierarchy: " + v.error().message};
+    sections.push_back({u32(SectionType::kHierarchy), std::move(levels)});
+  }
   if (!c.codes.empty()) sections.push_back({u32(SectionType::kCodes), raw(c.codes)});
   if (!c.encoder.empty()) sections.push_back({u32(SectionType::kEncoder), c.encoder});
   if (!c.code_lists.list_start.empty()) {
@@ -187,7 +198,8 @@ Result<IndexView> IndexView::from(const MappedIndex& index) {
   const std::string_view ex = index.section(SectionType::kExemplars);
   if (ex.size() % 8 != 0 || ex.size() < 16) return fail(SectionType::kExemplars, "size");
   v.exemplar_count_ = static_cast<std::int64_t>(ex.size() / 8);
-  if (Status s = check_exemplar_count(v.exemplar_count_); !s)
+  // One tree over them all holds at most kMaxIndexExemplars; levels above lift that bound.
+  if (Status s = check_exemplar_count(v.exemplar_count_); !s && !index.has(SectionType::kHierarchy))
     return fail(SectionType::kExemplars, s.error().message);
   v.exemplars_ = reinterpret_cast<const unsigned char*>(ex.data());
   for (std::int64_t k = 0; k < v.exemplar_count_; ++k) {
@@ -210,16 +222,27 @@ Result<IndexView> IndexView::from(const MappedIndex& index) {
       return fail(SectionType::kFrameCluster, "an exemplar outside its own cluster");
   }
 
+  std::int64_t top = v.exemplar_count_;
+  if (index.has(SectionType::kHierarchy)) {
+    if (index.version() < 3) return fail(SectionType::kHierarchy, "present before version 3");
+    Result<std::vector<HierarchyLevelView>> levels = view_hierarchy(
+        index.section(SectionType::kHierarchy), v.exemplar_frames(), v.exemplar_count_);
+    if (!levels) return fail(SectionType::kHierarchy, levels.error().message);
+    v.levels_ = std::move(levels.value());
+    top = v.levels_.back().count;
+    if (Status s = check_exemplar_count(top); !s)
+      return fail(SectionType::kHierarchy, "top level: " + s.error().message);
+  }
   const std::string_view tree = index.section(SectionType::kTree);
   const auto* tp = reinterpret_cast<const unsigned char*>(tree.data());
   if (tree.size() < 16) return fail(SectionType::kTree, "too short");
   v.tree_.leaf_count = static_cast<int>(read<std::uint32_t>(tp));
   v.tree_.node_count = static_cast<int>(read<std::uint32_t>(tp + 4));
   const auto edges = read<std::uint32_t>(tp + 8);
-  if (v.tree_.leaf_count != v.exemplar_count_ || v.tree_.node_count < 0 ||
+  if (v.tree_.leaf_count != top || v.tree_.node_count < 0 ||
       v.tree_.node_count > 2 * v.tree_.leaf_count || edges != (tree.size() - 16) / 8 ||
       (tree.size() - 16) % 8) {
-    return fail(SectionType::kTree, "counts disagree with the exemplars or the size");
+    return fail(SectionType::kTree, "counts disagree with the top level's exemplars or the size");
   }
   for (std::uint32_t e = 0; e < edges; ++e) {
     v.tree_.edges.push_back({static_cast<int>(read<std::uint32_t>(tp + 16 + 8 * e)),

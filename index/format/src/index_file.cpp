@@ -39,11 +39,18 @@ std::string_view section_name(std::uint32_t type) {
       "",          "metadata", "clips",          "poses", "frame_cluster",
       "exemplars", "tree",     "tree_distances", "codes", "encoder"};
   if (type == static_cast<std::uint32_t>(SectionType::kCodeLists)) return "code_lists";
+  if (type == static_cast<std::uint32_t>(SectionType::kHierarchy)) return "hierarchy";
   return type > 0 && type < std::size(kNames) ? kNames[type] : "unknown";
 }
 
 Result<std::string> encode_index(const std::vector<IndexSection>& sections, std::uint32_t version) {
   if (sections.size() > kIndexMaxSections) return Error{"index: too many sections"};
+  if (version == 0) {
+    const bool levels = std::any_of(sections.begin(), sections.end(), [](const IndexSection& s) {
+      return s.type == static_cast<std::uint32_t>(SectionType::kHierarchy);
+    });
+    version = levels ? kIndexFormatVersion : kIndexOneLevelFormatVersion;
+  }
   for (std::size_t i = 0; i < sections.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (sections[i].type == sections[j].type) {

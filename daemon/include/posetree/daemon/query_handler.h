@@ -33,14 +33,15 @@ struct Workspace {
   // passed or the daemon is stopping; the server sets both before each request.
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
   const std::atomic<bool>* stopping = nullptr;
-  // CenterView: edge counts from the selected leaf to every node (by preorder position), and
-  // the leaf's path to the root
+  // CenterView: edge counts from the selected leaf to every node of its tree (by preorder
+  // position), and the leaf's path to the root
   std::vector<std::int32_t> edge_counts;
   std::vector<std::int32_t> root_path;
   // Region
   std::vector<std::pair<std::int32_t, std::int32_t>> slices;  // leaf-order slices of the nodes
-  std::vector<std::uint8_t> marked;                           // per exemplar
+  std::vector<std::uint8_t> marked;                           // per level-0 exemplar
   std::vector<std::int32_t> marked_list;                      // the marked exemplars
+  std::vector<std::int32_t> marked_leaves;                    // the tree's leaves marked
   std::vector<std::int64_t> run_ids;  // cluster runs of the marked exemplars
   std::vector<FrameSpan> spans;       // merged segments
   // Knn

@@ -5,10 +5,11 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "posetree/core/result.h"
-#include "posetree/core/tree_preorder.h"
+#include "posetree/daemon/served_tree.h"
 #include "posetree/encoder/model.h"
 #include "posetree/format/index_contents.h"
 #include "posetree/format/index_file.h"
@@ -56,7 +57,6 @@ class ServedIndex {
   std::int64_t frame_count() const { return view_.frame_count(); }
   std::int32_t exemplar_count() const { return static_cast<std::int32_t>(view_.exemplar_count()); }
   std::int32_t clip_count() const { return static_cast<std::int32_t>(view_.clips().size()); }
-  int node_count() const { return view_.tree().node_count; }
   std::string build_id() const { return build_id_; }
   double fps() const { return fps_; }
 
@@ -64,16 +64,39 @@ class ServedIndex {
   std::int32_t clip_of(std::int64_t frame) const { return frame_clip_[frame]; }
   std::int64_t first_frame(std::int32_t clip) const { return view_.clips()[clip].first_frame; }
 
-  // The tree hangs from `root()` for regions: an inner node stands for the leaves below it.
-  int root() const { return root_; }
-  const std::vector<int>& parent() const { return parent_; }
-  // Leaves below `node` (itself if a leaf): leaf_order()[leaf_begin(node) .. leaf_end(node)).
-  const std::vector<std::int32_t>& leaf_order() const { return leaf_order_; }
-  std::int32_t leaf_begin(int node) const { return leaf_begin_[node]; }
-  std::int32_t leaf_end(int node) const { return leaf_end_[node]; }
-  const std::vector<float>& layout() const { return layout_; }  // x, y per node
-  // The tree hung from root() in preorder, for CenterView's edge counts per request.
-  const TreePreorder& preorder() const { return preorder_; }
+  // Levels: 0 holds the frames' exemplars, level_count() - 1 is the top.
+  int level_count() const { return static_cast<int>(view_.levels().size()) + 1; }
+  std::int64_t level_size(int level) const {
+    return level == 0 ? view_.exemplar_count() : view_.levels()[level - 1].count;
+  }
+  std::int64_t level_exemplar_frame(int level, std::int64_t node) const {
+    return level == 0 ? view_.exemplar_frame(static_cast<std::int32_t>(node))
+                      : view_.levels()[level - 1].exemplars[node];
+  }
+  // Members that `node` of `level` owns on the level below (0 on level 0), and frames below it.
+  std::int64_t members_of(int level, std::int64_t node) const {
+    return level == 0 ? 0 : view_.levels()[level - 1].member_count(node);
+  }
+  std::int64_t frames_below(int level, std::int64_t node) const {
+    return frames_below_[level][node];
+  }
+  // Level 0's exemplars below `node` of `level`: level0_order()[range.first .. range.second).
+  const std::vector<std::int32_t>& level0_order() const { return level0_order_; }
+  std::pair<std::int32_t, std::int32_t> level0_range(int level, std::int32_t node) const {
+    return level0_range_[level][node];
+  }
+
+  // Tree 0 is the top tree; tree 1 + group_base(k) + j the tree of exemplar j of level k >= 1.
+  const ServedTree& top_tree() const { return trees_[0]; }
+  const ServedTree& group_tree(int level, std::int32_t node) const {
+    return trees_[1 + group_base_[level] + node];
+  }
+  int max_tree_nodes() const { return max_tree_nodes_; }
+  int max_tree_leaves() const { return max_tree_leaves_; }
+
+  // The top tree's tables, as before levels.
+  int node_count() const { return top_tree().node_count(); }
+  int root() const { return top_tree().root; }
 
   // Cluster runs grouped by exemplar, each group in frame order.
   const std::vector<ClusterRun>& runs() const { return runs_; }
@@ -100,11 +123,12 @@ class ServedIndex {
   IndexView view_;
   std::string build_id_;
   double fps_ = 30;
-  int root_ = 0;
-  std::vector<int> parent_;
-  std::vector<std::int32_t> leaf_order_, leaf_begin_, leaf_end_;
-  std::vector<float> layout_;
-  TreePreorder preorder_;
+  std::vector<ServedTree> trees_;
+  std::vector<std::int64_t> group_base_;  // per level, its groups' first tree minus 1
+  int max_tree_nodes_ = 0, max_tree_leaves_ = 0;
+  std::vector<std::vector<std::int64_t>> frames_below_;  // per level, per exemplar
+  std::vector<std::int32_t> level0_order_;
+  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> level0_range_;
   std::vector<ClusterRun> runs_;
   std::vector<std::int64_t> run_offsets_;
   std::vector<std::int64_t> runs_in_frame_order_;

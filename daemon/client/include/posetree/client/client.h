@@ -50,6 +50,7 @@ struct KnnOptions {
   bool exact = false;  // scan every code even where the index has KNN's lists
   protocol::Scope scope = protocol::Scope::Library;
   std::vector<std::int32_t> region_nodes;   // scope Region
+  std::optional<protocol::TreeRef> region_tree;  // the tree they belong to; none: the top tree
   std::vector<protocol::FrameRef> motions;  // scope Motions
 };
 
@@ -60,6 +61,7 @@ struct ReclusterOptions {
   std::uint32_t max_iter = 200;
   std::uint32_t convergence_iter = 15;
   std::uint32_t min_length = 1;  // region segments shorter than this are left out
+  std::optional<protocol::TreeRef> region_tree;  // recluster_region's tree; none: the top tree
 };
 
 class Client {
@@ -73,10 +75,12 @@ class Client {
   Client& operator=(const Client&) = delete;
 
   Reply info();
-  Reply tree();
-  Reply center(std::int32_t exemplar);
+  // `tree`: which tree of the hierarchy (protocol's TreeRef); none: the top tree.
+  Reply tree(const std::optional<protocol::TreeRef>& tree = std::nullopt);
+  Reply center(std::int32_t exemplar, const std::optional<protocol::TreeRef>& tree = std::nullopt);
   Reply region(const std::vector<std::int32_t>& nodes, std::uint32_t min_length = 1,
-               std::uint32_t limit = 10000);
+               std::uint32_t limit = 10000,
+               const std::optional<protocol::TreeRef>& tree = std::nullopt);
   Reply knn_frame(protocol::FrameRef frame, const KnnOptions& options);
   Reply knn_code(const std::vector<float>& code, const KnnOptions& options);
   // positions: frames x 16 x 3 joint positions (Y up), as the daemon's Knn WindowQuery.

@@ -19,6 +19,8 @@ const char* posetree_version();
 
 struct BuildOptions {
   std::string out;                 // the index file to write (atomically)
+  // Instead of motion files: an import's poses.npy (N x 16 x 3) and clips.csv, used as they are.
+  std::string poses, clips;
   std::string model;               // a trained encoder to use instead of training one
   std::string cache;               // stage cache folder; empty: OUT.cache
   std::string preset = "default";  // "quick" (sample, tests) or "default"
@@ -36,6 +38,9 @@ struct BuildOptions {
   double decay = 0.95;            // quartet rank decay
   long long max_quartets = 4'000'000;
   unsigned long long seed = 1;  // of every stage
+  // More exemplars than this get levels above them (the hierarchy), so that the top tree holds
+  // at most this many leaves; 0: one level always (at most 65536 exemplars).
+  std::int64_t max_leaves = 2000;
   // Refuse more exemplars than this as soon as AP ends (the index's own limit, 65536, always
   // applies); 0: only that limit.
   std::int64_t max_exemplars = 0;
@@ -56,12 +61,14 @@ struct BuildReport {
   std::int64_t frames = 0;
   std::size_t clips = 0;
   std::size_t exemplars = 0;
+  std::vector<std::size_t> levels;            // exemplars per level, level 0 first
   std::string ap;                             // "dense" or "sparse K=<k>"
   std::vector<SkippedFile> skipped;           // with skip_bad
-  std::map<std::string, StageTiming> stages;  // import, abstraction, tree, encoder, codes, write
+  // import, abstraction, tree or hierarchy, encoder, codes, knn-lists, write
+  std::map<std::string, StageTiming> stages;
   bool per_stage_peaks = true;  // false: a stage's peak is the process's so far (no /proc reset)
   std::map<std::string, std::string>
-      cache;  // abstraction, tree: cached|computed; encoder: given|cached|trained
+      cache;  // abstraction, tree, hierarchy: cached|computed; encoder: given|cached|trained
   double total_seconds = 0;
   double peak_mib = 0;  // the process's peak over all stages
 };

@@ -9,6 +9,7 @@
 #include "posetree/core/pose_set.h"
 #include "posetree/core/unrooted_tree.h"
 #include "posetree/format/code_lists.h"
+#include "posetree/format/hierarchy_section.h"
 #include "posetree/format/index_file.h"
 
 namespace posetree {
@@ -20,8 +21,12 @@ struct IndexContents {
   std::vector<ClipRecord> clips;            // tile the frames in order
   std::vector<float> poses;                 // N x 16 x 3
   std::vector<std::int32_t> frame_cluster;  // N: index into exemplars of each frame's exemplar
-  std::vector<std::int64_t> exemplars;      // K sorted frame indices
-  UnrootedTree tree;                        // leaves 0..K-1 are the exemplars in order
+  std::vector<std::int64_t> exemplars;      // K sorted frame indices (level 0)
+  // Levels 1..T above them, when one tree over K leaves would be too large to browse; empty
+  // for an index of one level.
+  std::vector<IndexLevel> levels;
+  // The top tree: leaves 0..K-1 are the exemplars in order, or with levels, the top level's.
+  UnrootedTree tree;
   std::vector<float> codes;                 // N x 128, or empty before the encoder stage
   std::string encoder;                      // the encoder's model file bytes, or empty
   CodeLists code_lists;                     // KNN's inverted file, or empty (list_start)
@@ -31,7 +36,8 @@ struct IndexContents {
 // as soon as the abstraction stage ends, before the tree stage's work.
 Status check_exemplar_count(std::int64_t exemplars);
 
-// The sections of `contents` for format version 2 (no leaf edge-count matrix: O(frames + K)).
+// The sections of `contents` (no leaf edge-count matrix: O(frames + K)); encode_index writes
+// them as version 2, or 3 with levels.
 Result<std::vector<IndexSection>> encode_contents(const IndexContents& contents);
 
 // One clip of the table, pointing into the mapped file.
@@ -58,6 +64,12 @@ class IndexView {
   const float* pose(std::int64_t frame) const { return poses_ + frame * kPoseFloats; }
   std::int32_t cluster_of(std::int64_t frame) const;  // index into the exemplars
   std::int64_t exemplar_frame(std::int32_t exemplar) const;
+  const std::int64_t* exemplar_frames() const {
+    return reinterpret_cast<const std::int64_t*>(exemplars_);  // 64-byte aligned section
+  }
+  // Levels 1..T (levels()[k - 1] is level k), empty for an index of one level.
+  const std::vector<HierarchyLevelView>& levels() const { return levels_; }
+  // The top tree (over level 0's exemplars, or the top level's).
   const UnrootedTree& tree() const { return tree_; }
   bool has_codes() const { return codes_ != nullptr; }
   const float* code(std::int64_t frame) const { return codes_ + frame * kCodeDimension; }
@@ -73,6 +85,7 @@ class IndexView {
   const float* poses_ = nullptr;
   const unsigned char* frame_cluster_ = nullptr;
   const unsigned char* exemplars_ = nullptr;
+  std::vector<HierarchyLevelView> levels_;
   UnrootedTree tree_;
   const float* codes_ = nullptr;
   std::string_view encoder_;

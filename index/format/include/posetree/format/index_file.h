@@ -18,9 +18,10 @@ struct IndexSection {
 };
 
 // The whole file's bytes: header, table, sections aligned to 64 bytes, checksums filled in.
-// `version` goes into the header as given (an older one only for tests of old files).
+// `version` goes into the header as given (an older one only for tests of old files); 0: the
+// oldest that holds these sections (3 with a hierarchy section, else 2).
 Result<std::string> encode_index(const std::vector<IndexSection>& sections,
-                                 std::uint32_t version = kIndexFormatVersion);
+                                 std::uint32_t version = 0);
 
 // encode_index, written atomically (temporary file, fsync, rename): an interrupted or failed
 // write never leaves a partial index at `path` and never destroys the previous one.

@@ -10,7 +10,10 @@ namespace posetree {
 constexpr char kIndexMagic[8] = {'P', 'T', 'R', 'E', 'E', 'I', 'D', 'X'};
 // Bumped on any incompatible change; readers refuse newer versions and keep reading older ones.
 // 1: with the K x K leaf edge-count section. 2: without it (edge counts come from the tree).
-constexpr std::uint32_t kIndexFormatVersion = 2;
+// 3: version 2 plus levels above the exemplars (section hierarchy), the tree section then being
+// the top level's; written only for such indexes, so a one-level index stays version 2.
+constexpr std::uint32_t kIndexFormatVersion = 3;
+constexpr std::uint32_t kIndexOneLevelFormatVersion = 2;
 constexpr std::uint32_t kIndexOldestFormatVersion = 1;
 constexpr std::size_t kIndexHeaderSize = 64;
 constexpr std::size_t kIndexSectionEntrySize = 32;
@@ -35,6 +38,7 @@ enum class SectionType : std::uint32_t {
   kCodes = 8,          // N x 128 float32
   kEncoder = 9,        // encoder weights
   kCodeLists = 16,     // the KNN inverted file over the codes (code_lists.h); optional
+  kHierarchy = 17,     // levels above the exemplars (hierarchy_section.h); version 3 only
 };
 
 // The most exemplars an index holds: leaf-to-leaf edge counts, at most K - 1, are uint16 in the
