@@ -45,6 +45,7 @@ posetree_stage_tests(encoder
   LINKS posetree_encoder_train)
 posetree_stage_tests(format
   SOURCES format/index_contents_test.cpp format/index_file_test.cpp format/index_golden_test.cpp
+          format/hierarchy_section_test.cpp
   LINKS posetree_format posetree_import posetree_abstraction posetree_tree)
 posetree_stage_tests(build SOURCES build/build_index_test.cpp LINKS posetree_build)
 posetree_stage_tests(eval SOURCES eval/abstraction_baselines_test.cpp eval/encoder_eval_test.cpp
@@ -113,6 +114,19 @@ add_test(NAME daemon/tiny-index
                  --preset quick --epochs 5 --knn-lists-min-frames 1
                  --out ${POSETREE_DAEMON_TEST_INDEX})
 set_tests_properties(daemon/tiny-index PROPERTIES FIXTURES_SETUP daemon_index)
+# The same library with levels above its exemplars (at most 12 top leaves), reusing the tiny
+# index's stage cache (AP labels, encoder), so only the hierarchy is computed.
+set(POSETREE_LEVELS_TEST_INDEX ${CMAKE_CURRENT_BINARY_DIR}/daemon-test/levels.ptree)
+add_test(NAME daemon/levels-index
+         COMMAND $<TARGET_FILE:posetree-build> index
+                 ${PROJECT_SOURCE_DIR}/data/cmu/bvh-daz/07_01.bvh
+                 ${PROJECT_SOURCE_DIR}/data/cmu/bvh-daz/09_01.bvh
+                 ${PROJECT_SOURCE_DIR}/data/cmu/asf-amc/01/01_02.amc
+                 --preset quick --epochs 5 --knn-lists-min-frames 1 --max-leaves 12
+                 --cache ${POSETREE_DAEMON_TEST_INDEX}.cache
+                 --out ${POSETREE_LEVELS_TEST_INDEX})
+set_tests_properties(daemon/levels-index PROPERTIES FIXTURES_REQUIRED daemon_index
+                     FIXTURES_SETUP levels_index)
 add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp
                daemon_review_handler_test.cpp daemon_review_server_test.cpp)
 target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
@@ -126,14 +140,15 @@ catch_discover_tests(posetree_daemon_tests TEST_PREFIX "daemon/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
 # posetree_service in process, no daemon: request costs and the KNN handler against brute force.
 add_executable(posetree_service_tests service/request_handling_test.cpp
-               service/knn_lists_test.cpp)
+               service/knn_lists_test.cpp service/hierarchy_requests_test.cpp)
 target_link_libraries(posetree_service_tests PRIVATE posetree_test_main posetree_client
                       posetree_service posetree_build)
 target_compile_definitions(posetree_service_tests PRIVATE
-  POSETREE_DAEMON_TEST_INDEX="${POSETREE_DAEMON_TEST_INDEX}")
+  POSETREE_DAEMON_TEST_INDEX="${POSETREE_DAEMON_TEST_INDEX}"
+  POSETREE_LEVELS_TEST_INDEX="${POSETREE_LEVELS_TEST_INDEX}")
 posetree_warnings(posetree_service_tests)
 catch_discover_tests(posetree_service_tests TEST_PREFIX "service/"
-                     PROPERTIES FIXTURES_REQUIRED daemon_index)
+                     PROPERTIES FIXTURES_REQUIRED "daemon_index;levels_index")
 # No heap allocation per request on the hot paths once warm (counts global operator new).
 add_executable(posetree_daemon_allocation_test daemon_allocation_test.cpp)
 target_link_libraries(posetree_daemon_allocation_test PRIVATE posetree_service)
@@ -145,6 +160,11 @@ target_link_options(posetree_daemon_allocation_test PRIVATE -Wl,--wrap=malloc -W
 add_test(NAME daemon/no-allocation-per-request
          COMMAND posetree_daemon_allocation_test ${POSETREE_DAEMON_TEST_INDEX})
 set_tests_properties(daemon/no-allocation-per-request PROPERTIES FIXTURES_REQUIRED daemon_index)
+# And on every level of a hierarchical index (group trees' Tree, CenterView, Region, KNN scope).
+add_test(NAME daemon/no-allocation-per-request-on-levels
+         COMMAND posetree_daemon_allocation_test ${POSETREE_LEVELS_TEST_INDEX})
+set_tests_properties(daemon/no-allocation-per-request-on-levels PROPERTIES
+                     FIXTURES_REQUIRED levels_index)
 # The client library installed and used from a separate CMake project (find_package(posetree)).
 add_test(NAME install/client-package
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_package_test.sh ${CMAKE_BINARY_DIR}

@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
                           }));
     requests.emplace_back("center", build([&](fb::FlatBufferBuilder& b) {
                             const auto e =
-                                static_cast<std::int32_t>(rng() % index.exemplar_count());
+                                static_cast<std::int32_t>(rng() % index.top_tree().leaf_count());
                             return pr::CreateRequest(b, i, 1, pr::RequestBody::CenterViewRequest,
                                                      pr::CreateCenterViewRequest(b, e).Union());
                           }));
@@ -170,6 +170,31 @@ int main(int argc, char** argv) {
                                 b, i, 1, pr::RequestBody::ClipRequest,
                                 pr::CreateClipRequest(b, i % index.clip_count(), 0, 30).Union());
                           }));
+    if (index.level_count() > 1) {
+      // A group of level 1 and one of the top level's groups, in turn.
+      const int level = i % 2 == 0 ? 1 : index.level_count() - 1;
+      const pr::TreeRef ref(static_cast<std::uint32_t>(level),
+                            static_cast<std::uint32_t>(rng() % index.level_size(level)));
+      const int leaves =
+          index.group_tree(level, static_cast<std::int32_t>(ref.node())).leaf_count();
+      requests.emplace_back("group-tree", build([&](fb::FlatBufferBuilder& b) {
+                              return pr::CreateRequest(b, i, 1, pr::RequestBody::TreeRequest,
+                                                       pr::CreateTreeRequest(b, &ref).Union());
+                            }));
+      requests.emplace_back(
+          "group-center", build([&](fb::FlatBufferBuilder& b) {
+            return pr::CreateRequest(
+                b, i, 1, pr::RequestBody::CenterViewRequest,
+                pr::CreateCenterViewRequest(b, static_cast<int>(rng() % leaves), &ref).Union());
+          }));
+      requests.emplace_back(
+          "group-region", build([&](fb::FlatBufferBuilder& b) {
+            const std::vector<int> nodes = {static_cast<int>(rng() % leaves)};
+            return pr::CreateRequest(
+                b, i, 1, pr::RequestBody::RegionRequest,
+                pr::CreateRegionRequest(b, b.CreateVector(nodes), 1, 10000, &ref).Union());
+          }));
+    }
     requests.emplace_back("error", build([&](fb::FlatBufferBuilder& b) {
                             return pr::CreateRequest(b, i, 1, pr::RequestBody::CenterViewRequest,
                                                      pr::CreateCenterViewRequest(b, -5).Union());

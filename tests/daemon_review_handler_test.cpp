@@ -173,7 +173,7 @@ TEST_CASE("Tree refuses an exemplar frame changed under the mapping instead of r
   overwrite(path, section_offset(path, posetree::SectionType::kExemplars) + 8 * 3, &far, 8);
   const Answer a = answer(*index, bodiless(pr::RequestBody::TreeRequest));
   CHECK(a.status == pr::StatusCode::Internal);
-  CHECK(a.message.find("exemplar 3's frame 1099511627776 is not in the index") !=
+  CHECK(a.message.find("exemplar 3 of level 0: frame 1099511627776 is not in the index") !=
         std::string::npos);
 }
 

@@ -78,7 +78,8 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
       score_run(index.view().code(0), 0, index.frame_count(), query, ws.scored.data(), range);
       return true;
     case pr::Scope::Region: {
-      if (!mark_region(index, request.region_tree(), request.region_nodes(), limits, ws, failure)) return false;
+      if (!mark_region(index, request.region_tree(), request.region_nodes(), limits, ws, failure))
+        return false;
       collect_spans(index, 1, ws);
       clear_marks(ws);
       std::size_t total = 0;

@@ -38,16 +38,16 @@ bool resolve_frame(const ServedIndex& index, const pr::FrameRef& ref, const char
   return true;
 }
 
-const ServedTree* resolve_tree(const ServedIndex& index, const pr::TreeRef* ref,
-                               const char* field, Workspace& ws, Outcome& failure) {
+const ServedTree* resolve_tree(const ServedIndex& index, const pr::TreeRef* ref, const char* field,
+                               Workspace& ws, Outcome& failure) {
   if (ref == nullptr) return &index.top_tree();
   const int top = index.level_count() - 1;
   if (ref->level() < 1 || ref->level() > static_cast<std::uint32_t>(top)) {
     failure = top == 0 ? fail(ws, pr::StatusCode::OutOfRange,
                               "%s: tree level %u: the index has one level, only the top tree",
                               field, ref->level())
-                       : fail(ws, pr::StatusCode::OutOfRange,
-                              "%s: tree level %u is not in 1..%d", field, ref->level(), top);
+                       : fail(ws, pr::StatusCode::OutOfRange, "%s: tree level %u is not in 1..%d",
+                              field, ref->level(), top);
     return nullptr;
   }
   const int level = static_cast<int>(ref->level());

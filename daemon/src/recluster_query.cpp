@@ -33,7 +33,8 @@ bool collect_motions(const ServedIndex& index, const pr::ReclusterRequest& reque
     }
     return true;
   }
-  if (!mark_region(index, request.region_tree(), request.region_nodes(), limits, ws, failure)) return false;
+  if (!mark_region(index, request.region_tree(), request.region_nodes(), limits, ws, failure))
+    return false;
   collect_spans(index, request.min_length(), ws);
   clear_marks(ws);
   if (ws.spans.size() > limits.max_recluster) {

@@ -37,7 +37,8 @@ void order_level0(const IndexView& v, std::vector<std::int32_t>& order,
                   std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>>& range) {
   const std::size_t levels = v.levels().size() + 1;
   // Top down: the top level in index order, then each level as its owners' members in turn.
-  order.resize(static_cast<std::size_t>(levels == 1 ? v.exemplar_count() : v.levels().back().count));
+  order.resize(
+      static_cast<std::size_t>(levels == 1 ? v.exemplar_count() : v.levels().back().count));
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::int32_t>(i);
   for (std::size_t k = levels - 1; k >= 1; --k) {
     const HierarchyLevelView& l = v.levels()[k - 1];

@@ -2,10 +2,13 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
 #include "posetree/build/build_index.h"
+#include "posetree/format/index_contents.h"
 #include "test_support.h"
 
 using namespace posetree;
@@ -31,4 +34,88 @@ TEST_CASE("too many exemplars are refused when AP ends, before the tree stage ru
   CHECK(abstraction_done);
   CHECK_FALSE(tree_begun);
   CHECK_FALSE(std::filesystem::exists(options.out));
+}
+
+namespace {
+
+std::vector<std::string> sample_clips() {
+  return {test::source_path("data/cmu/bvh-daz/09_01.bvh"),
+          test::source_path("data/cmu/bvh-daz/07_01.bvh")};
+}
+
+BuildOptions quick(const std::string& dir, std::int64_t max_leaves) {
+  BuildOptions o;
+  o.out = dir + "/lib.ptree";
+  o.cache = dir + "/cache";
+  o.preset = "quick";
+  o.epochs = 1;
+  o.max_leaves = max_leaves;
+  return o;
+}
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+TEST_CASE("a library under --max-leaves builds one level, as with no hierarchy", "[build]") {
+  const std::string dir = test::make_temp_dir("under-cap");
+  BuildOptions capped = quick(dir, 2000), never = quick(dir + "/never", 0);
+  Result<BuildReport> a = build_index(sample_clips(), capped);
+  Result<BuildReport> b = build_index(sample_clips(), never);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  CHECK(a.value().levels.size() == 1);
+  CHECK(a.value().cache.count("hierarchy") == 0);
+  auto ma = MappedIndex::open(capped.out, true), mb = MappedIndex::open(never.out, true);
+  REQUIRE(ma.ok());
+  REQUIRE(mb.ok());
+  CHECK(ma.value().version() == 2);
+  CHECK_FALSE(ma.value().has(SectionType::kHierarchy));
+  for (SectionType t : {SectionType::kExemplars, SectionType::kFrameCluster, SectionType::kTree,
+                        SectionType::kCodes})
+    CHECK(ma.value().section(t) == mb.value().section(t));
+}
+
+TEST_CASE("more exemplars than --max-leaves get levels, cached for the next run", "[build]") {
+  const std::string dir = test::make_temp_dir("levels");
+  BuildOptions o = quick(dir, 8);
+  Result<BuildReport> first = build_index(sample_clips(), o);
+  REQUIRE(first.ok());
+  const std::vector<std::size_t>& levels = first.value().levels;
+  REQUIRE(levels.size() >= 2);
+  CHECK(levels.back() <= 8);
+  CHECK(levels.back() >= 2);
+  for (std::size_t k = 1; k < levels.size(); ++k) CHECK(levels[k] < levels[k - 1]);
+  CHECK(first.value().cache.at("hierarchy") == "computed");
+  CHECK(first.value().stages.count("tree") == 0);
+  const std::string written = bytes_of(o.out);
+  Result<BuildReport> again = build_index(sample_clips(), o);
+  REQUIRE(again.ok());
+  CHECK(again.value().cache.at("hierarchy") == "cached");
+  CHECK(bytes_of(o.out) == written);
+  auto mapped = MappedIndex::open(o.out, true);
+  REQUIRE(mapped.ok());
+  Result<IndexView> view = IndexView::from(mapped.value());
+  REQUIRE(view.ok());
+  CHECK(view.value().levels().size() + 1 == levels.size());
+  CHECK(view.value().tree().leaf_count == static_cast<int>(levels.back()));
+}
+
+TEST_CASE("an import's poses.npy and clips.csv build the index the motion files build", "[build]") {
+  const std::string dir = test::make_temp_dir("from-poses");
+  Result<ImportReport> imported = import_motions(sample_clips(), ImportOptions{});
+  REQUIRE(imported.ok());
+  REQUIRE(write_pose_set(imported.value().poses, dir + "/poses.npy", dir + "/clips.csv").ok());
+  BuildOptions from_files = quick(dir + "/files", 2000), from_poses = quick(dir, 2000);
+  from_poses.poses = dir + "/poses.npy";
+  from_poses.clips = dir + "/clips.csv";
+  Result<BuildReport> a = build_index(sample_clips(), from_files);
+  Result<BuildReport> b = build_index({}, from_poses);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  CHECK(bytes_of(a.value().out) == bytes_of(b.value().out));
+  CHECK_THAT(build_index(sample_clips(), from_poses).error().message, Contains("not both"));
 }

@@ -59,7 +59,7 @@ TEST_CASE("index files round trip, sections aligned", "[index]") {
   Result<MappedIndex> index = MappedIndex::open(path, true);
   REQUIRE(index.ok());
   const MappedIndex& m = index.value();
-  CHECK(m.version() == kIndexFormatVersion);
+  CHECK(m.version() == kIndexOneLevelFormatVersion);  // no hierarchy section: version 2
   REQUIRE(m.sections().size() == 4);
   for (const SectionEntry& s : m.sections()) CHECK(s.offset % 64 == 0);
   CHECK(m.section(SectionType::kMetadata) == R"({"fps": 30})");

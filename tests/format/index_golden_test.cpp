@@ -108,18 +108,18 @@ TEST_CASE("the golden index of format version 2 holds exactly what it held", "[i
   CHECK(differ == 0);
 }
 
-TEST_CASE("the golden v2 file marked version 3 is refused as newer", "[index][golden]") {
+TEST_CASE("the golden v2 file marked version 4 is refused as newer", "[index][golden]") {
   const std::string path = test::source_path("tests/fixtures/golden-v2.ptree");
   std::ifstream in(path, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   REQUIRE(bytes.size() == 1652928);
-  bytes[8] = 3;  // version, little-endian u32
+  bytes[8] = 4;  // version, little-endian u32
   std::memset(bytes.data() + 32, 0, 4);
   const std::uint32_t crc = crc32(bytes.data(), kIndexHeaderSize);
   std::memcpy(bytes.data() + 32, &crc, 4);  // resealed: only the version is wrong
-  Result<MappedIndex> future = MappedIndex::view(bytes.data(), bytes.size(), "v3.ptree", true);
+  Result<MappedIndex> future = MappedIndex::view(bytes.data(), bytes.size(), "v4.ptree", true);
   REQUIRE_FALSE(future.ok());
   CHECK(future.error().code == kIndexNewerFormat);
-  CHECK(future.error().message.find("index format version 3 is newer than this reader's (2)") !=
+  CHECK(future.error().message.find("index format version 4 is newer than this reader's (3)") !=
         std::string::npos);
 }

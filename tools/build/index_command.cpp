@@ -64,8 +64,8 @@ void add_index_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("index", "Run the whole pipeline into one index file");
   CLI::Option* inputs =
       cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc) or folders");
-  CLI::Option* poses = cmd->add_option("--poses", a->poses,
-                                       "Instead of motion files: an import's poses.npy (N x 16 x 3)");
+  CLI::Option* poses = cmd->add_option(
+      "--poses", a->poses, "Instead of motion files: an import's poses.npy (N x 16 x 3)");
   CLI::Option* clips = cmd->add_option("--clips", a->clips, "With --poses: its clips.csv");
   poses->needs(clips)->excludes(inputs);
   clips->needs(poses);

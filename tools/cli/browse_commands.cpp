@@ -155,9 +155,9 @@ void print_segments(const pr::RegionResponse* region, const ClipTable& clips, bo
                           {"centre", s->centre()}});
     print(
         {{"exemplars", std::vector<int>(region->exemplars()->begin(), region->exemplars()->end())},
-         {"leaves", region->leaves() ? std::vector<int>(region->leaves()->begin(),
-                                                         region->leaves()->end())
-                                      : std::vector<int>{}},
+         {"leaves", region->leaves()
+                        ? std::vector<int>(region->leaves()->begin(), region->leaves()->end())
+                        : std::vector<int>{}},
          {"total_segments", region->total_segments()},
          {"total_frames", region->total_frames()},
          {"segments", segments}});

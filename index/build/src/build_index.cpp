@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hierarchy_stage.h"
 #include "posetree/abstraction/affinity_propagation.h"
 #include "posetree/abstraction/sparse_affinity_propagation.h"
 #include "posetree/core/atomic_file.h"
@@ -18,7 +19,6 @@
 #include "posetree/format/index_contents.h"
 #include "posetree/tree/quartet_maxcut.h"
 #include "posetree/tree/tree_progress.h"
-#include "hierarchy_stage.h"
 #include "stage_cache.h"
 
 namespace posetree {

@@ -100,8 +100,7 @@ Result<std::vector<HierarchyLevelView>> view_hierarchy(std::string_view bytes,
     const auto count = get<std::uint64_t>(row);
     const auto below_count = get<std::uint64_t>(row + 8);
     // Each level is smaller than the one below (AP keeps fewer exemplars than members).
-    if (below_count != static_cast<std::uint64_t>(below) || count == 0 ||
-        count >= below_count)
+    if (below_count != static_cast<std::uint64_t>(below) || count == 0 || count >= below_count)
       return Error{level_name(k + 1) + ": " + std::to_string(count) + " exemplars over " +
                    std::to_string(below_count) + ", the level below has " + std::to_string(below)};
     v.count = static_cast<std::int64_t>(count);
@@ -156,8 +155,7 @@ Result<std::vector<HierarchyLevelView>> view_hierarchy(std::string_view bytes,
     for (std::int64_t j = 0; j < v.count; ++j) {
       if (v.member_count(j) < 2) continue;
       if (Status s = validate_tree(v.group_tree(j)); !s)
-        return Error{level_name(k + 1) + ": group " + std::to_string(j) + ": " +
-                     s.error().message};
+        return Error{level_name(k + 1) + ": group " + std::to_string(j) + ": " + s.error().message};
     }
     below_frames = v.exemplars;
     below = v.count;

@@ -65,7 +65,8 @@ Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
   const auto k = static_cast<std::int64_t>(c.exemplars.size());
   if (static_cast<std::int64_t>(c.frame_cluster.size()) != n)
     return Error{"index: frame_cluster size differs from the poses"};
-  const auto top = c.levels.empty() ? k : static_cast<std::int64_t>(c.levels.back().exemplars.size());
+  const auto top =
+      c.levels.empty() ? k : static_cast<std::int64_t>(c.levels.back().exemplars.size());
   if (c.tree.leaf_count != top)
     return Error{"index: the tree's leaves differ from the top level's exemplars"};
   if (Status s = check_exemplar_count(c.levels.empty() ? k : top); !s) return s.error();
@@ -90,8 +91,7 @@ Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
   if (!c.levels.empty()) {
     std::string levels = encode_hierarchy(c.levels);
     // Never write levels this reader would refuse (the same checks as at load).
-    if (Result<std::vector<HierarchyLevelView>> v =
-            view_hierarchy(levels, c.exemplars.data(), k);
+    if (Result<std::vector<HierarchyLevelView>> v = view_hierarchy(levels, c.exemplars.data(), k);
         !v)
       return Error{"index: hierarchy: " + v.error().message};
     sections.push_back({u32(SectionType::kHierarchy), std::move(levels)});

@@ -12,7 +12,7 @@ namespace posetree::daemon {
 
 struct ServedTree {
   UnrootedTree tree;
-  int leaf_level = 0;                   // the level of the leaves' exemplars
+  int leaf_level = 0;                    // the level of the leaves' exemplars
   std::vector<std::int32_t> leaf_nodes;  // leaf i -> its exemplar's index on leaf_level
   // Hung from `root` for regions: an inner node stands for the leaves below it.
   int root = 0;

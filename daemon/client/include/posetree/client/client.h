@@ -49,9 +49,9 @@ struct KnnOptions {
   int min_gap = -1;    // frames between two results of one clip; -1: the daemon's window
   bool exact = false;  // scan every code even where the index has KNN's lists
   protocol::Scope scope = protocol::Scope::Library;
-  std::vector<std::int32_t> region_nodes;   // scope Region
+  std::vector<std::int32_t> region_nodes;        // scope Region
   std::optional<protocol::TreeRef> region_tree;  // the tree they belong to; none: the top tree
-  std::vector<protocol::FrameRef> motions;  // scope Motions
+  std::vector<protocol::FrameRef> motions;       // scope Motions
 };
 
 struct ReclusterOptions {
@@ -60,7 +60,7 @@ struct ReclusterOptions {
   double damping = 0.5;
   std::uint32_t max_iter = 200;
   std::uint32_t convergence_iter = 15;
-  std::uint32_t min_length = 1;  // region segments shorter than this are left out
+  std::uint32_t min_length = 1;                  // region segments shorter than this are left out
   std::optional<protocol::TreeRef> region_tree;  // recluster_region's tree; none: the top tree
 };
 

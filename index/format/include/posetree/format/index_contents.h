@@ -27,9 +27,9 @@ struct IndexContents {
   std::vector<IndexLevel> levels;
   // The top tree: leaves 0..K-1 are the exemplars in order, or with levels, the top level's.
   UnrootedTree tree;
-  std::vector<float> codes;                 // N x 128, or empty before the encoder stage
-  std::string encoder;                      // the encoder's model file bytes, or empty
-  CodeLists code_lists;                     // KNN's inverted file, or empty (list_start)
+  std::vector<float> codes;  // N x 128, or empty before the encoder stage
+  std::string encoder;       // the encoder's model file bytes, or empty
+  CodeLists code_lists;      // KNN's inverted file, or empty (list_start)
 };
 
 // Whether an index may hold `exemplars` exemplars (at most kMaxIndexExemplars); the builder asks
