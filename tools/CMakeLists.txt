@@ -37,6 +37,11 @@ if(POSETREE_BUILD_BENCHMARKS)
   add_executable(bench-handlers bench/bench_handlers.cpp)
   target_link_libraries(bench-handlers PRIVATE posetree_service CLI11::CLI11)
   posetree_warnings(bench-handlers)
+  # A large index: load time, handlers on every level, KNN over loopback (bench_scale.sh).
+  add_executable(bench-scale bench/bench_scale.cpp)
+  target_link_libraries(bench-scale PRIVATE posetree_service posetree_client CLI11::CLI11
+                        Threads::Threads)
+  posetree_warnings(bench-scale)
   # A bare ZeroMQ echo: the round-trip floor under posetreed's latency on this machine.
   add_executable(bench-transport bench/bench_transport.cpp)
   target_link_libraries(bench-transport PRIVATE cppzmq CLI11::CLI11 Threads::Threads)

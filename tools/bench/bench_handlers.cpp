@@ -32,7 +32,7 @@ void build_request(const std::string& type, const ServedIndex& index, std::uint3
   } else if (type == "center") {
     kind = pr::RequestBody::CenterViewRequest;
     body =
-        pr::CreateCenterViewRequest(b, static_cast<std::int32_t>(uniform(index.exemplar_count())))
+        pr::CreateCenterViewRequest(b, static_cast<std::int32_t>(uniform(index.top_tree().leaf_count())))
             .Union();
   } else if (type == "region") {
     kind = pr::RequestBody::RegionRequest;

@@ -1,6 +1,7 @@
 #include "posetree/abstraction/similarity_graph.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <utility>
 
@@ -89,18 +90,26 @@ SimilarityGraph knn_similarity_graph_brute_force(const float* poses, std::int64_
   return union_graph(poses, n, kk, nearest);
 }
 
-SimilarityGraph knn_similarity_graph(const float* poses, std::int64_t n, int k, int threads) {
+SimilarityGraph knn_similarity_graph(
+    const float* poses, std::int64_t n, int k, int threads,
+    const std::function<void(std::int64_t, std::int64_t)>& progress) {
   const std::int64_t kk = std::min<std::int64_t>(k, std::max<std::int64_t>(n - 1, 0));
   std::vector<std::int64_t> nearest(static_cast<std::size_t>(n * kk));
   if (kk > 0) {
     const PoseVpTree tree(poses, n);
+    std::atomic<std::int64_t> done{0};
     parallel_blocks(n, threads, [&](std::int64_t begin, std::int64_t end) {
       for (std::int64_t i = begin; i < end; ++i) {
         const std::vector<std::pair<float, std::int64_t>> row = tree.nearest(
             poses + i * kPoseFloats, static_cast<int>(kk), i, i - kk / 2 - 1, i + kk / 2 + 2);
         for (std::int64_t q = 0; q < kk; ++q) nearest[i * kk + q] = row[q].second;
+        if ((i - begin) % 4096 == 4095) {
+          const std::int64_t all = done.fetch_add(4096) + 4096;
+          if (begin == 0 && progress) progress(all, n);  // block 0 runs on the calling thread
+        }
       }
     });
+    if (progress) progress(n, n);
   }
   return union_graph(poses, n, kk, nearest);
 }

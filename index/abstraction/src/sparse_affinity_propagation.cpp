@@ -243,7 +243,7 @@ Result<ApResult> abstract_poses_sparse(const float* poses, std::int64_t n, int k
     single.preference = *o.preference;
     return single;
   }
-  const SimilarityGraph graph = knn_similarity_graph(poses, n, k, o.threads);
+  const SimilarityGraph graph = knn_similarity_graph(poses, n, k, o.threads, o.graph_progress);
   if (o.stage) {
     o.stage("neighbour graph: " + std::to_string(graph.column.size()) + " edges after " +
             std::to_string(seconds()) + " s");

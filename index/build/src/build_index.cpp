@@ -74,6 +74,17 @@ Result<ApResult> abstraction(const PoseSet& set, const BuildOptions& a, int spar
   ApOptions options;
   options.delta = a.delta;
   const std::int64_t n = set.frame_count();
+  // Progress: the sparse graph's rows, then AP's iterations (at most every 3 s), stage lines.
+  TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
+  if (a.progress) {
+    options.stage = [&a](const std::string& line) { say(a, "  %s\n", line.c_str()); };
+    options.graph_progress = [&printer](std::int64_t done, std::int64_t total) {
+      printer({"ap: neighbour graph rows", done, total});
+    };
+    options.progress = [&printer, &options](const ApProgress& p) {
+      printer({"ap: iterations (at most)", p.iteration, options.max_iter});
+    };
+  }
   if (sparse_k == 0) {
     say(a, "dense AP on %lld poses\n", static_cast<long long>(n));
     return abstract_poses(set.poses.data(), n, options, "poses");

@@ -51,6 +51,8 @@ struct ApOptions {
   // Called with one line after each stage of a long run before the iterations (sparse AP: the
   // median, the neighbour graph), when set.
   std::function<void(const std::string&)> stage;
+  // Sparse AP: (rows done, n) while the neighbour graph is built, when set (calling thread).
+  std::function<void(std::int64_t, std::int64_t)> graph_progress;
 };
 
 // The clustering: every point's exemplar, itself a point.

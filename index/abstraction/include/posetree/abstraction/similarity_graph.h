@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace posetree {
@@ -18,7 +19,10 @@ struct SimilarityGraph {
 // Edge (i, j) when j is among i's k most similar poses or i among j's (ties: lower index first).
 // Exact, through a vantage-point tree (pose_vp_tree.h): about n log n distance evaluations to
 // build and, on motion capture, a small share of n per query. Rows over threads; O(n k) memory.
-SimilarityGraph knn_similarity_graph(const float* poses, std::int64_t n, int k, int threads);
+// `progress`, when set, gets (rows done, n) from the calling thread every 4096 of its rows.
+SimilarityGraph knn_similarity_graph(
+    const float* poses, std::int64_t n, int k, int threads,
+    const std::function<void(std::int64_t, std::int64_t)>& progress = nullptr);
 
 // The same graph by a scan of all pairs, O(n^2): the reference the tree is tested against.
 SimilarityGraph knn_similarity_graph_brute_force(const float* poses, std::int64_t n, int k,
