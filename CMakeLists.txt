@@ -14,6 +14,9 @@ option(POSETREE_BUILD_BENCHMARKS "Build the benchmark executables" OFF)
 set(POSETREE_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the larger shared CMU data; tests over it are skipped when absent")
 
+# The C API's shared library (capi/) links the static stage libraries, so they must be PIC.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(PosetreeWarnings)
@@ -29,6 +32,8 @@ find_package(spdlog REQUIRED)
 add_subdirectory(index)
 add_subdirectory(protocol)
 add_subdirectory(daemon)
+add_subdirectory(capi)
+add_subdirectory(python)
 add_subdirectory(tools)
 include(PosetreeInstall)
 
@@ -38,6 +43,7 @@ set(POSETREE_DAEMON_FORBIDDEN posetree_import posetree_tree posetree_hierarchy
     posetree_encoder_train posetree_eval posetree_build)
 posetree_check_links(posetreed FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_service FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
+posetree_check_links(posetree_capi FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 if(POSETREE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -153,3 +153,23 @@ set_tests_properties(install/client-package PROPERTIES FIXTURES_REQUIRED daemon_
 # posetree-build hierarchy: its files, --json, the top tree as `tree` makes it, refusals.
 add_test(NAME cli/hierarchy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_hierarchy_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+# posetree's global options before or after the command, and its --help examples.
+add_test(NAME cli/query-options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_query_test.sh
+         $<TARGET_FILE:posetreed> $<TARGET_FILE:posetree> ${POSETREE_DAEMON_TEST_INDEX})
+set_tests_properties(cli/query-options PROPERTIES FIXTURES_REQUIRED daemon_index)
+
+# The C API: tests/capi/.
+add_subdirectory(capi)
+
+# The Python client against posetreed on the tiny index (pytest; Debian's python3-zmq,
+# python3-flatbuffers, python3-numpy, python3-pytest): its answers against the CLI's --json.
+execute_process(COMMAND ${POSETREE_PYTHON} -c "import zmq, flatbuffers, numpy, pytest"
+                RESULT_VARIABLE python_modules_missing OUTPUT_QUIET ERROR_QUIET)
+if(POSETREE_PYTHON AND NOT python_modules_missing)
+  add_test(NAME python/client
+           COMMAND ${POSETREE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python/client PROPERTIES FIXTURES_REQUIRED daemon_index
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;POSETREED=$<TARGET_FILE:posetreed>;POSETREE_CLI=$<TARGET_FILE:posetree>;POSETREE_BUILD_CLI=$<TARGET_FILE:posetree-build>;POSETREE_TEST_INDEX=${POSETREE_DAEMON_TEST_INDEX};POSETREE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+else()
+  message(STATUS "python/client test left out: ${POSETREE_PYTHON} lacks zmq, flatbuffers, numpy or pytest (.ci/install-deps.sh)")
+endif()

@@ -37,6 +37,10 @@ if(POSETREE_BUILD_BENCHMARKS)
   add_executable(bench-handlers bench/bench_handlers.cpp)
   target_link_libraries(bench-handlers PRIVATE posetree_service CLI11::CLI11)
   posetree_warnings(bench-handlers)
+  # The C API in process (libposetree.so) beside the handler alone, per request type.
+  add_executable(bench-capi bench/bench_capi.cpp)
+  target_link_libraries(bench-capi PRIVATE posetree_capi posetree_service CLI11::CLI11)
+  posetree_warnings(bench-capi)
   # A bare ZeroMQ echo: the round-trip floor under posetreed's latency on this machine.
   add_executable(bench-transport bench/bench_transport.cpp)
   target_link_libraries(bench-transport PRIVATE cppzmq CLI11::CLI11 Threads::Threads)

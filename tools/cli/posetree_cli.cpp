@@ -8,6 +8,21 @@ int main(int argc, char** argv) {
   using namespace posetree::cli;
   CLI::App app{"posetree: queries a posetreed daemon"};
   app.require_subcommand(1);
+  // The global options may follow the command too ("posetree knn ... --json"), as every
+  // posetree-build command takes its options: each command passes options it lacks to the app.
+  app.fallthrough();
+  app.footer(
+      "Examples (global options go before or after the command):\n"
+      "  posetree info\n"
+      "  posetree knn --clip 01_01 --frame 40 -k 5 --json\n"
+      "  posetree --connect tcp://127.0.0.1:5730 --timeout-ms 2000 tree\n"
+      "  posetree center 12\n"
+      "  posetree region 3 17 --min-length 10\n"
+      "  posetree knn --file take.bvh --frame 100 --min-gap 30\n"
+      "  posetree recluster --motions 01_01:40 02_03:100 07_01:12\n"
+      "  posetree poses 01_01:40 --json\n"
+      "  posetree clip 01_01 --start 0 --count 120 --json\n"
+      "  posetree stats");
   Common common;
   app.add_option("--connect", common.endpoint, "The daemon's endpoint")->capture_default_str();
   app.add_option("--timeout-ms", common.timeout_ms, "How long to wait for a reply")

@@ -1,0 +1,323 @@
+// Every C API call answers what the daemon's handler answers for the same request, on the tiny
+// index (the daemon/tiny-index fixture builds it).
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "capi_support.h"
+
+using namespace posetree::capi_test;
+
+TEST_CASE("info and clips are the handler's Info") {
+  Handle h(kTinyIndex);
+  Reference ref(kTinyIndex);
+  posetree_info info;
+  posetree_info_init(&info);
+  REQUIRE(posetree_get_info(h.index, &info) == POSETREE_OK);
+  const auto* expected =
+      ref.ask(pr::RequestBody::InfoRequest,
+              [](fb::FlatBufferBuilder& b) { return pr::CreateInfoRequest(b).Union(); })
+          .body_as_InfoResponse();
+  CHECK(info.frame_count == expected->frame_count());
+  CHECK(info.exemplar_count == expected->exemplar_count());
+  CHECK(info.fps == expected->fps());
+  CHECK(info.code_dimension == expected->code_dimension());
+  CHECK(info.window_frames == expected->window_frames());
+  CHECK(std::string(info.build_id) == expected->build_id()->str());
+  CHECK(std::string(info.metadata_json) == expected->metadata_json()->str());
+  REQUIRE(info.clip_count == expected->clips()->size());
+  for (std::uint32_t c = 0; c < info.clip_count; ++c) {
+    posetree_clip_info clip;
+    posetree_clip_info_init(&clip);
+    REQUIRE(posetree_get_clip_info(h.index, c, &clip) == POSETREE_OK);
+    CHECK(std::string(clip.name) == expected->clips()->Get(c)->name()->str());
+    CHECK(clip.first_frame == expected->clips()->Get(c)->first_frame());
+    CHECK(clip.frame_count == expected->clips()->Get(c)->frame_count());
+  }
+}
+
+TEST_CASE("the tree is the handler's Tree") {
+  Handle h(kTinyIndex);
+  Reference ref(kTinyIndex);
+  posetree_tree tree;
+  posetree_tree_init(&tree);
+  REQUIRE(posetree_get_tree(h.index, &tree) == POSETREE_OK);
+  const auto* expected =
+      ref.ask(pr::RequestBody::TreeRequest,
+              [](fb::FlatBufferBuilder& b) { return pr::CreateTreeRequest(b).Union(); })
+          .body_as_TreeResponse();
+  REQUIRE(tree.node_count == expected->node_count());
+  REQUIRE(tree.edge_count == expected->edges()->size());
+  CHECK(tree.root == expected->root());
+  for (std::uint32_t e = 0; e < tree.edge_count; ++e) {
+    CHECK(tree.edges[2 * e] == expected->edges()->Get(e)->a());
+    CHECK(tree.edges[2 * e + 1] == expected->edges()->Get(e)->b());
+  }
+  for (std::uint32_t l = 0; l < tree.leaf_count; ++l)
+    CHECK(tree.leaf_exemplars[l].frame == expected->leaf_exemplars()->Get(l)->frame());
+  for (std::uint32_t n = 0; n < tree.node_count; ++n) {
+    CHECK(tree.parent[n] == expected->parent()->Get(n));
+    CHECK(tree.layout[2 * n] == expected->layout()->Get(n)->x());
+  }
+}
+
+TEST_CASE("center view, region, poses and clip equal the handler's") {
+  Handle h(kTinyIndex);
+  Reference ref(kTinyIndex);
+  posetree_tree tree;
+  posetree_tree_init(&tree);
+  REQUIRE(posetree_get_tree(h.index, &tree) == POSETREE_OK);
+  for (std::int32_t e : {0, static_cast<std::int32_t>(tree.leaf_count) - 1}) {
+    std::vector<std::uint16_t> counts(tree.leaf_count);
+    posetree_center_request q;
+    posetree_center_request_init(&q);
+    q.exemplar = e;
+    posetree_center_result r;
+    posetree_center_result_init(&r);
+    r.edge_counts = counts.data();
+    r.edge_count_capacity = counts.size();
+    REQUIRE(posetree_center_view(h.index, &q, &r) == POSETREE_OK);
+    const auto* expected =
+        ref.ask(pr::RequestBody::CenterViewRequest,
+                [&](fb::FlatBufferBuilder& b) { return pr::CreateCenterViewRequest(b, e).Union(); })
+            .body_as_CenterViewResponse();
+    CHECK(r.max_edge_count == expected->max_edge_count());
+    REQUIRE(r.edge_count_count == expected->edge_counts()->size());
+    CHECK(std::vector<std::uint16_t>(expected->edge_counts()->begin(),
+                                     expected->edge_counts()->end()) == counts);
+    CHECK(counts[static_cast<std::size_t>(e)] == 0);
+  }
+  for (std::int32_t node : {tree.root, 0}) {
+    std::vector<posetree_segment> segments(20000);
+    std::vector<std::int32_t> exemplars(tree.leaf_count);
+    posetree_region_request q;
+    posetree_region_request_init(&q);
+    q.nodes = &node;
+    q.node_count = 1;
+    q.min_length = 2;
+    posetree_region_result r;
+    posetree_region_result_init(&r);
+    r.segments = segments.data();
+    r.segment_capacity = segments.size();
+    r.exemplars = exemplars.data();
+    r.exemplar_capacity = exemplars.size();
+    REQUIRE(posetree_region(h.index, &q, &r) == POSETREE_OK);
+    const auto* expected =
+        ref.ask(pr::RequestBody::RegionRequest,
+                [&](fb::FlatBufferBuilder& b) {
+                  return pr::CreateRegionRequest(b, b.CreateVector(&node, 1), 2).Union();
+                })
+            .body_as_RegionResponse();
+    CHECK(r.total_segments == expected->total_segments());
+    CHECK(r.total_frames == expected->total_frames());
+    REQUIRE(r.segment_count == expected->segments()->size());
+    REQUIRE(r.segment_count > 0);
+    for (std::size_t s = 0; s < r.segment_count; ++s) {
+      const pr::Segment* x = expected->segments()->Get(static_cast<fb::uoffset_t>(s));
+      CHECK((segments[s].clip == x->clip() && segments[s].start == x->start() &&
+             segments[s].end == x->end() && segments[s].centre == x->centre()));
+    }
+    CHECK(r.exemplar_count == expected->exemplars()->size());
+  }
+  const posetree_frame_ref frames[2] = {{0, 3}, {1, 7}};
+  std::vector<float> positions(96);
+  posetree_poses_request pq;
+  posetree_poses_request_init(&pq);
+  pq.frames = frames;
+  pq.frame_count = 2;
+  posetree_positions_result pr_;
+  posetree_positions_result_init(&pr_);
+  pr_.positions = positions.data();
+  pr_.position_capacity = positions.size();
+  REQUIRE(posetree_poses(h.index, &pq, &pr_) == POSETREE_OK);
+  const auto* poses =
+      ref.ask(pr::RequestBody::PosesRequest,
+              [&](fb::FlatBufferBuilder& b) {
+                const pr::FrameRef f[2] = {{0, 3}, {1, 7}};
+                return pr::CreatePosesRequest(b, b.CreateVectorOfStructs(f, 2)).Union();
+              })
+          .body_as_PosesResponse();
+  CHECK(std::vector<float>(poses->positions()->begin(), poses->positions()->end()) == positions);
+
+  std::vector<float> clip_positions(10 * 48);
+  posetree_clip_request cq;
+  posetree_clip_request_init(&cq);
+  cq.clip = 1;
+  cq.start = 5;
+  cq.count = 10;
+  pr_.positions = clip_positions.data();
+  pr_.position_capacity = clip_positions.size();
+  REQUIRE(posetree_clip(h.index, &cq, &pr_) == POSETREE_OK);
+  const auto* clip =
+      ref.ask(pr::RequestBody::ClipRequest,
+              [&](fb::FlatBufferBuilder& b) { return pr::CreateClipRequest(b, 1, 5, 10).Union(); })
+          .body_as_ClipResponse();
+  CHECK(pr_.position_count == 480);
+  CHECK(pr_.fps == clip->fps());
+  CHECK(std::vector<float>(clip->positions()->begin(), clip->positions()->end()) == clip_positions);
+}
+
+namespace {
+
+// The handler's matches as the C struct, to compare whole lists.
+std::vector<posetree_match> matches_of(const pr::KnnResponse* knn) {
+  std::vector<posetree_match> out;
+  for (const pr::Match* m : *knn->matches())
+    out.push_back(posetree_match{m->clip(), m->frame(), m->distance()});
+  return out;
+}
+
+bool same(const std::vector<posetree_match>& a, const std::vector<posetree_match>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof a[0]) == 0);
+}
+
+}  // namespace
+
+TEST_CASE("KNN by frame, code and window, in every scope, equals the handler's") {
+  Handle h(kTinyIndex);
+  Reference ref(kTinyIndex);
+  posetree_tree tree;
+  posetree_tree_init(&tree);
+  REQUIRE(posetree_get_tree(h.index, &tree) == POSETREE_OK);
+  std::vector<posetree_match> matches(30);
+  std::vector<float> code(128);
+  posetree_knn_result r;
+  posetree_knn_result_init(&r);
+  r.matches = matches.data();
+  r.match_capacity = matches.size();
+  r.query_code = code.data();
+  r.query_code_capacity = code.size();
+
+  posetree_knn_request q;
+  posetree_knn_request_init(&q);
+  q.frame = {2, 40};
+  q.k = 30;
+  q.min_gap = 5;
+  REQUIRE(posetree_knn(h.index, &q, &r) == POSETREE_OK);
+  const auto* by_frame = ref.ask(pr::RequestBody::KnnRequest,
+                                 [&](fb::FlatBufferBuilder& b) {
+                                   const pr::FrameRef f(2, 40);
+                                   return pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery,
+                                                               pr::CreateFrameQuery(b, &f).Union(),
+                                                               30, pr::Scope::Library, 0, 0, 5)
+                                       .Union();
+                                 })
+                             .body_as_KnnResponse();
+  REQUIRE(r.match_count == 30);
+  matches.resize(r.match_count);
+  CHECK(same(matches, matches_of(by_frame)));
+  CHECK(r.candidates == by_frame->candidates());
+  CHECK(matches[0].clip == 2);
+  CHECK(matches[0].frame == 40);
+  REQUIRE(r.query_code_count == 128);
+
+  // The frame's own code as a code query ranks the same frames, in a region scope.
+  posetree_knn_request_init(&q);
+  q.query = POSETREE_KNN_CODE;
+  q.code = code.data();
+  q.code_count = code.size();
+  q.k = 10;
+  q.scope = POSETREE_SCOPE_REGION;
+  q.region_nodes = &tree.root;
+  q.region_node_count = 1;
+  matches.assign(30, {});
+  r.matches = matches.data();
+  r.query_code = nullptr;
+  REQUIRE(posetree_knn(h.index, &q, &r) == POSETREE_OK);
+  const auto* by_code = ref.ask(pr::RequestBody::KnnRequest,
+                                [&](fb::FlatBufferBuilder& b) {
+                                  const auto c =
+                                      pr::CreateCodeQuery(b, b.CreateVector(code)).Union();
+                                  const auto nodes = b.CreateVector(&tree.root, 1);
+                                  return pr::CreateKnnRequest(b, pr::KnnQuery::CodeQuery, c, 10,
+                                                              pr::Scope::Region, nodes)
+                                      .Union();
+                                })
+                            .body_as_KnnResponse();
+  matches.resize(r.match_count);
+  CHECK(same(matches, matches_of(by_code)));
+  CHECK(matches[0].frame == 40);
+
+  // A raw window cut from the index (through Clip), over a set of motions.
+  posetree_info info;
+  posetree_info_init(&info);
+  REQUIRE(posetree_get_info(h.index, &info) == POSETREE_OK);
+  std::vector<float> window(info.window_frames * 48);
+  posetree_clip_request cq;
+  posetree_clip_request_init(&cq);
+  cq.clip = 2;
+  cq.start = 10;
+  cq.count = info.window_frames;
+  posetree_positions_result pr_;
+  posetree_positions_result_init(&pr_);
+  pr_.positions = window.data();
+  pr_.position_capacity = window.size();
+  REQUIRE(posetree_clip(h.index, &cq, &pr_) == POSETREE_OK);
+  const posetree_frame_ref motions[3] = {{0, 5}, {2, 40}, {2, 9}};
+  posetree_knn_request_init(&q);
+  q.query = POSETREE_KNN_WINDOW;
+  q.window = window.data();
+  q.window_frames = info.window_frames;
+  q.scope = POSETREE_SCOPE_MOTIONS;
+  q.motions = motions;
+  q.motion_count = 3;
+  q.min_gap = 0;  // frames 9 and 40 of clip 2 both, though within one window
+  matches.assign(30, {});
+  r.matches = matches.data();
+  REQUIRE(posetree_knn(h.index, &q, &r) == POSETREE_OK);
+  const auto* by_window =
+      ref.ask(pr::RequestBody::KnnRequest,
+              [&](fb::FlatBufferBuilder& b) {
+                const auto w = pr::CreateWindowQuery(b, b.CreateVector(window), 30);
+                const pr::FrameRef m[3] = {{0, 5}, {2, 40}, {2, 9}};
+                return pr::CreateKnnRequest(b, pr::KnnQuery::WindowQuery, w.Union(), 10,
+                                            pr::Scope::Motions, 0, b.CreateVectorOfStructs(m, 3), 0)
+                    .Union();
+              })
+          .body_as_KnnResponse();
+  matches.resize(r.match_count);
+  CHECK(r.match_count == 3);
+  CHECK(same(matches, matches_of(by_window)));
+}
+
+TEST_CASE("recluster equals the handler's") {
+  Handle h(kTinyIndex);
+  Reference ref(kTinyIndex);
+  std::vector<posetree_frame_ref> motions;
+  for (std::uint32_t f = 0; f < 60; f += 3) motions.push_back({f % 2 == 0 ? 2u : 0u, f});
+  posetree_recluster_request q;
+  posetree_recluster_request_init(&q);
+  q.motions = motions.data();
+  q.motion_count = motions.size();
+  q.damping = 0.7;
+  std::vector<posetree_frame_ref> out(motions.size());
+  std::vector<std::uint32_t> labels(motions.size()), exemplars(motions.size());
+  posetree_recluster_result r;
+  posetree_recluster_result_init(&r);
+  r.motions = out.data();
+  r.labels = labels.data();
+  r.motion_capacity = out.size();
+  r.cluster_exemplars = exemplars.data();
+  r.cluster_capacity = exemplars.size();
+  REQUIRE(posetree_recluster(h.index, &q, &r) == POSETREE_OK);
+  const auto* expected =
+      ref.ask(pr::RequestBody::ReclusterRequest,
+              [&](fb::FlatBufferBuilder& b) {
+                std::vector<pr::FrameRef> m;
+                for (const auto& x : motions) m.emplace_back(x.clip, x.frame);
+                return pr::CreateReclusterRequest(b, b.CreateVectorOfStructs(m), 0, 1, 1.0,
+                                                  flatbuffers::nullopt, 0.7)
+                    .Union();
+              })
+          .body_as_ReclusterResponse();
+  REQUIRE(r.motion_count == motions.size());
+  CHECK(r.iterations == expected->iterations());
+  CHECK(r.preference == expected->preference());
+  CHECK(std::vector<std::uint32_t>(expected->labels()->begin(), expected->labels()->end()) ==
+        labels);
+  REQUIRE(r.cluster_count == expected->clusters()->size());
+  REQUIRE(r.cluster_count >= 1);
+  for (std::size_t c = 0; c < r.cluster_count; ++c)
+    CHECK(exemplars[c] == expected->clusters()->Get(static_cast<fb::uoffset_t>(c))->exemplar());
+}
