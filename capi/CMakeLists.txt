@@ -47,6 +47,9 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/posetree_cConfigVer
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/posetree_cConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/posetree_cConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/posetree_c)
+# Relocatable: the prefix is found from the .pc file's own folder, so `--prefix P` works too.
+file(RELATIVE_PATH POSETREE_PC_TO_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig
+     ${CMAKE_INSTALL_PREFIX})
 configure_file(cmake/posetree.pc.in ${CMAKE_CURRENT_BINARY_DIR}/posetree.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/posetree.pc
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -30,4 +30,12 @@ frames=$(echo "$out" | sed -n 's/^frames \([0-9]*\) .*/\1/p')
 [ -n "$frames" ] && echo "$expected" | grep -q " $frames frames" || fail "consumer says '$out', info says '$expected'"
 # A frame's own window is its nearest: the first match is clip 0, frame 0.
 echo "$out" | grep -q "first match 0:0$" || fail "first match: $out"
+# The Python client installed beside them (python/CMakeLists.txt), asking the same daemon.
+python=/usr/bin/python3
+if "$python" -c "import zmq, flatbuffers, numpy" 2>/dev/null; then
+  site=$(ls -d "$work"/prefix/lib/python3*/dist-packages | head -1)
+  [ -e "$site/posetree/protocol/KnnRequest.py" ] || fail "the install has no Python package (with its generated protocol) under lib/python3*/dist-packages"
+  py=$(PYTHONPATH=$site "$python" -c "import posetree, sys; print(posetree.Client(sys.argv[1], 5000).info()['frame_count'])" "$(cat "$work/endpoint")") || fail "python: $py"
+  [ "$py" = "$frames" ] || fail "the installed Python client says $py frames, the consumer $frames"
+fi
 echo "ok: $out"

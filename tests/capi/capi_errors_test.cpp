@@ -98,7 +98,7 @@ TEST_CASE("a short buffer gets what fits and the count it needed") {
   CHECK(cr.edge_count_count == info.exemplar_count);
 }
 
-TEST_CASE("structs of an older header are read as far as they go; unknown sizes are refused") {
+TEST_CASE("structs of an older header are read as far as they go, unknown sizes refused") {
   Handle h(kTinyIndex);
   posetree_info info;
   posetree_info_init(&info);

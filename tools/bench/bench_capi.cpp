@@ -56,6 +56,7 @@ struct Bench {
   std::vector<posetree_frame_ref> frames;
   std::vector<std::uint32_t> labels = std::vector<std::uint32_t>(2000);
   std::vector<posetree_frame_ref> motions_out = std::vector<posetree_frame_ref>(2000);
+  std::vector<std::uint32_t> cluster_exemplars = std::vector<std::uint32_t>(2000);
 
   bool handler(pr::RequestBody type, fb::Offset<void> body) {
     b.Finish(pr::CreateRequest(b, 1, pr::kProtocolVersion, type, body), pr::kRequestIdentifier);
@@ -185,6 +186,8 @@ void run_one(const std::string& type, Bench& s, std::uint32_t k, std::uint32_t r
       r.motions = s.motions_out.data();
       r.labels = s.labels.data();
       r.motion_capacity = s.motions_out.size();
+      r.cluster_exemplars = s.cluster_exemplars.data();
+      r.cluster_capacity = s.cluster_exemplars.size();
       t.capi.push_back(
           time_us([&] { capi_ok = posetree_recluster(s.capi, &q, &r) == POSETREE_OK; }));
       t.handler.push_back(time_us([&] {
