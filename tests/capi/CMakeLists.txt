@@ -11,12 +11,15 @@ posetree_warnings(posetree_capi_tests)
 catch_discover_tests(posetree_capi_tests TEST_PREFIX "capi/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
 
-add_executable(posetree_capi_allocation_test capi_allocation_test.cpp)
-target_link_libraries(posetree_capi_allocation_test PRIVATE posetree_capi)
-posetree_warnings(posetree_capi_allocation_test)
-add_test(NAME capi/no-allocation-per-query
-         COMMAND posetree_capi_allocation_test ${POSETREE_DAEMON_TEST_INDEX})
-set_tests_properties(capi/no-allocation-per-query PROPERTIES FIXTURES_REQUIRED daemon_index)
+# ASan brings its own malloc, which this test's interposed one would bypass: left out there.
+if(NOT POSETREE_SANITIZE)
+  add_executable(posetree_capi_allocation_test capi_allocation_test.cpp)
+  target_link_libraries(posetree_capi_allocation_test PRIVATE posetree_capi)
+  posetree_warnings(posetree_capi_allocation_test)
+  add_test(NAME capi/no-allocation-per-query
+           COMMAND posetree_capi_allocation_test ${POSETREE_DAEMON_TEST_INDEX})
+  set_tests_properties(capi/no-allocation-per-query PROPERTIES FIXTURES_REQUIRED daemon_index)
+endif()
 
 # The example finds the queried frame first and reports a bad clip as OUT_OF_RANGE.
 add_test(NAME capi/example COMMAND posetree_c_example ${POSETREE_DAEMON_TEST_INDEX} 2 40)
