@@ -127,6 +127,12 @@ POSETREE_API void posetree_clip_info_init(posetree_clip_info* info);
 POSETREE_API posetree_status posetree_get_clip_info(const posetree_index* index, uint32_t clip,
                                                     posetree_clip_info* out);
 
+/* Which tree: none of its fields is used yet (the whole tree; a later version may address a
+ * level or group of the hierarchy here). NULL asks for the whole tree. */
+typedef struct posetree_tree_request {
+  size_t struct_size;
+  uint64_t reserved;
+} posetree_tree_request;
 /* The tree; every array lives until close. */
 typedef struct posetree_tree {
   size_t struct_size;
@@ -139,8 +145,11 @@ typedef struct posetree_tree {
   const float* layout;                      /* node_count x (x, y) */
   const int32_t* parent;                    /* per node, from root; -1 for the root */
 } posetree_tree;
+POSETREE_API void posetree_tree_request_init(posetree_tree_request* request);
 POSETREE_API void posetree_tree_init(posetree_tree* tree);
-POSETREE_API posetree_status posetree_get_tree(const posetree_index* index, posetree_tree* out);
+POSETREE_API posetree_status posetree_get_tree(const posetree_index* index,
+                                               const posetree_tree_request* request,
+                                               posetree_tree* out);
 
 /* ---- queries: a request struct in, a result struct with caller buffers out ---- */
 

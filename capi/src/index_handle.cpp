@@ -263,11 +263,21 @@ void posetree_tree_init(posetree_tree* tree) {
   tree->struct_size = sizeof *tree;
 }
 
-posetree_status posetree_get_tree(const posetree_index* index, posetree_tree* out) {
+void posetree_tree_request_init(posetree_tree_request* request) {
+  *request = posetree_tree_request{};
+  request->struct_size = sizeof *request;
+}
+
+posetree_status posetree_get_tree(const posetree_index* index, const posetree_tree_request* request,
+                                  posetree_tree* out) {
   if (index == nullptr) return fail(POSETREE_INVALID_HANDLE, "posetree_get_tree: NULL handle");
+  posetree_tree_request which;
+  posetree_tree_request_init(&which);
   posetree_tree tree = index->tree;
   posetree_status status = POSETREE_OK;
-  if (!read_struct(out, tree, "posetree_get_tree out", status)) return status;
+  if ((request != nullptr && !read_struct(request, which, "posetree_get_tree request", status)) ||
+      !read_struct(out, tree, "posetree_get_tree out", status))
+    return status;
   tree = index->tree;
   tree.struct_size = out->struct_size;
   write_struct(out, tree);

@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
   posetree_get_info(index, &info);
   posetree_tree tree;
   posetree_tree_init(&tree);
-  posetree_get_tree(index, &tree);
+  posetree_get_tree(index, nullptr, &tree);
   // The longest clip holds the KNN queries' frames and the raw windows.
   std::uint32_t longest = 0, longest_frames = 0;
   for (std::uint32_t c = 0; c < info.clip_count; ++c) {
@@ -193,8 +193,8 @@ int main(int argc, char** argv) {
       return posetree_poses(index, &q, &r) == POSETREE_OK;
     }
     if (kind == "tree" || kind == "info") {
-      return (kind == "tree" ? posetree_get_tree(index, &tree) : posetree_get_info(index, &info)) ==
-             POSETREE_OK;
+      return (kind == "tree" ? posetree_get_tree(index, nullptr, &tree)
+                             : posetree_get_info(index, &info)) == POSETREE_OK;
     }
     if (kind == "error") {
       posetree_center_request q;

@@ -41,7 +41,7 @@ TEST_CASE("the tree is the handler's Tree") {
   Reference ref(kTinyIndex);
   posetree_tree tree;
   posetree_tree_init(&tree);
-  REQUIRE(posetree_get_tree(h.index, &tree) == POSETREE_OK);
+  REQUIRE(posetree_get_tree(h.index, nullptr, &tree) == POSETREE_OK);
   const auto* expected =
       ref.ask(pr::RequestBody::TreeRequest,
               [](fb::FlatBufferBuilder& b) { return pr::CreateTreeRequest(b).Union(); })
@@ -59,6 +59,14 @@ TEST_CASE("the tree is the handler's Tree") {
     CHECK(tree.parent[n] == expected->parent()->Get(n));
     CHECK(tree.layout[2 * n] == expected->layout()->Get(n)->x());
   }
+  // A request struct with no field set asks for the same whole tree, the same arrays.
+  posetree_tree_request which;
+  posetree_tree_request_init(&which);
+  posetree_tree again;
+  posetree_tree_init(&again);
+  REQUIRE(posetree_get_tree(h.index, &which, &again) == POSETREE_OK);
+  CHECK(again.edges == tree.edges);
+  CHECK(again.node_count == tree.node_count);
 }
 
 TEST_CASE("center view, region, poses and clip equal the handler's") {
@@ -66,7 +74,7 @@ TEST_CASE("center view, region, poses and clip equal the handler's") {
   Reference ref(kTinyIndex);
   posetree_tree tree;
   posetree_tree_init(&tree);
-  REQUIRE(posetree_get_tree(h.index, &tree) == POSETREE_OK);
+  REQUIRE(posetree_get_tree(h.index, nullptr, &tree) == POSETREE_OK);
   for (std::int32_t e : {0, static_cast<std::int32_t>(tree.leaf_count) - 1}) {
     std::vector<std::uint16_t> counts(tree.leaf_count);
     posetree_center_request q;
@@ -179,7 +187,7 @@ TEST_CASE("KNN by frame, code and window, in every scope, equals the handler's")
   Reference ref(kTinyIndex);
   posetree_tree tree;
   posetree_tree_init(&tree);
-  REQUIRE(posetree_get_tree(h.index, &tree) == POSETREE_OK);
+  REQUIRE(posetree_get_tree(h.index, nullptr, &tree) == POSETREE_OK);
   std::vector<posetree_match> matches(30);
   std::vector<float> code(128);
   posetree_knn_result r;

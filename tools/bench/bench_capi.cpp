@@ -83,7 +83,8 @@ void run_one(const std::string& type, Bench& s, std::uint32_t k, std::uint32_t r
   bool capi_ok = true, handler_ok = true;
   s.b.Clear();
   if (type == "tree") {
-    t.capi.push_back(time_us([&] { capi_ok = posetree_get_tree(s.capi, &s.tree) == POSETREE_OK; }));
+    t.capi.push_back(
+        time_us([&] { capi_ok = posetree_get_tree(s.capi, nullptr, &s.tree) == POSETREE_OK; }));
     t.handler.push_back(time_us([&] {
       handler_ok = s.handler(pr::RequestBody::TreeRequest, pr::CreateTreeRequest(s.b).Union());
     }));
@@ -254,7 +255,7 @@ int main(int argc, char** argv) {
   posetree_info_init(&s.info);
   posetree_get_info(s.capi, &s.info);
   posetree_tree_init(&s.tree);
-  posetree_get_tree(s.capi, &s.tree);
+  posetree_get_tree(s.capi, nullptr, &s.tree);
   s.counts.resize(s.info.exemplar_count);
   s.exemplars.resize(s.info.exemplar_count);
   std::printf("%llu frames, %u exemplars; k %u; us per request, C API | handler alone\n",
