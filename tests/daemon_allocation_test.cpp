@@ -105,6 +105,10 @@ int main(int argc, char** argv) {
   }
   std::vector<std::pair<std::string, std::vector<std::uint8_t>>> requests;
   for (std::uint32_t i = 0; i < 20; ++i) {
+    requests.emplace_back("info", build([&](fb::FlatBufferBuilder& b) {
+                            return pr::CreateRequest(b, i, 1, pr::RequestBody::InfoRequest,
+                                                     pr::CreateInfoRequest(b).Union());
+                          }));
     requests.emplace_back("tree", build([&](fb::FlatBufferBuilder& b) {
                             return pr::CreateRequest(b, i, 1, pr::RequestBody::TreeRequest,
                                                      pr::CreateTreeRequest(b).Union());

@@ -68,7 +68,7 @@ fb::Offset<fb::String> view_string(fb::FlatBufferBuilder& b, std::string_view s)
 
 Outcome handle_info(const ServedIndex& index, const Limits& limits, Workspace& ws) {
   fb::FlatBufferBuilder& b = ws.builder;
-  std::vector<fb::Offset<pr::ClipInfo>> clips;  // Info lists every clip: not a hot path
+  std::vector<fb::Offset<pr::ClipInfo>> clips;  // built once a load per thread (cached_reply)
   clips.reserve(static_cast<std::size_t>(index.clip_count()));
   for (const ClipView& c : index.view().clips()) {
     clips.push_back(pr::CreateClipInfo(b, view_string(b, c.name), view_string(b, c.source),
@@ -390,24 +390,29 @@ HandledRequest refuse_request(std::uint64_t id, protocol::StatusCode status, con
 namespace detail {
 namespace {
 
-// The Tree reply is the same for every request of a load but for its id: built once into the
-// workspace (with an id that is stored, not defaulted), then only the id is written per request.
-bool cached_tree_reply(const ServedIndex& index, std::uint64_t id, Workspace& ws,
-                       HandledRequest& handled) {
-  if (ws.tree_reply.empty()) {
+// The Info and top Tree replies are the same for every request of a load but for their id:
+// built once into the workspace (with an id that is stored, not defaulted), then only the id is
+// written per request (Info lists every clip: thousands of strings at 10^6 frames).
+bool cached_reply(const ServedIndex& index, const Limits& limits, pr::RequestBody type,
+                  std::uint64_t id, Workspace& ws, HandledRequest& handled) {
+  std::vector<std::uint8_t>& reply =
+      type == pr::RequestBody::TreeRequest ? ws.tree_reply : ws.info_reply;
+  if (reply.empty()) {
     fb::FlatBufferBuilder& b = ws.builder;
     b.Clear();
-    const Outcome outcome = handle_tree(index, nullptr, ws);
+    const Outcome outcome = type == pr::RequestBody::TreeRequest
+                                ? handle_tree(index, nullptr, ws)
+                                : handle_info(index, limits, ws);
     if (outcome.status != pr::StatusCode::Ok) return false;  // answered the usual way
     b.Finish(
         pr::CreateResponse(b, ~std::uint64_t{0}, pr::StatusCode::Ok, 0, outcome.type, outcome.body),
         protocol::kResponseIdentifier);
-    ws.tree_reply.assign(b.GetBufferPointer(), b.GetBufferPointer() + b.GetSize());
+    reply.assign(b.GetBufferPointer(), b.GetBufferPointer() + b.GetSize());
   }
-  auto* response = fb::GetMutableRoot<fb::Table>(ws.tree_reply.data());
+  auto* response = fb::GetMutableRoot<fb::Table>(reply.data());
   fb::WriteScalar<std::uint64_t>(response->GetAddressOf(pr::Response::VT_ID), id);
-  handled.data = ws.tree_reply.data();
-  handled.size = ws.tree_reply.size();
+  handled.data = reply.data();
+  handled.size = reply.size();
   handled.status = pr::StatusCode::Ok;
   return true;
 }
@@ -438,8 +443,10 @@ HandledRequest handle_request(const ServedIndex& index, const void* data, std::s
       handled.type = static_cast<int>(request->body_type());
       if (handled.type >= kRequestTypes) handled.type = 0;
       const pr::TreeRequest* tree = request->body_as_TreeRequest();
-      if (request->body_type() == pr::RequestBody::TreeRequest &&
-          (tree == nullptr || tree->tree() == nullptr) && cached_tree_reply(index, id, ws, handled))
+      const bool top_tree = request->body_type() == pr::RequestBody::TreeRequest &&
+                            (tree == nullptr || tree->tree() == nullptr);
+      if ((top_tree || request->body_type() == pr::RequestBody::InfoRequest) &&
+          cached_reply(index, limits, request->body_type(), id, ws, handled))
         return handled;
       outcome = dispatch_safely(index, *request, limits, stats, ws);
     }

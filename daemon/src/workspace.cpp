@@ -32,7 +32,8 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   window_poses.reserve(window * kPoseFloats);
   motions.reserve(limits.max_recluster);
   motion_frames.reserve(limits.max_recluster);
-  tree_reply.clear();  // another load's tree
+  tree_reply.clear();  // another load's replies
+  info_reply.clear();
   prepared_for = index.load_id();
 }
 

@@ -64,8 +64,9 @@ struct Workspace {
   std::vector<double> window_xyz;
   std::vector<float> window_poses;
   encoder::ForwardTape<float> tape;
-  // Tree: this load's reply, whose id alone changes per request (empty until the first)
-  std::vector<std::uint8_t> tree_reply;
+  // Tree (the top tree) and Info: this load's replies, whose id alone changes per request
+  // (empty until the first)
+  std::vector<std::uint8_t> tree_reply, info_reply;
   // Recluster
   std::vector<protocol::FrameRef> motions;
   std::vector<std::int64_t> motion_frames;
