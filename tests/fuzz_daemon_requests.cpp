@@ -31,14 +31,18 @@ struct Bytes {
   std::uint32_t small(std::uint32_t bound) { return next<std::uint16_t>() % bound; }
 };
 
-const posetree::daemon::ServedIndex& served() {
-  static const std::shared_ptr<const posetree::daemon::ServedIndex> index = [] {
-    auto loaded =
-        posetree::daemon::ServedIndex::load(POSETREE_SOURCE_DIR "/tests/fixtures/golden-v1.ptree");
+// The golden v1 index (one level), or v3's (a level above its exemplars).
+const posetree::daemon::ServedIndex& served(bool levels) {
+  static const auto load = [](const char* path) {
+    auto loaded = posetree::daemon::ServedIndex::load(path);
     if (!loaded) std::abort();
     return loaded.value();
-  }();
-  return *index;
+  };
+  static const std::shared_ptr<const posetree::daemon::ServedIndex> one =
+      load(POSETREE_SOURCE_DIR "/tests/fixtures/golden-v1.ptree");
+  static const std::shared_ptr<const posetree::daemon::ServedIndex> three =
+      load(POSETREE_SOURCE_DIR "/tests/fixtures/golden-v3.ptree");
+  return levels ? *three : *one;
 }
 
 // What a request leaves out (the flags byte after the type).
@@ -64,12 +68,19 @@ fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type,
     for (std::uint32_t i = 0; i < n; ++i) v.push_back(in.next<float>());
     return b.CreateVector(v);
   };
+  // A tree of the hierarchy, often out of range, or none (the top tree).
+  pr::TreeRef tree_ref;
+  const auto tree = [&]() -> const pr::TreeRef* {
+    if ((in.next<std::uint8_t>() & 1) == 0) return nullptr;
+    tree_ref = pr::TreeRef(in.small(3), in.small(6));
+    return &tree_ref;
+  };
   switch (type) {
     case pr::RequestBody::CenterViewRequest:
-      return pr::CreateCenterViewRequest(b, in.next<std::int32_t>() % 64).Union();
+      return pr::CreateCenterViewRequest(b, in.next<std::int32_t>() % 64, tree()).Union();
     case pr::RequestBody::RegionRequest:
       return pr::CreateRegionRequest(b, ints(in.small(8)), in.next<std::uint8_t>(),
-                                     in.next<std::uint16_t>())
+                                     in.next<std::uint16_t>(), tree())
           .Union();
     case pr::RequestBody::KnnRequest: {
       const auto kind = static_cast<pr::KnnQuery>(in.next<std::uint8_t>() % 4);
@@ -92,7 +103,8 @@ fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type,
       const auto scope = static_cast<pr::Scope>(in.next<std::uint8_t>() % 4);
       const auto nodes = ints(in.small(4));
       const auto motions = frames(in.small(6));
-      return pr::CreateKnnRequest(b, kind, query, k, scope, nodes, motions, in.next<std::int8_t>())
+      return pr::CreateKnnRequest(b, kind, query, k, scope, nodes, motions, in.next<std::int8_t>(),
+                                  false, tree())
           .Union();
     }
     case pr::RequestBody::ReclusterRequest: {
@@ -108,6 +120,7 @@ fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type,
       if (flags & 4) r.add_damping(in.next<double>());
       r.add_max_iter(in.small(300));
       r.add_convergence_iter(in.small(30));
+      if (const pr::TreeRef* t = tree()) r.add_region_tree(t);
       return r.Finish().Union();
     }
     case pr::RequestBody::PosesRequest:
@@ -115,7 +128,7 @@ fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type,
     case pr::RequestBody::ClipRequest:
       return pr::CreateClipRequest(b, in.small(3), in.small(64), in.next<std::uint32_t>()).Union();
     case pr::RequestBody::TreeRequest:
-      return pr::CreateTreeRequest(b).Union();
+      return pr::CreateTreeRequest(b, tree()).Union();
     case pr::RequestBody::StatsRequest:
       return pr::CreateStatsRequest(b).Union();
     default:
@@ -126,12 +139,14 @@ fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type,
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static posetree::daemon::Workspace ws;
+  static posetree::daemon::Workspace workspaces[2];
   static posetree::daemon::RequestStats stats;
   const posetree::daemon::Limits limits;
   if (size == 0) return 0;
+  const bool levels = (data[0] & 2) != 0;
+  posetree::daemon::Workspace& ws = workspaces[levels];
   if (data[0] & 1) {
-    (void)posetree::daemon::handle_request(served(), data + 1, size - 1, limits, stats, ws);
+    (void)posetree::daemon::handle_request(served(levels), data + 1, size - 1, limits, stats, ws);
     return 0;
   }
   Bytes in{data + 1, size - 1};
@@ -141,8 +156,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const fb::Offset<void> built = body(b, in, type, omit);
   const fb::Offset<void> payload = (omit & kOmitBody) ? fb::Offset<void>() : built;
   b.Finish(pr::CreateRequest(b, 1, 1, type, payload), pr::kRequestIdentifier);
-  const auto handled = posetree::daemon::handle_request(served(), b.GetBufferPointer(), b.GetSize(),
-                                                        limits, stats, ws);
+  const auto handled = posetree::daemon::handle_request(served(levels), b.GetBufferPointer(),
+                                                        b.GetSize(), limits, stats, ws);
   if (handled.size == 0) std::abort();  // every request gets a reply
   return 0;
 }

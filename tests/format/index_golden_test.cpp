@@ -123,3 +123,46 @@ TEST_CASE("the golden v2 file marked version 4 is refused as newer", "[index][go
   CHECK(future.error().message.find("index format version 4 is newer than this reader's (3)") !=
         std::string::npos);
 }
+
+TEST_CASE("the golden index of format version 3 holds v2's clustering with a level above it",
+          "[index][golden]") {
+  // Made by: posetree-build index data/cmu/bvh-daz/09_01.bvh --preset quick --model tiny.bin
+  // --max-leaves 4, tiny.bin being golden-v2.ptree's encoder section: 20 exemplars, 4 above.
+  const std::string path = test::source_path("tests/fixtures/golden-v3.ptree");
+  Result<MappedIndex> m = MappedIndex::open(path, true);
+  REQUIRE(m.ok());
+  CHECK(m.value().version() == 3);
+  CHECK(m.value().file_size() == 1653312);
+  // The frames' clustering, codes and encoder are the v2 file's, byte for byte (same CRCs).
+  const std::pair<SectionType, std::uint32_t> same[] = {{SectionType::kPoses, 0x6e0ce86a},
+                                                        {SectionType::kFrameCluster, 0x358c235e},
+                                                        {SectionType::kExemplars, 0xb141d33f},
+                                                        {SectionType::kCodes, 0x16410bcb},
+                                                        {SectionType::kEncoder, 0x8ce6036e},
+                                                        {SectionType::kTree, 0xfd3163e4},
+                                                        {SectionType::kHierarchy, 0xf2f6783e}};
+  for (const auto& [type, crc] : same) {
+    bool found = false;
+    for (const SectionEntry& s : m.value().sections()) {
+      if (s.type != static_cast<std::uint32_t>(type)) continue;
+      found = true;
+      CHECK(s.crc == crc);
+    }
+    CHECK(found);
+  }
+  Result<IndexView> v = IndexView::from(m.value());
+  REQUIRE(v.ok());
+  CHECK(v.value().exemplar_count() == 20);
+  REQUIRE(v.value().levels().size() == 1);
+  const HierarchyLevelView& top = v.value().levels()[0];
+  CHECK(top.count == 4);
+  CHECK(top.below_count == 20);
+  std::int64_t members = 0;
+  for (std::int64_t j = 0; j < top.count; ++j) {
+    members += top.member_count(j);
+    if (top.member_count(j) >= 2) CHECK(validate_tree(top.group_tree(j)).ok());
+  }
+  CHECK(members == 20);
+  CHECK(v.value().tree().leaf_count == 4);
+  CHECK(v.value().tree().node_count == 6);
+}
