@@ -188,8 +188,8 @@ execute_process(COMMAND ${POSETREE_PYTHON} -c "import zmq, flatbuffers, numpy, p
 if(POSETREE_PYTHON AND NOT python_modules_missing)
   add_test(NAME python/client
            COMMAND ${POSETREE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python/client PROPERTIES FIXTURES_REQUIRED daemon_index
-    ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${CMAKE_BINARY_DIR}/python;POSETREED=$<TARGET_FILE:posetreed>;POSETREE_CLI=$<TARGET_FILE:posetree>;POSETREE_BUILD_CLI=$<TARGET_FILE:posetree-build>;POSETREE_TEST_INDEX=${POSETREE_DAEMON_TEST_INDEX};POSETREE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  set_tests_properties(python/client PROPERTIES FIXTURES_REQUIRED "daemon_index;levels_index"
+    ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${CMAKE_BINARY_DIR}/python;POSETREED=$<TARGET_FILE:posetreed>;POSETREE_CLI=$<TARGET_FILE:posetree>;POSETREE_BUILD_CLI=$<TARGET_FILE:posetree-build>;POSETREE_TEST_INDEX=${POSETREE_DAEMON_TEST_INDEX};POSETREE_LEVELS_INDEX=${POSETREE_LEVELS_TEST_INDEX};POSETREE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 else()
   message(STATUS "python/client test left out: ${POSETREE_PYTHON} lacks zmq, flatbuffers, numpy or pytest (.ci/install-deps.sh)")
 endif()

@@ -167,25 +167,33 @@ class Client:
                 "window_frames": r.WindowFrames(), "clips": clips,
                 "limits": json.loads(wire.text(r.LimitsJson()) or "{}")}
 
-    def tree(self):
-        """The tree: edges (E x 2 int32), leaf_exemplars (clip, frame), layout (N x 2), parent."""
-        r = _table(self._call(wire.empty_body("tree"), ResponseBody.ResponseBody.TreeResponse),
+    def tree(self, tree=None):
+        """The tree (tree=None: the top one; (level, node): that exemplar's members' tree):
+        edges (E x 2 int32), leaf_exemplars (clip, frame), layout (N x 2), parent, and per
+        leaf its level's index (leaf_nodes), members one level down and frames below."""
+        r = _table(self._call(wire.tree_request(tree), ResponseBody.ResponseBody.TreeResponse),
                    TreeResponse.TreeResponse)
         return {"leaf_count": r.LeafCount(), "node_count": r.NodeCount(), "root": r.Root(),
                 "edges": wire.vector(r, 2, wire.EDGE).view("<i4").reshape(-1, 2),
                 "leaf_exemplars": wire.vector(r, 3, wire.FRAME_REF),
                 "layout": wire.vector(r, 4, wire.POINT).view("<f4").reshape(-1, 2),
-                "parent": wire.vector(r, 6, "<i4")}
+                "parent": wire.vector(r, 6, "<i4"),
+                "leaf_level": r.LeafLevel(),
+                "leaf_nodes": wire.vector(r, 9, "<u4"),
+                "leaf_members": wire.vector(r, 10, "<u4"),
+                "leaf_frames": wire.vector(r, 11, "<u8")}
 
-    def center_view(self, exemplar):
-        """Every exemplar's edge count from `exemplar` (uint16 array) and the largest."""
-        r = _table(self._call(wire.center_view(exemplar),
+    def center_view(self, exemplar, tree=None):
+        """Every leaf's edge count from leaf `exemplar` of the tree (uint16 array) and the
+        largest; tree as in tree()."""
+        r = _table(self._call(wire.center_view(exemplar, tree),
                               ResponseBody.ResponseBody.CenterViewResponse),
                    CenterViewResponse.CenterViewResponse)
         return wire.vector(r, 1, "<u2"), r.MaxEdgeCount()
 
-    def region(self, nodes, min_length=1, limit=10000):
-        r = _table(self._call(wire.region(nodes, min_length, limit),
+    def region(self, nodes, min_length=1, limit=10000, tree=None):
+        """Segments of every frame below `nodes` of the tree (tree as in tree())."""
+        r = _table(self._call(wire.region(nodes, min_length, limit, tree),
                               ResponseBody.ResponseBody.RegionResponse),
                    RegionResponse.RegionResponse)
         return Region(wire.vector(r, 0, wire.SEGMENT), wire.vector(r, 3, "<i4"),

@@ -3,7 +3,7 @@ response vectors read straight into numpy arrays (no per-element Python objects)
 import flatbuffers
 import numpy as np
 
-from posetree.protocol import (CenterViewRequest, ClipRequest, CodeQuery, FrameQuery, FrameRef,
+from posetree.protocol import (CenterViewRequest, TreeRef, ClipRequest, CodeQuery, FrameQuery, FrameRef,
                                InfoRequest, KnnQuery, KnnRequest, PosesRequest, ReclusterRequest,
                                RegionRequest, Request, RequestBody, StatsRequest, TreeRequest,
                                WindowQuery)
@@ -74,21 +74,40 @@ def empty_body(kind):
     return body_type, build
 
 
-def center_view(exemplar):
+def _tree_ref(b, tree):
+    """A TreeRef struct for (level, node), built inline: call right before its Add."""
+    return TreeRef.CreateTreeRef(b, int(tree[0]), int(tree[1]))
+
+
+def tree_request(tree):
+    """Tree of the hierarchy: the top tree (None) or (level, node)."""
+    def build(b):
+        TreeRequest.Start(b)
+        if tree is not None:
+            TreeRequest.AddTree(b, _tree_ref(b, tree))
+        return TreeRequest.End(b)
+    return RequestBody.RequestBody.TreeRequest, build
+
+
+def center_view(exemplar, tree=None):
     def build(b):
         CenterViewRequest.Start(b)
         CenterViewRequest.AddExemplar(b, int(exemplar))
+        if tree is not None:
+            CenterViewRequest.AddTree(b, _tree_ref(b, tree))
         return CenterViewRequest.End(b)
     return RequestBody.RequestBody.CenterViewRequest, build
 
 
-def region(nodes, min_length, limit):
+def region(nodes, min_length, limit, tree=None):
     def build(b):
         v = _ints(b, nodes)
         RegionRequest.Start(b)
         RegionRequest.AddNodes(b, v)
         RegionRequest.AddMinLength(b, int(min_length))
         RegionRequest.AddLimit(b, int(limit))
+        if tree is not None:
+            RegionRequest.AddTree(b, _tree_ref(b, tree))
         return RegionRequest.End(b)
     return RequestBody.RequestBody.RegionRequest, build
 

@@ -73,6 +73,28 @@ def test_region(tools, endpoint, client):
     assert len(got) == 5 < region.total_segments
 
 
+def test_every_level_of_a_hierarchy_equals_the_cli(tools, levels_endpoint):
+    with posetree.Client(levels_endpoint, timeout_ms=5000) as c:
+        top = c.tree()
+        assert top["leaf_level"] >= 1 and top["leaf_frames"].sum() == c.info()["frame_count"]
+        level, node = top["leaf_level"], int(top["leaf_nodes"][0])
+        group = c.tree(tree=(level, node))
+        expected = cli(tools, levels_endpoint, "tree", "--level", str(level), "--node", str(node))
+        assert group["leaf_level"] == level - 1 == expected["leaf_level"]
+        assert group["leaf_nodes"].tolist() == expected["leaf_nodes"]
+        assert group["edges"].tolist() == expected["edges"]
+        counts, _ = c.center_view(0, tree=(level, node))
+        assert counts.tolist() == cli(tools, levels_endpoint, "center", "0", "--level", str(level),
+                                      "--node", str(node))["edge_counts"]
+        # A top leaf's region is every frame below it, as its group's whole tree is.
+        below = c.region([0]).total_frames
+        assert below == top["leaf_frames"][0]
+        assert c.region([group["root"]], tree=(level, node)).total_frames == below
+        with pytest.raises(posetree.PosetreeError) as refused:
+            c.tree(tree=(level + 5, 0))
+        assert refused.value.status_name == "OutOfRange"
+
+
 @pytest.mark.parametrize("extra", [[], ["--min-gap", "10"], ["--exact"]])
 def test_knn_frame(tools, endpoint, client, extra):
     name = client.info()["clips"][2]["name"]
