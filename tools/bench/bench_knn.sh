@@ -5,22 +5,14 @@
 #   tools/bench/bench_knn.sh BUILD_DIR WORK_DIR [SHARED_DATA] [SIZES...]
 # Reuses what WORK_DIR already holds; SIZES default to "100000 1000000".
 set -euo pipefail
-build=$(cd "$1" && pwd) work=$2 shared=${3:-$(dirname "$0")/../../../shared/data}
+build=$(cd "$1" && pwd) work=$2 shared=$(cd "${3:-$(dirname "$0")/../../../shared/data}" && pwd)
 shift $(($# < 3 ? $# : 3))
 sizes=${*:-100000 1000000}
 tools=$build/tools
 here=$(cd "$(dirname "$0")" && pwd)
 mkdir -p "$work"
 cd "$work"
-if [[ ! -f base_poses.npy ]]; then
-  # The distinct takes, as bench-index takes them: AMC subjects 01-03 and the Daz BVH files that
-  # are not the same takes (02_01-02_04, 03_01-03_02).
-  inputs=("$shared"/cmu/asf-amc/0{1,2,3})
-  for f in "$shared"/cmu/bvh-daz/*/*.bvh; do
-    case $(basename "$f" .bvh) in 02_0[1-4] | 03_0[12]) ;; *) inputs+=("$f") ;; esac
-  done
-  "$tools"/posetree-build import "${inputs[@]}" --out base_poses.npy --clips base_clips.csv
-fi
+"$here"/import_distinct_takes.sh "$tools" "$shared"
 [[ -f model.bin ]] || "$tools"/posetree-build train --poses base_poses.npy --clips base_clips.csv \
   --model model.bin --preset quick --threads 2
 for n in $sizes; do

@@ -1,29 +1,19 @@
 #include "posetree/format/hierarchy_section.h"
 
 #include <algorithm>
-#include <cstring>
+
+#include "section_bytes.h"
 
 namespace posetree {
 namespace {
+
+using section_bytes::append;
+using section_bytes::get;
 
 constexpr std::size_t kHeader = 64;
 
 std::size_t padded(std::size_t bytes, std::size_t to) {
   return (bytes + to - 1) / to * to;
-}
-
-template <class T>
-void append(std::string& out, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));  // the host is little-endian (static_assert in npy.cpp)
-  out.append(b, sizeof(T));
-}
-
-template <class T>
-T get(const char* p) {
-  T v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
 }
 
 void pad(std::string& out, std::size_t to) {

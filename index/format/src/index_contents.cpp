@@ -4,24 +4,18 @@
 #include <cstring>
 
 #include "posetree/core/tree_preorder.h"
+#include "section_bytes.h"
 
 namespace posetree {
 namespace {
 
 constexpr std::size_t kClipEntrySize = 48;
 
-template <class T>
-void append(std::string& out, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));  // the host is little-endian (static_assert in npy.cpp)
-  out.append(b, sizeof(T));
-}
+using section_bytes::append;
 
 template <class T>
 T read(const unsigned char* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  return v;
+  return section_bytes::get<T>(p);
 }
 
 template <class T>
