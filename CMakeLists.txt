@@ -11,6 +11,14 @@ endif()
 option(POSETREE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(POSETREE_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(POSETREE_BUILD_BENCHMARKS "Build the benchmark executables" OFF)
+# The encoder's kernels also built for AVX2 + FMA, picked by CPUID at run time (x86-64, ELF).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  set(posetree_avx2_default ON)
+else()
+  set(posetree_avx2_default OFF)
+endif()
+option(POSETREE_ENCODER_AVX2 "Also build the encoder's kernels for AVX2 + FMA"
+       ${posetree_avx2_default})
 set(POSETREE_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the larger shared CMU data; tests over it are skipped when absent")
 

@@ -40,9 +40,22 @@ posetree_stage_tests(hierarchy SOURCES hierarchy/exemplar_hierarchy_test.cpp
   LINKS posetree_hierarchy posetree_import)
 posetree_stage_tests(encoder
   SOURCES encoder/encoder_codes_test.cpp encoder/encoder_dtw_test.cpp
-          encoder/encoder_gradient_test.cpp encoder/encoder_model_file_test.cpp
-          encoder/encoder_training_test.cpp
+          encoder/encoder_gradient_test.cpp encoder/encoder_isa_test.cpp
+          encoder/encoder_model_file_test.cpp encoder/encoder_training_test.cpp
   LINKS posetree_encoder_train)
+# The default kernels follow POSETREE_ISA; and the AVX2 objects keep their Eigen code to
+# themselves (the build checks it too, cmake/check_isa_object.sh).
+add_test(NAME encoder/isa_env_baseline COMMAND posetree_encoder_tests "[isa]")
+set_tests_properties(encoder/isa_env_baseline PROPERTIES ENVIRONMENT POSETREE_ISA=baseline)
+get_property(isa_objects GLOBAL PROPERTY POSETREE_ISA_OBJECTS)
+foreach(entry IN LISTS isa_objects)
+  string(REPLACE "|" ";" parts "${entry}")
+  list(POP_FRONT parts object)
+  get_filename_component(object_name ${object} NAME_WE)
+  add_test(NAME encoder/isa_symbols_${object_name}
+           COMMAND bash ${PROJECT_SOURCE_DIR}/cmake/check_isa_object.sh ${CMAKE_NM} ${CMAKE_READELF}
+                   ${object} ${parts})
+endforeach()
 posetree_stage_tests(format
   SOURCES format/index_contents_test.cpp format/index_file_test.cpp format/index_golden_test.cpp
   LINKS posetree_format posetree_import posetree_abstraction posetree_tree)

@@ -328,7 +328,7 @@ TEST_CASE("daemon KNN equals a brute-force ranking, by frame, code and window") 
   REQUIRE(by_window.ok());
   auto model = posetree::encoder::deserialize_model(d.view.encoder(), "encoder");
   REQUIRE(model.ok());
-  posetree::encoder::ForwardTape<float> tape;
+  posetree::encoder::EncodeWorkspace tape;
   std::vector<float> codes(61 * posetree::kCodeDimension);
   REQUIRE(
       posetree::encoder::encode_stretch(model.value(), window.data(), 61, codes.data(), tape).ok());

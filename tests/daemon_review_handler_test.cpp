@@ -212,7 +212,7 @@ TEST_CASE("a window's centre code from its segment alone equals the whole stretc
     CAPTURE(frames);
     const float* poses = index->view().pose(0);
     std::vector<float> all(static_cast<std::size_t>(frames) * posetree::kCodeDimension);
-    posetree::encoder::ForwardTape<float> tape;
+    posetree::encoder::EncodeWorkspace tape;
     REQUIRE(posetree::encoder::encode_stretch(model, poses, frames, all.data(), tape).ok());
     const int centre = frames / 2;
     auto segment = posetree::encoder::stretch_segment(model, frames, centre);
@@ -223,8 +223,16 @@ TEST_CASE("a window's centre code from its segment alone equals the whole stretc
     REQUIRE(posetree::encoder::encode_segment_frame(model, poses, segment.value(), centre,
                                                     code.data(), tape)
                 .ok());
-    for (int i = 0; i < posetree::kCodeDimension; ++i)
-      CHECK(code[i] == all[static_cast<std::size_t>(centre) * posetree::kCodeDimension + i]);
+    // Bit for bit on the baseline kernels; within float rounding on AVX2 + FMA, whose products
+    // over a batch of runs add in another order than over one (encoder_isa_test.cpp).
+    for (int i = 0; i < posetree::kCodeDimension; ++i) {
+      const float whole = all[static_cast<std::size_t>(centre) * posetree::kCodeDimension + i];
+      if (tape.isa() == posetree::encoder::Isa::kBaseline) {
+        CHECK(code[i] == whole);
+      } else {
+        CHECK(code[i] == Approx(whole).margin(2e-5));
+      }
+    }
   }
 }
 

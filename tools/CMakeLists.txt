@@ -26,7 +26,7 @@ if(POSETREE_BUILD_BENCHMARKS)
   add_executable(bench-tree bench/bench_tree.cpp)
   target_link_libraries(bench-tree PRIVATE posetree_tree)
   posetree_warnings(bench-tree)
-  add_executable(bench-encoder bench/bench_encoder.cpp)
+  add_executable(bench-encoder bench/bench_encoder.cpp bench/fma_peak.cpp)
   target_link_libraries(bench-encoder PRIVATE posetree_encoder_train)
   posetree_warnings(bench-encoder)
   # posetree-build index per stage on the sample and the shared data; time to map and check.

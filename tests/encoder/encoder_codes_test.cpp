@@ -5,6 +5,7 @@
 
 #include "encoder_test_data.h"
 #include "posetree/encoder/codes.h"
+#include "posetree/encoder/forward.h"
 
 using namespace posetree;
 using namespace posetree::encoder;
@@ -68,7 +69,7 @@ TEST_CASE("every frame gets a code that depends on its own clip only", "[encoder
 TEST_CASE("a stretch is coded as a clip of its own, in float as in double", "[encoder][codes]") {
   const EncoderModel<float> model = model48();
   const std::vector<float> poses = test::synthetic_motion(61, 48, 4);
-  ForwardTape<float> tape;
+  EncodeWorkspace tape;
   std::vector<float> codes(61 * 128);
   REQUIRE(encode_stretch(model, poses.data(), 61, codes.data(), tape).ok());
   Result<std::vector<float>> as_clip = encode_frames(model, poses.data(), 61, 48, {{0, 61}});
@@ -98,7 +99,7 @@ TEST_CASE("inference refuses poses it cannot code", "[encoder][codes]") {
   poses[5 * 48 + 2] = std::nanf("");
   CHECK_THAT(encode_frames(model, poses.data(), 20, 48, {{0, 20}}).error().message,
              Contains("value 242 is NaN"));
-  ForwardTape<float> tape;
+  EncodeWorkspace tape;
   std::vector<float> codes(128);
   CHECK_THAT(encode_stretch(model, poses.data(), 0, codes.data(), tape).error().message,
              Contains("at least one frame"));

@@ -1,25 +1,34 @@
-// Every parameter block's backpropagated gradient against central finite differences (double).
+// Every parameter block's backpropagated gradient against central finite differences (double),
+// on each instruction set the kernels have here.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <cstdio>
 
 #include "encoder_test_data.h"
-#include "posetree/encoder/segment_gradient.h"
+#include "posetree/encoder/step_gradient.h"
 
 using namespace posetree;
 using namespace posetree::encoder;
 
 namespace {
 
+// Each available instruction set in turn (Catch2 runs the test case once per value).
+Isa each_isa() {
+  const Isa isa = GENERATE(Isa::kBaseline, Isa::kAvx2);
+  if (!isa_available(isa)) WARN(isa_name(isa) << " is not available here: checked on baseline");
+  return isa;
+}
+
 struct GradFixture {
+  explicit GradFixture(Isa isa) : ws(isa) {}
   EncoderConfig config = test::tiny_config();
   EncoderModel<double> model = test::jittered_model<double>(config, 11);
   // Clips of 11, 3 and 1 frames: runs of unequal length (padding), windows past clip ends.
   std::vector<ClipSpan> clips = {{0, 11}, {11, 3}, {14, 1}};
   std::vector<float> poses = test::synthetic_motion(15, 3, 5);
   std::vector<Segment> segs = cut_segments(clips, config.segment, config.context, {1, 0, 0});
-  StepWorkspace<double> ws;
+  GradientWorkspace ws;
 
   double loss(double beta) {
     std::vector<double> grad(model.params.size(), 0.0);
@@ -28,8 +37,8 @@ struct GradFixture {
   double gradient(double beta, std::vector<double>& grad) {
     const StepCounts counts =
         count_step(segs.data(), static_cast<int>(segs.size()), config.output_dim());
-    return segment_gradient(model, poses.data(), clips, segs.data(), static_cast<int>(segs.size()),
-                            counts, beta, grad, ws)
+    return step_gradient(model, poses.data(), clips, segs.data(), static_cast<int>(segs.size()),
+                         counts, beta, grad, ws)
         .total(beta);
   }
 };
@@ -38,7 +47,7 @@ struct GradFixture {
 
 TEST_CASE("backpropagation through time matches finite differences for every block",
           "[encoder][gradient]") {
-  GradFixture fx;
+  GradFixture fx(each_isa());
   REQUIRE(fx.segs.size() >= 4);
   const double beta = 0.7;
   std::vector<double> grad(fx.model.params.size(), 0.0);
@@ -69,8 +78,8 @@ TEST_CASE("backpropagation through time matches finite differences for every blo
       worst = std::max(worst, rel);
       ++checked;
     }
-    std::printf("gradient check %-7s %3d entries, max relative error %.2e\n", b.name.c_str(),
-                checked, worst);
+    std::printf("gradient check [%s] %-7s %3d entries, max relative error %.2e\n",
+                isa_name(fx.ws.isa()), b.name.c_str(), checked, worst);
     worst_overall = std::max(worst_overall, worst);
   }
   CHECK(worst_overall < 1e-5);
@@ -78,7 +87,7 @@ TEST_CASE("backpropagation through time matches finite differences for every blo
 
 TEST_CASE("the gradient is not trivially zero and beta reaches the LSTM weights",
           "[encoder][gradient]") {
-  GradFixture fx;
+  GradFixture fx(each_isa());
   std::vector<double> g0(fx.model.params.size(), 0.0), g1(fx.model.params.size(), 0.0);
   const double l0 = fx.gradient(0.0, g0);
   const double l1 = fx.gradient(2.0, g1);
@@ -98,17 +107,17 @@ TEST_CASE("the gradient is not trivially zero and beta reaches the LSTM weights"
 }
 
 TEST_CASE("gradients of a split batch add up to the whole batch's", "[encoder][gradient]") {
-  GradFixture fx;
+  GradFixture fx(each_isa());
   const int n = static_cast<int>(fx.segs.size());
   const StepCounts counts = count_step(fx.segs.data(), n, fx.config.output_dim());
   std::vector<double> whole(fx.model.params.size(), 0.0), parts(fx.model.params.size(), 0.0);
-  const LossValue all = segment_gradient(fx.model, fx.poses.data(), fx.clips, fx.segs.data(), n,
-                                         counts, 0.5, whole, fx.ws);
-  StepWorkspace<double> ws2;
-  const LossValue a = segment_gradient(fx.model, fx.poses.data(), fx.clips, fx.segs.data(), n / 2,
-                                       counts, 0.5, parts, ws2);
-  const LossValue b = segment_gradient(fx.model, fx.poses.data(), fx.clips, fx.segs.data() + n / 2,
-                                       n - n / 2, counts, 0.5, parts, ws2);
+  const LossValue all = step_gradient(fx.model, fx.poses.data(), fx.clips, fx.segs.data(), n,
+                                      counts, 0.5, whole, fx.ws);
+  GradientWorkspace ws2(fx.ws.isa());
+  const LossValue a = step_gradient(fx.model, fx.poses.data(), fx.clips, fx.segs.data(), n / 2,
+                                    counts, 0.5, parts, ws2);
+  const LossValue b = step_gradient(fx.model, fx.poses.data(), fx.clips, fx.segs.data() + n / 2,
+                                    n - n / 2, counts, 0.5, parts, ws2);
   CHECK(a.reconstruction + b.reconstruction == Approx(all.reconstruction).epsilon(1e-12));
   CHECK(a.smoothness + b.smoothness == Approx(all.smoothness).epsilon(1e-12));
   for (std::size_t k = 0; k < whole.size(); ++k) {

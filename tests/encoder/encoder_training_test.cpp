@@ -94,8 +94,10 @@ TEST_CASE("training is deterministic for a seed and differs across seeds", "[enc
 TEST_CASE("a run resumed from a checkpoint ends where the uninterrupted run ends",
           "[encoder][training]") {
   Motion m;
-  const std::string dir = test::make_temp_dir("encoder-resume");
   TrainOptions o = small_options();
+  o.isa = GENERATE(Isa::kBaseline, Isa::kAvx2);
+  INFO(isa_name(o.isa));
+  const std::string dir = test::make_temp_dir(std::string("encoder-resume-") + isa_name(o.isa));
   o.checkpoint_path = dir + "/full.ckpt";
   o.checkpoint_every = 2;
   const std::string midway = dir + "/midway.ckpt";
@@ -191,6 +193,8 @@ TEST_CASE("budgeted training learns, repeats for a seed, and resumes to the same
           "[encoder][training]") {
   const Motion m;
   TrainOptions o = small_options();
+  o.isa = GENERATE(Isa::kBaseline, Isa::kAvx2);
+  INFO(isa_name(o.isa));
   o.budget_segments = 240;
   o.round_segments = 24;
   std::vector<EpochReport> reports;
@@ -205,7 +209,7 @@ TEST_CASE("budgeted training learns, repeats for a seed, and resumes to the same
   CHECK(again.value().params == first.value().params);
 
   // Resumed from the checkpoint after round 2, it ends with the uninterrupted run's model.
-  const std::string dir = test::make_temp_dir("budget-resume");
+  const std::string dir = test::make_temp_dir(std::string("budget-resume-") + isa_name(o.isa));
   o.checkpoint_path = dir + "/full.ckpt";
   o.checkpoint_every = 2;
   const std::string midway = dir + "/midway.ckpt";

@@ -1,14 +1,19 @@
-// bench-encoder: time to code one 61-frame window, and one training step, for a model shape.
+// bench-encoder: time to code one 61-frame window, and one training step, for a model shape, on
+// every instruction set the encoder's kernels have here; GFLOP/s against the measured FMA peak.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
+#include "encoder_flops.h"
+#include "fma_peak.h"
 #include "posetree/core/process_stats.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/dtw.h"
 #include "posetree/encoder/seeded_random.h"
-#include "posetree/encoder/segment_gradient.h"
+#include "posetree/encoder/step_gradient.h"
 
 using namespace posetree;
 using namespace posetree::encoder;
@@ -26,29 +31,69 @@ int main(int argc, char** argv) {
   SeededRandom rng(2);
   std::vector<float> poses(static_cast<std::size_t>(batch) * 220 * c.input_dim);
   for (float& v : poses) v = static_cast<float>(rng.uniform() - 0.5);
-  ForwardTape<float> tape;
-  std::vector<float> codes(61 * c.code_dim);
-  const int reps = 200;
-  (void)encode_stretch(model, poses.data(), 61, codes.data(), tape);
-  const Stopwatch window_clock;
-  for (int r = 0; r < reps; ++r) (void)encode_stretch(model, poses.data(), 61, codes.data(), tape);
-  const double window_ms = window_clock.seconds() / reps * 1e3;
   std::vector<ClipSpan> clips;
   std::vector<Segment> segs;
   for (int b = 0; b < batch; ++b) {
     clips.push_back({b * 220LL, 220});
     segs.push_back({b * 220LL, b * 220LL + 220, b * 220LL + 30, b * 220LL + 190, b});
   }
-  StepWorkspace<float> ws;
-  std::vector<float> grad(model.params.size());
   const StepCounts counts = count_step(segs.data(), batch, c.output_dim());
-  (void)segment_gradient(model, poses.data(), clips, segs.data(), batch, counts, 1.0, grad, ws);
-  const int steps = 3;
-  const Stopwatch step_clock;
-  for (int r = 0; r < steps; ++r) {
-    (void)segment_gradient(model, poses.data(), clips, segs.data(), batch, counts, 1.0, grad, ws);
+  const double peak2 = fma_peak_avx2(0.5);
+  const double peak512 = fma_peak_avx512(0.5);
+  std::printf(
+      "hidden %d, decoder %d, %lld weights; one core's FMA peak (measured): AVX2 %.1f, "
+      "AVX-512 %.1f GFLOP/s\n",
+      c.hidden, c.decoder_width, static_cast<long long>(model.params.size()), peak2 * 1e-9,
+      peak512 * 1e-9);
+  auto share = [&](double flops_per_s) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%.1f GFLOP/s, %.0f%% of AVX2 / %.0f%% of AVX-512 peak",
+                  flops_per_s * 1e-9, peak2 > 0 ? 100 * flops_per_s / peak2 : 0.0,
+                  peak512 > 0 ? 100 * flops_per_s / peak512 : 0.0);
+    return std::string(text);
+  };
+  for (Isa isa : {Isa::kBaseline, Isa::kAvx2}) {
+    if (!isa_available(isa)) continue;
+    EncodeWorkspace tape(isa);
+    std::vector<float> codes(61 * c.code_dim);
+    const int reps = 200;
+    (void)encode_stretch(model, poses.data(), 61, codes.data(), tape);
+    // Best of five rounds: the machine is shared, the least disturbed round is the cost.
+    double window_s = 1e30;
+    for (int round = 0; round < 5; ++round) {
+      const Stopwatch window_clock;
+      for (int r = 0; r < reps; ++r) {
+        (void)encode_stretch(model, poses.data(), 61, codes.data(), tape);
+      }
+      window_s = std::min(window_s, window_clock.seconds() / reps);
+    }
+    // The daemon's raw-window query: only the centre frame's code, from its segment.
+    const Segment centre_segment = stretch_segment(model, 61, 30).value();
+    double centre_s = 1e30;
+    for (int round = 0; round < 5; ++round) {
+      const Stopwatch centre_clock;
+      for (int r = 0; r < reps; ++r) {
+        (void)encode_segment_frame(model, poses.data(), centre_segment, 30, codes.data(), tape);
+      }
+      centre_s = std::min(centre_s, centre_clock.seconds() / reps);
+    }
+    GradientWorkspace ws(isa);
+    std::vector<float> grad(model.params.size());
+    (void)step_gradient(model, poses.data(), clips, segs.data(), batch, counts, 1.0, grad, ws);
+    double step_s = 1e30;
+    for (int r = 0; r < 3; ++r) {
+      const Stopwatch step_clock;
+      (void)step_gradient(model, poses.data(), clips, segs.data(), batch, counts, 1.0, grad, ws);
+      step_s = std::min(step_s, step_clock.seconds());
+    }
+    std::printf("[%s] one 61-frame window: %.3f ms (code of every frame, one thread; %s)\n",
+                isa_name(isa), window_s * 1e3, share(encode_flops(c, 61) / window_s).c_str());
+    std::printf("[%s] its centre frame's code alone (the daemon's query): %.3f ms (%s)\n",
+                isa_name(isa), centre_s * 1e3, share(centre_flops(c, 61) / centre_s).c_str());
+    std::printf("[%s] forward+backward of %d segments of 220 frames (one thread): %.3f s (%s)\n",
+                isa_name(isa), batch, step_s,
+                share(step_flops(c, batch, 220, batch * 160) / step_s).c_str());
   }
-  const double step_s = step_clock.seconds() / steps;
   // Ranking one window against 736 others (seed section 4.3): exact DTW versus code distances.
   const int others = 736;
   std::vector<float> windows(static_cast<std::size_t>(others + 1) * 61 * c.input_dim);
@@ -73,11 +118,6 @@ int main(int argc, char** argv) {
     els_sum += std::sqrt(s);
   }
   const double els_s = els_clock.seconds();
-  std::printf("hidden %d, decoder %d, %lld weights\n", c.hidden, c.decoder_width,
-              static_cast<long long>(model.params.size()));
-  std::printf("one 61-frame window: %.3f ms (code of every frame, one thread)\n", window_ms);
-  std::printf("forward+backward of %d segments of 220 frames (one thread): %.3f s\n", batch,
-              step_s);
   std::printf("rank one window against %d: exact DTW %.3f s, ELS %.6f s (checksums %.1f %.1f)\n",
               others, dtw_s, els_s, dtw_sum, els_sum);
   return 0;

@@ -442,7 +442,7 @@ Result<std::vector<float>> encode_window(const encoder::EncoderModel<float>& mod
   const int frames = 2 * context + 1;
   const int c = model.config.code_dim;
   std::vector<float> codes(static_cast<std::size_t>(frames) * c);
-  encoder::ForwardTape<float> tape;
+  encoder::EncodeWorkspace tape;
   Status s =
       encoder::encode_stretch(model, set.poses.data() + (window.centre - context) * kPoseFloats,
                               frames, codes.data(), tape);

@@ -13,7 +13,7 @@
 #include "posetree/daemon/limits.h"
 #include "posetree/daemon/request_stats.h"
 #include "posetree/daemon/served_index.h"
-#include "posetree/encoder/forward.h"
+#include "posetree/encoder/codes.h"
 #include "posetree/protocol/protocol.h"
 
 namespace posetree::daemon {
@@ -62,7 +62,7 @@ struct Workspace {
   // Raw windows
   std::vector<double> window_xyz;
   std::vector<float> window_poses;
-  encoder::ForwardTape<float> tape;
+  encoder::EncodeWorkspace tape;
   // Tree: this load's reply, whose id alone changes per request (empty until the first)
   std::vector<std::uint8_t> tree_reply;
   // Recluster

@@ -5,43 +5,14 @@
 #include <string>
 #include <thread>
 
+#include "posetree/encoder/kernels.h"
+
 namespace posetree::encoder {
 namespace {
 
-// How many runs share one forward pass; more only adds padding at this size.
-constexpr int kRunsPerBatch = 16;
-
-// Codes the segments [begin, end) of `segs`, writing each coded frame's row of `codes`; with
-// `only_frame` >= 0, just that frame's code, into codes' first row.
-void encode_segments(const EncoderModel<float>& model, const float* poses, const Segment* segs,
-                     std::size_t begin, std::size_t end, float* codes, ForwardTape<float>& tape,
-                     std::int64_t only_frame = -1) {
-  const int D = model.config.input_dim;
-  const int C = model.config.code_dim;
-  std::vector<const float*> seqs;
-  std::vector<int> lengths;
-  for (std::size_t first = begin; first < end; first += kRunsPerBatch) {
-    const std::size_t last = std::min(end, first + kRunsPerBatch);
-    seqs.clear();
-    lengths.clear();
-    for (std::size_t k = first; k < last; ++k) {
-      seqs.push_back(poses + segs[k].input_begin * D);
-      lengths.push_back(segs[k].length());
-    }
-    load_batch(model, seqs, lengths, tape);
-    run_encoder(model, tape);
-    for (std::size_t k = first; k < last; ++k) {
-      const Segment& s = segs[k];
-      const int b = static_cast<int>(k - first);
-      for (std::int64_t f = s.code_begin; f < s.code_end; ++f) {
-        if (only_frame >= 0 && f != only_frame) continue;
-        const int t = static_cast<int>(f - s.input_begin);
-        float* row = only_frame >= 0 ? codes : codes + f * C;
-        Eigen::Map<Eigen::VectorXf>(row, C) = tape.z.col(tape.shape.col(t, b));
-      }
-    }
-  }
-}
+// Four forward passes (of 16 runs) between progress reports, so the passes hold the same
+// segments as in one go.
+constexpr std::size_t kSegmentsPerReport = 64;
 
 Status check_finite(const float* poses, std::int64_t count, const char* what) {
   for (std::int64_t k = 0; k < count; ++k) {
@@ -57,7 +28,7 @@ Status check_finite(const float* poses, std::int64_t count, const char* what) {
 Result<std::vector<float>> encode_frames(
     const EncoderModel<float>& model, const float* poses, std::int64_t frames, int pose_dim,
     const std::vector<ClipSpan>& clips, int threads,
-    const std::function<void(std::int64_t done, std::int64_t total)>& progress) {
+    const std::function<void(std::int64_t done, std::int64_t total)>& progress, Isa isa) {
   if (pose_dim != model.config.input_dim) {
     return Error{"encoder: poses have " + std::to_string(pose_dim) +
                  " floats per frame, the model " + std::to_string(model.config.input_dim)};
@@ -80,13 +51,13 @@ Result<std::vector<float>> encode_frames(
   std::int64_t coded = 0;
   for (int w = 0; w < n; ++w) {
     workers.emplace_back([&, w]() {
-      ForwardTape<float> tape;
+      EncodeWorkspace workspace(isa);
       const std::size_t end = segs.size() * (w + 1) / n;
-      // Four forward passes between reports, so the passes hold the same segments as in one go.
-      const std::size_t chunk = progress ? 4 * kRunsPerBatch : end;
+      const std::size_t chunk = progress ? kSegmentsPerReport : end;
       for (std::size_t first = segs.size() * w / n; first < end; first += chunk) {
         const std::size_t last = std::min(end, first + chunk);
-        encode_segments(model, poses, segs.data(), first, last, codes.data(), tape);
+        encode_kernels(isa).encode(workspace.state(), model, poses, segs.data() + first,
+                                   last - first, codes.data(), -1);
         if (!progress) continue;
         std::int64_t frames_done = 0;
         for (std::size_t k = first; k < last; ++k)
@@ -102,14 +73,15 @@ Result<std::vector<float>> encode_frames(
 }
 
 Status encode_stretch(const EncoderModel<float>& model, const float* poses, int frames,
-                      float* codes, ForwardTape<float>& tape) {
+                      float* codes, EncodeWorkspace& workspace) {
   if (frames < 1) return Error{"encoder: a stretch needs at least one frame"};
   Status finite =
       check_finite(poses, static_cast<std::int64_t>(frames) * model.config.input_dim, "stretch");
   if (!finite) return finite;
   const std::vector<Segment> segs =
       cut_segments({ClipSpan{0, frames}}, model.config.segment, model.config.context);
-  encode_segments(model, poses, segs.data(), 0, segs.size(), codes, tape);
+  encode_kernels(workspace.isa())
+      .encode(workspace.state(), model, poses, segs.data(), segs.size(), codes, -1);
   return Ok{};
 }
 
@@ -126,14 +98,14 @@ Result<Segment> stretch_segment(const EncoderModel<float>& model, int frames, in
 
 Status encode_segment_frame(const EncoderModel<float>& model, const float* poses,
                             const Segment& segment, std::int64_t frame, float* code,
-                            ForwardTape<float>& tape) {
+                            EncodeWorkspace& workspace) {
   if (frame < segment.code_begin || frame >= segment.code_end)
     return Error{"encoder: frame " + std::to_string(frame) + " is not coded by the segment"};
   const std::int64_t D = model.config.input_dim;
   Status finite = check_finite(poses + segment.input_begin * D,
                                (segment.input_end - segment.input_begin) * D, "stretch");
   if (!finite) return finite;
-  encode_segments(model, poses, &segment, 0, 1, code, tape, frame);
+  encode_kernels(workspace.isa()).encode(workspace.state(), model, poses, &segment, 1, code, frame);
   return Ok{};
 }
 

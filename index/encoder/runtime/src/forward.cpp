@@ -4,6 +4,7 @@
 #include <cassert>
 
 namespace posetree::encoder {
+inline namespace POSETREE_ENCODER_ISA {
 namespace {
 
 // Takes the block by value: it is a view, so assigning writes through.
@@ -13,10 +14,11 @@ void sigmoid_in_place(Block m) {
   m = ((m.array() * S(0.5)).tanh() + S(1)) * S(0.5);
 }
 
-// One direction over the whole batch: a GEMM for the inputs, then one GEMM per step.
+// One direction over the whole batch: a GEMM for the inputs, then one GEMM per step for the
+// first `steps` steps.
 template <class S>
 void run_lstm(const EncoderModel<S>& model, BlockId wx_id, const Mat<S>& x, const BatchShape& s,
-              LstmTape<S>& tape) {
+              int steps, LstmTape<S>& tape) {
   const int H = model.config.hidden;
   const int B = s.batch;
   const auto wx = block_view(model.layout, model.params, wx_id);
@@ -27,7 +29,7 @@ void run_lstm(const EncoderModel<S>& model, BlockId wx_id, const Mat<S>& x, cons
   tape.hidden.resize(H, x.cols());
   tape.gates.noalias() = wx * x;
   tape.gates.colwise() += bias.col(0);
-  for (int t = 0; t < s.steps; ++t) {
+  for (int t = 0; t < steps; ++t) {
     auto g = tape.gates.middleCols(t * B, B);
     if (t > 0) g.noalias() += wh * tape.hidden.middleCols((t - 1) * B, B);
     sigmoid_in_place<S>(g.topRows(2 * H));
@@ -71,8 +73,8 @@ template <class S>
 void run_encoder(const EncoderModel<S>& model, ForwardTape<S>& tape) {
   const int H = model.config.hidden;
   const BatchShape& s = tape.shape;
-  run_lstm(model, kFwdWx, tape.x, s, tape.fwd);
-  run_lstm(model, kBwdWx, tape.x_rev, s, tape.bwd);
+  run_lstm(model, kFwdWx, tape.x, s, s.steps, tape.fwd);
+  run_lstm(model, kBwdWx, tape.x_rev, s, s.steps, tape.bwd);
   tape.hcat.setZero(2 * H, tape.x.cols());
   for (int b = 0; b < s.batch; ++b) {
     const int L = s.lengths[b];
@@ -87,6 +89,27 @@ void run_encoder(const EncoderModel<S>& model, ForwardTape<S>& tape) {
   tape.z.noalias() = w * tape.hcat;
   tape.z.colwise() += bias.col(0);
   tape.z = tape.z.array().tanh();
+}
+
+template <class S>
+void run_encoder_step(const EncoderModel<S>& model, int t, ForwardTape<S>& tape, S* code) {
+  const int H = model.config.hidden;
+  const BatchShape& s = tape.shape;
+  assert(s.batch == 1 && t >= 0 && t < s.steps);
+  const int L = s.steps;
+  // The forward LSTM reaches t after t + 1 steps, the backward one after L - t.
+  run_lstm(model, kFwdWx, tape.x, s, t + 1, tape.fwd);
+  run_lstm(model, kBwdWx, tape.x_rev, s, L - t, tape.bwd);
+  // The code layer as the whole run does it, over every column (the others zero): a GEMM's
+  // column does not depend on the other columns, so the code is bit for bit the whole run's,
+  // which a matrix-vector product (another order of sums under FMA) would not be.
+  tape.hcat.setZero(2 * H, L);
+  tape.hcat.col(t).topRows(H) = tape.fwd.hidden.col(t);
+  tape.hcat.col(t).bottomRows(H) = tape.bwd.hidden.col(L - 1 - t);
+  tape.z.resize(model.config.code_dim, L);
+  tape.z.noalias() = block_view(model.layout, model.params, kCodeW) * tape.hcat;
+  Eigen::Map<Vec<S>> z(code, model.config.code_dim);
+  z = (tape.z.col(t) + block_view(model.layout, model.params, kCodeB).col(0)).array().tanh();
 }
 
 template <class S>
@@ -120,9 +143,11 @@ template void load_batch<double>(const EncoderModel<double>&, const std::vector<
                                  const std::vector<int>&, ForwardTape<double>&);
 template void run_encoder<float>(const EncoderModel<float>&, ForwardTape<float>&);
 template void run_encoder<double>(const EncoderModel<double>&, ForwardTape<double>&);
+template void run_encoder_step<float>(const EncoderModel<float>&, int, ForwardTape<float>&, float*);
 template void run_decoder<float>(const EncoderModel<float>&, const std::vector<int>&,
                                  ForwardTape<float>&);
 template void run_decoder<double>(const EncoderModel<double>&, const std::vector<int>&,
                                   ForwardTape<double>&);
 
+}  // namespace POSETREE_ENCODER_ISA
 }  // namespace posetree::encoder

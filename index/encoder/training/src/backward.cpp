@@ -1,13 +1,14 @@
 #include "posetree/encoder/backward.h"
 
 namespace posetree::encoder {
+inline namespace POSETREE_ENCODER_ISA {
 namespace {
 
 // BPTT through one LSTM direction; d_h holds dLoss/dh_t from above for every column.
 template <class S>
 void lstm_backward(const EncoderModel<S>& model, BlockId wx_id, const Mat<S>& x,
-                   const BatchShape& s, const LstmTape<S>& tape, const Mat<S>& d_h,
-                   std::vector<S>& grad, BackwardScratch<S>& w) {
+                   const BatchShape& s, const LstmTape<S>& tape, const Mat<S>& d_h, S* grad,
+                   BackwardScratch<S>& w) {
   const int H = model.config.hidden;
   const int B = s.batch;
   const int T = s.steps;
@@ -50,8 +51,7 @@ void lstm_backward(const EncoderModel<S>& model, BlockId wx_id, const Mat<S>& x,
 // Back through the decoder; leaves dLoss/dz of the decoded columns in w.d_z.
 template <class S>
 double decoder_backward(const EncoderModel<S>& model, const ForwardTape<S>& tape,
-                        const LossTargets<S>& targets, std::vector<S>& grad,
-                        BackwardScratch<S>& w) {
+                        const LossTargets<S>& targets, S* grad, BackwardScratch<S>& w) {
   const int C = model.config.code_dim;
   const int W = model.config.decoder_width;
   const ParamLayout& L = model.layout;
@@ -82,8 +82,7 @@ double decoder_backward(const EncoderModel<S>& model, const ForwardTape<S>& tape
 
 template <class S>
 LossValue accumulate_gradient(const EncoderModel<S>& model, const ForwardTape<S>& tape,
-                              const LossTargets<S>& targets, std::vector<S>& grad,
-                              BackwardScratch<S>& w) {
+                              const LossTargets<S>& targets, S* grad, BackwardScratch<S>& w) {
   const int H = model.config.hidden;
   const BatchShape& s = tape.shape;
   LossValue loss;
@@ -117,11 +116,12 @@ LossValue accumulate_gradient(const EncoderModel<S>& model, const ForwardTape<S>
 }
 
 template LossValue accumulate_gradient<float>(const EncoderModel<float>&, const ForwardTape<float>&,
-                                              const LossTargets<float>&, std::vector<float>&,
+                                              const LossTargets<float>&, float*,
                                               BackwardScratch<float>&);
 template LossValue accumulate_gradient<double>(const EncoderModel<double>&,
                                                const ForwardTape<double>&,
-                                               const LossTargets<double>&, std::vector<double>&,
+                                               const LossTargets<double>&, double*,
                                                BackwardScratch<double>&);
 
+}  // namespace POSETREE_ENCODER_ISA
 }  // namespace posetree::encoder

@@ -3,23 +3,12 @@
 #include <algorithm>
 
 namespace posetree::encoder {
-
-StepCounts count_step(const Segment* segs, int count, int output_dim) {
-  StepCounts c;
-  for (int k = 0; k < count; ++k) {
-    const double coded = static_cast<double>(segs[k].code_end - segs[k].code_begin);
-    c.window_values += coded * output_dim;
-    c.pair_count += coded - 1;
-  }
-  c.pair_count = std::max(c.pair_count, 1.0);
-  return c;
-}
+inline namespace POSETREE_ENCODER_ISA {
 
 template <class S>
-LossValue segment_gradient(const EncoderModel<S>& model, const float* poses,
-                           const std::vector<ClipSpan>& clips, const Segment* segs, int count,
-                           const StepCounts& counts, double beta, std::vector<S>& grad,
-                           StepWorkspace<S>& ws) {
+LossValue segment_gradient(const EncoderModel<S>& model, const float* poses, const ClipSpan* clips,
+                           const Segment* segs, int count, const StepCounts& counts, double beta,
+                           S* grad, StepWorkspace<S>& ws) {
   const int D = model.config.input_dim;
   const int K = model.config.context;
   std::vector<const float*> seqs;
@@ -63,12 +52,11 @@ LossValue segment_gradient(const EncoderModel<S>& model, const float* poses,
 }
 
 template LossValue segment_gradient<float>(const EncoderModel<float>&, const float*,
-                                           const std::vector<ClipSpan>&, const Segment*, int,
-                                           const StepCounts&, double, std::vector<float>&,
-                                           StepWorkspace<float>&);
+                                           const ClipSpan*, const Segment*, int, const StepCounts&,
+                                           double, float*, StepWorkspace<float>&);
 template LossValue segment_gradient<double>(const EncoderModel<double>&, const float*,
-                                            const std::vector<ClipSpan>&, const Segment*, int,
-                                            const StepCounts&, double, std::vector<double>&,
-                                            StepWorkspace<double>&);
+                                            const ClipSpan*, const Segment*, int, const StepCounts&,
+                                            double, double*, StepWorkspace<double>&);
 
+}  // namespace POSETREE_ENCODER_ISA
 }  // namespace posetree::encoder

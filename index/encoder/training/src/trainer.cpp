@@ -9,7 +9,7 @@
 #include "posetree/encoder/adam.h"
 #include "posetree/encoder/checkpoint.h"
 #include "posetree/encoder/seeded_random.h"
-#include "posetree/encoder/segment_gradient.h"
+#include "posetree/encoder/step_gradient.h"
 
 namespace posetree::encoder {
 namespace {
@@ -82,7 +82,7 @@ namespace {
 // in a fixed order so the result does not depend on timing.
 LossValue train_step(EncoderModel<float>& model, const float* poses,
                      const std::vector<ClipSpan>& clips, const Segment* segs, int count,
-                     const TrainOptions& o, double lr, std::vector<StepWorkspace<float>>& ws,
+                     const TrainOptions& o, double lr, std::vector<GradientWorkspace>& ws,
                      std::vector<std::vector<float>>& grads, AdamState& adam) {
   const StepCounts counts = count_step(segs, count, model.config.output_dim());
   const int n = std::min<int>(o.threads, count);
@@ -93,8 +93,8 @@ LossValue train_step(EncoderModel<float>& model, const float* poses,
       std::fill(grads[w].begin(), grads[w].end(), 0.0f);
       const int begin = count * w / n;
       const int end = count * (w + 1) / n;
-      losses[w] = segment_gradient(model, poses, clips, segs + begin, end - begin, counts, o.beta,
-                                   grads[w], ws[w]);
+      losses[w] = step_gradient(model, poses, clips, segs + begin, end - begin, counts, o.beta,
+                                grads[w], ws[w]);
     });
   }
   for (std::thread& t : workers) t.join();
@@ -185,7 +185,8 @@ Result<EncoderModel<float>> train_encoder(const float* poses, std::int64_t frame
     set_normalization(state.model, poses, frames);
     state.adam = make_adam_state(state.model.params.size());
   }
-  std::vector<StepWorkspace<float>> ws(o.threads);
+  std::vector<GradientWorkspace> ws;
+  for (int w = 0; w < o.threads; ++w) ws.emplace_back(o.isa);
   std::vector<std::vector<float>> grads(o.threads, std::vector<float>(state.model.params.size()));
   for (int epoch = state.epochs_done; epoch < rounds; ++epoch) {
     const auto start = std::chrono::steady_clock::now();

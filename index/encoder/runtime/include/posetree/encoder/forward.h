@@ -3,10 +3,12 @@
 
 #include <vector>
 
+#include "posetree/encoder/isa_namespace.h"
 #include "posetree/encoder/model.h"
 #include "posetree/encoder/param_view.h"
 
 namespace posetree::encoder {
+inline namespace POSETREE_ENCODER_ISA {
 
 // B sequences padded to the longest; column t*B + b of every tape matrix is step t of sequence b.
 struct BatchShape {
@@ -50,8 +52,14 @@ void load_batch(const EncoderModel<S>& model, const std::vector<const float*>& s
 template <class S>
 void run_encoder(const EncoderModel<S>& model, ForwardTape<S>& tape);
 
+// Only the code of step t of a loaded batch of one sequence, into `code` (code_dim values):
+// each LSTM runs just as far as t, about half of run_encoder's work for a window's centre.
+template <class S>
+void run_encoder_step(const EncoderModel<S>& model, int t, ForwardTape<S>& tape, S* code);
+
 // The decoder for the tape columns `cols` (after run_encoder).
 template <class S>
 void run_decoder(const EncoderModel<S>& model, const std::vector<int>& cols, ForwardTape<S>& tape);
 
+}  // namespace POSETREE_ENCODER_ISA
 }  // namespace posetree::encoder

@@ -6,8 +6,10 @@
 #include <vector>
 
 #include "posetree/encoder/forward.h"
+#include "posetree/encoder/step_gradient.h"
 
 namespace posetree::encoder {
+inline namespace POSETREE_ENCODER_ISA {
 
 // What the loss compares against for one forward tape.
 template <class S>
@@ -20,13 +22,6 @@ struct LossTargets {
   double beta = 0;
 };
 
-// The two terms as sums divided by the step's normalizers.
-struct LossValue {
-  double reconstruction = 0;
-  double smoothness = 0;
-  double total(double beta) const { return reconstruction + beta * smoothness; }
-};
-
 // Reusable gradient buffers of one thread.
 template <class S>
 struct BackwardScratch {
@@ -35,10 +30,10 @@ struct BackwardScratch {
 };
 
 // Adds the gradient of the loss over `tape` (after run_encoder and run_decoder) to `grad`
-// (same layout as model.params) and returns the loss.
+// (model.params.size() values, same layout) and returns the loss.
 template <class S>
 LossValue accumulate_gradient(const EncoderModel<S>& model, const ForwardTape<S>& tape,
-                              const LossTargets<S>& targets, std::vector<S>& grad,
-                              BackwardScratch<S>& scratch);
+                              const LossTargets<S>& targets, S* grad, BackwardScratch<S>& scratch);
 
+}  // namespace POSETREE_ENCODER_ISA
 }  // namespace posetree::encoder

@@ -1,4 +1,5 @@
-// One thread's share of a training step: forward, loss and gradient over some segments.
+// One thread's share of a training step: forward, loss and gradient over some segments (the
+// kernel layer; callers use step_gradient.h, which picks the instruction set).
 #pragma once
 
 #include <vector>
@@ -7,6 +8,7 @@
 #include "posetree/encoder/segments.h"
 
 namespace posetree::encoder {
+inline namespace POSETREE_ENCODER_ISA {
 
 // Buffers one thread reuses from step to step.
 template <class S>
@@ -17,20 +19,14 @@ struct StepWorkspace {
   std::vector<int> decode_cols;
 };
 
-// The step's normalizers: reconstructed values and smoothness pairs over all its segments.
-struct StepCounts {
-  double window_values = 0;
-  double pair_count = 0;
-};
-StepCounts count_step(const Segment* segs, int count, int output_dim);
-
 // Adds the gradient over segs[0..count) to `grad` and returns their share of the loss. Windows
 // are cut from `poses` (input_dim floats a frame) around each coded frame, repeating the clip's
 // end frames where the window runs past them.
+// `clips` is indexed by Segment::clip; `grad` holds model.params.size() values.
 template <class S>
-LossValue segment_gradient(const EncoderModel<S>& model, const float* poses,
-                           const std::vector<ClipSpan>& clips, const Segment* segs, int count,
-                           const StepCounts& counts, double beta, std::vector<S>& grad,
-                           StepWorkspace<S>& ws);
+LossValue segment_gradient(const EncoderModel<S>& model, const float* poses, const ClipSpan* clips,
+                           const Segment* segs, int count, const StepCounts& counts, double beta,
+                           S* grad, StepWorkspace<S>& ws);
 
+}  // namespace POSETREE_ENCODER_ISA
 }  // namespace posetree::encoder

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "posetree/core/result.h"
+#include "posetree/encoder/isa.h"
 #include "posetree/encoder/model.h"
 #include "posetree/encoder/segments.h"
 
@@ -32,6 +33,8 @@ struct TrainOptions {
   // library: segments x (segment + 2 x context) frames, whatever its size.
   std::int64_t budget_segments = 0;
   int round_segments = 256;
+  // The kernels' instruction set; a run repeats bit for bit only on the same one.
+  Isa isa = selected_isa();
 };
 
 // Segments one epoch over `clips` trains on (cut as in training), and the whole run's total.

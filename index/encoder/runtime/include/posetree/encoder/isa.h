@@ -1,0 +1,20 @@
+// Which instruction set the encoder's hot kernels use: picked once by CPUID, POSETREE_ISA
+// overrides.
+#pragma once
+
+namespace posetree::encoder {
+
+// The builds of the kernels (README, "Pose-context encoder"): baseline x86-64 and AVX2 + FMA.
+enum class Isa { kBaseline, kAvx2 };
+
+// Whether this binary has `isa`'s kernels and this CPU and OS can run them.
+bool isa_available(Isa isa);
+
+// "baseline" or "avx2".
+const char* isa_name(Isa isa);
+
+// The default for every workspace: POSETREE_ISA=baseline|avx2 when set to an available one,
+// else the fastest available. Read once per process.
+Isa selected_isa();
+
+}  // namespace posetree::encoder

@@ -1,0 +1,163 @@
+// The AVX2 + FMA kernels against the baseline ones: the same codes, gradients and training within
+// float tolerance, and POSETREE_ISA picks the default.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+#include "encoder_test_data.h"
+#include "posetree/encoder/codes.h"
+#include "posetree/encoder/step_gradient.h"
+#include "posetree/encoder/trainer.h"
+
+using namespace posetree;
+using namespace posetree::encoder;
+
+namespace {
+
+double max_abs_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  REQUIRE(a.size() == b.size());
+  double worst = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(double(a[k]) - b[k]));
+  return worst;
+}
+
+// ||a - b|| / ||a||.
+double relative_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  double diff = 0, norm = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    diff += (double(a[k]) - b[k]) * (double(a[k]) - b[k]);
+    norm += double(a[k]) * a[k];
+  }
+  return std::sqrt(diff / norm);
+}
+
+}  // namespace
+
+TEST_CASE("POSETREE_ISA picks the default instruction set", "[encoder][isa]") {
+  const char* asked = std::getenv("POSETREE_ISA");
+  if (asked != nullptr && std::strcmp(asked, "baseline") == 0) {
+    CHECK(selected_isa() == Isa::kBaseline);
+  } else {
+    CHECK(selected_isa() == (isa_available(Isa::kAvx2) ? Isa::kAvx2 : Isa::kBaseline));
+  }
+  CHECK(EncodeWorkspace().isa() == selected_isa());
+  CHECK(GradientWorkspace(Isa::kBaseline).isa() == Isa::kBaseline);
+}
+
+TEST_CASE("both instruction sets code a window alike", "[encoder][isa]") {
+  if (!isa_available(Isa::kAvx2)) return;
+  EncoderConfig c;
+  c.hidden = 128;
+  const EncoderModel<float> model = test::jittered_model<float>(c, 5);
+  const std::vector<float> poses = test::synthetic_motion(61, 48, 4);
+  std::vector<float> base(61 * 128), fast(61 * 128);
+  EncodeWorkspace base_ws(Isa::kBaseline), fast_ws(Isa::kAvx2);
+  REQUIRE(encode_stretch(model, poses.data(), 61, base.data(), base_ws).ok());
+  REQUIRE(encode_stretch(model, poses.data(), 61, fast.data(), fast_ws).ok());
+  // Codes are tanh outputs (|z| < 1) after 61 recurrent steps of sums of ~200 products, rounded
+  // in another order and with FMA: ~5e-7 apart here (a few float ulps of 1), far below the
+  // codes' scale; 2e-5 leaves room for other data.
+  const double worst = max_abs_difference(base, fast);
+  WARN("max |z_baseline - z_avx2| = " << worst);
+  CHECK(worst < 2e-5);
+  CHECK(base != fast);  // the AVX2 path did run: FMA rounds differently
+}
+
+TEST_CASE("a frame's code from its segment alone is the whole stretch's, on each set",
+          "[encoder][isa]") {
+  EncoderConfig c;
+  c.hidden = 32;
+  const EncoderModel<float> model = test::jittered_model<float>(c, 3);
+  const std::vector<float> poses = test::synthetic_motion(400, 48, 7);
+  for (Isa isa : {Isa::kBaseline, Isa::kAvx2}) {
+    EncodeWorkspace ws(isa);
+    for (int frames : {1, 2, 61, 250, 400}) {
+      std::vector<float> all(static_cast<std::size_t>(frames) * 128), one(128);
+      REQUIRE(encode_stretch(model, poses.data(), frames, all.data(), ws).ok());
+      for (int frame : {0, frames / 2, frames - 1}) {
+        INFO(isa_name(ws.isa()) << ": frame " << frame << " of " << frames);
+        auto segment = stretch_segment(model, frames, frame);
+        REQUIRE(segment.ok());
+        REQUIRE(
+            encode_segment_frame(model, poses.data(), segment.value(), frame, one.data(), ws).ok());
+        // The truncated runs do the very same operations up to that frame, so where the stretch
+        // is one run the code is the same bit for bit. Where it is several, they share a batch
+        // and the recurrent products run B columns at a time: the baseline build gives the
+        // same bits, but Eigen's FMA kernels for one column and for B add in another order.
+        const bool exact = ws.isa() == Isa::kBaseline || segment.value().length() == frames;
+        for (int i = 0; i < 128; ++i) {
+          if (exact) {
+            REQUIRE(one[i] == all[frame * 128 + i]);
+          } else {
+            REQUIRE(one[i] == Approx(all[frame * 128 + i]).margin(2e-5));
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("both instruction sets give the same step gradient within float tolerance",
+          "[encoder][isa]") {
+  if (!isa_available(Isa::kAvx2)) return;
+  EncoderConfig c;
+  c.hidden = 32;
+  c.decoder_width = 64;
+  c.segment = 40;
+  const EncoderModel<float> model = test::jittered_model<float>(c, 8);
+  const std::vector<float> poses = test::synthetic_motion(300, 48, 6);
+  const std::vector<ClipSpan> clips = {{0, 180}, {180, 120}};
+  const std::vector<Segment> segs = cut_segments(clips, c.segment, c.context);
+  const int n = static_cast<int>(segs.size());
+  const StepCounts counts = count_step(segs.data(), n, c.output_dim());
+  std::vector<float> base(model.params.size()), fast(model.params.size());
+  GradientWorkspace base_ws(Isa::kBaseline), fast_ws(Isa::kAvx2);
+  const LossValue lb =
+      step_gradient(model, poses.data(), clips, segs.data(), n, counts, 0.5, base, base_ws);
+  const LossValue lf =
+      step_gradient(model, poses.data(), clips, segs.data(), n, counts, 0.5, fast, fast_ws);
+  // The loss is a float sum of ~10^5 squares, added 4 or 8 lanes at a time: ~1e-5 apart.
+  CHECK(lf.reconstruction == Approx(lb.reconstruction).epsilon(1e-4));
+  CHECK(lf.smoothness == Approx(lb.smoothness).epsilon(1e-4));
+  // Float sums of thousands of products per entry, in another order: ~4e-7 relative here.
+  const double rel = relative_difference(base, fast);
+  WARN("||g_baseline - g_avx2|| / ||g_baseline|| = " << rel);
+  CHECK(rel < 1e-5);
+}
+
+TEST_CASE("models trained on each instruction set agree within float tolerance", "[encoder][isa]") {
+  if (!isa_available(Isa::kAvx2)) return;
+  const std::vector<float> poses = test::synthetic_motion(200, 6, 9);
+  const std::vector<ClipSpan> clips = {{0, 120}, {120, 80}};
+  TrainOptions o;
+  o.config.input_dim = 6;
+  o.config.hidden = 12;
+  o.config.code_dim = 8;
+  o.config.decoder_width = 24;
+  o.config.context = 4;
+  o.config.segment = 24;
+  o.epochs = 4;
+  o.batch_segments = 3;
+  o.beta = 0.1;
+  std::vector<double> losses[2];
+  std::vector<float> params[2];
+  for (int k = 0; k < 2; ++k) {
+    o.isa = k == 0 ? Isa::kBaseline : Isa::kAvx2;
+    auto model = train_encoder(poses.data(), 200, clips, o,
+                               [&](const EpochReport& r) { losses[k].push_back(r.loss); });
+    REQUIRE(model.ok());
+    params[k] = model.value().params;
+  }
+  // Adam divides each step by the gradient's own size, so rounding differences need not shrink
+  // with the gradient; over 28 steps at lr 1e-3 the weights stay ~3e-8 apart here (bound 1e-5).
+  const double worst = max_abs_difference(params[0], params[1]);
+  WARN("max |w_baseline - w_avx2| = " << worst);
+  CHECK(worst < 1e-5);
+  CHECK(params[0] != params[1]);
+  for (std::size_t e = 0; e < losses[0].size(); ++e) {
+    CHECK(losses[1][e] == Approx(losses[0][e]).epsilon(1e-4));
+  }
+}
