@@ -19,6 +19,8 @@ else()
 endif()
 option(POSETREE_ENCODER_AVX2 "Also build the encoder's kernels for AVX2 + FMA"
        ${posetree_avx2_default})
+option(POSETREE_ENCODER_AVX512 "Also build the encoder's kernels for AVX-512"
+       ${posetree_avx2_default})
 set(POSETREE_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the larger shared CMU data; tests over it are skipped when absent")
 

@@ -13,10 +13,10 @@ function(posetree_isa_library name)
   target_include_directories(${name}_objects PRIVATE ${ARG_INCLUDES})
   target_link_libraries(${name}_objects PRIVATE ${ARG_LINKS})
   target_compile_definitions(${name}_objects PRIVATE POSETREE_ENCODER_ISA=${ARG_ISA})
+  posetree_warnings(${name}_objects)
   # Hidden and not GNU-unique, so that objcopy may make them local.
   target_compile_options(${name}_objects PRIVATE ${ARG_FLAGS} -fvisibility=hidden
                          -fvisibility-inlines-hidden -fno-gnu-unique)
-  posetree_warnings(${name}_objects)
   set(merged ${CMAKE_CURRENT_BINARY_DIR}/${name}.merged.o)
   set(object ${CMAKE_CURRENT_BINARY_DIR}/${name}.o)
   set(keep "")

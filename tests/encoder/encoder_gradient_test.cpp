@@ -15,7 +15,7 @@ namespace {
 
 // Each available instruction set in turn (Catch2 runs the test case once per value).
 Isa each_isa() {
-  const Isa isa = GENERATE(Isa::kBaseline, Isa::kAvx2);
+  const Isa isa = GENERATE(Isa::kBaseline, Isa::kAvx2, Isa::kAvx512);
   if (!isa_available(isa)) WARN(isa_name(isa) << " is not available here: checked on baseline");
   return isa;
 }

@@ -1,5 +1,5 @@
-// The AVX2 + FMA kernels against the baseline ones: the same codes, gradients and training within
-// float tolerance, and POSETREE_ISA picks the default.
+// The AVX2 + FMA and AVX-512 kernels against the baseline ones: the same codes, gradients and
+// training within float tolerance, and POSETREE_ISA picks the default.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -38,32 +38,39 @@ double relative_difference(const std::vector<float>& a, const std::vector<float>
 
 TEST_CASE("POSETREE_ISA picks the default instruction set", "[encoder][isa]") {
   const char* asked = std::getenv("POSETREE_ISA");
-  if (asked != nullptr && std::strcmp(asked, "baseline") == 0) {
-    CHECK(selected_isa() == Isa::kBaseline);
-  } else {
-    CHECK(selected_isa() == (isa_available(Isa::kAvx2) ? Isa::kAvx2 : Isa::kBaseline));
+  Isa expected = Isa::kBaseline;
+  for (Isa isa : kAllIsas) {
+    if (isa_available(isa)) expected = isa;  // the fastest
   }
+  for (Isa isa : kAllIsas) {
+    if (asked != nullptr && std::strcmp(asked, isa_name(isa)) == 0 && isa_available(isa)) {
+      expected = isa;
+    }
+  }
+  CHECK(selected_isa() == expected);
   CHECK(EncodeWorkspace().isa() == selected_isa());
   CHECK(GradientWorkspace(Isa::kBaseline).isa() == Isa::kBaseline);
 }
 
 TEST_CASE("both instruction sets code a window alike", "[encoder][isa]") {
-  if (!isa_available(Isa::kAvx2)) return;
+  const Isa fast_isa = GENERATE(Isa::kAvx2, Isa::kAvx512);
+  if (!isa_available(fast_isa)) return;
+  INFO(isa_name(fast_isa));
   EncoderConfig c;
   c.hidden = 128;
   const EncoderModel<float> model = test::jittered_model<float>(c, 5);
   const std::vector<float> poses = test::synthetic_motion(61, 48, 4);
   std::vector<float> base(61 * 128), fast(61 * 128);
-  EncodeWorkspace base_ws(Isa::kBaseline), fast_ws(Isa::kAvx2);
+  EncodeWorkspace base_ws(Isa::kBaseline), fast_ws(fast_isa);
   REQUIRE(encode_stretch(model, poses.data(), 61, base.data(), base_ws).ok());
   REQUIRE(encode_stretch(model, poses.data(), 61, fast.data(), fast_ws).ok());
   // Codes are tanh outputs (|z| < 1) after 61 recurrent steps of sums of ~200 products, rounded
   // in another order and with FMA: ~5e-7 apart here (a few float ulps of 1), far below the
   // codes' scale; 2e-5 leaves room for other data.
   const double worst = max_abs_difference(base, fast);
-  WARN("max |z_baseline - z_avx2| = " << worst);
+  WARN(isa_name(fast_isa) << ": max |z_baseline - z_fast| = " << worst);
   CHECK(worst < 2e-5);
-  CHECK(base != fast);  // the AVX2 path did run: FMA rounds differently
+  CHECK(base != fast);  // the fast path did run: FMA rounds differently
 }
 
 TEST_CASE("a frame's code from its segment alone is the whole stretch's, on each set",
@@ -72,7 +79,7 @@ TEST_CASE("a frame's code from its segment alone is the whole stretch's, on each
   c.hidden = 32;
   const EncoderModel<float> model = test::jittered_model<float>(c, 3);
   const std::vector<float> poses = test::synthetic_motion(400, 48, 7);
-  for (Isa isa : {Isa::kBaseline, Isa::kAvx2}) {
+  for (Isa isa : kAllIsas) {
     EncodeWorkspace ws(isa);
     for (int frames : {1, 2, 61, 250, 400}) {
       std::vector<float> all(static_cast<std::size_t>(frames) * 128), one(128);
@@ -102,7 +109,9 @@ TEST_CASE("a frame's code from its segment alone is the whole stretch's, on each
 
 TEST_CASE("both instruction sets give the same step gradient within float tolerance",
           "[encoder][isa]") {
-  if (!isa_available(Isa::kAvx2)) return;
+  const Isa fast_isa = GENERATE(Isa::kAvx2, Isa::kAvx512);
+  if (!isa_available(fast_isa)) return;
+  INFO(isa_name(fast_isa));
   EncoderConfig c;
   c.hidden = 32;
   c.decoder_width = 64;
@@ -114,7 +123,7 @@ TEST_CASE("both instruction sets give the same step gradient within float tolera
   const int n = static_cast<int>(segs.size());
   const StepCounts counts = count_step(segs.data(), n, c.output_dim());
   std::vector<float> base(model.params.size()), fast(model.params.size());
-  GradientWorkspace base_ws(Isa::kBaseline), fast_ws(Isa::kAvx2);
+  GradientWorkspace base_ws(Isa::kBaseline), fast_ws(fast_isa);
   const LossValue lb =
       step_gradient(model, poses.data(), clips, segs.data(), n, counts, 0.5, base, base_ws);
   const LossValue lf =
@@ -124,12 +133,14 @@ TEST_CASE("both instruction sets give the same step gradient within float tolera
   CHECK(lf.smoothness == Approx(lb.smoothness).epsilon(1e-4));
   // Float sums of thousands of products per entry, in another order: ~4e-7 relative here.
   const double rel = relative_difference(base, fast);
-  WARN("||g_baseline - g_avx2|| / ||g_baseline|| = " << rel);
+  WARN(isa_name(fast_isa) << ": ||g_baseline - g_fast|| / ||g_baseline|| = " << rel);
   CHECK(rel < 1e-5);
 }
 
 TEST_CASE("models trained on each instruction set agree within float tolerance", "[encoder][isa]") {
-  if (!isa_available(Isa::kAvx2)) return;
+  const Isa fast_isa = GENERATE(Isa::kAvx2, Isa::kAvx512);
+  if (!isa_available(fast_isa)) return;
+  INFO(isa_name(fast_isa));
   const std::vector<float> poses = test::synthetic_motion(200, 6, 9);
   const std::vector<ClipSpan> clips = {{0, 120}, {120, 80}};
   TrainOptions o;
@@ -145,7 +156,7 @@ TEST_CASE("models trained on each instruction set agree within float tolerance",
   std::vector<double> losses[2];
   std::vector<float> params[2];
   for (int k = 0; k < 2; ++k) {
-    o.isa = k == 0 ? Isa::kBaseline : Isa::kAvx2;
+    o.isa = k == 0 ? Isa::kBaseline : fast_isa;
     auto model = train_encoder(poses.data(), 200, clips, o,
                                [&](const EpochReport& r) { losses[k].push_back(r.loss); });
     REQUIRE(model.ok());
@@ -154,7 +165,7 @@ TEST_CASE("models trained on each instruction set agree within float tolerance",
   // Adam divides each step by the gradient's own size, so rounding differences need not shrink
   // with the gradient; over 28 steps at lr 1e-3 the weights stay ~3e-8 apart here (bound 1e-5).
   const double worst = max_abs_difference(params[0], params[1]);
-  WARN("max |w_baseline - w_avx2| = " << worst);
+  WARN(isa_name(fast_isa) << ": max |w_baseline - w_fast| = " << worst);
   CHECK(worst < 1e-5);
   CHECK(params[0] != params[1]);
   for (std::size_t e = 0; e < losses[0].size(); ++e) {

@@ -95,7 +95,7 @@ TEST_CASE("a run resumed from a checkpoint ends where the uninterrupted run ends
           "[encoder][training]") {
   Motion m;
   TrainOptions o = small_options();
-  o.isa = GENERATE(Isa::kBaseline, Isa::kAvx2);
+  o.isa = GENERATE(Isa::kBaseline, Isa::kAvx2, Isa::kAvx512);
   INFO(isa_name(o.isa));
   const std::string dir = test::make_temp_dir(std::string("encoder-resume-") + isa_name(o.isa));
   o.checkpoint_path = dir + "/full.ckpt";
@@ -193,7 +193,7 @@ TEST_CASE("budgeted training learns, repeats for a seed, and resumes to the same
           "[encoder][training]") {
   const Motion m;
   TrainOptions o = small_options();
-  o.isa = GENERATE(Isa::kBaseline, Isa::kAvx2);
+  o.isa = GENERATE(Isa::kBaseline, Isa::kAvx2, Isa::kAvx512);
   INFO(isa_name(o.isa));
   o.budget_segments = 240;
   o.round_segments = 24;

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
                   peak512 > 0 ? 100 * flops_per_s / peak512 : 0.0);
     return std::string(text);
   };
-  for (Isa isa : {Isa::kBaseline, Isa::kAvx2}) {
+  for (Isa isa : kAllIsas) {
     if (!isa_available(isa)) continue;
     EncodeWorkspace tape(isa);
     std::vector<float> codes(61 * c.code_dim);

@@ -47,6 +47,20 @@ void build_request(const std::string& type, const ServedIndex& index, std::uint3
     body =
         pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, pr::CreateFrameQuery(b, &ref).Union(), k)
             .Union();
+  } else if (type == "window") {
+    // A raw 61-frame window of a random clip (its poses, at the index's rate): encoded, then KNN.
+    kind = pr::RequestBody::KnnRequest;
+    std::int64_t frame = uniform(index.frame_count());
+    const std::int32_t clip = index.clip_of(frame);
+    const std::int64_t first = index.first_frame(clip);
+    const std::int64_t last = first + index.view().clips()[clip].frame_count - 1;
+    std::vector<float> window;
+    for (std::int64_t f = frame - 30; f <= frame + 30; ++f) {
+      const float* pose = index.view().pose(std::clamp(f, first, last));
+      window.insert(window.end(), pose, pose + 48);
+    }
+    const auto q = pr::CreateWindowQuery(b, b.CreateVector(window), index.fps()).Union();
+    body = pr::CreateKnnRequest(b, pr::KnnQuery::WindowQuery, q, k).Union();
   } else {
     body = pr::CreateInfoRequest(b).Union();
   }
@@ -62,7 +76,7 @@ int main(int argc, char** argv) {
   std::uint32_t k = 30;
   CLI::App app{"bench-handlers: answer time of posetreed's handlers, without sockets"};
   app.add_option("index", index_path, "The index file")->required();
-  app.add_option("--types", types, "info, tree, center, region, knn")
+  app.add_option("--types", types, "info, tree, center, region, knn, window (a raw window)")
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--requests", requests, "Requests per type")->check(CLI::Range(1, 10000000));

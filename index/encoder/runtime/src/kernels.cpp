@@ -11,6 +11,9 @@ const EncodeKernels& encode_kernels(Isa isa) {
 #if defined(POSETREE_ENCODER_HAVE_AVX2)
   if (isa == Isa::kAvx2) return *posetree_encoder_kernels_avx2_encode();
 #endif
+#if defined(POSETREE_ENCODER_HAVE_AVX512)
+  if (isa == Isa::kAvx512) return *posetree_encoder_kernels_avx512_encode();
+#endif
   (void)isa;
   return *posetree_encoder_kernels_baseline_encode();
 }

@@ -21,6 +21,9 @@ const TrainKernels& train_kernels(Isa isa) {
 #if defined(POSETREE_ENCODER_HAVE_AVX2)
   if (isa == Isa::kAvx2) return *posetree_encoder_kernels_avx2_train();
 #endif
+#if defined(POSETREE_ENCODER_HAVE_AVX512)
+  if (isa == Isa::kAvx512) return *posetree_encoder_kernels_avx512_train();
+#endif
   (void)isa;
   return *posetree_encoder_kernels_baseline_train();
 }

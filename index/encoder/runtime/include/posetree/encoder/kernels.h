@@ -65,3 +65,4 @@ class BuildState {
 // Each build's entry point: the only global symbol its objects define (checked at build time).
 extern "C" const posetree::encoder::EncodeKernels* posetree_encoder_kernels_baseline_encode();
 extern "C" const posetree::encoder::EncodeKernels* posetree_encoder_kernels_avx2_encode();
+extern "C" const posetree::encoder::EncodeKernels* posetree_encoder_kernels_avx512_encode();

@@ -72,3 +72,4 @@ LossValue step_gradient(const EncoderModel<double>& model, const float* poses,
 // Each build's entry point: the only global symbol its objects define (checked at build time).
 extern "C" const posetree::encoder::TrainKernels* posetree_encoder_kernels_baseline_train();
 extern "C" const posetree::encoder::TrainKernels* posetree_encoder_kernels_avx2_train();
+extern "C" const posetree::encoder::TrainKernels* posetree_encoder_kernels_avx512_train();
