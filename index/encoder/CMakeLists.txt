@@ -37,7 +37,7 @@ posetree_warnings(posetree_encoder_train)
 set(encoder_isa_flags_avx2 -mavx2 -mfma)
 # GCC 12's AVX-512 intrinsics start from _mm512_undefined_*(), which -W(maybe-)uninitialized flag.
 set(encoder_isa_flags_avx512 -mavx512f -mavx512dq -mavx512vl -mavx2 -mfma
-    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized -Wno-uninitialized>)
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized> $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
 foreach(isa IN ITEMS avx2 avx512)
   string(TOUPPER ${isa} ISA)
   if(NOT POSETREE_ENCODER_${ISA})

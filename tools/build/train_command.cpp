@@ -56,10 +56,10 @@ int run_train(const TrainArgs& a) {
                                  : std::to_string(o.epochs) + " epochs";
   std::fprintf(stderr,
                "training on %lld frames of %zu clips: hidden %d, decoder %d, beta %g, %s, "
-               "%d segments a step, seed %llu, %d threads\n",
+               "%d segments a step, seed %llu, %d threads, %s kernels\n",
                static_cast<long long>(s.frame_count()), s.clips.size(), o.config.hidden,
                o.config.decoder_width, o.beta, length.c_str(), o.batch_segments,
-               static_cast<unsigned long long>(o.seed), o.threads);
+               static_cast<unsigned long long>(o.seed), o.threads, encoder::isa_name(o.isa));
   Result<encoder::EncoderModel<float>> model = encoder::train_encoder(
       s.poses.data(), s.frame_count(), clip_spans(s.clips), o, [](const encoder::EpochReport& r) {
         std::fprintf(stderr,
