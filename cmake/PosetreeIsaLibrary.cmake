@@ -14,9 +14,10 @@ function(posetree_isa_library name)
   target_link_libraries(${name}_objects PRIVATE ${ARG_LINKS})
   target_compile_definitions(${name}_objects PRIVATE POSETREE_ENCODER_ISA=${ARG_ISA})
   posetree_warnings(${name}_objects)
-  # Hidden and not GNU-unique, so that objcopy may make them local.
+  # Hidden and not GNU-unique (a GCC binding; clang never uses it), so that objcopy may make
+  # them local.
   target_compile_options(${name}_objects PRIVATE ${ARG_FLAGS} -fvisibility=hidden
-                         -fvisibility-inlines-hidden -fno-gnu-unique)
+                         -fvisibility-inlines-hidden $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
   set(merged ${CMAKE_CURRENT_BINARY_DIR}/${name}.merged.o)
   set(object ${CMAKE_CURRENT_BINARY_DIR}/${name}.o)
   set(keep "")
