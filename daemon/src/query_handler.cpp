@@ -400,9 +400,8 @@ bool cached_reply(const ServedIndex& index, const Limits& limits, pr::RequestBod
   if (reply.empty()) {
     fb::FlatBufferBuilder& b = ws.builder;
     b.Clear();
-    const Outcome outcome = type == pr::RequestBody::TreeRequest
-                                ? handle_tree(index, nullptr, ws)
-                                : handle_info(index, limits, ws);
+    const Outcome outcome = type == pr::RequestBody::TreeRequest ? handle_tree(index, nullptr, ws)
+                                                                 : handle_info(index, limits, ws);
     if (outcome.status != pr::StatusCode::Ok) return false;  // answered the usual way
     b.Finish(
         pr::CreateResponse(b, ~std::uint64_t{0}, pr::StatusCode::Ok, 0, outcome.type, outcome.body),

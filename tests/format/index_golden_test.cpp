@@ -134,13 +134,11 @@ TEST_CASE("the golden index of format version 3 holds v2's clustering with a lev
   CHECK(m.value().version() == 3);
   CHECK(m.value().file_size() == 1653312);
   // The frames' clustering, codes and encoder are the v2 file's, byte for byte (same CRCs).
-  const std::pair<SectionType, std::uint32_t> same[] = {{SectionType::kPoses, 0x6e0ce86a},
-                                                        {SectionType::kFrameCluster, 0x358c235e},
-                                                        {SectionType::kExemplars, 0xb141d33f},
-                                                        {SectionType::kCodes, 0x16410bcb},
-                                                        {SectionType::kEncoder, 0x8ce6036e},
-                                                        {SectionType::kTree, 0xfd3163e4},
-                                                        {SectionType::kHierarchy, 0xf2f6783e}};
+  const std::pair<SectionType, std::uint32_t> same[] = {
+      {SectionType::kPoses, 0x6e0ce86a},     {SectionType::kFrameCluster, 0x358c235e},
+      {SectionType::kExemplars, 0xb141d33f}, {SectionType::kCodes, 0x16410bcb},
+      {SectionType::kEncoder, 0x8ce6036e},   {SectionType::kTree, 0xfd3163e4},
+      {SectionType::kHierarchy, 0xf2f6783e}};
   for (const auto& [type, crc] : same) {
     bool found = false;
     for (const SectionEntry& s : m.value().sections()) {

@@ -31,9 +31,9 @@ void build_request(const std::string& type, const ServedIndex& index, std::uint3
     body = pr::CreateTreeRequest(b).Union();
   } else if (type == "center") {
     kind = pr::RequestBody::CenterViewRequest;
-    body =
-        pr::CreateCenterViewRequest(b, static_cast<std::int32_t>(uniform(index.top_tree().leaf_count())))
-            .Union();
+    body = pr::CreateCenterViewRequest(
+               b, static_cast<std::int32_t>(uniform(index.top_tree().leaf_count())))
+               .Union();
   } else if (type == "region") {
     kind = pr::RequestBody::RegionRequest;
     const std::int32_t node = static_cast<std::int32_t>(uniform(index.view().tree().node_count));

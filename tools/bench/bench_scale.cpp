@@ -92,8 +92,8 @@ Percentiles handler_latency(const ServedIndex& index, const std::string& type, i
     }
     b.Finish(pr::CreateRequest(b, 1, pr::kProtocolVersion, kind, body), pr::kRequestIdentifier);
     const auto start = Clock::now();
-    const auto handled = posetree::daemon::handle_request(index, b.GetBufferPointer(),
-                                                          b.GetSize(), limits, stats, ws);
+    const auto handled = posetree::daemon::handle_request(index, b.GetBufferPointer(), b.GetSize(),
+                                                          limits, stats, ws);
     us.push_back(micros_since(start));
     if (handled.status != pr::StatusCode::Ok) {
       std::fprintf(stderr, "%s on level %d: status %d: %s\n", type.c_str(), level,
@@ -151,9 +151,8 @@ int main(int argc, char** argv) {
   for (const std::string type : {"tree", "center", "region"}) {
     for (int level = index.level_count(); level >= 1; --level) {
       const Percentiles p = handler_latency(index, type, level, requests, *ws);
-      const std::string which = level == index.level_count()
-                                    ? "top"
-                                    : "groups of level " + std::to_string(level);
+      const std::string which =
+          level == index.level_count() ? "top" : "groups of level " + std::to_string(level);
       std::printf("  %-8s %-22s %9.1f %9.1f %9.1f\n", type.c_str(), which.c_str(), p.p50, p.p99,
                   p.max);
     }
@@ -176,9 +175,10 @@ int main(int argc, char** argv) {
       if (i >= 100) us.push_back(t);  // the first hundred warm the daemon's pages
     }
     const Percentiles p = percentiles(us);
-    std::printf("\nKNN k=30 over loopback, 1 client, %d requests: p50 %.1f us, p99 %.1f us, max "
-                "%.1f us\n",
-                knn_requests, p.p50, p.p99, p.max);
+    std::printf(
+        "\nKNN k=30 over loopback, 1 client, %d requests: p50 %.1f us, p99 %.1f us, max "
+        "%.1f us\n",
+        knn_requests, p.p50, p.p99, p.max);
   }
   std::atomic<long long> answered{0}, failed{0};
   std::vector<std::vector<double>> per_client(static_cast<std::size_t>(clients));
@@ -201,9 +201,10 @@ int main(int argc, char** argv) {
   std::vector<double> all;
   for (const auto& v : per_client) all.insert(all.end(), v.begin(), v.end());
   const Percentiles p = percentiles(all);
-  std::printf("KNN k=30 over loopback, %d clients for %.0f s: %.0f answered/s, %lld failed, p50 "
-              "%.1f us, p99 %.1f us\n",
-              clients, seconds, static_cast<double>(answered.load()) / seconds, failed.load(),
-              p.p50, p.p99);
+  std::printf(
+      "KNN k=30 over loopback, %d clients for %.0f s: %.0f answered/s, %lld failed, p50 "
+      "%.1f us, p99 %.1f us\n",
+      clients, seconds, static_cast<double>(answered.load()) / seconds, failed.load(), p.p50,
+      p.p99);
   return failed.load() == 0 ? 0 : 1;
 }

@@ -18,7 +18,7 @@ namespace posetree {
 const char* posetree_version();
 
 struct BuildOptions {
-  std::string out;                 // the index file to write (atomically)
+  std::string out;  // the index file to write (atomically)
   // Instead of motion files: an import's poses.npy (N x 16 x 3) and clips.csv, used as they are.
   std::string poses, clips;
   std::string model;               // a trained encoder to use instead of training one
@@ -61,9 +61,9 @@ struct BuildReport {
   std::int64_t frames = 0;
   std::size_t clips = 0;
   std::size_t exemplars = 0;
-  std::vector<std::size_t> levels;            // exemplars per level, level 0 first
-  std::string ap;                             // "dense" or "sparse K=<k>"
-  std::vector<SkippedFile> skipped;           // with skip_bad
+  std::vector<std::size_t> levels;   // exemplars per level, level 0 first
+  std::string ap;                    // "dense" or "sparse K=<k>"
+  std::vector<SkippedFile> skipped;  // with skip_bad
   // import, abstraction, tree or hierarchy, encoder, codes, knn-lists, write
   std::map<std::string, StageTiming> stages;
   bool per_stage_peaks = true;  // false: a stage's peak is the process's so far (no /proc reset)
