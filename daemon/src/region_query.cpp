@@ -69,25 +69,28 @@ void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace
   for (const std::int32_t e : ws.marked_list)
     marked_runs += index.runs_end(e) - index.runs_begin(e);
   const std::vector<ClusterRun>& runs = index.runs();
+  const std::vector<std::int64_t>& in_frame_order = index.runs_in_frame_order();
+  // ws.run_ids holds ranks in frame order: plain integers sort several times faster than run
+  // indices compared through their starts.
   if (marked_runs * 8 > static_cast<std::int64_t>(runs.size())) {
     // A large region: one pass over all runs in frame order beats sorting its own.
-    for (const std::int64_t r : index.runs_in_frame_order())
-      if (ws.marked[runs[r].exemplar]) ws.run_ids.push_back(r);
+    for (std::size_t rank = 0; rank < in_frame_order.size(); ++rank)
+      if (ws.marked[runs[in_frame_order[rank]].exemplar])
+        ws.run_ids.push_back(static_cast<std::int64_t>(rank));
   } else {
     for (const std::int32_t e : ws.marked_list) {
       for (std::int64_t r = index.runs_begin(e); r < index.runs_end(e); ++r)
-        ws.run_ids.push_back(r);
+        ws.run_ids.push_back(index.frame_rank(r));
     }
-    std::sort(ws.run_ids.begin(), ws.run_ids.end(),
-              [&](std::int64_t a, std::int64_t b) { return runs[a].start < runs[b].start; });
+    std::sort(ws.run_ids.begin(), ws.run_ids.end());
   }
   ws.spans.clear();
   const auto flush = [&](const FrameSpan& span) {
     if (span.end - span.start >= static_cast<std::int64_t>(min_length)) ws.spans.push_back(span);
   };
   FrameSpan open{0, 0, -1};
-  for (const std::int64_t r : ws.run_ids) {
-    const ClusterRun& run = runs[r];
+  for (const std::int64_t rank : ws.run_ids) {
+    const ClusterRun& run = runs[in_frame_order[rank]];
     if (run.clip == open.clip && run.start == open.end) {
       open.end = run.end;  // runs of two marked exemplars that touch form one segment
       continue;

@@ -186,6 +186,10 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::build(const std::string&
     s->runs_in_frame_order_[r] = static_cast<std::int64_t>(r);
   std::sort(s->runs_in_frame_order_.begin(), s->runs_in_frame_order_.end(),
             [&](std::int64_t a, std::int64_t b) { return s->runs_[a].start < s->runs_[b].start; });
+  s->frame_rank_.resize(s->runs_.size());
+  for (std::size_t p = 0; p < s->runs_in_frame_order_.size(); ++p)
+    s->frame_rank_[static_cast<std::size_t>(s->runs_in_frame_order_[p])] =
+        static_cast<std::int64_t>(p);
 
   s->frame_clip_.resize(static_cast<std::size_t>(v.frame_count()));
   for (std::int32_t c = 0; c < static_cast<std::int32_t>(v.clips().size()); ++c) {

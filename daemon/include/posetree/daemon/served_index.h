@@ -104,6 +104,8 @@ class ServedIndex {
   std::int64_t runs_end(std::int32_t exemplar) const { return run_offsets_[exemplar + 1]; }
   // The same runs in frame order (indices into runs()), for regions too large to sort.
   const std::vector<std::int64_t>& runs_in_frame_order() const { return runs_in_frame_order_; }
+  // Run r's place in that order.
+  std::int64_t frame_rank(std::int64_t run) const { return frame_rank_[run]; }
 
   // The encoder, when the index has one; window_frames() is its window (2 * context + 1).
   const encoder::EncoderModel<float>* encoder() const { return encoder_ ? &*encoder_ : nullptr; }
@@ -131,7 +133,7 @@ class ServedIndex {
   std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> level0_range_;
   std::vector<ClusterRun> runs_;
   std::vector<std::int64_t> run_offsets_;
-  std::vector<std::int64_t> runs_in_frame_order_;
+  std::vector<std::int64_t> runs_in_frame_order_, frame_rank_;
   std::optional<encoder::EncoderModel<float>> encoder_;
   std::vector<std::int32_t> frame_clip_;
 };
