@@ -127,8 +127,9 @@ add_test(NAME daemon/tiny-index
                  --preset quick --epochs 5 --knn-lists-min-frames 1
                  --out ${POSETREE_DAEMON_TEST_INDEX})
 set_tests_properties(daemon/tiny-index PROPERTIES FIXTURES_SETUP daemon_index)
-# The same library with levels above its exemplars (at most 12 top leaves), reusing the tiny
-# index's stage cache (AP labels, encoder), so only the hierarchy is computed.
+# The same library with levels above its exemplars (at most 12 top leaves); part of the same
+# fixture, so every test that needs the tiny index has it too (catch_discover_tests passes one
+# fixture name only).
 set(POSETREE_LEVELS_TEST_INDEX ${CMAKE_CURRENT_BINARY_DIR}/daemon-test/levels.ptree)
 add_test(NAME daemon/levels-index
          COMMAND $<TARGET_FILE:posetree-build> index
@@ -136,10 +137,8 @@ add_test(NAME daemon/levels-index
                  ${PROJECT_SOURCE_DIR}/data/cmu/bvh-daz/09_01.bvh
                  ${PROJECT_SOURCE_DIR}/data/cmu/asf-amc/01/01_02.amc
                  --preset quick --epochs 5 --knn-lists-min-frames 1 --max-leaves 12
-                 --cache ${POSETREE_DAEMON_TEST_INDEX}.cache
                  --out ${POSETREE_LEVELS_TEST_INDEX})
-set_tests_properties(daemon/levels-index PROPERTIES FIXTURES_REQUIRED daemon_index
-                     FIXTURES_SETUP levels_index)
+set_tests_properties(daemon/levels-index PROPERTIES FIXTURES_SETUP daemon_index)
 add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp
                daemon_review_handler_test.cpp daemon_review_server_test.cpp)
 target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
@@ -161,7 +160,7 @@ target_compile_definitions(posetree_service_tests PRIVATE
   POSETREE_LEVELS_TEST_INDEX="${POSETREE_LEVELS_TEST_INDEX}")
 posetree_warnings(posetree_service_tests)
 catch_discover_tests(posetree_service_tests TEST_PREFIX "service/"
-                     PROPERTIES FIXTURES_REQUIRED "daemon_index;levels_index")
+                     PROPERTIES FIXTURES_REQUIRED daemon_index)
 # No heap allocation per request on the hot paths once warm (counts global operator new).
 add_executable(posetree_daemon_allocation_test daemon_allocation_test.cpp)
 target_link_libraries(posetree_daemon_allocation_test PRIVATE posetree_service)
@@ -177,7 +176,7 @@ set_tests_properties(daemon/no-allocation-per-request PROPERTIES FIXTURES_REQUIR
 add_test(NAME daemon/no-allocation-per-request-on-levels
          COMMAND posetree_daemon_allocation_test ${POSETREE_LEVELS_TEST_INDEX})
 set_tests_properties(daemon/no-allocation-per-request-on-levels PROPERTIES
-                     FIXTURES_REQUIRED levels_index)
+                     FIXTURES_REQUIRED daemon_index)
 # The client library installed and used from a separate CMake project (find_package(posetree)).
 add_test(NAME install/client-package
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_package_test.sh ${CMAKE_BINARY_DIR}
@@ -201,7 +200,7 @@ execute_process(COMMAND ${POSETREE_PYTHON} -c "import zmq, flatbuffers, numpy, p
 if(POSETREE_PYTHON AND NOT python_modules_missing)
   add_test(NAME python/client
            COMMAND ${POSETREE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python/client PROPERTIES FIXTURES_REQUIRED "daemon_index;levels_index"
+  set_tests_properties(python/client PROPERTIES FIXTURES_REQUIRED daemon_index
     ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${CMAKE_BINARY_DIR}/python;POSETREED=$<TARGET_FILE:posetreed>;POSETREE_CLI=$<TARGET_FILE:posetree>;POSETREE_BUILD_CLI=$<TARGET_FILE:posetree-build>;POSETREE_TEST_INDEX=${POSETREE_DAEMON_TEST_INDEX};POSETREE_LEVELS_INDEX=${POSETREE_LEVELS_TEST_INDEX};POSETREE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 else()
   message(STATUS "python/client test left out: ${POSETREE_PYTHON} lacks zmq, flatbuffers, numpy or pytest (.ci/install-deps.sh)")
