@@ -132,52 +132,27 @@ Result<ApResult> cached_abstraction(const PoseSet& set, const BuildOptions& a, i
 Result<UnrootedTree> cached_tree(const IndexContents& c, const BuildOptions& a,
                                  const std::string& dir,
                                  std::map<std::string, std::string>& cache_log) {
-  std::vector<float> exemplar_poses;
-  for (std::int64_t f : c.exemplars)
-    exemplar_poses.insert(exemplar_poses.end(), &c.poses[f * kPoseFloats],
-                          &c.poses[f * kPoseFloats] + kPoseFloats);
+  const std::vector<float> poses = build_detail::exemplar_poses(c);
   const std::string parameters = "tree K=" + std::to_string(a.neighbours) +
                                  " R=" + std::to_string(a.ratio) + " d=" + std::to_string(a.decay) +
                                  " q=" + std::to_string(a.max_quartets) +
                                  " s=" + std::to_string(a.seed);
   const std::string path =
-      dir + "/tree-" + key(parameters, exemplar_poses.data(), exemplar_poses.size() * 4) + ".npy";
+      dir + "/tree-" + key(parameters, poses.data(), poses.size() * 4) + ".npy";
   const auto k = static_cast<int>(c.exemplars.size());
-  if (Result<NpyArray<std::int64_t>> hit = read_npy_i64(path);
-      hit && hit.value().shape.size() == 2 && hit.value().shape[1] == 2) {
-    UnrootedTree tree;
-    tree.leaf_count = k;
-    tree.node_count = 2 * k - 2;
-    const std::vector<std::int64_t>& e = hit.value().data;
-    bool in_range = true;
-    for (std::size_t i = 0; i + 1 < e.size(); i += 2) {
-      in_range = in_range && e[i] >= 0 && e[i] < tree.node_count && e[i + 1] >= 0 &&
-                 e[i + 1] < tree.node_count;
-      tree.edges.push_back({static_cast<int>(e[i]), static_cast<int>(e[i + 1])});
-    }
-    // A cache file is trusted only if it is a whole tree over these exemplars.
-    if (in_range && validate_tree(tree)) {
-      cache_log["tree"] = "cached";
-      return tree;
-    }
+  if (std::optional<UnrootedTree> hit = build_detail::read_cached_tree(path, k)) {
+    cache_log["tree"] = "cached";
+    return std::move(*hit);
   }
   std::vector<const float*> ex;
   for (std::int64_t f : c.exemplars) ex.push_back(&c.poses[f * kPoseFloats]);
-  QuartetOptions qo;
-  qo.neighbours = a.neighbours;
-  qo.ratio = a.ratio;
-  qo.decay = a.decay;
-  qo.max_per_type = a.max_quartets / kFeatureTypeCount;
-  qo.seed = a.seed;
+  QuartetOptions qo = build_detail::quartet_options(a);
   MaxCutOptions mo;
   mo.seed = a.seed;
   TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
   if (a.progress) qo.progress = mo.progress = printer.callback();
   UnrootedTree tree = quartet_maxcut_tree(k, pose_quartets(ex, qo, nullptr), mo);
-  std::vector<std::int64_t> edges;
-  for (const auto& e : tree.edges) edges.insert(edges.end(), {e[0], e[1]});
-  const auto rows = static_cast<std::int64_t>(tree.edges.size());
-  if (Status s = write_npy_i64(path, {rows, 2}, edges.data()); !s) return s.error();
+  if (Status s = build_detail::write_cached_tree(path, tree); !s) return s.error();
   cache_log["tree"] = "computed";
   return tree;
 }

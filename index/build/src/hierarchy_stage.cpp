@@ -1,11 +1,8 @@
 #include "hierarchy_stage.h"
 
 #include <algorithm>
-#include <fstream>
-#include <iterator>
 
 #include "posetree/core/atomic_file.h"
-#include "posetree/core/npy.h"
 #include "posetree/hierarchy/exemplar_hierarchy.h"
 #include "posetree/tree/tree_progress.h"
 #include "stage_cache.h"
@@ -18,11 +15,7 @@ HierarchyOptions hierarchy_options(const BuildOptions& a) {
   o.max_leaves = a.max_leaves;
   o.delta = a.delta;
   o.threads = 2;
-  o.quartets.neighbours = a.neighbours;
-  o.quartets.ratio = a.ratio;
-  o.quartets.decay = a.decay;
-  o.quartets.max_per_type = a.max_quartets / kFeatureTypeCount;
-  o.quartets.seed = a.seed;
+  o.quartets = quartet_options(a);
   o.maxcut.seed = a.seed;
   return o;
 }
@@ -56,31 +49,18 @@ Result<std::vector<IndexLevel>> index_levels(const Hierarchy& h) {
   return levels;
 }
 
-std::string read_whole(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // A cached hierarchy: its levels (the index section's bytes) and the top tree's edges, trusted
 // only when both read back as a valid hierarchy over these exemplars.
 bool read_cached(const std::string& levels_path, const std::string& top_path, IndexContents& c) {
-  const std::string bytes = read_whole(levels_path);
-  if (bytes.empty()) return false;
-  Result<std::vector<HierarchyLevelView>> views =
-      view_hierarchy(bytes, c.exemplars.data(), static_cast<std::int64_t>(c.exemplars.size()));
-  Result<NpyArray<std::int64_t>> edges = read_npy_i64(top_path);
-  if (!views || !edges || edges.value().shape.size() != 2 || edges.value().shape[1] != 2)
-    return false;
-  UnrootedTree top;
-  top.leaf_count = static_cast<int>(views.value().back().count);
-  top.node_count = top.leaf_count == 2 ? 2 : 2 * top.leaf_count - 2;
-  const std::vector<std::int64_t>& e = edges.value().data;
-  for (std::size_t i = 0; i + 1 < e.size(); i += 2) {
-    if (e[i] < 0 || e[i] >= top.node_count || e[i + 1] < 0 || e[i + 1] >= top.node_count)
-      return false;
-    top.edges.push_back({static_cast<int>(e[i]), static_cast<int>(e[i + 1])});
-  }
-  if (!validate_tree(top)) return false;
+  // The section's bytes are O(exemplars): 1 GiB bounds any index this builder can write.
+  Result<std::string> bytes = read_binary_file(levels_path, std::size_t{1} << 30);
+  if (!bytes) return false;
+  Result<std::vector<HierarchyLevelView>> views = view_hierarchy(
+      bytes.value(), c.exemplars.data(), static_cast<std::int64_t>(c.exemplars.size()));
+  if (!views) return false;
+  std::optional<UnrootedTree> top =
+      read_cached_tree(top_path, static_cast<int>(views.value().back().count));
+  if (!top) return false;
   c.levels.clear();
   for (const HierarchyLevelView& v : views.value()) {
     IndexLevel level;
@@ -89,7 +69,7 @@ bool read_cached(const std::string& levels_path, const std::string& top_path, In
     for (std::int64_t j = 0; j < v.count; ++j) level.group_trees.push_back(v.group_tree(j));
     c.levels.push_back(std::move(level));
   }
-  c.tree = std::move(top);
+  c.tree = std::move(*top);
   return true;
 }
 
@@ -97,18 +77,13 @@ bool read_cached(const std::string& levels_path, const std::string& top_path, In
 
 Status hierarchy_stage(IndexContents& c, const BuildOptions& a, const std::string& dir,
                        std::map<std::string, std::string>& cache_log) {
-  std::vector<float> exemplar_poses;
-  exemplar_poses.reserve(c.exemplars.size() * kPoseFloats);
-  for (std::int64_t f : c.exemplars)
-    exemplar_poses.insert(exemplar_poses.end(), &c.poses[f * kPoseFloats],
-                          &c.poses[f * kPoseFloats] + kPoseFloats);
+  const std::vector<float> poses = exemplar_poses(c);
   const std::string parameters =
       "hierarchy L=" + std::to_string(a.max_leaves) + " delta=" + std::to_string(a.delta) +
       " K=" + std::to_string(a.neighbours) + " R=" + std::to_string(a.ratio) +
       " d=" + std::to_string(a.decay) + " q=" + std::to_string(a.max_quartets) +
       " s=" + std::to_string(a.seed);
-  const std::string stem =
-      dir + "/hierarchy-" + key(parameters, exemplar_poses.data(), exemplar_poses.size() * 4);
+  const std::string stem = dir + "/hierarchy-" + key(parameters, poses.data(), poses.size() * 4);
   if (read_cached(stem + ".levels", stem + "-top.npy", c)) {
     cache_log["hierarchy"] = "cached";
     return Ok{};
@@ -141,11 +116,8 @@ Status hierarchy_stage(IndexContents& c, const BuildOptions& a, const std::strin
   }
   c.levels = std::move(levels.value());
   c.tree = std::move(h.value().top_tree);
-  std::vector<std::int64_t> edges;
-  for (const auto& e : c.tree.edges) edges.insert(edges.end(), {e[0], e[1]});
-  const auto rows = static_cast<std::int64_t>(c.tree.edges.size());
   if (Status s = write_file_atomically(stem + ".levels", encode_hierarchy(c.levels)); !s) return s;
-  if (Status s = write_npy_i64(stem + "-top.npy", {rows, 2}, edges.data()); !s) return s;
+  if (Status s = write_cached_tree(stem + "-top.npy", c.tree); !s) return s;
   cache_log["hierarchy"] = "computed";
   return Ok{};
 }

@@ -2,10 +2,15 @@
 #pragma once
 
 #include <cstdio>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "posetree/build/build_index.h"
 #include "posetree/core/crc32.h"
+#include "posetree/core/unrooted_tree.h"
+#include "posetree/format/index_contents.h"
+#include "posetree/tree/quartets.h"
 
 namespace posetree::build_detail {
 
@@ -25,5 +30,16 @@ inline std::string key(const std::string& parameters, const void* data, std::siz
                 crc32(parameters.data(), parameters.size()));
   return text;
 }
+
+// The exemplars' poses, one after another: what the tree and hierarchy stages' keys cover.
+std::vector<float> exemplar_poses(const IndexContents& c);
+
+// The quartets' options from the build's (K, R, decay, cap, seed).
+QuartetOptions quartet_options(const BuildOptions& a);
+
+// A tree cached as its edges (an npy of E x 2 int64), trusted only when it is a whole tree over
+// `leaves` leaves; written as such, so the numbering is kept exactly.
+std::optional<UnrootedTree> read_cached_tree(const std::string& path, int leaves);
+Status write_cached_tree(const std::string& path, const UnrootedTree& tree);
 
 }  // namespace posetree::build_detail

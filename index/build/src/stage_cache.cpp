@@ -1,0 +1,47 @@
+#include "stage_cache.h"
+
+#include "posetree/core/npy.h"
+
+namespace posetree::build_detail {
+
+std::vector<float> exemplar_poses(const IndexContents& c) {
+  std::vector<float> poses;
+  poses.reserve(c.exemplars.size() * kPoseFloats);
+  for (std::int64_t f : c.exemplars)
+    poses.insert(poses.end(), &c.poses[f * kPoseFloats], &c.poses[f * kPoseFloats] + kPoseFloats);
+  return poses;
+}
+
+QuartetOptions quartet_options(const BuildOptions& a) {
+  QuartetOptions o;
+  o.neighbours = a.neighbours;
+  o.ratio = a.ratio;
+  o.decay = a.decay;
+  o.max_per_type = a.max_quartets / kFeatureTypeCount;
+  o.seed = a.seed;
+  return o;
+}
+
+std::optional<UnrootedTree> read_cached_tree(const std::string& path, int leaves) {
+  Result<NpyArray<std::int64_t>> hit = read_npy_i64(path);
+  if (!hit || hit.value().shape.size() != 2 || hit.value().shape[1] != 2) return std::nullopt;
+  UnrootedTree tree;
+  tree.leaf_count = leaves;
+  tree.node_count = leaves == 2 ? 2 : 2 * leaves - 2;
+  const std::vector<std::int64_t>& e = hit.value().data;
+  for (std::size_t i = 0; i + 1 < e.size(); i += 2) {
+    if (e[i] < 0 || e[i] >= tree.node_count || e[i + 1] < 0 || e[i + 1] >= tree.node_count)
+      return std::nullopt;
+    tree.edges.push_back({static_cast<int>(e[i]), static_cast<int>(e[i + 1])});
+  }
+  if (!validate_tree(tree)) return std::nullopt;
+  return tree;
+}
+
+Status write_cached_tree(const std::string& path, const UnrootedTree& tree) {
+  std::vector<std::int64_t> edges;
+  for (const auto& e : tree.edges) edges.insert(edges.end(), {e[0], e[1]});
+  return write_npy_i64(path, {static_cast<std::int64_t>(tree.edges.size()), 2}, edges.data());
+}
+
+}  // namespace posetree::build_detail
