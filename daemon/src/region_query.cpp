@@ -32,7 +32,8 @@ bool mark_region(const ServedIndex& index, const pr::TreeRef* ref,
     ws.slices.emplace_back(tree->leaf_begin[node], tree->leaf_end[node]);
   }
   std::sort(ws.slices.begin(), ws.slices.end());
-  // A leaf stands for the level-0 exemplars below it: one range of level0_order (itself on 0).
+  // A leaf stands for the level-0 exemplars below it: one range of level0_order (on level 0,
+  // the range of the exemplar itself).
   const int level = tree->leaf_level;
   const std::vector<std::int32_t>& order = index.level0_order();
   std::int32_t covered = 0;
@@ -40,13 +41,7 @@ bool mark_region(const ServedIndex& index, const pr::TreeRef* ref,
     for (std::int32_t p = std::max(begin, covered); p < end; ++p) {
       const std::int32_t leaf = tree->leaf_order[p];
       ws.marked_leaves.push_back(leaf);
-      const std::int32_t node = tree->leaf_nodes[leaf];
-      if (level == 0) {
-        ws.marked[node] = 1;
-        ws.marked_list.push_back(node);
-        continue;
-      }
-      const auto [first, last] = index.level0_range(level, node);
+      const auto [first, last] = index.level0_range(level, tree->leaf_nodes[leaf]);
       for (std::int32_t q = first; q < last; ++q) {
         ws.marked[order[q]] = 1;
         ws.marked_list.push_back(order[q]);

@@ -80,7 +80,8 @@ class ServedIndex {
   std::int64_t frames_below(int level, std::int64_t node) const {
     return frames_below_[level][node];
   }
-  // Level 0's exemplars below `node` of `level`: level0_order()[range.first .. range.second).
+  // Level 0's exemplars below `node` of `level` (on level 0: itself):
+  // level0_order()[range.first .. range.second).
   const std::vector<std::int32_t>& level0_order() const { return level0_order_; }
   std::pair<std::int32_t, std::int32_t> level0_range(int level, std::int32_t node) const {
     return level0_range_[level][node];
