@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
                           }));
     requests.emplace_back(
         "region", build([&](fb::FlatBufferBuilder& b) {
-          const std::vector<int> nodes = {static_cast<int>(rng() % index.node_count())};
+          const std::vector<int> nodes = {static_cast<int>(rng() % index.top_tree().node_count())};
           return pr::CreateRequest(b, i, 1, pr::RequestBody::RegionRequest,
                                    pr::CreateRegionRequest(b, b.CreateVector(nodes)).Union());
         }));
@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
     requests.emplace_back("knn-region", build([&](fb::FlatBufferBuilder& b) {
                             const pr::FrameRef f = frame_of(i + 3);
                             const auto q = pr::CreateFrameQuery(b, &f).Union();
-                            const std::vector<int> nodes = {index.root()};
+                            const std::vector<int> nodes = {index.top_tree().root};
                             return pr::CreateRequest(
                                 b, i, 1, pr::RequestBody::KnnRequest,
                                 pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, q, 10,

@@ -95,10 +95,6 @@ class ServedIndex {
   int max_tree_nodes() const { return max_tree_nodes_; }
   int max_tree_leaves() const { return max_tree_leaves_; }
 
-  // The top tree's tables, as before levels.
-  int node_count() const { return top_tree().node_count(); }
-  int root() const { return top_tree().root; }
-
   // Cluster runs grouped by exemplar, each group in frame order.
   const std::vector<ClusterRun>& runs() const { return runs_; }
   std::int64_t runs_begin(std::int32_t exemplar) const { return run_offsets_[exemplar]; }
