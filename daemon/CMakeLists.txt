@@ -4,6 +4,8 @@ add_library(posetree_service
   src/code_scan.cpp
   src/knn_lists.cpp
   src/knn_query.cpp
+  src/knn_refine.cpp
+  src/knn_selection.cpp
   src/query_handler.cpp
   src/recluster_query.cpp
   src/region_query.cpp

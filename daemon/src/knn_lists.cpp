@@ -3,14 +3,31 @@
 #include <algorithm>
 
 namespace posetree::daemon::detail {
+namespace {
 
-void score_nearest_lists(const ServedIndex& index, const CodeListsView& lists, const float* query,
-                         Workspace& ws, ScoreRange& range) {
+// Appends list `list`'s frames, scored, to ws.scored.
+void score_list(const CodeListsView& lists, std::uint32_t list, const CodeScorer& scorer,
+                Workspace& ws, ScoreRange& range) {
+  // Where the list's copies start in the 8-bit copy (one block per list, in run order).
+  std::size_t position = scorer.quantized ? scorer.quantized->positions[list] : 0;
+  for (std::uint32_t r = lists.list_start[list]; r < lists.list_start[list + 1]; ++r) {
+    const CodeRun run = lists.runs[r];
+    const std::size_t at = ws.scored.size();
+    ws.scored.resize(at + run.count);  // at most N in all (the runs tile the frames)
+    scorer.run(run, position, ws.scored.data() + at, range);
+    position += run.count;
+  }
+}
+
+}  // namespace
+
+void score_nearest_lists(const CodeListsView& lists, const CodeScorer& scorer, Workspace& ws,
+                         ScoreRange& range) {
   const std::size_t count = lists.list_count;
   ws.list_scored.resize(count);  // within the capacity prepare() reserved
   ScoreRange centroid_range;
-  score_run(lists.centroids, 0, static_cast<std::int64_t>(count), query, ws.list_scored.data(),
-            centroid_range);
+  score_run(lists.centroids, 0, static_cast<std::int64_t>(count), scorer.query,
+            ws.list_scored.data(), centroid_range);
   Workspace::Scored* order = ws.list_scored.data();
   // The lists are ordered lazily, a chunk at a time: most queries stop in the first chunk.
   const std::size_t chunk = std::max<std::size_t>(2 * lists.nprobe, 64);
@@ -24,15 +41,15 @@ void score_nearest_lists(const ServedIndex& index, const CodeListsView& lists, c
       std::partial_sort(order + sorted, order + next, order + count);
       sorted = next;
     }
-    const auto list = static_cast<std::uint32_t>(order[probed].frame);
-    for (std::uint32_t r = lists.list_start[list]; r < lists.list_start[list + 1]; ++r) {
-      const CodeRun run = lists.runs[r];
-      const std::size_t at = ws.scored.size();
-      ws.scored.resize(at + run.count);  // at most N in all (the runs tile the frames)
-      score_run(index.view().code(run.first), run.first, run.count, query, ws.scored.data() + at,
-                range);
-    }
+    score_list(lists, static_cast<std::uint32_t>(order[probed].frame), scorer, ws, range);
   }
+}
+
+void score_every_list(const CodeListsView& lists, const CodeScorer& scorer, Workspace& ws,
+                      ScoreRange& range) {
+  ws.scored.clear();
+  for (std::uint32_t list = 0; list < lists.list_count; ++list)
+    score_list(lists, list, scorer, ws, range);
 }
 
 }  // namespace posetree::daemon::detail

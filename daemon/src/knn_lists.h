@@ -6,9 +6,14 @@
 
 namespace posetree::daemon::detail {
 
-// Scores into ws.scored the frames of the lists whose centroids are nearest to `query`: at least
-// `lists.nprobe` lists, and further lists in order until `lists.min_candidates` frames are scored.
-void score_nearest_lists(const ServedIndex& index, const CodeListsView& lists, const float* query,
-                         Workspace& ws, ScoreRange& range);
+// Scores with `scorer` into ws.scored the frames of the lists whose centroids are nearest to its
+// query: at least `lists.nprobe` lists, and further lists in order until `lists.min_candidates`
+// frames are scored. The lists, and so the candidates, are the same whichever way they are scored.
+void score_nearest_lists(const CodeListsView& lists, const CodeScorer& scorer, Workspace& ws,
+                         ScoreRange& range);
+
+// Scores every frame with `scorer`, list by list (the runs tile the frames).
+void score_every_list(const CodeListsView& lists, const CodeScorer& scorer, Workspace& ws,
+                      ScoreRange& range);
 
 }  // namespace posetree::daemon::detail

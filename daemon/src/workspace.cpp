@@ -28,6 +28,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   matches.reserve(limits.max_k);
   match_frames.reserve(limits.max_k);
   query_code.assign(kCodeDimension, 0.0f);
+  query_offset.assign(kCodeDimension, 0.0f);
   window_xyz.reserve(window * kPoseFloats);
   window_poses.reserve(window * kPoseFloats);
   motions.reserve(limits.max_recluster);

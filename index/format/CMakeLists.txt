@@ -4,6 +4,7 @@ add_library(posetree_format
   src/hierarchy_section.cpp
   src/index_contents.cpp
   src/index_file.cpp
+  src/quantized_codes.cpp
 )
 target_include_directories(posetree_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(posetree_format PUBLIC posetree_core)

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstring>
 
 #include "posetree/abstraction/affinity_propagation.h"
@@ -258,7 +259,7 @@ TEST_CASE("KNN's lists survive the file; lists that do not tile the frames are r
   CHECK(v->runs[2].first == 10);
   CHECK(v->runs[2].count == 15);
   CHECK(v->centroids[200] == 0.5f);
-  CHECK(reinterpret_cast<std::uintptr_t>(v->centroids) % 64 == 0);
+  CHECK((reinterpret_cast<const char*>(v->centroids) - bytes.data()) % 64 == 0);  // in the file
   const auto refused = [&](const IndexContents& bad) {
     Result<IndexView> r = view_of(bad, bytes);
     REQUIRE_FALSE(r.ok());
@@ -286,4 +287,74 @@ TEST_CASE("KNN's lists survive the file; lists that do not tile the frames are r
   bad = c;
   bad.code_lists.frames = 37;
   CHECK_THAT(encode_contents(bad).error().message, Contains("code lists"));
+}
+
+TEST_CASE("the codes' 8-bit copy survives the file; a bound that does not hold is refused",
+          "[index]") {
+  IndexContents c = small_contents();  // 38 frames, codes (i % 97) / 97
+  c.code_lists.frames = 38;
+  c.code_lists.centroids.assign(2 * kCodeDimension, 0.5f);
+  c.code_lists.list_start = {0, 2, 3};
+  c.code_lists.runs = {{0, 10}, {25, 13}, {10, 15}};
+  c.code_lists.nprobe = 1;
+  QuantizedCodes& q = c.quantized_codes;
+  q.frames = 38;
+  q.offset.assign(kCodeDimension, 0.0f);
+  q.step.assign(kCodeDimension, 1.0f / 255.0f);
+  for (const CodeRun run : c.code_lists.runs) {  // in the lists' run order
+    for (std::size_t i = run.first * std::size_t{kCodeDimension};
+         i < (run.first + run.count) * std::size_t{kCodeDimension}; ++i)
+      q.codes.push_back(static_cast<std::uint8_t>(std::lround(c.codes[i] * 255.0f)));
+  }
+  q.positions = {0, 23, 38};
+  q.error_bound = 0.03f;  // each value within half a step (0.002), so at most 0.022 per code
+  const auto view_of = [](const IndexContents& contents, std::string& bytes) {
+    Result<std::vector<IndexSection>> sections = encode_contents(contents);
+    REQUIRE(sections.ok());
+    bytes = encode_index(sections.value()).value();
+    Result<MappedIndex> m = MappedIndex::view(bytes.data(), bytes.size(), "x.ptree", true);
+    REQUIRE(m.ok());
+    return IndexView::from(m.value());
+  };
+  std::string bytes;
+  Result<IndexView> good = view_of(c, bytes);
+  REQUIRE(good.ok());
+  const QuantizedCodesView* v = good.value().quantized_codes();
+  REQUIRE(v != nullptr);
+  CHECK(v->error_bound == 0.03f);
+  CHECK(v->step[5] == 1.0f / 255.0f);
+  CHECK(v->positions[1] == 23);
+  // Position 12 is the third frame of the second run: frame 27.
+  CHECK(v->codes[12 * kCodeDimension + 7] == std::lround(c.codes[27 * kCodeDimension + 7] * 255));
+  const auto refused = [&](const IndexContents& bad) {
+    Result<IndexView> r = view_of(bad, bytes);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().code == kIndexCorrupt);
+    return r.error().message;
+  };
+  IndexContents bad = c;
+  bad.quantized_codes.codes[12 * kCodeDimension + 3] ^= 0x40;  // frame 27 moves by 0.25
+  CHECK_THAT(refused(bad),
+             Contains("corrupt section quantized_codes: frame 27 is further from its code"));
+  bad = c;
+  bad.quantized_codes.positions = {0, 22, 38};
+  CHECK_THAT(refused(bad), Contains("corrupt section quantized_codes: list 1 does not start"));
+  bad = c;
+  bad.code_lists = CodeLists{};  // the copy is laid out by the lists
+  CHECK_THAT(encode_contents(bad).error().message, Contains("quantized codes"));
+  bad = c;
+  bad.quantized_codes.step[9] = 0.0f;
+  CHECK_THAT(refused(bad), Contains("corrupt section quantized_codes: offset or step 9"));
+  bad = c;
+  bad.quantized_codes.offset[2] = std::nanf("");
+  CHECK_THAT(refused(bad), Contains("corrupt section quantized_codes: offset or step 2"));
+  bad = c;
+  bad.quantized_codes.error_bound = -1.0f;
+  CHECK_THAT(refused(bad), Contains("corrupt section quantized_codes: bad error bound"));
+  bad = c;
+  bad.quantized_codes.frames = 37;
+  CHECK_THAT(encode_contents(bad).error().message, Contains("quantized codes"));
+  bad = c;
+  bad.codes.clear();  // a copy (and lists) of codes the index does not have
+  CHECK_THAT(encode_contents(bad).error().message, Contains("without codes"));
 }

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "posetree/build/code_lists_builder.h"
+#include "posetree/build/code_quantizer.h"
 #include "posetree/core/npy.h"
 #include "posetree/core/pose_set.h"
 #include "posetree/format/index_contents.h"
@@ -43,6 +44,7 @@ Status make_index(const std::string& poses_path, const std::string& clips_path,
   if (n >= lists.min_frames) {  // as posetree-build index does
     const auto start = std::chrono::steady_clock::now();
     c.code_lists = build_code_lists(c.codes.data(), n, c.clips, lists);
+    c.quantized_codes = quantize_codes(c.codes.data(), n, c.code_lists);
     std::printf("knn lists: %zu lists, %zu runs in %.1f s\n", c.code_lists.list_start.size() - 1,
                 c.code_lists.runs.size(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

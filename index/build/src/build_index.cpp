@@ -9,6 +9,7 @@
 #include "hierarchy_stage.h"
 #include "posetree/abstraction/affinity_propagation.h"
 #include "posetree/abstraction/sparse_affinity_propagation.h"
+#include "posetree/build/code_quantizer.h"
 #include "posetree/core/atomic_file.h"
 #include "posetree/core/crc32.h"
 #include "posetree/core/npy.h"
@@ -300,6 +301,9 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
     lo.seed = a.seed;
     c.code_lists = timed("knn-lists", a, built, [&] {
       return build_code_lists(c.codes.data(), set.frame_count(), set.clips, lo);
+    });
+    c.quantized_codes = timed("knn-quantized", a, built, [&] {
+      return quantize_codes(c.codes.data(), set.frame_count(), c.code_lists);
     });
   }
   c.metadata_json = nlohmann::json{

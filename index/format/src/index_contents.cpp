@@ -97,6 +97,13 @@ Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
       return Error{"index: code lists without codes, or for other frames"};
     sections.push_back({u32(SectionType::kCodeLists), encode_code_lists(c.code_lists)});
   }
+  if (!c.quantized_codes.codes.empty()) {
+    if (c.quantized_codes.frames != n || c.quantized_codes.codes.size() != c.codes.size() ||
+        c.quantized_codes.positions.size() != c.code_lists.list_start.size())
+      return Error{"index: quantized codes without codes and lists, or for other frames"};
+    sections.push_back(
+        {u32(SectionType::kQuantizedCodes), encode_quantized_codes(c.quantized_codes)});
+  }
   return sections;
 }
 
@@ -264,6 +271,15 @@ Result<IndexView> IndexView::from(const MappedIndex& index) {
     if (!lists) return fail(SectionType::kCodeLists, lists.error().message);
     v.code_lists_ = lists.value();
     v.has_code_lists_ = true;
+  }
+  if (index.has(SectionType::kQuantizedCodes)) {
+    if (!v.has_code_lists_)
+      return fail(SectionType::kQuantizedCodes, "present without codes and their lists");
+    Result<QuantizedCodesView> q = view_quantized_codes(index.section(SectionType::kQuantizedCodes),
+                                                        v.frames_, v.codes_, v.code_lists_);
+    if (!q) return fail(SectionType::kQuantizedCodes, q.error().message);
+    v.quantized_codes_ = q.value();
+    v.has_quantized_codes_ = true;
   }
   return v;
 }

@@ -40,6 +40,7 @@ std::string_view section_name(std::uint32_t type) {
       "exemplars", "tree",     "tree_distances", "codes", "encoder"};
   if (type == static_cast<std::uint32_t>(SectionType::kCodeLists)) return "code_lists";
   if (type == static_cast<std::uint32_t>(SectionType::kHierarchy)) return "hierarchy";
+  if (type == static_cast<std::uint32_t>(SectionType::kQuantizedCodes)) return "quantized_codes";
   return type > 0 && type < std::size(kNames) ? kNames[type] : "unknown";
 }
 

@@ -60,6 +60,7 @@ struct Workspace {
   std::vector<protocol::Match> matches;
   std::vector<std::int32_t> match_frames;  // library frames of the matches
   std::vector<float> query_code;
+  std::vector<float> query_offset;  // the query less the 8-bit copy's offsets
   // Raw windows
   std::vector<double> window_xyz;
   std::vector<float> window_poses;

@@ -11,6 +11,7 @@
 #include "posetree/format/code_lists.h"
 #include "posetree/format/hierarchy_section.h"
 #include "posetree/format/index_file.h"
+#include "posetree/format/quantized_codes.h"
 
 namespace posetree {
 
@@ -27,9 +28,10 @@ struct IndexContents {
   std::vector<IndexLevel> levels;
   // The top tree: leaves 0..K-1 are the exemplars in order, or with levels, the top level's.
   UnrootedTree tree;
-  std::vector<float> codes;  // N x 128, or empty before the encoder stage
-  std::string encoder;       // the encoder's model file bytes, or empty
-  CodeLists code_lists;      // KNN's inverted file, or empty (list_start)
+  std::vector<float> codes;        // N x 128, or empty before the encoder stage
+  std::string encoder;             // the encoder's model file bytes, or empty
+  CodeLists code_lists;            // KNN's inverted file, or empty (list_start)
+  QuantizedCodes quantized_codes;  // the codes' 8-bit copy, or empty (codes)
 };
 
 // Whether an index may hold `exemplars` exemplars (at most kMaxIndexExemplars); the builder asks
@@ -76,6 +78,10 @@ class IndexView {
   std::string_view encoder() const { return encoder_; }
   // KNN's inverted file over the codes, or nullptr when the index has none.
   const CodeListsView* code_lists() const { return has_code_lists_ ? &code_lists_ : nullptr; }
+  // The codes' 8-bit copy, or nullptr when the index has none.
+  const QuantizedCodesView* quantized_codes() const {
+    return has_quantized_codes_ ? &quantized_codes_ : nullptr;
+  }
 
  private:
   std::int64_t frames_ = 0;
@@ -91,6 +97,8 @@ class IndexView {
   std::string_view encoder_;
   CodeListsView code_lists_;
   bool has_code_lists_ = false;
+  QuantizedCodesView quantized_codes_;
+  bool has_quantized_codes_ = false;
 };
 
 }  // namespace posetree

@@ -28,17 +28,18 @@ constexpr std::uint32_t kIndexMaxSections = 64;
 
 // Section types; values never change, new types get new values.
 enum class SectionType : std::uint32_t {
-  kMetadata = 1,       // JSON: build parameters, tool version, build id, skeleton, fps
-  kClips = 2,          // the clip table
-  kPoses = 3,          // N x 16 x 3 float32
-  kFrameCluster = 4,   // N x int32: each frame's exemplar (index into kExemplars)
-  kExemplars = 5,      // K x int64 frame indices
-  kTree = 6,           // the unrooted tree over the exemplars
-  kTreeDistances = 7,  // K x K uint16 leaf edge counts: version 1 only (required there)
-  kCodes = 8,          // N x 128 float32
-  kEncoder = 9,        // encoder weights
-  kCodeLists = 16,     // the KNN inverted file over the codes (code_lists.h); optional
-  kHierarchy = 17,     // levels above the exemplars (hierarchy_section.h); version 3 only
+  kMetadata = 1,         // JSON: build parameters, tool version, build id, skeleton, fps
+  kClips = 2,            // the clip table
+  kPoses = 3,            // N x 16 x 3 float32
+  kFrameCluster = 4,     // N x int32: each frame's exemplar (index into kExemplars)
+  kExemplars = 5,        // K x int64 frame indices
+  kTree = 6,             // the unrooted tree over the exemplars
+  kTreeDistances = 7,    // K x K uint16 leaf edge counts: version 1 only (required there)
+  kCodes = 8,            // N x 128 float32
+  kEncoder = 9,          // encoder weights
+  kCodeLists = 16,       // the KNN inverted file over the codes (code_lists.h); optional
+  kHierarchy = 17,       // levels above the exemplars (hierarchy_section.h); version 3 only
+  kQuantizedCodes = 18,  // the codes' 8-bit copy KNN scans first (quantized_codes.h); optional
 };
 
 // The most exemplars an index holds: leaf-to-leaf edge counts, at most K - 1, are uint16 in the

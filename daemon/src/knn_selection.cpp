@@ -1,0 +1,91 @@
+#include "knn_selection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace posetree::daemon::detail {
+namespace {
+
+// A distance's bits, which order non-negative floats (+inf included) as their values. A NaN
+// (a code read from a file changed under the daemon) ranks as +inf, so it can neither index past
+// the buckets nor break the sort's ordering.
+std::uint32_t key_of(float distance) {
+  constexpr std::uint32_t kInfinity = 0x7f800000u;
+  std::uint32_t key = 0;
+  std::memcpy(&key, &distance, sizeof key);
+  return key > kInfinity ? kInfinity : key;
+}
+
+// The bucket of `key` for keys from `lowest` spread by `shift`, clamped to the last bucket.
+std::uint32_t bucket_of(std::uint32_t key, std::uint32_t lowest, int shift, std::uint32_t buckets) {
+  const std::uint32_t b = key > lowest ? (key - lowest) >> shift : 0;
+  return b < buckets ? b : buckets - 1;
+}
+
+// Sets ws.blocked to `flag` for the frames of `frame`'s clip closer than `apart_by` to it.
+void flag_neighbourhood(const ServedIndex& index, std::int32_t frame, std::int32_t clip,
+                        std::int64_t apart_by, std::uint8_t flag, Workspace& ws) {
+  const std::int64_t first = index.first_frame(clip);
+  const std::int64_t clip_end = first + index.view().clips()[clip].frame_count;
+  const std::int64_t from = std::max(first, frame - (apart_by - 1));
+  const std::int64_t to = std::min(clip_end, frame + apart_by);
+  std::fill(ws.blocked.begin() + from, ws.blocked.begin() + to, flag);
+}
+
+}  // namespace
+
+// The order is made lazily: a counting sort spreads the candidates over up to kBuckets buckets
+// of their distance's bits, and only the buckets the greedy reaches are sorted, so the work
+// follows how far down the order the k-th result lies. Each frame is flagged at most twice, as
+// results of one clip are at least apart_by apart.
+void take_greedily(const ServedIndex& index, std::uint32_t k, std::int64_t apart_by,
+                   const ScoreRange& range, Workspace& ws) {
+  constexpr std::uint32_t kBuckets = 4096;
+  const std::size_t m = ws.scored.size();
+  if (m == 0) return;
+  const Workspace::Scored* s = ws.scored.data();
+  const std::uint32_t lowest = std::min(key_of(range.lowest), key_of(range.highest));
+  const std::uint32_t highest = key_of(range.highest);
+  int shift = 0;
+  while (((highest - lowest) >> shift) >= kBuckets) ++shift;
+  // end[b] = where bucket b ends in ws.bucketed, once the scatter below has run.
+  std::vector<std::uint32_t>& end = ws.histogram;
+  end.assign(kBuckets, 0);
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::uint32_t b = bucket_of(key_of(s[i].distance), lowest, shift, kBuckets);
+    if (b + 1 < kBuckets) ++end[b + 1];
+  }
+  for (std::uint32_t b = 1; b < kBuckets; ++b) end[b] += end[b - 1];
+  ws.bucketed.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::uint32_t key = key_of(s[i].distance);
+    Workspace::Scored& slot = ws.bucketed[end[bucket_of(key, lowest, shift, kBuckets)]++];
+    slot = s[i];
+    std::memcpy(&slot.distance, &key, sizeof key);  // NaN became +inf
+  }
+  Workspace::Scored* ordered = ws.bucketed.data();
+  std::uint32_t begin = 0;
+  for (std::uint32_t b = 0; b < kBuckets && ws.matches.size() < k; begin = end[b++]) {
+    std::sort(ordered + begin, ordered + end[b]);
+    for (std::uint32_t i = begin; i < end[b] && ws.matches.size() < k; ++i) {
+      const std::int32_t frame = ordered[i].frame;
+      if (ws.blocked[static_cast<std::size_t>(frame)]) continue;
+      const std::int32_t clip = index.clip_of(frame);
+      ws.matches.emplace_back(static_cast<std::uint32_t>(clip),
+                              static_cast<std::uint32_t>(frame - index.first_frame(clip)),
+                              std::sqrt(ordered[i].distance));
+      ws.match_frames.push_back(frame);
+      flag_neighbourhood(index, frame, clip, apart_by, 1, ws);
+    }
+  }
+}
+
+void clear_taken(const ServedIndex& index, std::int64_t apart_by, Workspace& ws) {
+  for (const std::int32_t frame : ws.match_frames)
+    flag_neighbourhood(index, frame, index.clip_of(frame), apart_by, 0, ws);
+  ws.matches.clear();
+  ws.match_frames.clear();
+}
+
+}  // namespace posetree::daemon::detail
