@@ -6,6 +6,7 @@ add_library(posetree_service
   src/knn_query.cpp
   src/knn_refine.cpp
   src/knn_selection.cpp
+  src/node_spans.cpp
   src/query_handler.cpp
   src/recluster_query.cpp
   src/region_query.cpp

@@ -32,6 +32,7 @@ bool mark_region(const ServedIndex& index, const pr::TreeRef* ref,
     ws.slices.emplace_back(tree->leaf_begin[node], tree->leaf_end[node]);
   }
   std::sort(ws.slices.begin(), ws.slices.end());
+  ws.single_node = {-1, -1};
   // A leaf stands for the level-0 exemplars below it: one range of level0_order (on level 0,
   // the range of the exemplar itself).
   const int level = tree->leaf_level;
@@ -49,6 +50,8 @@ bool mark_region(const ServedIndex& index, const pr::TreeRef* ref,
     }
     covered = std::max(covered, end);
   }
+  if (ws.marked_leaves.size() == 1 && level >= 1)  // one node: its segments are in a table
+    ws.single_node = {level, tree->leaf_nodes[ws.marked_leaves[0]]};
   return true;
 }
 
@@ -59,19 +62,37 @@ void clear_marks(Workspace& ws) {
 }
 
 void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace& ws) {
+  ws.spans.clear();
+  if (ws.single_node.first >= 1) {
+    const NodeSpans& table = index.node_spans(ws.single_node.first);
+    const auto node = static_cast<std::size_t>(ws.single_node.second);
+    for (std::int64_t i = table.begin[node]; i < table.begin[node + 1]; ++i) {
+      const FrameSpan& span = table.spans[static_cast<std::size_t>(i)];
+      if (span.end - span.start >= static_cast<std::int64_t>(min_length)) ws.spans.push_back(span);
+    }
+    return;
+  }
   ws.run_ids.clear();
   std::int64_t marked_runs = 0;
   for (const std::int32_t e : ws.marked_list)
     marked_runs += index.runs_end(e) - index.runs_begin(e);
-  const std::vector<ClusterRun>& runs = index.runs();
-  const std::vector<std::int64_t>& in_frame_order = index.runs_in_frame_order();
+  const std::vector<ClusterRun>& by_frame = index.runs_by_frame();
   // ws.run_ids holds ranks in frame order: plain integers sort several times faster than run
   // indices compared through their starts.
-  if (marked_runs * 8 > static_cast<std::int64_t>(runs.size())) {
-    // A large region: one pass over all runs in frame order beats sorting its own.
-    for (std::size_t rank = 0; rank < in_frame_order.size(); ++rank)
-      if (ws.marked[runs[in_frame_order[rank]].exemplar])
-        ws.run_ids.push_back(static_cast<std::int64_t>(rank));
+  if (marked_runs * 16 > static_cast<std::int64_t>(ws.run_bits.size())) {
+    // A large region: its runs' ranks as bits, read back in order, beat sorting them (one word
+    // per 64 runs of the library to scan, each cleared as it is read).
+    for (const std::int32_t e : ws.marked_list) {
+      for (std::int64_t r = index.runs_begin(e); r < index.runs_end(e); ++r) {
+        const auto rank = static_cast<std::uint64_t>(index.frame_rank(r));
+        ws.run_bits[rank / 64] |= std::uint64_t{1} << (rank % 64);
+      }
+    }
+    for (std::size_t w = 0; w < ws.run_bits.size(); ++w) {
+      for (std::uint64_t bits = ws.run_bits[w]; bits != 0; bits &= bits - 1)
+        ws.run_ids.push_back(static_cast<std::int64_t>(w * 64 + __builtin_ctzll(bits)));
+      ws.run_bits[w] = 0;
+    }
   } else {
     for (const std::int32_t e : ws.marked_list) {
       for (std::int64_t r = index.runs_begin(e); r < index.runs_end(e); ++r)
@@ -85,7 +106,7 @@ void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace
   };
   FrameSpan open{0, 0, -1};
   for (const std::int64_t rank : ws.run_ids) {
-    const ClusterRun& run = runs[in_frame_order[rank]];
+    const ClusterRun& run = by_frame[static_cast<std::size_t>(rank)];
     if (run.clip == open.clip && run.start == open.end) {
       open.end = run.end;  // runs of two marked exemplars that touch form one segment
       continue;
@@ -119,8 +140,14 @@ Outcome handle_region(const ServedIndex& index, const pr::RegionRequest& request
   }
   std::int32_t* ex = nullptr;
   const auto exemplars = b.CreateUninitializedVector(ws.marked_list.size(), &ex);
-  std::copy(ws.marked_list.begin(), ws.marked_list.end(), ex);
-  std::sort(ex, ex + ws.marked_list.size());
+  if (ws.marked_list.size() * 16 > ws.marked.size()) {  // many: read the marks in order
+    std::size_t at = 0;
+    for (std::size_t e = 0; e < ws.marked.size(); ++e)
+      if (ws.marked[e]) ex[at++] = static_cast<std::int32_t>(e);
+  } else {
+    std::copy(ws.marked_list.begin(), ws.marked_list.end(), ex);
+    std::sort(ex, ex + ws.marked_list.size());
+  }
   std::int32_t* leaf_out = nullptr;
   const auto leaves = b.CreateUninitializedVector(ws.marked_leaves.size(), &leaf_out);
   std::copy(ws.marked_leaves.begin(), ws.marked_leaves.end(), leaf_out);

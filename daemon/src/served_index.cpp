@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "node_spans.h"
 #include "posetree/encoder/model_file.h"
 
 namespace posetree::daemon {
@@ -170,26 +171,36 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::build(const std::string&
       const std::int32_t e = v.cluster_of(f);
       std::int64_t g = f + 1;
       while (g < last && v.cluster_of(g) == e) ++g;
-      s->runs_.push_back({f, g, c, e});
+      s->runs_by_frame_.push_back({f, g, c, e});
       f = g;
     }
   }
-  std::stable_sort(s->runs_.begin(), s->runs_.end(), [](const ClusterRun& a, const ClusterRun& b) {
-    return a.exemplar < b.exemplar;
+  std::vector<std::int64_t> by_exemplar(s->runs_by_frame_.size());
+  for (std::size_t r = 0; r < by_exemplar.size(); ++r)
+    by_exemplar[r] = static_cast<std::int64_t>(r);
+  std::stable_sort(by_exemplar.begin(), by_exemplar.end(), [&](std::int64_t a, std::int64_t b) {
+    return s->runs_by_frame_[a].exemplar < s->runs_by_frame_[b].exemplar;
   });
+  s->runs_.resize(by_exemplar.size());
+  for (std::size_t r = 0; r < by_exemplar.size(); ++r)
+    s->runs_[r] = s->runs_by_frame_[static_cast<std::size_t>(by_exemplar[r])];
+  s->frame_rank_ = std::move(by_exemplar);  // run r of runs() is run frame_rank_[r] in frame order
   s->run_offsets_.assign(static_cast<std::size_t>(v.exemplar_count()) + 1, 0);
   for (const ClusterRun& r : s->runs_) ++s->run_offsets_[static_cast<std::size_t>(r.exemplar) + 1];
   for (std::size_t e = 1; e < s->run_offsets_.size(); ++e)
     s->run_offsets_[e] += s->run_offsets_[e - 1];
-  s->runs_in_frame_order_.resize(s->runs_.size());
-  for (std::size_t r = 0; r < s->runs_.size(); ++r)
-    s->runs_in_frame_order_[r] = static_cast<std::int64_t>(r);
-  std::sort(s->runs_in_frame_order_.begin(), s->runs_in_frame_order_.end(),
-            [&](std::int64_t a, std::int64_t b) { return s->runs_[a].start < s->runs_[b].start; });
-  s->frame_rank_.resize(s->runs_.size());
-  for (std::size_t p = 0; p < s->runs_in_frame_order_.size(); ++p)
-    s->frame_rank_[static_cast<std::size_t>(s->runs_in_frame_order_[p])] =
-        static_cast<std::int64_t>(p);
+
+  // Each level's nodes' segments: the owner of each level-0 exemplar from its level0 range.
+  std::vector<std::int32_t> owner(static_cast<std::size_t>(v.exemplar_count()), 0);
+  for (std::size_t level = 1; level <= v.levels().size(); ++level) {
+    const auto& ranges = s->level0_range_[level];
+    for (std::size_t node = 0; node < ranges.size(); ++node) {
+      for (std::int32_t q = ranges[node].first; q < ranges[node].second; ++q)
+        owner[static_cast<std::size_t>(s->level0_order_[q])] = static_cast<std::int32_t>(node);
+    }
+    s->node_spans_.push_back(detail::make_node_spans(s->runs_by_frame_, owner,
+                                                     static_cast<std::int32_t>(ranges.size())));
+  }
 
   s->frame_clip_.resize(static_cast<std::size_t>(v.frame_count()));
   for (std::int32_t c = 0; c < static_cast<std::int32_t>(v.clips().size()); ++c) {

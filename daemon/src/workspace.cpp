@@ -18,6 +18,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   marked_leaves.clear();
   marked_leaves.reserve(static_cast<std::size_t>(index.max_tree_leaves()));
   run_ids.reserve(index.runs().size());
+  run_bits.assign((index.runs().size() + 63) / 64, 0);
   spans.reserve(index.runs().size());
   scored.reserve(std::max<std::size_t>(frames, limits.max_list));
   bucketed.reserve(scored.capacity());

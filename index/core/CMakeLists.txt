@@ -17,5 +17,5 @@ add_library(posetree_core
   src/unrooted_tree_newick.cpp
 )
 target_include_directories(posetree_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(posetree_core PUBLIC Eigen3::Eigen Threads::Threads)
+target_link_libraries(posetree_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE ZLIB::ZLIB)
 posetree_warnings(posetree_core)

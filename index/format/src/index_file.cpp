@@ -6,8 +6,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <system_error>
+#include <thread>
+#include <vector>
 
 #include "posetree/core/atomic_file.h"
 #include "posetree/core/crc32.h"
@@ -159,8 +163,38 @@ Status MappedIndex::check(bool deep) {
 }
 
 Status MappedIndex::verify_checksums() const {
-  for (const SectionEntry& s : sections_) {
-    if (crc32(data_ + s.offset, s.size) != s.crc) {
+  // Sections are summed on up to four threads, largest first (a large index's deep check is
+  // bound by them); failures are then reported in table order, whichever thread found them.
+  std::vector<std::size_t> by_size(sections_.size());
+  for (std::size_t i = 0; i < by_size.size(); ++i) by_size[i] = i;
+  std::sort(by_size.begin(), by_size.end(),
+            [&](std::size_t a, std::size_t b) { return sections_[a].size > sections_[b].size; });
+  std::vector<std::uint32_t> sums(sections_.size(), 0);
+  std::atomic<std::size_t> next{0};
+  const auto sum_some = [&] {
+    for (std::size_t i = next++; i < by_size.size(); i = next++) {
+      const SectionEntry& s = sections_[by_size[i]];
+      sums[by_size[i]] = crc32(data_ + s.offset, s.size);
+    }
+  };
+  std::uint64_t bytes = 0;
+  for (const SectionEntry& s : sections_) bytes += s.size;
+  // Small files stay on one thread: starting threads would cost more than it saves.
+  const unsigned helpers = bytes < (64u << 20)
+                               ? 0u
+                               : std::min({std::max(std::thread::hardware_concurrency(), 1u) - 1,
+                                           3u, static_cast<unsigned>(sections_.size() / 2)});
+  std::vector<std::thread> threads;
+  try {
+    for (unsigned t = 0; t < helpers; ++t) threads.emplace_back(sum_some);
+  } catch (const std::system_error&) {
+    // No thread to spare: the ones started, and this one, sum the rest.
+  }
+  sum_some();
+  for (std::thread& t : threads) t.join();
+  for (std::size_t i = 0; i < sections_.size(); ++i) {
+    const SectionEntry& s = sections_[i];
+    if (sums[i] != s.crc) {
       return Error{
           name_ + ": corrupt section " + std::string(section_name(s.type)) + " (checksum mismatch)",
           kIndexCorrupt};

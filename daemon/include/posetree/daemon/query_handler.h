@@ -18,13 +18,6 @@
 
 namespace posetree::daemon {
 
-// A run of frames of one clip in library numbering, [start, end).
-struct FrameSpan {
-  std::int64_t start = 0;
-  std::int64_t end = 0;
-  std::int32_t clip = 0;
-};
-
 // Per-worker buffers, sized once per index so that steady-state requests do not allocate.
 struct Workspace {
   flatbuffers::FlatBufferBuilder builder{1 << 20};
@@ -43,7 +36,10 @@ struct Workspace {
   std::vector<std::int32_t> marked_list;                      // the marked exemplars
   std::vector<std::int32_t> marked_leaves;                    // the tree's leaves marked
   std::vector<std::int64_t> run_ids;  // cluster runs of the marked exemplars
-  std::vector<FrameSpan> spans;       // merged segments
+  std::vector<std::uint64_t>
+      run_bits;  // per 64 runs in frame order: the marked ones (all 0 between requests)
+  std::vector<FrameSpan> spans;                      // merged segments
+  std::pair<int, std::int32_t> single_node{-1, -1};  // {level >= 1, node} when one leaf is marked
   // Knn
   struct Scored {
     float distance;  // squared

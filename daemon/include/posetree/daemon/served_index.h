@@ -24,6 +24,20 @@ struct ClusterRun {
   std::int32_t exemplar = 0;
 };
 
+// Consecutive frames [start, end) of one clip, library numbering: a segment of a region.
+struct FrameSpan {
+  std::int64_t start = 0;
+  std::int64_t end = 0;
+  std::int32_t clip = 0;
+};
+
+// Every node's frames of one level >= 1 as segments in frame order (runs of its level-0
+// exemplars that touch merged), so a region of one node is a copy, not a sort over the library.
+struct NodeSpans {
+  std::vector<std::int64_t> begin;  // per node, into spans; one more at the end
+  std::vector<FrameSpan> spans;
+};
+
 // An open file descriptor, closed with its owner (closing the index's also ends its lease).
 class FileDescriptor {
  public:
@@ -87,6 +101,9 @@ class ServedIndex {
     return level0_range_[level][node];
   }
 
+  // The segments of `node` of `level` >= 1, in frame order: spans[begin[node] .. begin[node + 1]).
+  const NodeSpans& node_spans(int level) const { return node_spans_[level - 1]; }
+
   // Tree 0 is the top tree; tree 1 + group_base(k) + j the tree of exemplar j of level k >= 1.
   const ServedTree& top_tree() const { return trees_[0]; }
   const ServedTree& group_tree(int level, std::int32_t node) const {
@@ -99,8 +116,8 @@ class ServedIndex {
   const std::vector<ClusterRun>& runs() const { return runs_; }
   std::int64_t runs_begin(std::int32_t exemplar) const { return run_offsets_[exemplar]; }
   std::int64_t runs_end(std::int32_t exemplar) const { return run_offsets_[exemplar + 1]; }
-  // The same runs in frame order (indices into runs()), for regions too large to sort.
-  const std::vector<std::int64_t>& runs_in_frame_order() const { return runs_in_frame_order_; }
+  // The same runs in frame order (a copy, so a region's runs are read in memory order).
+  const std::vector<ClusterRun>& runs_by_frame() const { return runs_by_frame_; }
   // Run r's place in that order.
   std::int64_t frame_rank(std::int64_t run) const { return frame_rank_[run]; }
 
@@ -130,7 +147,9 @@ class ServedIndex {
   std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> level0_range_;
   std::vector<ClusterRun> runs_;
   std::vector<std::int64_t> run_offsets_;
-  std::vector<std::int64_t> runs_in_frame_order_, frame_rank_;
+  std::vector<ClusterRun> runs_by_frame_;
+  std::vector<std::int64_t> frame_rank_;
+  std::vector<NodeSpans> node_spans_;  // levels 1..T
   std::optional<encoder::EncoderModel<float>> encoder_;
   std::vector<std::int32_t> frame_clip_;
 };

@@ -1,4 +1,4 @@
-// CRC-32 (IEEE 802.3, as zlib's crc32) for the index file's checksums.
+// CRC-32 (IEEE 802.3: zlib's crc32, which computes it) for the index file's checksums.
 #pragma once
 
 #include <cstddef>
