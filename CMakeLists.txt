@@ -45,12 +45,13 @@ add_subdirectory(daemon)
 add_subdirectory(capi)
 add_subdirectory(python)
 add_subdirectory(tools)
+add_subdirectory(web)
 include(PosetreeInstall)
 
 # The daemon serves an index; it must never link the offline stages it does not run.
 include(PosetreeLinkCheck)
 set(POSETREE_DAEMON_FORBIDDEN posetree_import posetree_tree posetree_hierarchy
-    posetree_encoder_train posetree_eval posetree_build)
+    posetree_encoder_train posetree_eval posetree_build posetree_web_gateway)
 posetree_check_links(posetreed FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_service FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_capi FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})

@@ -6,7 +6,11 @@ packages=(
   libeigen3-dev libzmq3-dev cppzmq-dev flatbuffers-compiler libflatbuffers-dev libspdlog-dev
   catch2 libcli11-dev nlohmann-json3-dev
   python3 python3-numpy python3-sklearn python3-zmq python3-flatbuffers python3-pytest
+  libboost-dev nodejs chromium
 )
+# The viewer's build (npm ci, esbuild) needs npm; a nodejs that bundles its own npm (NodeSource's)
+# already has it, and Debian's npm package would conflict with that one.
+command -v npm >/dev/null || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

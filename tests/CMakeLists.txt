@@ -205,3 +205,15 @@ if(POSETREE_PYTHON AND NOT python_modules_missing)
 else()
   message(STATUS "python/client test left out: ${POSETREE_PYTHON} lacks zmq, flatbuffers, numpy or pytest (.ci/install-deps.sh)")
 endif()
+
+# posetree-web: its checks before forwarding (no sockets), then the viewer in headless Chromium
+# against posetreed on the tiny index and the levels index (tests/web/; skipped, exit 77, without
+# node, Chromium or the built viewer). Screenshots land in build/web-test-artifacts/.
+add_executable(posetree_web_tests web/gateway_test.cpp)
+target_link_libraries(posetree_web_tests PRIVATE posetree_test_main posetree_web_gateway)
+posetree_warnings(posetree_web_tests)
+catch_discover_tests(posetree_web_tests TEST_PREFIX "web/")
+add_test(NAME web/viewer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_test.sh)
+set_tests_properties(web/viewer PROPERTIES FIXTURES_REQUIRED daemon_index SKIP_RETURN_CODE 77
+  TIMEOUT 300
+  ENVIRONMENT "POSETREED=$<TARGET_FILE:posetreed>;POSETREE_CLI=$<TARGET_FILE:posetree>;POSETREE_WEB=$<TARGET_FILE:posetree-web>;POSETREE_VIEWER_DIR=${CMAKE_BINARY_DIR}/web/viewer;POSETREE_TEST_INDEX=${POSETREE_DAEMON_TEST_INDEX};POSETREE_LEVELS_INDEX=${POSETREE_LEVELS_TEST_INDEX};POSETREE_ARTIFACTS=${CMAKE_BINARY_DIR}/web-test-artifacts")

@@ -33,6 +33,8 @@ class Reply {
   std::string error() const;
   // The response (null when none came back), and its body when it is of type T.
   const protocol::Response* response() const { return response_; }
+  // The reply's bytes as they came (a relay forwards them unchanged); empty when none came back.
+  const std::vector<std::uint8_t>& bytes() const { return bytes_; }
   template <class T>
   const T* body() const {
     return response_ ? response_->body_as<T>() : nullptr;

@@ -1,0 +1,210 @@
+// The viewer in a real browser against posetreed on the tiny index: the tree view draws one glyph
+// per leaf, a leaf click gives CenterView's rings, a branch lists exactly Region's segments, KNN
+// from a motion lists the CLI's answer in order, the preference slider re-clusters as the CLI
+// does, and daemon errors, gateway refusals and a daemon that is down show as text.
+import assert from 'node:assert/strict';
+import { mkdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { browserOrSkip, cli, launch, need, startDaemon, startGateway, stop } from './viewer_env.mjs';
+
+const env = need(process.env, ['POSETREED', 'POSETREE_CLI', 'POSETREE_WEB', 'POSETREE_VIEWER_DIR', 'POSETREE_TEST_INDEX',
+                               'POSETREE_LEVELS_INDEX', 'POSETREE_ARTIFACTS']);
+const { chromium, puppeteer } = browserOrSkip(env.POSETREE_VIEWER_DIR);
+const dist = join(env.POSETREE_VIEWER_DIR, 'dist');
+mkdirSync(env.POSETREE_ARTIFACTS, { recursive: true });
+const shot = (page, name) => page.screenshot({ path: join(env.POSETREE_ARTIFACTS, `${name}.png`) });
+
+const daemon = await startDaemon(env.POSETREED, env.POSETREE_TEST_INDEX);
+const gateway = await startGateway(env.POSETREE_WEB, daemon.endpoint, dist, ['--timeout-ms', '2000']);
+const browser = await launch(puppeteer, chromium);
+const ask = (args) => cli(env.POSETREE_CLI, daemon.endpoint, args);
+let failed = false;
+try {
+  const page = await browser.newPage();
+  const consoleErrors = [];
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  await page.goto(gateway.url);
+  await page.waitForFunction(() => window.posetreeViewer?.firstTreeMs > 0, { timeout: 60000 });
+  const idle = () => page.waitForFunction(() => window.posetreeViewer.busy === 0, { timeout: 60000 });
+  await idle();
+  await shot(page, 'tree-view');
+
+  // 1. One glyph per leaf: the drawn geometry's count, and ink at every leaf's glyph on screen.
+  const tree = ask(['tree']);
+  const glyphs = await page.evaluate(() => window.posetreeViewer.treeView.glyphCount());
+  assert.equal(glyphs, tree.leaves, 'glyphs drawn = the tree\'s leaves');
+  const inked = await page.evaluate(() => {
+    const v = window.posetreeViewer, gl = v.treeView.canvas.renderer.domElement;
+    const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
+    const g = c.getContext('2d'); g.drawImage(gl, 0, 0);
+    const img = g.getImageData(0, 0, c.width, c.height).data, rect = gl.getBoundingClientRect();
+    const scale = gl.width / rect.width;
+    let inked = 0;
+    for (let l = 0; l < v.tree().leafCount; ++l) {
+      const [px, py] = v.treeView.leafPage(l);
+      const cx = Math.round((px - rect.left) * scale), cy = Math.round((py - rect.top) * scale);
+      let found = false;
+      for (let dy = -4; dy <= 4 && !found; ++dy) for (let dx = -4; dx <= 4 && !found; ++dx) {
+        const i = ((cy + dy) * c.width + (cx + dx)) * 4;
+        // A bone's colour (blue or red side) differs from the background's near-white.
+        if (img[i] + img[i + 1] + img[i + 2] < 600) found = true;
+      }
+      if (found) ++inked;
+    }
+    return inked;
+  });
+  assert.equal(inked, tree.leaves, 'every leaf has a glyph drawn at its place');
+
+  // Hover names the exemplar.
+  const leaf = Math.min(7, tree.leaves - 1);
+  const [lx, ly] = await page.evaluate((l) => window.posetreeViewer.treeView.leafPage(l), leaf);
+  await page.mouse.move(lx, ly);
+  const tip = await page.$eval('#tooltip', (e) => e.textContent);
+  const ex = tree.leaf_exemplars[leaf];
+  assert.ok(tip.includes(`${ex.clip} frame ${ex.frame}`) && tip.includes(`${tree.leaf_frames[leaf]} frames`), `tooltip: ${tip}`);
+
+  // 2. A leaf click: the center view's rings equal CenterView's answer; clicking a pose re-centres.
+  await page.mouse.click(lx, ly);
+  await page.waitForFunction((l) => window.posetreeViewer.centerView.centre === l, {}, leaf);
+  await idle();
+  const rings = (answer) => Object.fromEntries(answer.ring_sizes.map((n, d) => [d, n]).filter(([d, n]) => d > 0 && n > 0));
+  assert.deepEqual(await page.evaluate(() => window.posetreeViewer.centerView.ringCounts()), rings(ask(['center', String(leaf)])));
+  await shot(page, 'center-view');
+  const other = (leaf + 11) % tree.leaves;
+  const [ox, oy] = await page.evaluate((l) => window.posetreeViewer.centerView.leafPage(l), other);
+  await page.mouse.click(ox, oy);
+  await page.waitForFunction((l) => window.posetreeViewer.centerView.centre === l, {}, other);
+  await idle();
+  assert.deepEqual(await page.evaluate(() => window.posetreeViewer.centerView.ringCounts()), rings(ask(['center', String(other)])));
+
+  // 3. A branch click lists exactly Region's segments: the largest branch of at most 300 segments
+  //    whose edge middle a click reaches.
+  const branch = await page.evaluate(() => {
+    const v = window.posetreeViewer, t = v.tree(), size = new Int32Array(t.nodeCount);
+    for (let l = 0; l < t.leafCount; ++l) for (let n = l; n >= 0; n = t.parent[n]) size[n] += 1;
+    const order = [...Array(t.nodeCount).keys()].filter((n) => n >= t.leafCount && t.parent[n] >= 0 && size[n] <= t.leafCount / 3)
+      .sort((a, b) => size[b] - size[a]);
+    for (const n of order) { const [x, y] = v.treeView.branchPage(n); const hit = v.treeView.hitTest(x, y); if (hit && hit.branch === n) return n; }
+    return -1;
+  });
+  assert.ok(branch >= 0, 'a clickable branch');
+  const [bx, by] = await page.evaluate((n) => window.posetreeViewer.treeView.branchPage(n), branch);
+  await page.mouse.click(bx, by);
+  await page.waitForFunction((n) => window.posetreeViewer.selection()?.nodes[0] === n, {}, branch);
+  await idle();
+  const region = ask(['region', String(branch)]);
+  const listed = () => page.$$eval('#motions .motion', (rows) => rows.map((r) => ({
+    clip: r.dataset.clip, frame: Number(r.dataset.frame), text: r.querySelector('.motion-name').textContent,
+    note: r.querySelector('.note').textContent })));
+  const rows = await listed();
+  assert.deepEqual(rows.map((r) => r.text), region.segments.map((s) => `${s.clip} ${s.start}-${s.end - 1}`));
+  assert.deepEqual(rows.map((r) => r.frame), region.segments.map((s) => s.centre));
+  assert.ok(region.segments.length > 1, 'the branch has several segments');
+  await page.waitForFunction(() => window.posetreeViewer.player.figureCount() > 0);
+  await shot(page, 'motion-view-region');
+
+  // 4. KNN from a motion (k 5, min_gap 20) lists the CLI's answer in order.
+  const setInput = (sel, value) => page.$eval(sel, (e, v) => { e.value = v; e.dispatchEvent(new Event('input')); }, String(value));
+  await setInput('#knn-k', 5);
+  await setInput('#knn-gap', 20);
+  const from = rows[1];
+  await page.click('#motions .motion[data-index="1"] button.knn');
+  await page.waitForFunction((t) => document.querySelector('#motions-title').textContent.includes(t), {}, `nearest to ${from.clip} frame ${from.frame}`);
+  await idle();
+  const knn = ask(['knn', '--clip', from.clip, '--frame', String(from.frame), '-k', '5', '--min-gap', '20']);
+  const knnRows = await listed();
+  assert.deepEqual(knnRows.map((r) => [r.clip, r.frame, r.note]),
+                   knn.matches.map((m) => [m.clip, m.frame, `d ${m.distance.toFixed(4)}`]));
+  assert.equal(knnRows.length, 5);
+  await shot(page, 'motion-view-knn');
+
+  // 5. The preference slider re-clusters the selected branch as Recluster does, and moving it
+  //    changes the cluster count.
+  const recluster = async (value) => {
+    await page.$eval('#preference', (e, v) => { e.value = v; e.dispatchEvent(new Event('input')); }, String(value));
+    await page.waitForFunction((v) => Math.abs(window.posetreeViewer.reclusterFactor - Math.pow(10, (v - 50) / 25)) < 1e-12, { timeout: 60000 }, value);
+    await idle();
+    const { count, factor } = await page.evaluate(() => ({ count: window.posetreeViewer.clusterCount, factor: window.posetreeViewer.reclusterFactor }));
+    const answer = ask(['recluster', '--region', String(branch), '--preference-factor', String(factor)]);
+    assert.equal(count, answer.clusters.length, `clusters at factor ${factor}`);
+    const shown = (await listed()).map((r) => [r.clip, r.frame]);
+    assert.deepEqual(shown, answer.clusters.map((c) => [c.exemplar.clip, c.exemplar.frame]), 'each cluster\'s exemplar');
+    return count;
+  };
+  const few = await recluster(95), many = await recluster(20);
+  assert.ok(many > few, `a lower preference factor gives more clusters (${many} > ${few})`);
+  await shot(page, 'motion-view-recluster');
+
+  // 6. Errors show as text: the daemon's (k = 0), the gateway's (k above max_k; a malformed frame;
+  //    one above max_message_bytes; one above the WebSocket's cap), and a daemon that is down.
+  const errorText = () => page.$eval('#errors', (e) => e.textContent);
+  const expectError = async (needle) => {
+    await page.waitForFunction((t) => document.querySelector('#errors').textContent.includes(t), { timeout: 20000 }, needle);
+  };
+  await setInput('#knn-k', 0);
+  await page.click('#motions .motion[data-index="0"] button.knn');
+  await expectError('InvalidArgument: knn: k = 0, must be 1..1000');
+  await setInput('#knn-k', 5000);
+  await page.click('#motions .motion[data-index="0"] button.knn');
+  await expectError('Oversized: gateway: knn: k 5000 is above the daemon\'s max_k 1000');
+  await page.evaluate(() => window.posetreeViewer.socket.ws.send(new Uint8Array([1, 2, 3, 4, 5, 6, 7, 8, 9])));
+  await expectError('Malformed: gateway: a frame of 9 bytes is not a verifiable posetree request');
+  await page.evaluate(() => window.posetreeViewer.socket.ws.send(new Uint8Array(5 << 20)));
+  await expectError('Oversized: gateway: a request of 5242880 bytes is above the daemon\'s max_message_bytes 4194304');
+  await page.evaluate(() => window.posetreeViewer.socket.ws.send(new Uint8Array(17 << 20)));
+  // Beast answers close 1009; a browser still sending the frame may see the reset first (1006).
+  await expectError('the gateway closed the connection (code 10');
+  await shot(page, 'errors');
+  await stop(daemon);
+  await setInput('#knn-k', 5);
+  await page.click('#motions .motion[data-index="0"] button.knn');  // reconnects, the daemon is gone
+  await expectError('gateway: no daemon reachable');
+  assert.ok((await page.$eval('#tree', (e) => e.querySelector('canvas') !== null)), 'the page keeps its views');
+  await shot(page, 'daemon-down');
+  assert.deepEqual(consoleErrors, [], 'no uncaught errors in the page');
+  console.log(`viewer: ${tree.leaves} glyphs; rings of leaves ${leaf}, ${other}; branch ${branch} with ${region.segments.length} segments; ` +
+              `knn 5 in order; clusters ${few} -> ${many}; errors shown (${(await errorText()).length} chars)`);
+} catch (e) {
+  failed = true;
+  console.error(e);
+} finally {
+  await browser.close();
+  await stop(gateway);
+  await stop(daemon);
+}
+
+// 7. A hierarchy: a leaf of the top tree opens its own tree (the protocol's TreeRef).
+if (!failed) {
+  const levels = await startDaemon(env.POSETREED, env.POSETREE_LEVELS_INDEX);
+  const gw = await startGateway(env.POSETREE_WEB, levels.endpoint, dist);
+  const b2 = await launch(puppeteer, chromium);
+  try {
+    const page = await b2.newPage();
+    await page.goto(gw.url);
+    await page.waitForFunction(() => window.posetreeViewer?.firstTreeMs > 0, { timeout: 60000 });
+    await page.waitForFunction(() => window.posetreeViewer.busy === 0);
+    const top = cli(env.POSETREE_CLI, levels.endpoint, ['tree']);
+    assert.ok(top.leaf_level >= 1, 'the levels index has a top level');
+    assert.equal(await page.evaluate(() => window.posetreeViewer.treeView.glyphCount()), top.leaves);
+    const [x, y] = await page.evaluate(() => window.posetreeViewer.treeView.leafPage(0));
+    await page.mouse.click(x, y);
+    await page.waitForSelector('#open-tree:not([hidden])');
+    await page.waitForFunction(() => window.posetreeViewer.busy === 0);
+    await page.click('#open-tree');
+    await page.waitForFunction(() => window.posetreeViewer.tree()?.ref !== null, { timeout: 30000 });
+    await page.waitForFunction(() => window.posetreeViewer.busy === 0);
+    const sub = cli(env.POSETREE_CLI, levels.endpoint, ['tree', '--level', String(top.leaf_level), '--node', String(top.leaf_nodes[0])]);
+    assert.equal(await page.evaluate(() => window.posetreeViewer.treeView.glyphCount()), sub.leaves);
+    assert.equal(await page.evaluate(() => window.posetreeViewer.tree().leafCount), sub.leaves);
+    await shot(page, 'hierarchy-subtree');
+    console.log(`hierarchy: top ${top.leaves} leaves, leaf 0 opens a tree of ${sub.leaves}`);
+  } catch (e) {
+    failed = true;
+    console.error(e);
+  } finally {
+    await b2.close();
+    await stop(gw);
+    await stop(levels);
+  }
+}
+process.exit(failed ? 1 : 0);

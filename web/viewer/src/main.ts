@@ -1,0 +1,232 @@
+// The viewer page: connects to the gateway, draws the tree view, and wires selections to the center
+// view and the motion view (region, KNN, re-clustering, query by example).
+import { CenterView } from './center_view';
+import { DaemonApi, Info, Match, Segment, Tree, TreeLevel } from './daemon_api';
+import { MotionPanel, ListedMotion } from './motion_panel';
+import { MotionPlayer, kMaxFigures } from './motion_player';
+import { ProtocolSocket } from './protocol_socket';
+import { StatusLine } from './status_line';
+import { TreeView } from './tree_view';
+import { BvhMotion, readBvh, windowAround } from './bvh_reader';
+
+const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+
+const socket = new ProtocolSocket(`ws://${location.host}/ws`);
+const api = new DaemonApi(socket);
+const status = new StatusLine($('latency'), $('errors'));
+socket.onTrouble = (text) => status.error(text);
+
+let info: Info | null = null;
+let tree: Tree | null = null;
+let treePoses = new Float32Array(0);
+const treeStack: (TreeLevel | null)[] = [];
+let selection: { nodes: number[]; label: string } | null = null;
+let dropped: BvhMotion | null = null;
+
+const viewer = {
+  api, socket, status, firstTreeMs: -1, clusterCount: -1, reclusterFactor: NaN,
+  tree: () => tree, selection: () => selection, busy: 0,
+  treeView: null as unknown as TreeView, centerView: null as unknown as CenterView,
+  player: null as unknown as MotionPlayer, panel: null as unknown as MotionPanel,
+};
+(window as unknown as { posetreeViewer: typeof viewer }).posetreeViewer = viewer;
+
+// Runs one user action: latency shown, any error shown as text, `busy` counted for tests.
+async function act<T>(what: string, f: () => Promise<T>): Promise<T | undefined> {
+  ++viewer.busy;
+  status.busy(what);
+  const t0 = performance.now();
+  try {
+    const r = await f();
+    status.timed(what, performance.now() - t0);
+    return r;
+  } catch (e) {
+    status.error(e);
+    status.timed(`${what} failed`, performance.now() - t0);
+    return undefined;
+  } finally {
+    --viewer.busy;
+  }
+}
+
+const clipName = (clip: number) => info?.clips[clip]?.name ?? `clip ${clip}`;
+const clipLength = (clip: number) => info?.clips[clip]?.frameCount ?? 0;
+
+function describeLeaf(leaf: number): string {
+  const t = tree!;
+  let text = `leaf ${leaf}: ${clipName(t.leafClips[leaf])} frame ${t.leafFrames[leaf]} · cluster of ${t.leafFrameCounts[leaf]} frames`;
+  if (t.leafLevel > 0) text += ` · ${t.leafMembers[leaf]} exemplars on level ${t.leafLevel - 1} (click, then "open")`;
+  return text;
+}
+
+async function posesOf(motions: { clip: number; frame: number }[]): Promise<Float32Array> {
+  const out = new Float32Array(motions.length * 48);
+  const chunk = Math.min(info?.limits.max_list ?? 100000, 20000);
+  for (let i = 0; i < motions.length; i += chunk)
+    out.set((await api.poses(motions.slice(i, i + chunk))).value, i * 48);
+  return out;
+}
+
+async function loadTree(ref: TreeLevel | null) {
+  await act(ref ? `tree of level ${ref.level} node ${ref.node}` : 'tree', async () => {
+    const t = (await api.tree(ref)).value;
+    const leaves = Array.from({ length: t.leafCount }, (_, l) => ({ clip: t.leafClips[l], frame: t.leafFrames[l] }));
+    treePoses = await posesOf(leaves);
+    tree = t;
+    viewer.treeView.show(t, treePoses);
+    $('tree-title').textContent = ref
+      ? `tree of level ${ref.level} exemplar ${ref.node}: ${t.leafCount} leaves (level ${t.leafLevel})`
+      : `tree: ${t.leafCount} leaves${t.leafLevel > 0 ? ` (level ${t.leafLevel} exemplars)` : ''}`;
+    $<HTMLButtonElement>('tree-up').hidden = treeStack.length === 0;
+    await new Promise((r) => requestAnimationFrame(r));
+    if (viewer.firstTreeMs < 0) viewer.firstTreeMs = performance.now();
+  });
+}
+
+async function centre(leaf: number) {
+  await act('center view', async () => {
+    const counts = (await api.center(leaf, tree!.ref)).value;
+    viewer.centerView.show(leaf, counts, treePoses);
+    const open = $<HTMLButtonElement>('open-tree');
+    open.hidden = tree!.leafLevel === 0;
+    open.onclick = () => { treeStack.push(tree!.ref); void loadTree({ level: tree!.leafLevel, node: tree!.leafNodes[leaf] }); };
+  });
+}
+
+// Plays the first motions of the list, each its range (at most 10 s) from the daemon's Clip.
+async function play(motions: ListedMotion[]) {
+  const shown = motions.slice(0, kMaxFigures);
+  const fps = info?.fps ?? 30;
+  const clips = await Promise.all(shown.map((m) =>
+    api.clip(m.clip, m.start, Math.max(1, Math.min(m.end - m.start, Math.round(fps * 10))))));
+  viewer.player.show(shown.map((m, i) => ({ label: `${m.name} ${m.start}`, frames: clips[i].value.positions })), fps);
+}
+
+function segmentMotion(s: Segment): ListedMotion {
+  return { clip: s.clip, name: clipName(s.clip), start: s.start, end: s.end, frame: s.centre, note: `${s.end - s.start} frames` };
+}
+
+// A motion around one frame: the encoder's window, within the clip.
+function windowMotion(clip: number, frame: number, note: string): ListedMotion {
+  const half = Math.floor((info?.windowFrames ?? 61) / 2);
+  return { clip, name: clipName(clip), start: Math.max(0, frame - half),
+           end: Math.min(clipLength(clip), frame + half + 1), frame, note };
+}
+
+async function selectRegion(nodes: number[], label: string) {
+  selection = { nodes, label };
+  viewer.clusterCount = -1;
+  $('cluster-count').textContent = '';
+  await act('region', async () => {
+    const r = (await api.region(nodes, tree!.ref)).value;
+    const motions = r.segments.map(segmentMotion);
+    viewer.panel.showMotions(`${label}: ${r.segments.length} of ${r.total} segments`, motions);
+    await play(motions);
+  });
+}
+
+const knnK = () => Number($<HTMLInputElement>('knn-k').value);
+const knnGap = () => Number($<HTMLInputElement>('knn-gap').value);
+
+async function showMatches(title: string, matches: Match[]) {
+  const motions = matches.map((m) => windowMotion(m.clip, m.frame, `d ${m.distance.toFixed(4)}`));
+  viewer.panel.showMotions(title, motions);
+  await play(motions);
+}
+
+async function knnFrom(m: ListedMotion) {
+  await act('knn', async () => {
+    const matches = (await api.knnFrame({ clip: m.clip, frame: m.frame }, knnK(), knnGap())).value;
+    await showMatches(`${matches.length} nearest to ${m.name} frame ${m.frame}`, matches);
+  });
+}
+
+const factorOf = (slider: number) => Math.pow(10, (slider - 50) / 25);
+
+async function recluster() {
+  if (!selection) { status.error('recluster: select a branch or a leaf of the tree first'); return; }
+  const factor = factorOf(Number($<HTMLInputElement>('preference').value));
+  const sel = selection;
+  await act('recluster', async () => {
+    const r = (await api.recluster(sel.nodes, tree!.ref, factor)).value;
+    const motion = (i: number) => windowMotion(r.motions[i].clip, r.motions[i].frame, '');
+    const clusters = r.clusters.map((c) => ({ exemplar: { ...motion(c.exemplar), note: `${c.members.length} members` },
+                                              members: c.members.map(motion) }));
+    viewer.clusterCount = r.clusters.length;
+    viewer.reclusterFactor = factor;
+    $('cluster-count').textContent = `${r.clusters.length} clusters of ${r.motions.length} motions`;
+    viewer.panel.showClusters(`${sel.label}: ${r.clusters.length} clusters (preference ${r.preference.toFixed(3)}, factor ${factor.toPrecision(3)})`, clusters);
+    await play(clusters.map((c) => c.exemplar));
+  });
+}
+
+function setupDrop() {
+  const zone = $('drop');
+  document.addEventListener('dragover', (e) => { e.preventDefault(); zone.classList.add('over'); });
+  document.addEventListener('dragleave', () => zone.classList.remove('over'));
+  document.addEventListener('drop', async (e) => {
+    e.preventDefault();
+    zone.classList.remove('over');
+    const file = e.dataTransfer?.files[0];
+    if (file) await loadExample(file.name, await file.text());
+  });
+  $<HTMLInputElement>('example-file').onchange = async (e) => {
+    const file = (e.target as HTMLInputElement).files?.[0];
+    if (file) await loadExample(file.name, await file.text());
+  };
+  $<HTMLButtonElement>('example-find').onclick = () => findExample();
+}
+
+async function loadExample(name: string, text: string) {
+  dropped = null;
+  if (!/\.bvh$/i.test(name)) {
+    status.error(`${name}: the browser reads BVH files; for an AMC take use "posetree knn --file" (it needs the ASF too)`);
+    return;
+  }
+  try { dropped = readBvh(text); } catch (e) { status.error(`${name}: ${(e as Error).message}`); return; }
+  const frame = $<HTMLInputElement>('example-frame');
+  frame.max = String(dropped.frames - 1);
+  frame.value = String(Math.min(dropped.frames - 1, Math.round(dropped.fps)));
+  $('example-name').textContent = `${name}: ${dropped.frames} frames at ${dropped.fps.toFixed(1)} fps`;
+  $('example').hidden = false;
+}
+
+async function findExample() {
+  if (!dropped || !info) return;
+  const frame = Number($<HTMLInputElement>('example-frame').value);
+  const window = windowAround(dropped, frame, info.windowFrames, info.fps);
+  const d = dropped;
+  await act('knn by example', async () => {
+    const matches = (await api.knnWindow(window, d.fps, knnK(), knnGap())).value;
+    await showMatches(`${matches.length} nearest to the dropped file's frame ${frame}`, matches);
+  });
+}
+
+async function start() {
+  viewer.treeView = new TreeView($('tree'), $('tooltip'), {
+    describeLeaf,
+    onLeaf: (leaf) => { void centre(leaf); void selectRegion([leaf], `leaf ${leaf}`); },
+    onBranch: (node) => void selectRegion([node], `branch below node ${node}`),
+  });
+  viewer.centerView = new CenterView($('center'), $('center-legend'));
+  viewer.centerView.onPick = (leaf) => { viewer.treeView.markSubtree(leaf); void centre(leaf); void selectRegion([leaf], `leaf ${leaf}`); };
+  viewer.player = new MotionPlayer($('figures'), $<HTMLInputElement>('scrubber'), $<HTMLButtonElement>('play'));
+  viewer.panel = new MotionPanel($('motions'), $('motions-title'), { onKnn: (m) => void knnFrom(m) });
+  let debounce = 0;
+  const slider = $<HTMLInputElement>('preference');
+  slider.oninput = () => {
+    $('preference-value').textContent = `x${factorOf(Number(slider.value)).toPrecision(3)}`;
+    clearTimeout(debounce);
+    debounce = window.setTimeout(() => void recluster(), 250);
+  };
+  $<HTMLButtonElement>('tree-up').onclick = () => void loadTree(treeStack.pop() ?? null);
+  setupDrop();
+  const i = await act('info', async () => (await api.info()).value);
+  if (!i) { $('tree-title').textContent = 'no index: see the error above'; return; }
+  info = i;
+  $('index-info').textContent = `${i.frames} frames at ${i.fps} fps, ${i.exemplars} exemplars, ${i.clips.length} clips` +
+    (i.levels.length > 1 ? `, levels ${i.levels.join(' / ')}` : '');
+  await loadTree(null);
+}
+
+void start();

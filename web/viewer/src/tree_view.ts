@@ -1,0 +1,157 @@
+// The tree view: the unrooted tree in the daemon's equal-angle layout with a three-quarter pose
+// glyph at every leaf; hover names the exemplar, a click on a leaf or a branch selects it.
+import * as THREE from 'three';
+import type { Tree } from './daemon_api';
+import { PanZoomCanvas, lineSegments } from './pan_zoom_canvas';
+import { appendGlyph, kBones } from './skeleton';
+
+export interface TreeViewHooks {
+  describeLeaf: (leaf: number) => string;
+  onLeaf: (leaf: number) => void;
+  onBranch: (node: number) => void;  // the node below the clicked edge, hung from the root
+}
+
+export class TreeView {
+  readonly canvas: PanZoomCanvas;
+  private tree: Tree | null = null;
+  private glyphs: THREE.LineSegments | null = null;
+  private edges: THREE.LineSegments | null = null;
+  private highlight: THREE.LineSegments | null = null;
+  private centres = new Float32Array(0);  // each leaf's glyph centre
+  private glyphSize = 1;
+
+  constructor(element: HTMLElement, private tooltip: HTMLElement, private hooks: TreeViewHooks) {
+    this.canvas = new PanZoomCanvas(element);
+    this.canvas.onHover = (wx, wy, px, py) => this.hover(wx, wy, px, py);
+    this.canvas.onClick = (wx, wy) => this.click(wx, wy);
+  }
+
+  // Draws `tree` with `poses` (16 x 3 floats per leaf, its exemplar's pose).
+  show(tree: Tree, poses: Float32Array) {
+    this.tree = tree;
+    for (const o of [this.glyphs, this.edges, this.highlight]) if (o) { this.canvas.scene.remove(o); o.geometry.dispose(); }
+    this.highlight = null;
+    const L = tree.layout;
+    let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+    for (let n = 0; n < tree.nodeCount; ++n) {
+      x0 = Math.min(x0, L[2 * n]); x1 = Math.max(x1, L[2 * n]);
+      y0 = Math.min(y0, L[2 * n + 1]); y1 = Math.max(y1, L[2 * n + 1]);
+    }
+    // A glyph per leaf's share of the drawing's area, so neighbours rarely overlap.
+    const extent = Math.max(x1 - x0, y1 - y0, 1e-6);
+    this.glyphSize = Math.min(extent / 8, 1.6 * Math.sqrt(((x1 - x0) * (y1 - y0) || extent * extent) / tree.leafCount));
+    const edgePositions: number[] = [], edgeColours: number[] = [];
+    for (let e = 0; e < tree.edges.length; e += 2) {
+      const a = tree.edges[e], b = tree.edges[e + 1];
+      edgePositions.push(L[2 * a], L[2 * a + 1], -0.5, L[2 * b], L[2 * b + 1], -0.5);
+      edgeColours.push(0.62, 0.62, 0.6, 0.62, 0.62, 0.6);
+    }
+    this.edges = lineSegments(edgePositions, edgeColours);
+    // Each glyph sits just outside its leaf, along its edge to the parent.
+    const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
+    this.centres = new Float32Array(tree.leafCount * 2);
+    const positions: number[] = [], colours: number[] = [];
+    for (let l = 0; l < tree.leafCount; ++l) {
+      const p = tree.parent[l];
+      let dx = L[2 * l] - (p >= 0 ? L[2 * p] : cx), dy = L[2 * l + 1] - (p >= 0 ? L[2 * p + 1] : cy);
+      const norm = Math.hypot(dx, dy) || 1; dx /= norm; dy /= norm;
+      const gx = L[2 * l] + dx * this.glyphSize * 0.55, gy = L[2 * l + 1] + dy * this.glyphSize * 0.55;
+      this.centres[2 * l] = gx; this.centres[2 * l + 1] = gy;
+      appendGlyph(positions, colours, poses, l * 48, gx, gy, this.glyphSize * 0.9);
+    }
+    this.glyphs = lineSegments(positions, colours);
+    this.canvas.scene.add(this.edges, this.glyphs);
+    const pad = this.glyphSize;
+    this.canvas.fit(x0 - pad, x1 + pad, y0 - pad, y1 + pad);
+  }
+
+  // Glyphs drawn: counted from the geometry that is on screen (15 bones, 2 vertices each).
+  glyphCount(): number {
+    return this.glyphs ? this.glyphs.geometry.getAttribute('position').count / (2 * kBones.length) : 0;
+  }
+
+  leafPage(leaf: number): [number, number] {
+    return this.canvas.toPage(this.centres[2 * leaf], this.centres[2 * leaf + 1]);
+  }
+
+  // The middle of the edge from `node` to its parent, in page coordinates.
+  branchPage(node: number): [number, number] {
+    const t = this.tree!, p = t.parent[node], L = t.layout;
+    return this.canvas.toPage((L[2 * node] + L[2 * p]) / 2, (L[2 * node + 1] + L[2 * p + 1]) / 2);
+  }
+
+  // What a click at page (px, py) would select.
+  hitTest(px: number, py: number): { leaf: number } | { branch: number } | null {
+    const [wx, wy] = this.canvas.toWorld(px, py);
+    const leaf = this.leafAt(wx, wy);
+    if (leaf >= 0) return { leaf };
+    const branch = this.branchAt(wx, wy);
+    return branch >= 0 ? { branch } : null;
+  }
+
+  private leafAt(wx: number, wy: number): number {
+    let best = -1, bestD = this.glyphSize * 0.5;
+    for (let l = 0; l < (this.tree?.leafCount ?? 0); ++l) {
+      const d = Math.hypot(this.centres[2 * l] - wx, this.centres[2 * l + 1] - wy);
+      if (d < bestD) { bestD = d; best = l; }
+    }
+    return best;
+  }
+
+  // The node below the edge nearest (wx, wy) within 6 pixels, or -1.
+  private branchAt(wx: number, wy: number): number {
+    const t = this.tree;
+    if (!t) return -1;
+    let best = -1, bestD = 6 * this.canvas.worldPerPixel();
+    const L = t.layout;
+    for (let n = 0; n < t.nodeCount; ++n) {
+      const p = t.parent[n];
+      if (p < 0) continue;
+      const ax = L[2 * p], ay = L[2 * p + 1], bx = L[2 * n], by = L[2 * n + 1];
+      const vx = bx - ax, vy = by - ay, len2 = vx * vx + vy * vy || 1e-12;
+      const s = Math.max(0, Math.min(1, ((wx - ax) * vx + (wy - ay) * vy) / len2));
+      const d = Math.hypot(ax + s * vx - wx, ay + s * vy - wy);
+      if (d < bestD) { bestD = d; best = n; }
+    }
+    return best;
+  }
+
+  private hover(wx: number, wy: number, px: number, py: number) {
+    const leaf = this.leafAt(wx, wy);
+    if (leaf < 0) { this.tooltip.hidden = true; return; }
+    this.tooltip.hidden = false;
+    this.tooltip.textContent = this.hooks.describeLeaf(leaf);
+    this.tooltip.style.left = `${px + 14}px`; this.tooltip.style.top = `${py + 10}px`;
+  }
+
+  private click(wx: number, wy: number) {
+    const leaf = this.leafAt(wx, wy);
+    if (leaf >= 0) { this.markSubtree(leaf); this.hooks.onLeaf(leaf); return; }
+    const node = this.branchAt(wx, wy);
+    if (node >= 0) { this.markSubtree(node); this.hooks.onBranch(node); }
+  }
+
+  // Draws the edges below `node` (hung from the root) in the selection colour.
+  markSubtree(node: number) {
+    const t = this.tree!;
+    if (this.highlight) { this.canvas.scene.remove(this.highlight); this.highlight.geometry.dispose(); }
+    const inside = new Uint8Array(t.nodeCount);
+    inside[node] = 1;
+    // Parents before children is not guaranteed: walk each node up until it meets `node` or the root.
+    for (let n = 0; n < t.nodeCount; ++n) {
+      let m = n;
+      while (m >= 0 && m !== node) m = t.parent[m];
+      if (m === node) inside[n] = 1;
+    }
+    const pos: number[] = [], col: number[] = [], L = t.layout;
+    for (let n = 0; n < t.nodeCount; ++n) {
+      const p = t.parent[n];
+      if (!inside[n] || p < 0) continue;
+      pos.push(L[2 * n], L[2 * n + 1], -0.4, L[2 * p], L[2 * p + 1], -0.4);
+      col.push(0.95, 0.55, 0.05, 0.95, 0.55, 0.05);
+    }
+    this.highlight = lineSegments(pos, col);
+    this.canvas.scene.add(this.highlight);
+    this.canvas.invalidate();
+  }
+}
