@@ -65,7 +65,7 @@ try {
 
   // 2. A leaf click: the center view's rings equal CenterView's answer; clicking a pose re-centres.
   await page.mouse.click(lx, ly);
-  await page.waitForFunction((l) => window.posetreeViewer.centerView.centre === l, {}, leaf);
+  await page.waitForFunction((l) => window.posetreeViewer.centerView?.centre === l, {}, leaf);
   await idle();
   const rings = (answer) => Object.fromEntries(answer.ring_sizes.map((n, d) => [d, n]).filter(([d, n]) => d > 0 && n > 0));
   assert.deepEqual(await page.evaluate(() => window.posetreeViewer.centerView.ringCounts()), rings(ask(['center', String(leaf)])));
@@ -73,7 +73,7 @@ try {
   const other = (leaf + 11) % tree.leaves;
   const [ox, oy] = await page.evaluate((l) => window.posetreeViewer.centerView.leafPage(l), other);
   await page.mouse.click(ox, oy);
-  await page.waitForFunction((l) => window.posetreeViewer.centerView.centre === l, {}, other);
+  await page.waitForFunction((l) => window.posetreeViewer.centerView?.centre === l, {}, other);
   await idle();
   assert.deepEqual(await page.evaluate(() => window.posetreeViewer.centerView.ringCounts()), rings(ask(['center', String(other)])));
 
@@ -100,7 +100,7 @@ try {
   assert.deepEqual(rows.map((r) => r.text), region.segments.map((s) => `${s.clip} ${s.start}-${s.end - 1}`));
   assert.deepEqual(rows.map((r) => r.frame), region.segments.map((s) => s.centre));
   assert.ok(region.segments.length > 1, 'the branch has several segments');
-  await page.waitForFunction(() => window.posetreeViewer.player.figureCount() > 0);
+  await page.waitForFunction(() => window.posetreeViewer.player?.figureCount() > 0);
   await shot(page, 'motion-view-region');
 
   // 4. KNN from a motion (k 5, min_gap 20) lists the CLI's answer in order.

@@ -71,7 +71,7 @@ try {
       });
       // Selected as a click on its edge does (a click's target could be a glyph among 5,000).
       await page.evaluate((n) => { const v = window.posetreeViewer; v.treeView.markSubtree(n); v.treeView.hooks.onBranch(n); }, node);
-      await page.waitForFunction(() => window.posetreeViewer.player.figureCount() === 16, { timeout: 60000 });
+      await page.waitForFunction(() => window.posetreeViewer.player?.figureCount() === 16, { timeout: 60000 });
       await page.waitForFunction(() => window.posetreeViewer.busy === 0);
       await page.tracing.start({ categories: ['devtools.timeline', 'disabled-by-default-devtools.timeline.frame'] });
       const drawn0 = await page.evaluate(() => window.posetreeViewer.player.framesDrawn);

@@ -58,7 +58,8 @@ export class CenterView {
     });
     this.objects = [lineSegments(ringLines, ringColours), lineSegments(positions, colours)];
     this.canvas.scene.add(...this.objects);
-    const R = counts.length + 1;
+    // The nearest rings first (the seed's focus); zoom out for the rest.
+    const R = Math.min(counts.length, 6) + 1;
     this.canvas.fit(-R, R, -R, R);
     this.legend.textContent = `centre leaf ${centre}; rings by edge count: ` +
       counts.map((c) => `${c}: ${byCount.get(c)!.length}`).join(', ');

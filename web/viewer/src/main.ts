@@ -24,10 +24,10 @@ let selection: { nodes: number[]; label: string } | null = null;
 let dropped: BvhMotion | null = null;
 
 const viewer = {
-  api, socket, status, firstTreeMs: -1, clusterCount: -1, reclusterFactor: NaN,
+  api, socket, status, firstTreeMs: -1, treeTimes: { tree_ms: 0, poses_ms: 0, draw_ms: 0 }, clusterCount: -1, reclusterFactor: NaN,
   tree: () => tree, selection: () => selection, busy: 0,
-  treeView: null as unknown as TreeView, centerView: null as unknown as CenterView,
-  player: null as unknown as MotionPlayer, panel: null as unknown as MotionPanel,
+  treeView: null as unknown as TreeView, centerView: null as CenterView | null,
+  player: null as MotionPlayer | null, panel: null as unknown as MotionPanel,
 };
 (window as unknown as { posetreeViewer: typeof viewer }).posetreeViewer = viewer;
 
@@ -69,9 +69,13 @@ async function posesOf(motions: { clip: number; frame: number }[]): Promise<Floa
 
 async function loadTree(ref: TreeLevel | null) {
   await act(ref ? `tree of level ${ref.level} node ${ref.node}` : 'tree', async () => {
-    const t = (await api.tree(ref)).value;
+    const reply = await api.tree(ref);
+    const t = reply.value;
     const leaves = Array.from({ length: t.leafCount }, (_, l) => ({ clip: t.leafClips[l], frame: t.leafFrames[l] }));
+    const p0 = performance.now();
     treePoses = await posesOf(leaves);
+    viewer.treeTimes = { tree_ms: reply.ms, poses_ms: performance.now() - p0, draw_ms: 0 };
+    const d0 = performance.now();
     tree = t;
     viewer.treeView.show(t, treePoses);
     $('tree-title').textContent = ref
@@ -79,14 +83,17 @@ async function loadTree(ref: TreeLevel | null) {
       : `tree: ${t.leafCount} leaves${t.leafLevel > 0 ? ` (level ${t.leafLevel} exemplars)` : ''}`;
     $<HTMLButtonElement>('tree-up').hidden = treeStack.length === 0;
     await new Promise((r) => requestAnimationFrame(r));
+    viewer.treeTimes.draw_ms = performance.now() - d0;
     if (viewer.firstTreeMs < 0) viewer.firstTreeMs = performance.now();
+    $('tree-times').textContent = `tree ${viewer.treeTimes.tree_ms.toFixed(1)} ms, poses ${viewer.treeTimes.poses_ms.toFixed(1)} ms, ` +
+      `drawn in ${viewer.treeTimes.draw_ms.toFixed(0)} ms`;
   });
 }
 
 async function centre(leaf: number) {
   await act('center view', async () => {
     const counts = (await api.center(leaf, tree!.ref)).value;
-    viewer.centerView.show(leaf, counts, treePoses);
+    centerView().show(leaf, counts, treePoses);
     const open = $<HTMLButtonElement>('open-tree');
     open.hidden = tree!.leafLevel === 0;
     open.onclick = () => { treeStack.push(tree!.ref); void loadTree({ level: tree!.leafLevel, node: tree!.leafNodes[leaf] }); };
@@ -99,7 +106,7 @@ async function play(motions: ListedMotion[]) {
   const fps = info?.fps ?? 30;
   const clips = await Promise.all(shown.map((m) =>
     api.clip(m.clip, m.start, Math.max(1, Math.min(m.end - m.start, Math.round(fps * 10))))));
-  viewer.player.show(shown.map((m, i) => ({ label: `${m.name} ${m.start}`, frames: clips[i].value.positions })), fps);
+  player().show(shown.map((m, i) => ({ label: `${m.name} ${m.start}`, frames: clips[i].value.positions })), fps);
 }
 
 function segmentMotion(s: Segment): ListedMotion {
@@ -202,15 +209,27 @@ async function findExample() {
   });
 }
 
+// The center and motion views make their WebGL contexts on first use, so the first tree view
+// pays for one context only (each costs hundreds of ms on software GL).
+function centerView(): CenterView {
+  if (!viewer.centerView) {
+    viewer.centerView = new CenterView($('center'), $('center-legend'));
+    viewer.centerView.onPick = (leaf) => { viewer.treeView.markSubtree(leaf); void centre(leaf); void selectRegion([leaf], `leaf ${leaf}`); };
+  }
+  return viewer.centerView;
+}
+
+function player(): MotionPlayer {
+  if (!viewer.player) viewer.player = new MotionPlayer($('figures'), $<HTMLInputElement>('scrubber'), $<HTMLButtonElement>('play'));
+  return viewer.player;
+}
+
 async function start() {
   viewer.treeView = new TreeView($('tree'), $('tooltip'), {
     describeLeaf,
     onLeaf: (leaf) => { void centre(leaf); void selectRegion([leaf], `leaf ${leaf}`); },
     onBranch: (node) => void selectRegion([node], `branch below node ${node}`),
   });
-  viewer.centerView = new CenterView($('center'), $('center-legend'));
-  viewer.centerView.onPick = (leaf) => { viewer.treeView.markSubtree(leaf); void centre(leaf); void selectRegion([leaf], `leaf ${leaf}`); };
-  viewer.player = new MotionPlayer($('figures'), $<HTMLInputElement>('scrubber'), $<HTMLButtonElement>('play'));
   viewer.panel = new MotionPanel($('motions'), $('motions-title'), { onKnn: (m) => void knnFrom(m) });
   let debounce = 0;
   const slider = $<HTMLInputElement>('preference');

@@ -81,8 +81,8 @@ export class MotionPlayer {
     const span = (cols - 1) * 1.3;
     const rows = Math.ceil(shown.length / cols);
     const centre = new THREE.Vector3(span / 2, 0.9, -((rows - 1) * 1.3) / 2);
-    const distance = 2.8 + span * 1.6;
-    this.camera.position.set(centre.x + distance * 0.55, centre.y + distance * 0.35, centre.z + distance * 0.8);
+    const distance = 4.2 + span * 2.0;
+    this.camera.position.set(centre.x + distance * 0.45, centre.y + distance * 0.3, centre.z + distance * 0.85);
     this.camera.lookAt(centre);
     this.resize();
   }
