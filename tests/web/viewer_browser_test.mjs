@@ -8,7 +8,7 @@ import { join } from 'node:path';
 import { browserOrSkip, cli, launch, need, startDaemon, startGateway, stop } from './viewer_env.mjs';
 
 const env = need(process.env, ['POSETREED', 'POSETREE_CLI', 'POSETREE_WEB', 'POSETREE_VIEWER_DIR', 'POSETREE_TEST_INDEX',
-                               'POSETREE_LEVELS_INDEX', 'POSETREE_ARTIFACTS']);
+                               'POSETREE_LEVELS_INDEX', 'POSETREE_ARTIFACTS', 'POSETREE_SOURCE_DIR']);
 const { chromium, puppeteer } = browserOrSkip(env.POSETREE_VIEWER_DIR);
 const dist = join(env.POSETREE_VIEWER_DIR, 'dist');
 mkdirSync(env.POSETREE_ARTIFACTS, { recursive: true });
@@ -117,6 +117,25 @@ try {
                    knn.matches.map((m) => [m.clip, m.frame, `d ${m.distance.toFixed(4)}`]));
   assert.equal(knnRows.length, 5);
   await shot(page, 'motion-view-knn');
+
+  // Query by example: a BVH file read in the browser, its window sent raw (WindowQuery). The CLI
+  // imports the file with posetree's importer instead, so the nearest match must agree (clip, and
+  // frame within 3), not every distance's last digit.
+  const bvh = join(env.POSETREE_SOURCE_DIR, 'data', 'cmu', 'bvh-daz', '07_01.bvh');
+  await setInput('#knn-k', 3);
+  await setInput('#knn-gap', -1);
+  await (await page.$('#example-file')).uploadFile(bvh);
+  await page.waitForSelector('#example:not([hidden])');
+  await setInput('#example-frame', 40);
+  await page.click('#example-find');
+  await page.waitForFunction(() => document.querySelector('#motions-title').textContent.includes("nearest to the dropped file's frame 40"), { timeout: 30000 });
+  await idle();
+  const byFile = ask(['knn', '--file', bvh, '--frame', '40', '-k', '3']);
+  const exampleRows = await listed();
+  assert.equal(exampleRows.length, 3);
+  assert.equal(exampleRows[0].clip, byFile.matches[0].clip, 'query by example: the nearest clip');
+  assert.ok(Math.abs(exampleRows[0].frame - byFile.matches[0].frame) <= 3, `query by example: frame ${exampleRows[0].frame} vs the CLI's ${byFile.matches[0].frame}`);
+  await shot(page, 'query-by-example');
 
   // 5. The preference slider re-clusters the selected branch as Recluster does, and moving it
   //    changes the cluster count.

@@ -105,9 +105,15 @@ export function readBvh(text: string): BvhMotion {
   return { fps: 1 / frameTime, frames, positions };
 }
 
-// The window of `windowFrames` at `indexFps` around `frame`, in the file's own frames.
+// The window of `windowFrames` index frames centred on index frame `frame` (at `indexFps`), in the
+// file's own frames, the ends padded by repetition: as `posetree knn --file` takes it.
 export function windowAround(m: BvhMotion, frame: number, windowFrames: number, indexFps: number): Float32Array {
-  const n = Math.max(1, Math.round((windowFrames * m.fps) / indexFps));
-  const start = Math.max(0, Math.min(m.frames - n, frame - Math.floor(n / 2)));
-  return m.positions.slice(start * 48, Math.min(m.frames, start + n) * 48);
+  const half = Math.floor((Math.max(1, Math.round((windowFrames * m.fps) / indexFps))) / 2);
+  const centre = Math.round((frame * m.fps) / indexFps);
+  const out = new Float32Array((2 * half + 1) * 48);
+  for (let t = -half; t <= half; ++t) {
+    const f = Math.max(0, Math.min(m.frames - 1, centre + t));
+    out.set(m.positions.subarray(f * 48, (f + 1) * 48), (t + half) * 48);
+  }
+  return out;
 }

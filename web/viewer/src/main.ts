@@ -191,10 +191,12 @@ async function loadExample(name: string, text: string) {
     return;
   }
   try { dropped = readBvh(text); } catch (e) { status.error(`${name}: ${(e as Error).message}`); return; }
+  // Frames are counted at the index's rate, as the CLI's --frame counts them.
+  const indexFps = info?.fps ?? 30, frames = Math.floor((dropped.frames * indexFps) / dropped.fps);
   const frame = $<HTMLInputElement>('example-frame');
-  frame.max = String(dropped.frames - 1);
-  frame.value = String(Math.min(dropped.frames - 1, Math.round(dropped.fps)));
-  $('example-name').textContent = `${name}: ${dropped.frames} frames at ${dropped.fps.toFixed(1)} fps`;
+  frame.max = String(frames - 1);
+  frame.value = String(Math.min(frames - 1, Math.round(indexFps)));
+  $('example-name').textContent = `${name}: ${frames} frames at ${indexFps} fps (${dropped.frames} at ${dropped.fps.toFixed(1)} in the file)`;
   $('example').hidden = false;
 }
 
