@@ -72,3 +72,17 @@ add_custom_target(sample
   DEPENDS posetree-build posetreed posetree
   USES_TERMINAL
   COMMENT "Building the index of the bundled sample (data/) into build/sample/, then querying it")
+
+# The viewer on the sample's index (built first when missing): `cmake --build build --target viewer`.
+add_custom_target(viewer
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/sample
+  COMMAND test -f ${CMAKE_BINARY_DIR}/sample/sample.ptree || $<TARGET_FILE:posetree-build> index
+          ${CMAKE_CURRENT_SOURCE_DIR}/data --out ${CMAKE_BINARY_DIR}/sample/sample.ptree --preset quick
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/open_viewer.sh $<TARGET_FILE:posetreed>
+          $<TARGET_FILE:posetree-web> ${POSETREE_VIEWER_DIST} ${CMAKE_BINARY_DIR}/sample/sample.ptree
+  DEPENDS posetree-build posetreed posetree-web
+  USES_TERMINAL
+  COMMENT "The viewer on build/sample/sample.ptree at http://127.0.0.1:8730/")
+if(POSETREE_VIEWER_BUILT)
+  add_dependencies(viewer posetree_viewer)
+endif()

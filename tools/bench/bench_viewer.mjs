@@ -2,12 +2,12 @@
 // from opening the page to a drawn tree view, and frame times from Chromium's performance timeline
 // while panning the tree and while playing 16 motions at once.
 //   node tools/bench/bench_viewer.mjs BUILD_DIR INDEX [--runs 3] [--seconds 4] [--json]
-import { join } from 'node:path';
+import { join, resolve } from 'node:path';
 import { browserOrSkip, launch, startDaemon, startGateway, stop } from '../../tests/web/viewer_env.mjs';
 
 const args = process.argv.slice(2);
 const opt = (name, def) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : def; };
-const [build, index] = args;
+const [build, index] = args.slice(0, 2).map((p) => p && resolve(p));
 if (!build || !index) { console.error('usage: bench_viewer.mjs BUILD_DIR INDEX [--runs 3] [--seconds 4] [--json]'); process.exit(2); }
 const runs = Number(opt('--runs', 3)), seconds = Number(opt('--seconds', 4));
 const viewerDir = join(build, 'web', 'viewer');
@@ -33,11 +33,31 @@ const gateway = await startGateway(join(build, 'web', 'posetree-web'), daemon.en
 const browser = await launch(puppeteer, chromium, 1400, 900);
 const result = { index, chromium: (await browser.version()), renderer: '', first_view_ms: [], leaves: 0 };
 try {
+  // The floor of this machine and browser: a bare page that only clears a WebGL canvas of the
+  // same size every animation frame, measured the same way.
+  {
+    const page = await browser.newPage();
+    await page.setContent('<canvas id=c width=1400 height=900></canvas>');
+    await page.tracing.start({ categories: ['devtools.timeline', 'disabled-by-default-devtools.timeline.frame'] });
+    await page.evaluate((s) => new Promise((done) => {
+      const gl = document.getElementById('c').getContext('webgl2'), t0 = performance.now();
+      const step = (now) => { gl.clearColor((now % 1000) / 1000, 0.5, 0.5, 1); gl.clear(gl.COLOR_BUFFER_BIT);
+                              if (now - t0 < s * 1000) requestAnimationFrame(step); else done(); };
+      requestAnimationFrame(step);
+    }), seconds);
+    result.bare_canvas = summary(frameIntervals(Buffer.from(await page.tracing.stop()).toString('utf8')));
+    await page.close();
+  }
   for (let r = 0; r < runs; ++r) {
     const page = await browser.newPage();
     await page.goto(gateway.url);
     await page.waitForFunction(() => window.posetreeViewer?.firstTreeMs > 0, { timeout: 120000 });
     result.first_view_ms.push(+(await page.evaluate(() => window.posetreeViewer.firstTreeMs)).toFixed(1));
+    // Where that time went: the page's own loading (HTML, script, WebGL context) until the
+    // script ran, then the Tree and Poses round trips and the first draw.
+    result.first_view_parts = await page.evaluate(() => ({
+      loaded_ms: +performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd.toFixed(1),
+      ...Object.fromEntries(Object.entries(window.posetreeViewer.treeTimes).map(([k, v]) => [k, +v.toFixed(1)])) }));
     if (r < runs - 1) await page.close();
     else {
       result.leaves = await page.evaluate(() => window.posetreeViewer.tree().leafCount);
@@ -47,28 +67,31 @@ try {
         return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
       });
       await page.waitForFunction(() => window.posetreeViewer.busy === 0);
-      // Panning: the mouse drags across the tree for `seconds` while the timeline records.
-      const box = await page.$eval('#tree', (e) => { const r = e.getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; });
-      const cx = box[0] + box[2] / 2, cy = box[1] + box[3] / 2;
-      await page.mouse.move(cx, cy);
-      await page.mouse.down();
+      // Panning: every animation frame moves the view as a drag does (the drag handler's own
+      // panPixels), for `seconds`, while the timeline records. Driven inside the page: input sent
+      // over the DevTools protocol arrives too slowly here to ask for a frame every 16 ms.
       await page.tracing.start({ categories: ['devtools.timeline', 'disabled-by-default-devtools.timeline.frame'] });
-      const t0 = Date.now();
-      for (let i = 0; Date.now() - t0 < seconds * 1000; ++i) {
-        await page.mouse.move(cx + 200 * Math.sin(i / 15), cy + 120 * Math.cos(i / 20));
-        await new Promise((res) => setTimeout(res, 8));
-      }
-      result.pan = summary(frameIntervals((await page.tracing.stop()).toString()));
-      await page.mouse.up();
-      // Sixteen motions: the branch with the most segments below a third of the leaves, played.
-      const node = await page.evaluate(() => {
-        const t = window.posetreeViewer.tree(), size = new Int32Array(t.nodeCount);
+      const layers = await page.evaluate((s) => new Promise((done) => {
+        const c = window.posetreeViewer.treeView.canvas, t0 = performance.now(), l0 = c.layerDraws;
+        const step = (now) => {
+          const t = (now - t0) / 1000;
+          c.panPixels(6 * Math.cos(t * 2), 4 * Math.sin(t * 3));
+          if (now - t0 < s * 1000) requestAnimationFrame(step); else done(c.layerDraws - l0);
+        };
+        requestAnimationFrame(step);
+      }), seconds);
+      result.pan = summary(frameIntervals(Buffer.from(await page.tracing.stop()).toString('utf8')));
+      result.pan.layer_redraws = layers;
+      // Sixteen motions: the smallest branch whose region has at least 16 segments, played.
+      const node = await page.evaluate(async () => {
+        const v = window.posetreeViewer, t = v.tree(), size = new Int32Array(t.nodeCount);
         for (let l = 0; l < t.leafCount; ++l) for (let n = l; n >= 0; n = t.parent[n]) size[n] += 1;
-        let best = -1;
-        for (let n = t.leafCount; n < t.nodeCount; ++n)
-          if (t.parent[n] >= 0 && size[n] >= 40 && (best < 0 || size[n] < size[best])) best = n;
-        return best;
+        const order = [...Array(t.nodeCount).keys()].filter((n) => n >= t.leafCount && t.parent[n] >= 0 && size[n] >= 16)
+          .sort((a, b) => size[a] - size[b]);
+        for (const n of order) if ((await v.api.region([n], t.ref)).value.segments.length >= 16) return n;
+        return -1;
       });
+      if (node < 0) throw new Error('no branch with 16 segments');
       // Selected as a click on its edge does (a click's target could be a glyph among 5,000).
       await page.evaluate((n) => { const v = window.posetreeViewer; v.treeView.markSubtree(n); v.treeView.hooks.onBranch(n); }, node);
       await page.waitForFunction(() => window.posetreeViewer.player?.figureCount() === 16, { timeout: 60000 });
@@ -77,7 +100,7 @@ try {
       const drawn0 = await page.evaluate(() => window.posetreeViewer.player.framesDrawn);
       await new Promise((res) => setTimeout(res, seconds * 1000));
       const drawn1 = await page.evaluate(() => window.posetreeViewer.player.framesDrawn);
-      result.play16 = summary(frameIntervals((await page.tracing.stop()).toString()));
+      result.play16 = summary(frameIntervals(Buffer.from(await page.tracing.stop()).toString("utf8")));
       result.play16.player_frames_per_s = +((drawn1 - drawn0) / seconds).toFixed(1);
       await page.screenshot({ path: join(build, 'web-bench-play16.png') });
     }
@@ -91,7 +114,7 @@ try {
 if (args.includes('--json')) console.log(JSON.stringify(result, null, 1));
 else {
   console.log(`${result.index}: ${result.leaves} leaves; ${result.chromium}, WebGL renderer ${result.renderer}`);
-  console.log(`  first drawn tree view: median ${result.first_view_median_ms} ms of ${result.first_view_ms.join(', ')}`);
-  for (const k of ['pan', 'play16'])
+  console.log(`  first drawn tree view: median ${result.first_view_median_ms} ms of ${result.first_view_ms.join(', ')}; last: ${JSON.stringify(result.first_view_parts)}`);
+  for (const k of ['bare_canvas', 'pan', 'play16'])
     console.log(`  ${k}: ${result[k].frames} frames, mean ${result[k].mean_ms} ms (${result[k].fps} fps), p50 ${result[k].p50_ms}, p95 ${result[k].p95_ms}`);
 }

@@ -59,7 +59,7 @@ export class CenterView {
     this.objects = [lineSegments(ringLines, ringColours), lineSegments(positions, colours)];
     this.canvas.scene.add(...this.objects);
     // The nearest rings first (the seed's focus); zoom out for the rest.
-    const R = Math.min(counts.length, 6) + 1;
+    const R = Math.min(counts.length, 4) + 0.6;
     this.canvas.fit(-R, R, -R, R);
     this.legend.textContent = `centre leaf ${centre}; rings by edge count: ` +
       counts.map((c) => `${c}: ${byCount.get(c)!.length}`).join(', ');

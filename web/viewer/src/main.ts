@@ -250,4 +250,5 @@ async function start() {
   await loadTree(null);
 }
 
-void start();
+// Whatever stops the page from starting (no WebGL, say) is said on the page.
+start().catch((e) => status.error(`the viewer could not start: ${e instanceof Error ? e.message : String(e)}`));

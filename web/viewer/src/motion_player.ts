@@ -18,26 +18,29 @@ export class MotionPlayer {
   private last = performance.now();
   private fps = 30;
   private longest = 1;
+  private dirty = true;
   framesDrawn = 0;          // for the benchmark and tests
 
   constructor(private element: HTMLElement, private scrubber: HTMLInputElement,
               private playButton: HTMLButtonElement) {
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
     this.renderer.setClearColor(0xf4f2ec);
     element.appendChild(this.renderer.domElement);
     const grid = new THREE.GridHelper(40, 40, 0xcfcac0, 0xe2ded5);
     this.scene.add(grid);
     new ResizeObserver(() => this.resize()).observe(element);
     playButton.onclick = () => this.setPlaying(!this.playing);
-    scrubber.oninput = () => { this.setPlaying(false); this.frame = Number(scrubber.value); };
+    scrubber.oninput = () => { this.setPlaying(false); this.frame = Number(scrubber.value); this.dirty = true; };
     const loop = (now: number) => {
       const dt = (now - this.last) / 1000;
       this.last = now;
-      if (this.playing && this.figures.length) {
+      const advance = this.playing && this.figures.length > 0;
+      if (advance) {
         this.frame = (this.frame + dt * this.fps) % this.longest;
         this.scrubber.value = String(Math.floor(this.frame));
       }
-      this.draw();
+      // Paused or empty, nothing is drawn until something changes.
+      if (advance || this.dirty) { this.draw(); this.dirty = false; }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
@@ -85,6 +88,7 @@ export class MotionPlayer {
     this.camera.position.set(centre.x + distance * 0.45, centre.y + distance * 0.3, centre.z + distance * 0.85);
     this.camera.lookAt(centre);
     this.resize();
+    this.dirty = true;
   }
 
   private draw() {
@@ -117,5 +121,6 @@ export class MotionPlayer {
     this.renderer.setSize(r.width, r.height);
     this.camera.aspect = r.width / r.height;
     this.camera.updateProjectionMatrix();
+    this.dirty = true;
   }
 }

@@ -1,5 +1,8 @@
 // A three.js canvas with an orthographic camera that the mouse pans (drag) and zooms (wheel),
 // drawing only when something changed; world <-> page coordinates for hit tests and tests.
+// The scene is drawn into a layer twice the view's size around it, and panning only moves that
+// layer, so a pan frame costs one textured quad however many glyphs the scene holds; the layer is
+// redrawn when the content or the zoom changes or the view leaves it.
 import * as THREE from 'three';
 
 export class PanZoomCanvas {
@@ -7,6 +10,14 @@ export class PanZoomCanvas {
   readonly scene = new THREE.Scene();
   readonly camera = new THREE.OrthographicCamera(-1, 1, 1, -1, -10, 10);
   private dirty = true;
+  private layer = new THREE.WebGLRenderTarget(1, 1, { minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter });
+  private layerScene = new THREE.Scene();
+  private layerQuad: THREE.Mesh;
+  private layerValid = false;
+  private layerZoom = 0;
+  private layerX = 0;
+  private layerY = 0;
+  layerDraws = 0;  // how often the scene itself was drawn (the benchmark reports it)
   private drag: { x: number; y: number; moved: boolean } | null = null;
   onClick: (wx: number, wy: number) => void = () => {};
   onHover: (wx: number, wy: number, px: number, py: number) => void = () => {};
@@ -14,10 +25,13 @@ export class PanZoomCanvas {
   animating = false;
 
   constructor(readonly element: HTMLElement) {
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    // No MSAA: thin lines read well without it, and software GL (SwiftShader) pays for every sample.
+    this.renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(window.devicePixelRatio);
     this.renderer.setClearColor(0xfbfaf7);
     element.appendChild(this.renderer.domElement);
+    this.layerQuad = new THREE.Mesh(new THREE.PlaneGeometry(1, 1), new THREE.MeshBasicMaterial({ map: this.layer.texture }));
+    this.layerScene.add(this.layerQuad);
     new ResizeObserver(() => this.resize()).observe(element);
     const c = this.renderer.domElement;
     c.addEventListener('pointerdown', (e) => { this.drag = { x: e.clientX, y: e.clientY, moved: false }; c.setPointerCapture(e.pointerId); });
@@ -46,23 +60,47 @@ export class PanZoomCanvas {
       this.camera.updateProjectionMatrix();
       const [nx, ny] = this.toWorld(e.clientX, e.clientY);  // keep the point under the cursor
       this.camera.position.x += wx - nx; this.camera.position.y += wy - ny;
-      this.invalidate();
+      this.dirty = true;
     }, { passive: false });
     const loop = () => {
-      if (this.dirty || this.animating) { this.onFrame(); this.renderer.render(this.scene, this.camera); this.dirty = false; }
+      if (this.dirty || this.animating) { this.onFrame(); this.draw(); this.dirty = false; }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
   }
 
-  invalidate() { this.dirty = true; }
+  // The content changed: the layer is drawn again.
+  invalidate() { this.layerValid = false; this.dirty = true; }
+
+  private draw() {
+    const size = this.renderer.getDrawingBufferSize(new THREE.Vector2());
+    const viewW = (this.camera.right - this.camera.left) / this.camera.zoom;
+    const viewH = (this.camera.top - this.camera.bottom) / this.camera.zoom;
+    const p = this.camera.position;
+    if (!this.layerValid || this.animating || this.camera.zoom !== this.layerZoom ||
+        Math.abs(p.x - this.layerX) > viewW / 2 || Math.abs(p.y - this.layerY) > viewH / 2 ||
+        this.layer.width !== 2 * size.x || this.layer.height !== 2 * size.y) {
+      this.layer.setSize(2 * size.x, 2 * size.y);
+      const c = new THREE.OrthographicCamera(-viewW, viewW, viewH, -viewH, -10, 10);
+      c.position.set(p.x, p.y, 5);
+      c.updateProjectionMatrix();
+      this.renderer.setRenderTarget(this.layer);
+      this.renderer.render(this.scene, c);
+      this.renderer.setRenderTarget(null);
+      this.layerQuad.position.set(p.x, p.y, 0);
+      this.layerQuad.scale.set(2 * viewW, 2 * viewH, 1);
+      this.layerValid = true; this.layerZoom = this.camera.zoom; this.layerX = p.x; this.layerY = p.y;
+      ++this.layerDraws;
+    }
+    this.renderer.render(this.layerScene, this.camera);
+  }
 
   panPixels(dx: number, dy: number) {
     const r = this.renderer.domElement.getBoundingClientRect();
     const sx = (this.camera.right - this.camera.left) / this.camera.zoom / r.width;
     const sy = (this.camera.top - this.camera.bottom) / this.camera.zoom / r.height;
     this.camera.position.x -= dx * sx; this.camera.position.y += dy * sy;
-    this.invalidate();
+    this.dirty = true;
   }
 
   // Fits the world box [x0, x1] x [y0, y1] into the canvas.

@@ -24,6 +24,7 @@ export class TreeView {
     this.canvas = new PanZoomCanvas(element);
     this.canvas.onHover = (wx, wy, px, py) => this.hover(wx, wy, px, py);
     this.canvas.onClick = (wx, wy) => this.click(wx, wy);
+    this.canvas.renderer.domElement.addEventListener('pointerleave', () => (this.tooltip.hidden = true));
   }
 
   // Draws `tree` with `poses` (16 x 3 floats per leaf, its exemplar's pose).
