@@ -7,7 +7,7 @@ import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { browserOrSkip, cli, launch, need, startDaemon, startGateway, stop } from './viewer_env.mjs';
 
-const env = need(process.env, ['POSETREED', 'POSETREE_CLI', 'POSETREE_WEB', 'POSETREE_VIEWER_DIR', 'POSETREE_TEST_INDEX',
+const env = need(['POSETREED', 'POSETREE_CLI', 'POSETREE_WEB', 'POSETREE_VIEWER_DIR', 'POSETREE_TEST_INDEX',
                                'POSETREE_LEVELS_INDEX', 'POSETREE_ARTIFACTS', 'POSETREE_SOURCE_DIR']);
 const { chromium, puppeteer } = browserOrSkip(env.POSETREE_VIEWER_DIR);
 const dist = join(env.POSETREE_VIEWER_DIR, 'dist');
@@ -68,9 +68,12 @@ try {
   await page.waitForFunction((l) => window.posetreeViewer.centerView?.centre === l, {}, leaf);
   await idle();
   const rings = (answer) => Object.fromEntries(answer.ring_sizes.map((n, d) => [d, n]).filter(([d, n]) => d > 0 && n > 0));
-  assert.deepEqual(await page.evaluate(() => window.posetreeViewer.centerView.ringCounts()), rings(ask(['center', String(leaf)])));
+  const first = ask(['center', String(leaf)]);
+  assert.deepEqual(await page.evaluate(() => window.posetreeViewer.centerView.ringCounts()), rings(first));
   await shot(page, 'center-view');
-  const other = (leaf + 11) % tree.leaves;
+  // A pose on the innermost ring (the view shows the nearest rings; the rest need zooming out).
+  const nearest = Math.min(...first.edge_counts.filter((d) => d > 0));
+  const other = first.edge_counts.findIndex((d) => d === nearest);
   const [ox, oy] = await page.evaluate((l) => window.posetreeViewer.centerView.leafPage(l), other);
   await page.mouse.click(ox, oy);
   await page.waitForFunction((l) => window.posetreeViewer.centerView?.centre === l, {}, other);

@@ -8,7 +8,7 @@ import { join } from 'node:path';
 
 export const kSkip = 77;
 
-export function need(env, names) {
+export function need(names) {
   for (const n of names) if (!process.env[n]) { console.error(`missing environment variable ${n}`); process.exit(2); }
   return Object.fromEntries(names.map((n) => [n, process.env[n]]));
 }
