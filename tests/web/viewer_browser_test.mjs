@@ -1,7 +1,8 @@
 // The viewer in a real browser against posetreed on the tiny index: the tree view draws one glyph
 // per leaf, a leaf click gives CenterView's rings, a branch lists exactly Region's segments, KNN
 // from a motion lists the CLI's answer in order, the preference slider re-clusters as the CLI
-// does, and daemon errors, gateway refusals and a daemon that is down show as text.
+// does, and daemon errors, gateway refusals and a daemon that is down (mid-session or when the page
+// opens) show as text.
 import assert from 'node:assert/strict';
 import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
@@ -183,6 +184,11 @@ try {
   await expectError('gateway: no daemon reachable');
   assert.ok((await page.$eval('#tree', (e) => e.querySelector('canvas') !== null)), 'the page keeps its views');
   await shot(page, 'daemon-down');
+  // A page opened while the daemon is down says so instead of staying blank.
+  await page.reload();
+  await page.waitForFunction(() => document.querySelector('#tree-title').textContent.includes('no index'), { timeout: 20000 });
+  assert.match(await errorText(), /Internal: gateway: no daemon reachable/);
+  await shot(page, 'opened-daemon-down');
   assert.deepEqual(consoleErrors, [], 'no uncaught errors in the page');
   console.log(`viewer: ${tree.leaves} glyphs; rings of leaves ${leaf}, ${other}; branch ${branch} with ${region.segments.length} segments; ` +
               `knn 5 in order; clusters ${few} -> ${many}; errors shown (${(await errorText()).length} chars)`);

@@ -243,7 +243,11 @@ async function start() {
   $<HTMLButtonElement>('tree-up').onclick = () => void loadTree(treeStack.pop() ?? null);
   setupDrop();
   const i = await act('info', async () => (await api.info()).value);
-  if (!i) { $('tree-title').textContent = 'no index: see the error above'; return; }
+  if (!i) {
+    $('index-info').textContent = 'no index';
+    $('tree-title').textContent = 'no index: see the error above';
+    return;
+  }
   info = i;
   $('index-info').textContent = `${i.frames} frames at ${i.fps} fps, ${i.exemplars} exemplars, ${i.clips.length} clips` +
     (i.levels.length > 1 ? `, levels ${i.levels.join(' / ')}` : '');
