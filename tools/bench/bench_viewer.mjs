@@ -1,0 +1,120 @@
+// The viewer's figures in headless Chromium (software WebGL, SwiftShader, without a GPU): time
+// from opening the page to a drawn tree view, and frame times from Chromium's performance timeline
+// while panning the tree and while playing 16 motions at once.
+//   node tools/bench/bench_viewer.mjs BUILD_DIR INDEX [--runs 3] [--seconds 4] [--json]
+import { join, resolve } from 'node:path';
+import { browserOrSkip, launch, startDaemon, startGateway, stop } from '../../tests/web/viewer_env.mjs';
+
+const args = process.argv.slice(2);
+const opt = (name, def) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : def; };
+const [build, index] = args.slice(0, 2).map((p) => p && resolve(p));
+if (!build || !index) { console.error('usage: bench_viewer.mjs BUILD_DIR INDEX [--runs 3] [--seconds 4] [--json]'); process.exit(2); }
+const runs = Number(opt('--runs', 3)), seconds = Number(opt('--seconds', 4));
+const viewerDir = join(build, 'web', 'viewer');
+const { chromium, puppeteer } = browserOrSkip(viewerDir);
+const median = (xs) => { const s = [...xs].sort((a, b) => a - b); return s[Math.floor(s.length / 2)]; };
+const pct = (xs, p) => { const s = [...xs].sort((a, b) => a - b); return s[Math.min(s.length - 1, Math.floor(p * s.length))]; };
+
+// Frame intervals (ms) from the trace's DrawFrame events of the page's compositor.
+function frameIntervals(trace) {
+  const events = JSON.parse(trace).traceEvents.filter((e) => e.name === 'DrawFrame' && e.ph !== 'E');
+  const times = events.map((e) => e.ts / 1000).sort((a, b) => a - b);
+  return times.slice(1).map((t, i) => t - times[i]);
+}
+
+function summary(intervals) {
+  const mean = intervals.reduce((a, b) => a + b, 0) / Math.max(intervals.length, 1);
+  return { frames: intervals.length + 1, mean_ms: +mean.toFixed(2), p50_ms: +median(intervals).toFixed(2),
+           p95_ms: +pct(intervals, 0.95).toFixed(2), fps: +(1000 / mean).toFixed(1) };
+}
+
+const daemon = await startDaemon(join(build, 'daemon', 'posetreed'), index);
+const gateway = await startGateway(join(build, 'web', 'posetree-web'), daemon.endpoint, join(viewerDir, 'dist'));
+const browser = await launch(puppeteer, chromium, 1400, 900);
+const result = { index, chromium: (await browser.version()), renderer: '', first_view_ms: [], leaves: 0 };
+try {
+  // The floor of this machine and browser: a bare page that only clears a WebGL canvas of the
+  // same size every animation frame, measured the same way.
+  {
+    const page = await browser.newPage();
+    await page.setContent('<canvas id=c width=1400 height=900></canvas>');
+    await page.tracing.start({ categories: ['devtools.timeline', 'disabled-by-default-devtools.timeline.frame'] });
+    await page.evaluate((s) => new Promise((done) => {
+      const gl = document.getElementById('c').getContext('webgl2'), t0 = performance.now();
+      const step = (now) => { gl.clearColor((now % 1000) / 1000, 0.5, 0.5, 1); gl.clear(gl.COLOR_BUFFER_BIT);
+                              if (now - t0 < s * 1000) requestAnimationFrame(step); else done(); };
+      requestAnimationFrame(step);
+    }), seconds);
+    result.bare_canvas = summary(frameIntervals(Buffer.from(await page.tracing.stop()).toString('utf8')));
+    await page.close();
+  }
+  for (let r = 0; r < runs; ++r) {
+    const page = await browser.newPage();
+    await page.goto(gateway.url);
+    await page.waitForFunction(() => window.posetreeViewer?.firstTreeMs > 0, { timeout: 120000 });
+    result.first_view_ms.push(+(await page.evaluate(() => window.posetreeViewer.firstTreeMs)).toFixed(1));
+    // Where that time went: the page's own loading (HTML, script, WebGL context) until the
+    // script ran, then the Tree and Poses round trips and the first draw.
+    result.first_view_parts = await page.evaluate(() => ({
+      loaded_ms: +performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd.toFixed(1),
+      ...Object.fromEntries(Object.entries(window.posetreeViewer.treeTimes).map(([k, v]) => [k, +v.toFixed(1)])) }));
+    if (r < runs - 1) await page.close();
+    else {
+      result.leaves = await page.evaluate(() => window.posetreeViewer.tree().leafCount);
+      result.renderer = await page.evaluate(() => {
+        const gl = window.posetreeViewer.treeView.canvas.renderer.getContext();
+        const ext = gl.getExtension('WEBGL_debug_renderer_info');
+        return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+      });
+      await page.waitForFunction(() => window.posetreeViewer.busy === 0);
+      // Panning: every animation frame moves the view as a drag does (the drag handler's own
+      // panPixels), for `seconds`, while the timeline records. Driven inside the page: input sent
+      // over the DevTools protocol arrives too slowly here to ask for a frame every 16 ms.
+      await page.tracing.start({ categories: ['devtools.timeline', 'disabled-by-default-devtools.timeline.frame'] });
+      const layers = await page.evaluate((s) => new Promise((done) => {
+        const c = window.posetreeViewer.treeView.canvas, t0 = performance.now(), l0 = c.layerDraws;
+        const step = (now) => {
+          const t = (now - t0) / 1000;
+          c.panPixels(6 * Math.cos(t * 2), 4 * Math.sin(t * 3));
+          if (now - t0 < s * 1000) requestAnimationFrame(step); else done(c.layerDraws - l0);
+        };
+        requestAnimationFrame(step);
+      }), seconds);
+      result.pan = summary(frameIntervals(Buffer.from(await page.tracing.stop()).toString('utf8')));
+      result.pan.layer_redraws = layers;
+      // Sixteen motions: the smallest branch whose region has at least 16 segments, played.
+      const node = await page.evaluate(async () => {
+        const v = window.posetreeViewer, t = v.tree(), size = new Int32Array(t.nodeCount);
+        for (let l = 0; l < t.leafCount; ++l) for (let n = l; n >= 0; n = t.parent[n]) size[n] += 1;
+        const order = [...Array(t.nodeCount).keys()].filter((n) => n >= t.leafCount && t.parent[n] >= 0 && size[n] >= 16)
+          .sort((a, b) => size[a] - size[b]);
+        for (const n of order) if ((await v.api.region([n], t.ref)).value.segments.length >= 16) return n;
+        return -1;
+      });
+      if (node < 0) throw new Error('no branch with 16 segments');
+      // Selected as a click on its edge does (a click's target could be a glyph among 5,000).
+      await page.evaluate((n) => { const v = window.posetreeViewer; v.treeView.markSubtree(n); v.treeView.hooks.onBranch(n); }, node);
+      await page.waitForFunction(() => window.posetreeViewer.player?.figureCount() === 16, { timeout: 60000 });
+      await page.waitForFunction(() => window.posetreeViewer.busy === 0);
+      await page.tracing.start({ categories: ['devtools.timeline', 'disabled-by-default-devtools.timeline.frame'] });
+      const drawn0 = await page.evaluate(() => window.posetreeViewer.player.framesDrawn);
+      await new Promise((res) => setTimeout(res, seconds * 1000));
+      const drawn1 = await page.evaluate(() => window.posetreeViewer.player.framesDrawn);
+      result.play16 = summary(frameIntervals(Buffer.from(await page.tracing.stop()).toString("utf8")));
+      result.play16.player_frames_per_s = +((drawn1 - drawn0) / seconds).toFixed(1);
+      await page.screenshot({ path: join(build, 'web-bench-play16.png') });
+    }
+  }
+  result.first_view_median_ms = median(result.first_view_ms);
+} finally {
+  await browser.close();
+  await stop(gateway);
+  await stop(daemon);
+}
+if (args.includes('--json')) console.log(JSON.stringify(result, null, 1));
+else {
+  console.log(`${result.index}: ${result.leaves} leaves; ${result.chromium}, WebGL renderer ${result.renderer}`);
+  console.log(`  first drawn tree view: median ${result.first_view_median_ms} ms of ${result.first_view_ms.join(', ')}; last: ${JSON.stringify(result.first_view_parts)}`);
+  for (const k of ['bare_canvas', 'pan', 'play16'])
+    console.log(`  ${k}: ${result[k].frames} frames, mean ${result[k].mean_ms} ms (${result[k].fps} fps), p50 ${result[k].p50_ms}, p95 ${result[k].p95_ms}`);
+}
