@@ -23,17 +23,20 @@ target_link_libraries(posetree_service PUBLIC posetree_format posetree_encoder p
 posetree_warnings(posetree_service)
 
 add_executable(posetreed src/posetreed_main.cpp src/server.cpp src/worker_pool.cpp src/peer_table.cpp
-               src/message_frames.cpp src/index_lease.cpp)
-target_link_libraries(posetreed PRIVATE posetree_service cppzmq spdlog::spdlog CLI11::CLI11)
+               src/message_frames.cpp src/index_lease.cpp src/reply_budget.cpp src/zap_handler.cpp
+               src/connection_monitor.cpp src/front_end_security.cpp)
+# posetree_client for its key files (posetree keygen writes them).
+target_link_libraries(posetreed PRIVATE posetree_service posetree_client cppzmq spdlog::spdlog
+                      CLI11::CLI11)
 posetree_warnings(posetreed)
 
 # The client library that applications link: the protocol and ZeroMQ, nothing of posetree's own.
-add_library(posetree_client client/src/client.cpp)
+add_library(posetree_client client/src/client.cpp client/src/curve_keys.cpp)
 target_include_directories(posetree_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/client/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(posetree_client PUBLIC posetree_protocol PRIVATE cppzmq)
 set_target_properties(posetree_client PROPERTIES EXPORT_NAME client)
 posetree_warnings(posetree_client)
-install(FILES client/include/posetree/client/client.h
+install(FILES client/include/posetree/client/client.h client/include/posetree/client/curve_keys.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/posetree/client)

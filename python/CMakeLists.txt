@@ -3,7 +3,7 @@
 # build with PYTHONPATH=build/python; `cmake --install` puts the package in
 # POSETREE_PYTHON_INSTALL_DIR (under the prefix).
 find_package(FlatBuffers REQUIRED)  # flatc (imported targets are per folder)
-set(POSETREE_PYTHON_SOURCES __init__.py client.py errors.py wire.py)
+set(POSETREE_PYTHON_SOURCES __init__.py client.py curve_keys.py errors.py wire.py)
 set(POSETREE_PYTHON_OUT ${CMAKE_CURRENT_BINARY_DIR})
 set(POSETREE_PYTHON_STAMP ${POSETREE_PYTHON_OUT}/posetree/.generated)
 list(TRANSFORM POSETREE_PYTHON_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/posetree/

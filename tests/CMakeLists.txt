@@ -19,7 +19,8 @@ function(posetree_stage_tests stage)
   catch_discover_tests(posetree_${stage}_tests TEST_PREFIX "${stage}/")
 endfunction()
 
-posetree_stage_tests(core SOURCES core/npy_test.cpp core/text_input_test.cpp core/tree_preorder_test.cpp
+posetree_stage_tests(core SOURCES core/atomic_file_test.cpp core/npy_test.cpp core/text_input_test.cpp
+  core/tree_preorder_test.cpp
   LINKS posetree_core)
 posetree_stage_tests(import
   SOURCES import/asf_amc_reader_test.cpp import/bad_input_test.cpp import/bvh_reader_test.cpp
@@ -115,6 +116,9 @@ add_test(NAME cli/eval-encoder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_
          $<TARGET_FILE:posetree-eval> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli/index COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_index_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+# posetree-build index killed at every stage, on a full disk, over a changed cache entry.
+add_test(NAME cli/build-faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_build_faults_test.sh
+         $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
 
 # posetreed end to end over a tiny index that the fixture test builds first (about 10 s), with
 # KNN's lists although it is small (they then probe every list), so the tests cover that path.
@@ -140,7 +144,8 @@ add_test(NAME daemon/levels-index
                  --out ${POSETREE_LEVELS_TEST_INDEX})
 set_tests_properties(daemon/levels-index PROPERTIES FIXTURES_SETUP daemon_index)
 add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp
-               daemon_review_handler_test.cpp daemon_review_server_test.cpp)
+               daemon_review_handler_test.cpp daemon_review_server_test.cpp
+               daemon_network_test.cpp)
 target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
                       posetree_encoder posetree_abstraction cppzmq)
 target_compile_definitions(posetree_daemon_tests PRIVATE

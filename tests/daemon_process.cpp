@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <thread>
@@ -13,9 +14,17 @@
 namespace posetree::test {
 
 DaemonProcess::DaemonProcess(const std::string& index_path, const std::string& log_path,
-                             int threads) {
-  const std::string thread_count = std::to_string(threads);
+                             int threads, const std::vector<std::string>& args) {
   const std::string ready = make_temp_dir("daemon-ready") + "/endpoint";
+  std::vector<std::string> argv = {POSETREED_PATH,         "--index", index_path,
+                                   "--ready-file",         ready,     "--threads",
+                                   std::to_string(threads)};
+  if (std::find(args.begin(), args.end(), "--bind") == args.end())
+    argv.insert(argv.end(), {"--bind", "tcp://127.0.0.1:*"});
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> pointers;
+  for (std::string& a : argv) pointers.push_back(a.data());
+  pointers.push_back(nullptr);
   pid_ = fork();
   if (pid_ == 0) {
     FILE* log = std::fopen(log_path.c_str(), "w");
@@ -23,9 +32,7 @@ DaemonProcess::DaemonProcess(const std::string& index_path, const std::string& l
       dup2(fileno(log), 1);
       dup2(fileno(log), 2);
     }
-    execl(POSETREED_PATH, POSETREED_PATH, "--index", index_path.c_str(), "--bind",
-          "tcp://127.0.0.1:*", "--ready-file", ready.c_str(), "--threads", thread_count.c_str(),
-          static_cast<char*>(nullptr));
+    execv(POSETREED_PATH, pointers.data());
     _exit(127);
   }
   for (int i = 0; i < 200 && pid_ > 0; ++i) {
@@ -34,6 +41,7 @@ DaemonProcess::DaemonProcess(const std::string& index_path, const std::string& l
     int status = 0;
     if (waitpid(pid_, &status, WNOHANG) == pid_) {
       pid_ = -1;  // exited before serving
+      early_exit_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       return;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

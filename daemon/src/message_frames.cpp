@@ -17,7 +17,7 @@ std::size_t receive_message(zmq::socket_t& socket, Frames& frames) {
 }
 
 bool send_without_waiting(zmq::socket_t& router, zmq::message_t* envelope, std::size_t count,
-                          zmq::const_buffer payload) {
+                          zmq::message_t& payload) {
   try {
     // The first frame decides: ZeroMQ checks the peer's queue then and sends the rest with it.
     const auto more = zmq::send_flags::sndmore | zmq::send_flags::dontwait;

@@ -18,6 +18,6 @@ std::size_t receive_message(zmq::socket_t& socket, Frames& frames);
 // Sends envelope[0, count) and then `payload` to a ROUTER set to ZMQ_ROUTER_MANDATORY, without
 // waiting: false when the peer is gone or its queue of unread replies is full (nothing sent).
 bool send_without_waiting(zmq::socket_t& router, zmq::message_t* envelope, std::size_t count,
-                          zmq::const_buffer payload);
+                          zmq::message_t& payload);
 
 }  // namespace posetree::daemon

@@ -40,10 +40,15 @@ void PeerTable::finished(const std::string& peer) {
   if (it != peers_.end() && it->second.in_flight > 0) --it->second.in_flight;
 }
 
+const std::shared_ptr<QueuedBytes>& PeerTable::queued(const std::string& peer) {
+  return peers_[peer].queued;
+}
+
 void PeerTable::sweep(Clock::time_point now) {
   for (auto it = peers_.begin(); it != peers_.end();) {
     const Peer& p = it->second;
-    const bool idle = p.in_flight == 0 && now >= p.stalled_until + kLongestStall;
+    const bool idle = p.in_flight == 0 && now >= p.stalled_until + kLongestStall &&
+                      p.queued->bytes.load(std::memory_order_relaxed) == 0;
     it = idle ? peers_.erase(it) : std::next(it);
   }
 }

@@ -1,10 +1,14 @@
-// Per-client bookkeeping of the front end: requests a client has with the workers, and whether it
-// stopped reading its replies (then its requests are dropped unanswered for a while, doubling).
+// Per-client bookkeeping of the front end: requests a client has with the workers, the bytes of
+// its unsent replies, and whether it stopped reading them (then its requests are dropped
+// unanswered for a while, doubling).
 #pragma once
 
 #include <chrono>
+#include <memory>
 #include <string>
 #include <unordered_map>
+
+#include "reply_budget.h"
 
 namespace posetree::daemon {
 
@@ -22,7 +26,9 @@ class PeerTable {
   bool admit(const std::string& peer, unsigned limit);
   // One of `peer`'s requests with the workers is done (answered or dropped).
   void finished(const std::string& peer);
-  // Forgets clients with nothing in flight and no stall, so that churn does not grow the table.
+  // The count of `peer`'s unsent reply bytes (its replies hold it too).
+  const std::shared_ptr<QueuedBytes>& queued(const std::string& peer);
+  // Forgets clients with nothing in flight, queued or stalled, so that churn does not grow it.
   void sweep(Clock::time_point now);
   std::size_t size() const { return peers_.size(); }
 
@@ -31,6 +37,7 @@ class PeerTable {
     unsigned in_flight = 0;
     Clock::time_point stalled_until{};
     Clock::duration backoff{};
+    std::shared_ptr<QueuedBytes> queued = std::make_shared<QueuedBytes>();
   };
   std::unordered_map<std::string, Peer> peers_;
 };

@@ -39,6 +39,33 @@ int main(int argc, char** argv) {
                  "Unread replies kept per client; beyond, replies are dropped")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  app.add_option("--max-queued-reply-bytes", options.limits.max_queued_reply_bytes,
+                 "Bytes of unsent replies kept per client; beyond, replies are dropped")
+      ->capture_default_str();
+  app.add_option("--max-total-reply-bytes", options.limits.max_total_reply_bytes,
+                 "Bytes of unsent replies kept for all clients; beyond, a reply over 16 KiB "
+                 "gets Busy")
+      ->capture_default_str();
+  app.add_option("--max-unread-requests", options.limits.max_unread_requests,
+                 "Requests a client may have waiting unread; beyond, its connection is not read")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--max-connections", options.limits.max_connections,
+                 "Open connections; beyond, new ones are closed at the handshake")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--tcp-send-buffer", options.limits.tcp_send_buffer_bytes,
+                 "Kernel send buffer per connection (SO_SNDBUF), bytes")
+      ->capture_default_str()
+      ->check(CLI::Range(4096, 1 << 30));
+  app.add_option("--curve-server-key", options.curve_server_key,
+                 "CURVE key-pair file of the daemon (posetree keygen): encrypts and "
+                 "authenticates; required for a bind beyond loopback unless --insecure");
+  app.add_option("--authorized-keys", options.authorized_keys,
+                 "Client public keys allowed to connect, one a line (reloaded on SIGHUP)");
+  app.add_flag(
+      "--insecure", options.insecure,
+      "Allow a bind beyond loopback without CURVE: anyone who reaches it reads the library");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);

@@ -247,6 +247,12 @@ std::uint64_t proc_status_kib(const char* key) {
   return value;
 }
 
+// A level that other threads move, as Stats reports it (never below 0).
+std::uint64_t level(const std::atomic<std::int64_t>& value) {
+  const std::int64_t v = value.load(std::memory_order_relaxed);
+  return v > 0 ? static_cast<std::uint64_t>(v) : 0;
+}
+
 Outcome handle_stats(const RequestStats& stats, Workspace& ws) {
   fb::FlatBufferBuilder& b = ws.builder;
   fb::Offset<pr::RequestStats> rows[kRequestTypes];
@@ -257,12 +263,15 @@ Outcome handle_stats(const RequestStats& stats, Workspace& ws) {
   }
   const auto list = b.CreateVector(rows, kRequestTypes);
   using Event = RequestStats::Event;
-  return done(pr::ResponseBody::StatsResponse,
-              pr::CreateStatsResponse(
-                  b, stats.uptime_s(), list, stats.reloads(), proc_status_kib("VmRSS"),
-                  proc_status_kib("VmHWM"), stats.events(Event::kBusy),
-                  stats.events(Event::kExpired), stats.events(Event::kDroppedReply),
-                  stats.events(Event::kReloadRefused), stats.events(Event::kDetachedCopy)));
+  return done(
+      pr::ResponseBody::StatsResponse,
+      pr::CreateStatsResponse(
+          b, stats.uptime_s(), list, stats.reloads(), proc_status_kib("VmRSS"),
+          proc_status_kib("VmHWM"), stats.events(Event::kBusy), stats.events(Event::kExpired),
+          stats.events(Event::kDroppedReply), stats.events(Event::kReloadRefused),
+          stats.events(Event::kDetachedCopy), level(stats.connections),
+          stats.events(Event::kRefusedConnection), stats.events(Event::kRefusedAuth),
+          level(stats.queued_reply_bytes), stats.events(Event::kRefusedReplyBytes)));
 }
 
 // The body of a request whose body_type names it; absent is Malformed, never dereferenced (a

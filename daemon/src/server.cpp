@@ -2,6 +2,7 @@
 
 #include <signal.h>
 #include <sys/eventfd.h>
+#include <sys/resource.h>
 #include <sys/signalfd.h>
 #include <unistd.h>
 
@@ -17,6 +18,8 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "connection_monitor.h"
+#include "front_end_security.h"
 #include "index_lease.h"
 #include "message_frames.h"
 #include "peer_table.h"
@@ -24,6 +27,7 @@
 #include "posetree/daemon/query_handler.h"
 #include "server_state.h"
 #include "worker_pool.h"
+#include "zap_handler.h"
 
 namespace posetree::daemon {
 namespace {
@@ -36,22 +40,58 @@ struct FrontEnd {
   zmq::socket_t& socket;
   WorkerPool& pool;
   Shared& shared;
+  ReplyBudget budget;
+  std::shared_ptr<const KeySet> keys;  // null: no list of client keys to check requests against
   PeerTable peers;
   Workspace ws;
   Frames frames;
 };
 
-// Sends a reply to the client whose envelope is frames[0, count); a client that does not read
-// its replies gets none until it does (its queue is bounded by ZMQ_SNDHWM).
+// A client that stopped reading: nothing more for it until it reads again.
+void drop_reply(FrontEnd& front, const std::string& peer) {
+  front.peers.reply_dropped(peer, Clock::now());
+  front.shared.stats.count(Event::kDroppedReply);
+}
+
+// Sends a reply to the client whose envelope is frames[0, count). A client that does not read
+// its replies gets none until it does: its queue is bounded in bytes (ReplyBudget) and in
+// messages (ZMQ_SNDHWM).
 void reply(FrontEnd& front, zmq::message_t* envelope, std::size_t count, const void* data,
            std::size_t size) {
   const std::string peer = envelope[0].to_string();
-  if (send_without_waiting(front.socket, envelope, count, zmq::const_buffer(data, size))) {
-    front.peers.reply_queued(peer);
-  } else {
-    front.peers.reply_dropped(peer, Clock::now());
-    front.shared.stats.count(Event::kDroppedReply);
+  const std::shared_ptr<QueuedBytes>& queued = front.peers.queued(peer);
+  const ReplyBudget::Verdict verdict = front.budget.judge(*queued, size);
+  if (verdict != ReplyBudget::Verdict::kQueue) front.shared.stats.count(Event::kRefusedReplyBytes);
+  if (verdict == ReplyBudget::Verdict::kDrop) {
+    drop_reply(front, peer);
+    return;
   }
+  if (verdict == ReplyBudget::Verdict::kRefuse) {
+    // Our own response, so its id is there to read.
+    const std::uint64_t id = flatbuffers::GetRoot<protocol::Response>(data)->id();
+    char why[160];
+    std::snprintf(why, sizeof why,
+                  "busy: the reply (%zu bytes) does not fit the daemon's budget of unsent "
+                  "replies (--max-total-reply-bytes); retry later",
+                  size);
+    const HandledRequest refused = refuse_request(id, protocol::StatusCode::Busy, why, front.ws);
+    front.shared.stats.count(Event::kBusy);
+    data = refused.data;
+    size = refused.size;
+  }
+  zmq::message_t payload = front.budget.message(queued, data, size);
+  if (send_without_waiting(front.socket, envelope, count, payload))
+    front.peers.reply_queued(peer);
+  else
+    drop_reply(front, peer);
+}
+
+// With a list of client keys, a request must come from a key still on it: a key removed at a
+// reload loses the connection it opened before.
+bool sender_authorized(const FrontEnd& front, zmq::message_t& request) {
+  if (!front.keys) return true;
+  const char* user = zmq_msg_gets(request.handle(), "User-Id");
+  return user != nullptr && front.keys->count(user) > 0;
 }
 
 void answer_here(FrontEnd& front, std::size_t count, Clock::time_point arrival) {
@@ -82,6 +122,10 @@ void take_request(FrontEnd& front) {
   const std::size_t count = receive_message(front.socket, front.frames);
   if (count < 2) return;
   const Clock::time_point arrival = Clock::now();
+  if (!sender_authorized(front, front.frames[count - 1])) {
+    front.shared.stats.count(Event::kRefusedAuth);
+    return;
+  }
   const std::string peer = front.frames[0].to_string();
   if (front.peers.stalled(peer, arrival)) {
     front.shared.stats.count(Event::kDroppedReply);  // its reply could not be queued either
@@ -213,6 +257,50 @@ void detach_from_file(Shared& shared, int fd) {
       current->path());
 }
 
+// SIGHUP: the authorized keys are read again; a file that does not read keeps the previous ones.
+void reload_keys(const std::string& path, FrontEnd& front, ZapHandler& zap) {
+  if (path.empty()) return;
+  Result<std::shared_ptr<const KeySet>> keys = read_key_set(path);
+  if (!keys) {
+    spdlog::error("{}; keeping the previous authorized keys", keys.error().message);
+    return;
+  }
+  zap.authorize(keys.value());
+  front.keys = keys.value();
+  spdlog::info("authorized keys: {} from {}", front.keys->size(), path);
+}
+
+// Each connection holds a descriptor: let the daemon open as many as the hard limit allows.
+void raise_descriptor_limit(std::uint32_t max_connections) {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return;
+  limit.rlim_cur = limit.rlim_max;
+  if (setrlimit(RLIMIT_NOFILE, &limit) != 0 || getrlimit(RLIMIT_NOFILE, &limit) != 0) return;
+  if (limit.rlim_cur < max_connections + 64u)
+    spdlog::warn("--max-connections {}: only {} file descriptors allowed (ulimit -n)",
+                 max_connections, limit.rlim_cur);
+}
+
+// Sets the front end's options: bounds on messages and queues, ZAP for every handshake, CURVE.
+void configure_front_end(zmq::socket_t& frontend, const Limits& limits,
+                         const client::CurveKeyFile& keys) {
+  frontend.set(zmq::sockopt::linger, 0);
+  // Beyond 4x the request limit a peer is dropped unread; below it, it gets an error reply.
+  frontend.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(4 * limits.max_message_bytes));
+  // Unread replies queue up to this many per client; then a send fails instead of growing.
+  frontend.set(zmq::sockopt::sndhwm, static_cast<int>(limits.max_queued_replies));
+  // A client's requests wait unread up to this many; then ZeroMQ stops reading its connection.
+  frontend.set(zmq::sockopt::rcvhwm, static_cast<int>(limits.max_unread_requests));
+  frontend.set(zmq::sockopt::sndbuf, static_cast<int>(limits.tcp_send_buffer_bytes));
+  frontend.set(zmq::sockopt::router_mandatory, 1);
+  // With a domain set, ZeroMQ asks the ZAP handler about plain connections too (the cap).
+  frontend.set(zmq::sockopt::zap_domain, kZapDomain);
+  if (!keys.secret_key.empty()) {
+    frontend.set(zmq::sockopt::curve_server, 1);
+    frontend.set(zmq::sockopt::curve_secretkey, keys.secret_key);
+  }
+}
+
 }  // namespace
 
 int run_server(const ServerOptions& options) {
@@ -227,6 +315,16 @@ int run_server(const ServerOptions& options) {
     spdlog::error("signalfd or eventfd failed");
     return 1;
   }
+
+  const Result<client::CurveKeyFile> keys = front_end_keys(options);
+  Result<std::shared_ptr<const KeySet>> authorized = read_key_set(options.authorized_keys);
+  if (!keys || !authorized) {
+    spdlog::error("{}", !keys ? keys.error().message : authorized.error().message);
+    close(signal_fd);
+    close(reload_fd);
+    return 2;
+  }
+  raise_descriptor_limit(options.limits.max_connections);
 
   Shared shared;
   shared.limits = options.limits;
@@ -243,20 +341,20 @@ int run_server(const ServerOptions& options) {
                shared.index->clip_count(), shared.index->build_id());
 
   zmq::context_t context(1);
+  // Both answer before the front end binds: no handshake goes unchecked or uncounted.
+  ZapHandler zap(context, shared.stats, options.limits.max_connections);
+  zap.authorize(authorized.value());
   zmq::socket_t frontend(context, zmq::socket_type::router);
+  ConnectionMonitor monitor(context, frontend, shared.stats);
   std::string endpoint;
   try {
-    frontend.set(zmq::sockopt::linger, 0);
-    // Beyond 4x the request limit a peer is dropped unread; below it, it gets an error reply.
-    frontend.set(zmq::sockopt::maxmsgsize,
-                 static_cast<std::int64_t>(4 * options.limits.max_message_bytes));
-    // Unread replies queue up to this many per client; then a send fails instead of growing.
-    frontend.set(zmq::sockopt::sndhwm, static_cast<int>(options.limits.max_queued_replies));
-    frontend.set(zmq::sockopt::router_mandatory, 1);
+    configure_front_end(frontend, options.limits, keys.value());
     frontend.bind(options.bind);
     endpoint = frontend.get(zmq::sockopt::last_endpoint);
   } catch (const zmq::error_t& e) {
     spdlog::error("cannot bind {}: {}", options.bind, e.what());
+    frontend.close();
+    context.shutdown();  // the ZAP handler's and the monitor's threads end
     close(signal_fd);
     close(reload_fd);
     return 1;
@@ -265,7 +363,11 @@ int run_server(const ServerOptions& options) {
   // The main loop answers what takes microseconds; the workers (at least one, so a long request
   // never delays a signal) take the rest.
   WorkerPool pool(context, shared, options.threads);
-  spdlog::info("serving on {} with {} workers", endpoint, options.threads);
+  spdlog::info("serving on {} with {} workers{}", endpoint, options.threads,
+               keys.value().secret_key.empty() ? ""
+               : authorized.value() ? ", CURVE with " + std::to_string(authorized.value()->size()) +
+                                          " authorized keys"
+                                    : ", CURVE (any client key)");
   if (!options.ready_file.empty()) {
     if (const Status written = write_file_atomically(options.ready_file, endpoint + "\n"); !written)
       spdlog::error("{}", written.error().message);
@@ -275,7 +377,15 @@ int run_server(const ServerOptions& options) {
                                            {pool.backend().handle(), 0, ZMQ_POLLIN, 0},
                                            {nullptr, signal_fd, ZMQ_POLLIN, 0},
                                            {nullptr, reload_fd, ZMQ_POLLIN, 0}}};
-  FrontEnd front{frontend, pool, shared, {}, {}, {}};
+  FrontEnd front{frontend,
+                 pool,
+                 shared,
+                 ReplyBudget(options.limits.max_queued_reply_bytes,
+                             options.limits.max_total_reply_bytes, shared.stats.queued_reply_bytes),
+                 authorized.value(),
+                 {},
+                 {},
+                 {}};
   Reloader reloader(reload_fd);
   bool reload_again = false;  // a SIGHUP came while a reload was running
   auto last_sweep = Clock::now();
@@ -303,6 +413,7 @@ int run_server(const ServerOptions& options) {
           detach_from_file(shared, info.ssi_fd);
         } else if (info.ssi_signo == SIGHUP) {
           spdlog::info("SIGHUP: reloading {}", options.index_path);
+          reload_keys(options.authorized_keys, front, zap);
           if (reloader.busy())
             reload_again = true;
           else
@@ -320,8 +431,10 @@ int run_server(const ServerOptions& options) {
   }
   shared.stopping = true;  // a Recluster in progress gives up at its next iteration
   frontend.close();
-  context.shutdown();  // workers blocked in recv get ETERM
+  context.shutdown();  // workers, the ZAP handler and the monitor blocked in recv get ETERM
   pool.join();
+  zap.join();
+  monitor.join();
   close(signal_fd);
   close(reload_fd);
   spdlog::info("stopped");

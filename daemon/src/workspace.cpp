@@ -49,7 +49,12 @@ std::string limits_json(const Limits& limits) {
                         {"max_recluster_work", limits.max_recluster_work},
                         {"max_queued", limits.max_queued},
                         {"max_in_flight_per_client", limits.max_in_flight_per_client},
-                        {"max_queued_replies", limits.max_queued_replies}}
+                        {"max_queued_replies", limits.max_queued_replies},
+                        {"max_queued_reply_bytes", limits.max_queued_reply_bytes},
+                        {"max_total_reply_bytes", limits.max_total_reply_bytes},
+                        {"max_unread_requests", limits.max_unread_requests},
+                        {"max_connections", limits.max_connections},
+                        {"tcp_send_buffer_bytes", limits.tcp_send_buffer_bytes}}
       .dump();
 }
 

@@ -7,6 +7,7 @@ import numpy as np
 import zmq
 
 from posetree import wire
+from posetree.curve_keys import read_key_file
 from posetree.errors import STATUS_NAMES, PosetreeError, PosetreeTimeout
 from posetree.protocol import (CenterViewResponse, ClipResponse, InfoResponse, KnnResponse,
                                PosesResponse, ReclusterResponse, RegionResponse, Response,
@@ -58,11 +59,22 @@ def _table(response, cls):
 
 class Client:
     """A connection to posetreed. Every call raises PosetreeError (the daemon's status and
-    message) or PosetreeTimeout (no reply within timeout_ms); clips are indices or names."""
+    message) or PosetreeTimeout (no reply within timeout_ms); clips are indices or names.
+    With curve_server_public (the daemon's .pub file) and curve_key (this client's key-pair
+    file, both from `posetree keygen`) the connection uses CURVE: encrypted, and answered only
+    when the daemon lists this client's public key."""
 
-    def __init__(self, endpoint=DEFAULT_ENDPOINT, timeout_ms=10000, context=None):
+    def __init__(self, endpoint=DEFAULT_ENDPOINT, timeout_ms=10000, context=None,
+                 curve_server_public=None, curve_key=None):
         self.endpoint = endpoint
         self.timeout_ms = int(timeout_ms)
+        self._curve = None
+        if curve_server_public is not None or curve_key is not None:
+            if curve_server_public is None or curve_key is None:
+                raise ValueError("curve_server_public and curve_key go together")
+            server_public, _ = read_key_file(curve_server_public)
+            public, secret = read_key_file(curve_key, need_secret=True)
+            self._curve = (server_public, public, secret)
         self._context = context or zmq.Context.instance()
         self._socket = None
         self._next_id = 1
@@ -88,6 +100,9 @@ class Client:
         s.setsockopt(zmq.LINGER, 0)
         s.setsockopt(zmq.IMMEDIATE, 1)
         s.setsockopt(zmq.SNDTIMEO, max(self.timeout_ms, 0))
+        if self._curve is not None:
+            s.curve_serverkey, s.curve_publickey, s.curve_secretkey = (
+                k.encode("ascii") for k in self._curve)
         s.connect(self.endpoint)
         self._socket = s
 
@@ -103,7 +118,10 @@ class Client:
         except zmq.Again:
             self._connect()
             raise PosetreeTimeout("no daemon reachable at %s within %d ms (the request was not "
-                                  "sent)" % (self.endpoint, self.timeout_ms)) from None
+                                  "sent; or the daemon %s)" %
+                                  (self.endpoint, self.timeout_ms,
+                                   "refused this client's CURVE key" if self._curve
+                                   else "requires CURVE keys")) from None
         while True:
             left = deadline - time.monotonic()
             if left <= 0 or not self._socket.poll(max(1, int(left * 1000)), zmq.POLLIN):
@@ -260,4 +278,8 @@ class Client:
                                              "p50_us": s.P50Us(), "p99_us": s.P99Us(),
                                              "p999_us": s.P999Us()}
         return {"uptime_s": r.UptimeS(), "requests": requests, "reloads": r.Reloads(),
-                "rss_kib": r.RssKib(), "busy": r.Busy(), "expired": r.Expired()}
+                "rss_kib": r.RssKib(), "busy": r.Busy(), "expired": r.Expired(),
+                "dropped_replies": r.DroppedReplies(), "connections": r.Connections(),
+                "refused_connections": r.RefusedConnections(), "refused_auth": r.RefusedAuth(),
+                "queued_reply_bytes": r.QueuedReplyBytes(),
+                "refused_reply_bytes": r.RefusedReplyBytes()}

@@ -26,12 +26,14 @@ def levels_endpoint(tools):
     yield from serve(tools, tools["POSETREE_LEVELS_INDEX"])
 
 
-def serve(tools, index):
-    """posetreed on `index` at a free loopback port: yields its endpoint."""
+def serve(tools, index, extra=()):
+    """posetreed on `index` at a free loopback port (and `extra` arguments): yields its
+    endpoint."""
     with tempfile.TemporaryDirectory() as work:
         ready = os.path.join(work, "endpoint")
         daemon = subprocess.Popen([tools["POSETREED"], "--index", index,
-                                   "--bind", "tcp://127.0.0.1:*", "--ready-file", ready],
+                                   "--bind", "tcp://127.0.0.1:*", "--ready-file", ready,
+                                   *extra],
                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         try:
             for _ in range(200):

@@ -200,3 +200,36 @@ def test_find_takes_example(tools, endpoint):
     takes = json.loads(run.stdout)["takes"]
     assert takes[0]["clip"] == "07_01"  # a take in the index finds itself first
     assert takes[0]["share"] > 0.5
+
+
+def test_curve_keys_from_keygen_answer_and_others_time_out(tools, tmp_path):
+    """posetree keygen's files: the listed client key is answered (and the CLI with the same
+    files agrees), an unlisted key and a plain client time out, a bad file names its line."""
+    from conftest import serve
+    for name in ("server", "alice", "bob"):
+        subprocess.run([tools["POSETREE_CLI"], "keygen", "--out", str(tmp_path / name)],
+                       check=True, capture_output=True)
+    authorized = tmp_path / "authorized"
+    authorized.write_text((tmp_path / "alice.pub").read_text())
+    server_pub = str(tmp_path / "server.pub")
+    for endpoint in serve(tools, tools["POSETREE_TEST_INDEX"],
+                          ("--curve-server-key", str(tmp_path / "server.key"),
+                           "--authorized-keys", str(authorized))):
+        with posetree.Client(endpoint, timeout_ms=3000, curve_server_public=server_pub,
+                             curve_key=str(tmp_path / "alice.key")) as alice:
+            info = alice.info()
+            assert info["frame_count"] > 0
+        cli = subprocess.run([tools["POSETREE_CLI"], "--connect", endpoint, "--json",
+                              "--curve-server-public", server_pub,
+                              "--curve-key", str(tmp_path / "alice.key"), "info"],
+                             check=True, capture_output=True, text=True)
+        assert json.loads(cli.stdout)["frames"] == info["frame_count"]
+        for keys in ({"curve_server_public": server_pub,
+                      "curve_key": str(tmp_path / "bob.key")}, {}):
+            with posetree.Client(endpoint, timeout_ms=500, **keys) as other:
+                with pytest.raises(posetree.PosetreeTimeout):
+                    other.info()
+    (tmp_path / "bad.key").write_text('public-key = "short"\n')
+    with pytest.raises(ValueError, match=r"bad.key:1: public-key is not a 40-character Z85 key"):
+        posetree.Client("tcp://127.0.0.1:1", curve_server_public=server_pub,
+                        curve_key=str(tmp_path / "bad.key"))

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -35,6 +36,8 @@ struct Settings {
   std::uint32_t k = 30;
   std::uint32_t recluster_size = 200;
   bool json = false;
+  std::string curve_server_public, curve_key;  // CURVE key files (posetree keygen)
+  std::optional<posetree::client::CurveClientKeys> curve;
 };
 
 pr::FrameRef random_frame(const Library& lib, std::mt19937_64& rng) {
@@ -110,13 +113,24 @@ int main(int argc, char** argv) {
   app.add_option("--recluster-size", s.recluster_size, "Motions per recluster")
       ->capture_default_str();
   app.add_flag("--json", s.json, "Print JSON");
+  app.add_option("--curve-server-public", s.curve_server_public,
+                 "The daemon's CURVE public-key file (posetree keygen)");
+  app.add_option("--curve-key", s.curve_key, "This client's CURVE key-pair file");
   CLI11_PARSE(app, argc, argv);
+  if (!s.curve_server_public.empty() || !s.curve_key.empty()) {
+    std::string error;
+    s.curve = posetree::client::read_curve_client_keys(s.curve_server_public, s.curve_key, error);
+    if (!error.empty()) {
+      std::fprintf(stderr, "posetree-bench: %s\n", error.c_str());
+      return 2;
+    }
+  }
 
   Library lib;
   std::vector<float> window;
   double rss_before = 0;
   {
-    Client probe(s.endpoint);
+    Client probe(s.endpoint, 5000, s.curve);
     const Reply info = probe.info();
     if (!info.ok()) {
       std::fprintf(stderr, "posetree-bench: %s\n", info.error().c_str());
@@ -150,7 +164,7 @@ int main(int argc, char** argv) {
   const auto started = std::chrono::steady_clock::now();
   for (int c = 0; c < s.clients; ++c) {
     threads.emplace_back([&, c] {
-      Client client(s.endpoint, 30000);
+      Client client(s.endpoint, 30000, s.curve);
       std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(c));
       std::vector<double>& mine = latencies[static_cast<std::size_t>(c)];
       mine.reserve(1 << 20);
@@ -176,7 +190,7 @@ int main(int argc, char** argv) {
   std::sort(all.begin(), all.end());
   double rss_after = 0, peak = 0;
   {
-    Client probe(s.endpoint);
+    Client probe(s.endpoint, 5000, s.curve);
     const Reply stats = probe.stats();
     if (stats.ok()) {
       rss_after = stats.body<pr::StatsResponse>()->rss_kib() / 1024.0;

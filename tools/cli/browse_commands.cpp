@@ -203,6 +203,11 @@ int run_stats(Client& client, const Common& common) {
            {"dropped_replies", s->dropped_replies()},
            {"reload_refused", s->reload_refused()},
            {"detached_copies", s->detached_copies()},
+           {"connections", s->connections()},
+           {"refused_connections", s->refused_connections()},
+           {"refused_auth", s->refused_auth()},
+           {"queued_reply_bytes", s->queued_reply_bytes()},
+           {"refused_reply_bytes", s->refused_reply_bytes()},
            {"requests", rows}});
     return 0;
   }
@@ -221,6 +226,14 @@ int run_stats(Client& client, const Common& common) {
       static_cast<unsigned long long>(s->dropped_replies()),
       static_cast<unsigned long long>(s->reload_refused()),
       static_cast<unsigned long long>(s->detached_copies()));
+  std::printf(
+      "  connections %llu (refused %llu, keys refused %llu), unsent reply bytes %llu (replies "
+      "refused for bytes %llu)\n",
+      static_cast<unsigned long long>(s->connections()),
+      static_cast<unsigned long long>(s->refused_connections()),
+      static_cast<unsigned long long>(s->refused_auth()),
+      static_cast<unsigned long long>(s->queued_reply_bytes()),
+      static_cast<unsigned long long>(s->refused_reply_bytes()));
   return 0;
 }
 

@@ -5,8 +5,32 @@
 
 namespace posetree::cli {
 
+void add_curve_options(CLI::App& app, std::string& server_public, std::string& key) {
+  app.add_option("--curve-server-public", server_public,
+                 "The daemon's CURVE public-key file (its .pub from posetree keygen)");
+  app.add_option("--curve-key", key, "This client's CURVE key-pair file (posetree keygen)");
+}
+
+std::optional<posetree::client::CurveClientKeys> curve_keys(const std::string& server_public,
+                                                            const std::string& key) {
+  if (server_public.empty() && key.empty()) return std::nullopt;
+  if (server_public.empty() || key.empty())
+    throw CLI::RuntimeError("--curve-server-public and --curve-key go together", 2);
+  std::string error;
+  posetree::client::CurveClientKeys keys =
+      posetree::client::read_curve_client_keys(server_public, key, error);
+  if (!error.empty()) throw CLI::RuntimeError(error, 2);
+  return keys;
+}
+
 std::unique_ptr<Client> connect(const Common& common) {
-  return std::make_unique<Client>(common.endpoint, common.timeout_ms);
+  try {
+    return std::make_unique<Client>(common.endpoint, common.timeout_ms,
+                                    curve_keys(common.curve_server_public, common.curve_key));
+  } catch (const CLI::RuntimeError& e) {
+    std::fprintf(stderr, "posetree: %s\n", e.what());
+    throw;
+  }
 }
 
 int report_failure(const Reply& reply) {

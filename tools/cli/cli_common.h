@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,10 +24,20 @@ struct Common {
   std::string endpoint = pr::kDefaultEndpoint;
   int timeout_ms = 10000;
   bool json = false;
+  std::string curve_server_public;  // the daemon's public-key file: CURVE when set
+  std::string curve_key;            // this client's key-pair file
 };
 
-// A client for the daemon that `common` names.
+// A client for the daemon that `common` names; throws CLI::RuntimeError (exit code 2, the
+// message printed) when its key files cannot be read.
 std::unique_ptr<Client> connect(const Common& common);
+
+// The CURVE options on `app` (posetree, posetree-bench): --curve-server-public, --curve-key.
+void add_curve_options(CLI::App& app, std::string& server_public, std::string& key);
+
+// The client keys those options name (nullopt: plain); throws as connect() does.
+std::optional<posetree::client::CurveClientKeys> curve_keys(const std::string& server_public,
+                                                            const std::string& key);
 
 // Prints the reply's error; the exit code: 1 for an error reply, 2 for no reply at all.
 int report_failure(const Reply& reply);
@@ -66,5 +77,6 @@ void add_browse_commands(CLI::App& app, const Common& common, int& exit_code);
 void add_search_commands(CLI::App& app, const Common& common, int& exit_code);
 void add_frame_commands(CLI::App& app, const Common& common, int& exit_code);
 void add_stats_command(CLI::App& app, const Common& common, int& exit_code);
+void add_keygen_command(CLI::App& app, int& exit_code);
 
 }  // namespace posetree::cli

@@ -22,18 +22,23 @@ int main(int argc, char** argv) {
       "  posetree recluster --motions 01_01:40 02_03:100 07_01:12\n"
       "  posetree poses 01_01:40 --json\n"
       "  posetree clip 01_01 --start 0 --count 120 --json\n"
-      "  posetree stats");
+      "  posetree stats\n"
+      "  posetree keygen --out studio-client\n"
+      "  posetree --connect tcp://pose-server:5730 --curve-server-public server.pub "
+      "--curve-key studio-client.key info");
   Common common;
   app.add_option("--connect", common.endpoint, "The daemon's endpoint")->capture_default_str();
   app.add_option("--timeout-ms", common.timeout_ms, "How long to wait for a reply")
       ->capture_default_str();
   app.add_flag("--json", common.json, "Print JSON");
+  add_curve_options(app, common.curve_server_public, common.curve_key);
   int exit_code = 0;
 
   add_browse_commands(app, common, exit_code);
   add_search_commands(app, common, exit_code);
   add_frame_commands(app, common, exit_code);
   add_stats_command(app, common, exit_code);
+  add_keygen_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -47,10 +47,11 @@ std::string Reply::error() const {
   return text;
 }
 
-Client::Client(const std::string& endpoint, int timeout_ms)
+Client::Client(const std::string& endpoint, int timeout_ms, std::optional<CurveClientKeys> curve)
     : context_(std::make_unique<zmq::context_t>(1)),
       builder_(std::make_unique<fb::FlatBufferBuilder>(1024)),
       endpoint_(endpoint),
+      curve_(std::move(curve)),
       timeout_ms_(timeout_ms) {
   reconnect();
 }
@@ -65,6 +66,11 @@ void Client::reconnect() {
   // parked to run when a daemon that was down comes back.
   socket_->set(zmq::sockopt::immediate, 1);
   socket_->set(zmq::sockopt::sndtimeo, timeout_ms_);
+  if (curve_) {
+    socket_->set(zmq::sockopt::curve_serverkey, curve_->server_public_key);
+    socket_->set(zmq::sockopt::curve_publickey, curve_->public_key);
+    socket_->set(zmq::sockopt::curve_secretkey, curve_->secret_key);
+  }
   socket_->connect(endpoint_);
 }
 
@@ -89,8 +95,11 @@ Reply Client::send_raw(const void* data, std::size_t size, std::uint64_t expect_
     if (!socket_->send(zmq::const_buffer(nullptr, 0), zmq::send_flags::sndmore) ||
         !socket_->send(zmq::const_buffer(data, size), zmq::send_flags::none)) {
       reconnect();
+      // A refused CURVE handshake looks the same: the connection never completes.
       return Reply::failure("no daemon reachable at " + endpoint_ + " within " +
-                            std::to_string(timeout_ms_) + " ms (the request was not sent)");
+                            std::to_string(timeout_ms_) + " ms (the request was not sent" +
+                            (curve_ ? "; or the daemon refused this client's CURVE key)"
+                                    : "; or the daemon requires CURVE keys)"));
     }
   } catch (const zmq::error_t& e) {
     reconnect();

@@ -23,6 +23,16 @@ struct Limits {
   std::uint32_t max_queued = 64;
   std::uint32_t max_in_flight_per_client = 8;
   std::uint32_t max_queued_replies = 32;
+  // Memory per peer and in all: bytes of unsent replies per client and in total (beyond: the
+  // reply is not queued), requests a client has sent and the daemon not yet read (beyond: ZeroMQ
+  // stops reading its connection), and open connections (beyond: closed at the handshake).
+  std::uint64_t max_queued_reply_bytes = 1u << 20;
+  std::uint64_t max_total_reply_bytes = 32u << 20;
+  std::uint32_t max_unread_requests = 16;
+  std::uint32_t max_connections = 1100;
+  // The kernel's send buffer per connection (SO_SNDBUF; Linux doubles it): without it, loopback
+  // autotuning lets each never-reading peer hold megabytes of kernel memory.
+  std::uint32_t tcp_send_buffer_bytes = 128u << 10;
 };
 
 // The limits as JSON, for Info replies and logs.

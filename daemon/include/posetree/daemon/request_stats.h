@@ -21,13 +21,28 @@ class RequestStats {
   void record_reload() { reloads_.fetch_add(1, std::memory_order_relaxed); }
 
   // What the server did instead of answering, or around the answers (Stats reports each).
-  enum class Event { kBusy, kExpired, kDroppedReply, kReloadRefused, kDetachedCopy, kCount };
+  enum class Event {
+    kBusy,
+    kExpired,
+    kDroppedReply,
+    kReloadRefused,
+    kDetachedCopy,
+    kRefusedConnection,  // closed at the handshake: the connection cap
+    kRefusedAuth,        // a handshake or a request whose key is not authorized
+    kRefusedReplyBytes,  // a reply beyond its client's or the daemon's budget of unsent bytes
+    kCount
+  };
   void count(Event event) {
     events_[static_cast<int>(event)].fetch_add(1, std::memory_order_relaxed);
   }
   std::uint64_t events(Event event) const {
     return events_[static_cast<int>(event)].load(std::memory_order_relaxed);
   }
+
+  // Levels, not counts: connections open now, and bytes of replies queued but not yet sent
+  // (written by the threads that see them change, read by Stats).
+  std::atomic<std::int64_t> connections{0};
+  std::atomic<std::int64_t> queued_reply_bytes{0};
 
   struct Summary {
     std::uint64_t served = 0, errors = 0;

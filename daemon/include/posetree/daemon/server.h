@@ -12,6 +12,11 @@ struct ServerOptions {
   std::string bind;        // a ZeroMQ endpoint; "tcp://127.0.0.1:*" picks a free port
   int threads = 2;         // workers
   std::string ready_file;  // when set, the bound endpoint is written here once serving
+  // CURVE: the server's key-pair file and the clients' public keys (reloaded on SIGHUP); a bind
+  // beyond loopback without a key refuses to start unless `insecure`.
+  std::string curve_server_key;
+  std::string authorized_keys;
+  bool insecure = false;
   Limits limits;
 };
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "posetree/client/curve_keys.h"
 #include "posetree/protocol/protocol.h"
 
 namespace zmq {
@@ -69,7 +70,10 @@ class Client {
   // Connects (lazily, as ZeroMQ does) to `endpoint`; a call waits at most `timeout_ms`, in all
   // (for a connection, then for the reply), and tells the daemon so: work still queued when the
   // client has stopped waiting is dropped there. After a timeout the connection is replaced.
-  explicit Client(const std::string& endpoint = protocol::kDefaultEndpoint, int timeout_ms = 5000);
+  // With `curve`, the connection is encrypted and authenticated (ZeroMQ CURVE): the daemon must
+  // have that server key and list this client's public key; a refused key gets no reply.
+  explicit Client(const std::string& endpoint = protocol::kDefaultEndpoint, int timeout_ms = 5000,
+                  std::optional<CurveClientKeys> curve = std::nullopt);
   ~Client();
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
@@ -106,6 +110,7 @@ class Client {
   std::unique_ptr<zmq::socket_t> socket_;
   std::unique_ptr<flatbuffers::FlatBufferBuilder> builder_;
   std::string endpoint_;
+  std::optional<CurveClientKeys> curve_;
   std::uint64_t next_id_ = 1;
   int timeout_ms_;
 };

@@ -1,0 +1,102 @@
+#include "zap_handler.h"
+
+#include <array>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+namespace posetree::daemon {
+namespace {
+
+using Event = RequestStats::Event;
+
+// A ZAP request's frames: version, request id, domain, address, routing id, mechanism, then the
+// mechanism's credentials (CURVE: the client's 32-byte public key).
+constexpr std::size_t kMechanismFrame = 5;
+constexpr std::size_t kCredentialFrame = 6;
+
+std::string z85_of(const zmq::message_t& key) {
+  if (key.size() != 32) return {};
+  std::array<char, 41> text{};
+  if (zmq_z85_encode(text.data(), static_cast<const std::uint8_t*>(key.data()), 32) == nullptr)
+    return {};
+  return text.data();
+}
+
+}  // namespace
+
+ZapHandler::ZapHandler(zmq::context_t& context, RequestStats& stats, std::uint32_t max_connections)
+    : socket_(context, zmq::socket_type::rep), stats_(stats), max_connections_(max_connections) {
+  socket_.set(zmq::sockopt::linger, 0);
+  socket_.bind("inproc://zeromq.zap.01");
+  thread_ = std::thread([this] { serve(); });
+}
+
+ZapHandler::~ZapHandler() {
+  join();
+}
+
+void ZapHandler::authorize(std::shared_ptr<const KeySet> keys) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  keys_ = std::move(keys);
+}
+
+std::shared_ptr<const KeySet> ZapHandler::authorized() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return keys_;
+}
+
+void ZapHandler::join() {
+  if (thread_.joinable()) thread_.join();
+}
+
+void ZapHandler::serve() {
+  std::vector<zmq::message_t> request;
+  for (;;) {
+    request.clear();
+    try {
+      bool more = true;
+      while (more) {
+        zmq::message_t frame;
+        if (!socket_.recv(frame)) break;
+        more = frame.more();
+        request.push_back(std::move(frame));
+      }
+    } catch (const zmq::error_t&) {
+      break;  // ETERM: the daemon is stopping
+    }
+    if (request.size() < kMechanismFrame + 1) continue;
+    const std::string mechanism = request[kMechanismFrame].to_string();
+    std::string user, refusal;
+    // The connection being handshaken is counted already.
+    if (stats_.connections.load(std::memory_order_relaxed) >
+        static_cast<std::int64_t>(max_connections_)) {
+      refusal = "too many connections";
+      stats_.count(Event::kRefusedConnection);
+    } else if (mechanism == "CURVE") {
+      user = request.size() > kCredentialFrame ? z85_of(request[kCredentialFrame]) : "";
+      const std::shared_ptr<const KeySet> keys = authorized();
+      if (user.empty() || (keys && keys->count(user) == 0)) {
+        refusal = "client key not authorized";
+        stats_.count(Event::kRefusedAuth);
+        spdlog::info("refused CURVE client {} from {}: key not in the authorized keys", user,
+                     request[3].to_string());
+      }
+    }
+    const bool ok = refusal.empty();
+    try {
+      const auto more = zmq::send_flags::sndmore;
+      socket_.send(zmq::str_buffer("1.0"), more);
+      socket_.send(request[1], more);
+      socket_.send(zmq::buffer(std::string(ok ? "200" : "400")), more);
+      socket_.send(zmq::buffer(ok ? std::string("OK") : refusal), more);
+      socket_.send(zmq::buffer(user), more);  // the User-Id property of the client's messages
+      socket_.send(zmq::const_buffer(nullptr, 0), zmq::send_flags::none);
+    } catch (const zmq::error_t&) {
+      break;
+    }
+  }
+  socket_.close();
+}
+
+}  // namespace posetree::daemon

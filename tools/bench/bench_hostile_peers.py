@@ -1,0 +1,144 @@
+#!/usr/bin/env python3
+"""What hostile peers cost posetreed (issue 18's goal): starts posetreed on INDEX, measures a
+well-behaved client's KNN p99 with posetree-bench while quiet, then opens PEERS hostile DEALER
+connections (half never read their replies and ask for Tree replies, the biggest cheap reply;
+half flood Info/KNN requests as fast as the daemon takes them, never reading either) and measures
+again, sampling the daemon's RSS throughout. Prints one JSON object.
+
+usage: tools/bench/bench_hostile_peers.py BUILD_DIR INDEX [--peers 1000] [--seconds 10]
+       [-- extra posetreed options]
+Needs pyzmq (Debian's python3-zmq) and an open-files limit above 2 x PEERS (ulimit -n)."""
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import zmq
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), "..", "soak"))
+from requests_raw import info_request, knn_request, tree_request  # noqa: E402
+
+
+def rss_kib(pid, key="VmRSS"):
+    with open("/proc/%d/status" % pid) as f:
+        for line in f:
+            if line.startswith(key + ":"):
+                return int(line.split()[1])
+    return 0
+
+
+def bench_knn(build, endpoint, seconds):
+    out = subprocess.run([os.path.join(build, "tools", "posetree-bench"), "--connect", endpoint,
+                          "--request", "knn", "--clients", "1", "--seconds", str(seconds),
+                          "--json"], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("build")
+    ap.add_argument("index")
+    ap.add_argument("--peers", type=int, default=1000)
+    ap.add_argument("--seconds", type=float, default=10)
+    ap.add_argument("--requests-per-peer", type=int, default=2000)
+    ap.add_argument("daemon_args", nargs="*")
+    a = ap.parse_args()
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
+    with tempfile.TemporaryDirectory() as work:
+        ready = os.path.join(work, "endpoint")
+        daemon = subprocess.Popen([os.path.join(a.build, "daemon", "posetreed"), "--index", a.index,
+                                   "--bind", "tcp://127.0.0.1:*", "--ready-file", ready,
+                                   *a.daemon_args],
+                                  stdout=subprocess.DEVNULL, stderr=open(work + "/log", "w"))
+        try:
+            for _ in range(300):
+                if os.path.exists(ready) and os.path.getsize(ready) > 0:
+                    break
+                time.sleep(0.1)
+            endpoint = open(ready).read().strip()
+            result = {"peers": a.peers, "index": a.index, "daemon_args": a.daemon_args}
+            bench_knn(a.build, endpoint, 2)  # warm-up
+            result["rss_quiet_kib"] = rss_kib(daemon.pid)
+            result["knn_quiet"] = bench_knn(a.build, endpoint, a.seconds)
+
+            context = zmq.Context(io_threads=2)
+            context.setsockopt(zmq.MAX_SOCKETS, 4 * a.peers + 64)
+            peers = []
+            for p in range(a.peers):
+                s = context.socket(zmq.DEALER)
+                s.setsockopt(zmq.LINGER, 0)
+                s.setsockopt(zmq.RCVHWM, 1)
+                s.setsockopt(zmq.RCVBUF, 4096)
+                s.setsockopt(zmq.SNDHWM, 100000)
+                s.connect(endpoint)
+                peers.append(s)
+            stop = threading.Event()
+            sent = [0]
+
+            def hostile():
+                # Never reading: Tree requests queued up front; flooding: requests sent forever.
+                tree, small = tree_request(1), [info_request(2), knn_request(3, 0, 10)]
+                for i, s in enumerate(peers):
+                    if i % 2 == 0:
+                        for _ in range(a.requests_per_peer):
+                            try:
+                                s.send_multipart([b"", tree], zmq.NOBLOCK)
+                                sent[0] += 1
+                            except zmq.Again:
+                                break
+                while not stop.is_set():
+                    for i, s in enumerate(peers):
+                        if i % 2 == 1:
+                            try:
+                                for r in small:
+                                    s.send_multipart([b"", r], zmq.NOBLOCK)
+                                    sent[0] += 1
+                            except zmq.Again:
+                                pass
+                    time.sleep(0.001)
+
+            rss = []
+            sampler_stop = threading.Event()
+
+            def sample():
+                while not sampler_stop.is_set():
+                    rss.append(rss_kib(daemon.pid))
+                    time.sleep(0.2)
+
+            sampler = threading.Thread(target=sample)
+            sampler.start()
+            flooder = threading.Thread(target=hostile)
+            flooder.start()
+            time.sleep(3)  # the never-reading peers' queues fill
+            result["knn_under_attack"] = bench_knn(a.build, endpoint, a.seconds)
+            stop.set()
+            flooder.join()
+            stats = subprocess.run([os.path.join(a.build, "tools", "posetree"), "--connect",
+                                    endpoint, "--json", "stats"], capture_output=True, text=True)
+            sampler_stop.set()
+            sampler.join()
+            result["hostile_requests_sent"] = sent[0]
+            result["rss_max_during_kib"] = max(rss)
+            result["rss_peak_kib"] = rss_kib(daemon.pid, "VmHWM")
+            result["rss_growth_kib"] = max(rss) - result["rss_quiet_kib"]
+            result["daemon_stats"] = {k: v for k, v in json.loads(stats.stdout).items()
+                                      if k != "requests"}
+            q, u = result["knn_quiet"]["p99_us"], result["knn_under_attack"]["p99_us"]
+            result["knn_p99_ratio"] = u / q if q else None
+            for s in peers:
+                s.close(linger=0)
+            context.term()
+            print(json.dumps(result, indent=1))
+        finally:
+            daemon.terminate()
+            daemon.wait(timeout=20)
+
+
+if __name__ == "__main__":
+    main()
