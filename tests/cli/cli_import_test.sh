@@ -20,7 +20,7 @@ head -c 3000 "$src/data/cmu/bvh-daz/09_01.bvh" > "$tmp/cut.bvh"
 if "$build" import "$tmp/cut.bvh" --out "$tmp/poses.npy" 2> "$tmp/err.txt"; then fail "cut file accepted"; fi
 grep -q "cut.bvh:[0-9]*: file ends inside the hierarchy" "$tmp/err.txt" || fail "message: $(cat "$tmp/err.txt")"
 cmp -s "$tmp/poses.npy" "$tmp/before.npy" || fail "a failed import changed poses.npy"
-ls "$tmp" | grep -q '\.tmp\.' && fail "temporary file left behind"
+ls -A "$tmp" | grep -q '\.tmp\.' && fail "temporary file left behind"
 
 # --skip-bad imports the rest and says what it skipped.
 "$build" import "$tmp/cut.bvh" "$src/data/cmu/bvh-daz/09_01.bvh" --skip-bad --out "$tmp/some.npy" \

@@ -102,7 +102,9 @@ Result<ApResult> cached_abstraction(const PoseSet& set, const BuildOptions& a, i
   const std::string k = key("ap delta=" + std::to_string(a.delta) + " " + ap_method_name(sparse_k),
                             set.poses.data(), set.poses.size() * 4);
   const std::string path = dir + "/ap-" + k + ".npy";
-  Result<NpyArray<std::int64_t>> hit = read_npy_i64(path);
+  Result<NpyArray<std::int64_t>> hit = build_detail::cache_entry_intact(path)
+                                           ? read_npy_i64(path)
+                                           : Result<NpyArray<std::int64_t>>(Error{"not sealed"});
   // A cache file is trusted only if it is a valid labelling: in range, exemplars label themselves.
   const auto valid = [](const std::vector<std::int64_t>& labels) {
     const auto n = static_cast<std::int64_t>(labels.size());
@@ -122,6 +124,7 @@ Result<ApResult> cached_abstraction(const PoseSet& set, const BuildOptions& a, i
   if (!r) return r;
   const std::int64_t n = static_cast<std::int64_t>(r.value().labels.size());
   if (Status s = write_npy_i64(path, {n}, r.value().labels.data()); !s) return s.error();
+  if (Status s = build_detail::seal_cache_entry(path); !s) return s.error();
   cache_log["abstraction"] = "computed";
   return r;
 }
@@ -140,7 +143,9 @@ Result<UnrootedTree> cached_tree(const IndexContents& c, const BuildOptions& a,
   const std::string path =
       dir + "/tree-" + key(parameters, poses.data(), poses.size() * 4) + ".npy";
   const auto k = static_cast<int>(c.exemplars.size());
-  if (std::optional<UnrootedTree> hit = build_detail::read_cached_tree(path, k)) {
+  std::optional<UnrootedTree> hit;
+  if (build_detail::cache_entry_intact(path)) hit = build_detail::read_cached_tree(path, k);
+  if (hit) {
     cache_log["tree"] = "cached";
     return std::move(*hit);
   }
@@ -153,6 +158,7 @@ Result<UnrootedTree> cached_tree(const IndexContents& c, const BuildOptions& a,
   if (a.progress) qo.progress = mo.progress = printer.callback();
   UnrootedTree tree = quartet_maxcut_tree(k, pose_quartets(ex, qo, nullptr), mo);
   if (Status s = build_detail::write_cached_tree(path, tree); !s) return s.error();
+  if (Status s = build_detail::seal_cache_entry(path); !s) return s.error();
   cache_log["tree"] = "computed";
   return tree;
 }
@@ -184,7 +190,8 @@ Result<encoder::EncoderModel<float>> cached_encoder(const PoseSet& set, const Bu
                                  std::to_string(o.seed);
   const std::string path =
       dir + "/encoder-" + key(parameters, set.poses.data(), set.poses.size() * 4) + ".bin";
-  if (Result<encoder::EncoderModel<float>> hit = encoder::read_model(path); hit) {
+  if (Result<encoder::EncoderModel<float>> hit = encoder::read_model(path);
+      hit && build_detail::cache_entry_intact(path)) {
     cache_log["encoder"] = "cached";
     return hit;
   }
@@ -196,6 +203,7 @@ Result<encoder::EncoderModel<float>> cached_encoder(const PoseSet& set, const Bu
       });
   if (!model) return model;
   if (Status s = encoder::write_model(path, model.value()); !s) return s.error();
+  if (Status s = build_detail::seal_cache_entry(path); !s) return s.error();
   cache_log["encoder"] = "trained";
   return model;
 }

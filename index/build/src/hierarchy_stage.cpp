@@ -52,6 +52,7 @@ Result<std::vector<IndexLevel>> index_levels(const Hierarchy& h) {
 // A cached hierarchy: its levels (the index section's bytes) and the top tree's edges, trusted
 // only when both read back as a valid hierarchy over these exemplars.
 bool read_cached(const std::string& levels_path, const std::string& top_path, IndexContents& c) {
+  if (!cache_entry_intact(levels_path) || !cache_entry_intact(top_path)) return false;
   // The section's bytes are O(exemplars): 1 GiB bounds any index this builder can write.
   Result<std::string> bytes = read_binary_file(levels_path, std::size_t{1} << 30);
   if (!bytes) return false;
@@ -118,6 +119,8 @@ Status hierarchy_stage(IndexContents& c, const BuildOptions& a, const std::strin
   c.tree = std::move(h.value().top_tree);
   if (Status s = write_file_atomically(stem + ".levels", encode_hierarchy(c.levels)); !s) return s;
   if (Status s = write_cached_tree(stem + "-top.npy", c.tree); !s) return s;
+  if (Status s = seal_cache_entry(stem + ".levels"); !s) return s;
+  if (Status s = seal_cache_entry(stem + "-top.npy"); !s) return s;
   cache_log["hierarchy"] = "computed";
   return Ok{};
 }

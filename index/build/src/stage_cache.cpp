@@ -1,8 +1,35 @@
 #include "stage_cache.h"
 
+#include <cstdio>
+
+#include "posetree/core/atomic_file.h"
 #include "posetree/core/npy.h"
 
 namespace posetree::build_detail {
+
+namespace {
+
+constexpr std::size_t kLargestEntry = std::size_t{1} << 32;
+
+std::string checksum_text(const std::string& bytes) {
+  char text[16];
+  std::snprintf(text, sizeof text, "%08x\n", crc32(bytes.data(), bytes.size()));
+  return text;
+}
+
+}  // namespace
+
+bool cache_entry_intact(const std::string& path) {
+  const Result<std::string> bytes = read_binary_file(path, kLargestEntry);
+  const Result<std::string> sidecar = read_binary_file(path + ".crc32", 64);
+  return bytes && sidecar && sidecar.value() == checksum_text(bytes.value());
+}
+
+Status seal_cache_entry(const std::string& path) {
+  const Result<std::string> bytes = read_binary_file(path, kLargestEntry);
+  if (!bytes) return bytes.error();
+  return write_file_atomically(path + ".crc32", checksum_text(bytes.value()));
+}
 
 std::vector<float> exemplar_poses(const IndexContents& c) {
   std::vector<float> poses;

@@ -37,6 +37,12 @@ std::vector<float> exemplar_poses(const IndexContents& c);
 // The quartets' options from the build's (K, R, decay, cap, seed).
 QuartetOptions quartet_options(const BuildOptions& a);
 
+// Every cache entry has a sidecar PATH.crc32 with the CRC-32 of its bytes, written after the
+// entry: an entry whose sidecar is missing or differs (a run killed between the two, a disk that
+// changed bits, a hand edit) is not trusted, and its stage runs again.
+bool cache_entry_intact(const std::string& path);
+Status seal_cache_entry(const std::string& path);
+
 // A tree cached as its edges (an npy of E x 2 int64), trusted only when it is a whole tree over
 // `leaves` leaves; written as such, so the numbering is kept exactly.
 std::optional<UnrootedTree> read_cached_tree(const std::string& path, int leaves);
