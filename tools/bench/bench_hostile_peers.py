@@ -46,6 +46,8 @@ def main():
     ap.add_argument("--peers", type=int, default=1000)
     ap.add_argument("--seconds", type=float, default=10)
     ap.add_argument("--requests-per-peer", type=int, default=2000)
+    ap.add_argument("--mode", choices=["mixed", "never-read", "flood"], default="mixed",
+                    help="mixed: half never read, half flood; or all of one kind")
     ap.add_argument("daemon_args", nargs="*")
     a = ap.parse_args()
     soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
@@ -62,7 +64,8 @@ def main():
                     break
                 time.sleep(0.1)
             endpoint = open(ready).read().strip()
-            result = {"peers": a.peers, "index": a.index, "daemon_args": a.daemon_args}
+            result = {"peers": a.peers, "mode": a.mode, "index": a.index,
+                      "daemon_args": a.daemon_args}
             bench_knn(a.build, endpoint, 2)  # warm-up
             result["rss_quiet_kib"] = rss_kib(daemon.pid)
             result["knn_quiet"] = bench_knn(a.build, endpoint, a.seconds)
@@ -84,8 +87,10 @@ def main():
             def hostile():
                 # Never reading: Tree requests queued up front; flooding: requests sent forever.
                 tree, small = tree_request(1), [info_request(2), knn_request(3, 0, 10)]
+                flooding = {"mixed": lambda i: i % 2 == 1, "never-read": lambda i: False,
+                            "flood": lambda i: True}[a.mode]
                 for i, s in enumerate(peers):
-                    if i % 2 == 0:
+                    if not flooding(i):
                         for _ in range(a.requests_per_peer):
                             try:
                                 s.send_multipart([b"", tree], zmq.NOBLOCK)
@@ -94,14 +99,14 @@ def main():
                                 break
                 while not stop.is_set():
                     for i, s in enumerate(peers):
-                        if i % 2 == 1:
+                        if flooding(i):
                             try:
                                 for r in small:
                                     s.send_multipart([b"", r], zmq.NOBLOCK)
                                     sent[0] += 1
                             except zmq.Again:
                                 pass
-                    time.sleep(0.001)
+                    time.sleep(0.001 if a.mode != "never-read" else 0.1)
 
             rss = []
             sampler_stop = threading.Event()

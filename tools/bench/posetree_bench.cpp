@@ -140,7 +140,14 @@ int main(int argc, char** argv) {
       lib.clip_frames.push_back(c->frame_count());
     lib.exemplars = info.body<pr::InfoResponse>()->exemplar_count();
     lib.window = info.body<pr::InfoResponse>()->window_frames();
-    lib.nodes = probe.tree().body<pr::TreeResponse>()->node_count();
+    // Only center and region need the tree (a daemon under load may answer Busy).
+    const Reply tree = probe.tree();
+    if (tree.ok()) {
+      lib.nodes = tree.body<pr::TreeResponse>()->node_count();
+    } else if (s.request == "center" || s.request == "region") {
+      std::fprintf(stderr, "posetree-bench: tree: %s\n", tree.error().c_str());
+      return 2;
+    }
     // A real window for knn-window: the library's own poses around a random frame.
     std::mt19937_64 rng(7);
     const pr::FrameRef centre = random_frame(lib, rng);
@@ -153,7 +160,8 @@ int main(int argc, char** argv) {
       while (window.size() < static_cast<std::size_t>(lib.window) * 48)  // short clip: repeat end
         window.insert(window.end(), window.end() - 48, window.end());
     }
-    rss_before = probe.stats().body<pr::StatsResponse>()->rss_kib() / 1024.0;
+    const Reply stats = probe.stats();
+    if (stats.ok()) rss_before = stats.body<pr::StatsResponse>()->rss_kib() / 1024.0;
   }
 
   std::atomic<bool> stop{false};
