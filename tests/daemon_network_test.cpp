@@ -226,7 +226,7 @@ TEST_CASE(
   REQUIRE(daemon.running());
   Client client(daemon.endpoint(), 5000);
   const std::uint64_t rss_before = stats_of(client.stats())->rss_kib();
-  // The longest clip whole: ~190 KB a reply, beyond what a reading client always gets (16 KiB).
+  // The longest clip whole: ~190 KB a reply, beyond what a reading client always gets (64 KiB).
   const Reply info = client.info();
   REQUIRE(info.ok());
   std::uint32_t longest = 0, most_frames = 0;
@@ -234,7 +234,7 @@ TEST_CASE(
     const std::uint32_t frames = info.body<pr::InfoResponse>()->clips()->Get(c)->frame_count();
     if (frames > most_frames) std::tie(longest, most_frames) = std::make_pair(c, frames);
   }
-  REQUIRE(most_frames * 16 * 3 * 4 > 4 * (16u << 10));
+  REQUIRE(most_frames * 16 * 3 * 4 > 2 * (64u << 10));
   const auto clip = request_bytes(7, pr::RequestBody::ClipRequest, [&](fb::FlatBufferBuilder& b) {
     return pr::CreateClipRequest(b, longest, 0).Union();
   });
@@ -251,7 +251,7 @@ TEST_CASE(
                        << s->queued_reply_bytes() << " bytes, refused "
                        << s->refused_reply_bytes());
     CHECK(s->queued_reply_bytes() > kTotal / 2);
-    CHECK(s->queued_reply_bytes() <= kTotal + 51 * (16u << 10));
+    CHECK(s->queued_reply_bytes() <= kTotal + 51 * (64u << 10));
     CHECK(s->refused_reply_bytes() > 0);
     CHECK(s->dropped_replies() > 0);
     CHECK(s->connections() >= 51);

@@ -31,7 +31,13 @@ for stage in import abstraction tree encoder codes knn-lists write; do
   status=0
   wait $pid 2> /dev/null || status=$?
   [ $status -eq 137 ] || fail "the build was not killed at [$stage] (exit $status)"
-  cmp -s "$tmp/lib.ptree" "$tmp/old.ptree" || fail "SIGKILL at [$stage] changed the index"
+  if [ "$stage" = write ] && ! cmp -s "$tmp/lib.ptree" "$tmp/old.ptree"; then
+    # The write takes milliseconds: the kill may land after the rename, and then the new index
+    # must be whole.
+    "$build" verify "$tmp/lib.ptree" > /dev/null || fail "SIGKILL at [write] left a broken index"
+  else
+    cmp -s "$tmp/lib.ptree" "$tmp/old.ptree" || fail "SIGKILL at [$stage] changed the index"
+  fi
   [ "$(visible)" = "$before" ] || fail "SIGKILL at [$stage] left a visible file: $(visible)"
 done
 
