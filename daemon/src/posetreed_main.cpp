@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
                  "Bytes of unsent replies kept per client; beyond, replies are dropped")
       ->capture_default_str();
   app.add_option("--max-total-reply-bytes", options.limits.max_total_reply_bytes,
-                 "Bytes of unsent replies kept for all clients; beyond, a reply over 16 KiB "
+                 "Bytes of unsent replies kept for all clients; beyond, a reply over 64 KiB "
                  "gets Busy")
       ->capture_default_str();
   app.add_option("--max-unread-requests", options.limits.max_unread_requests,

@@ -19,6 +19,7 @@ constexpr std::size_t kHeader = (sizeof(Charge) + 15) & ~std::size_t{15};
 void give_back(void* /*data*/, void* hint) {
   auto* charge = static_cast<Charge*>(hint);
   charge->total->fetch_sub(charge->bytes, std::memory_order_relaxed);
+  charge->client->replies.fetch_sub(1, std::memory_order_relaxed);
   charge->client->bytes.fetch_sub(charge->bytes, std::memory_order_relaxed);
   charge->~Charge();
   std::free(charge);
@@ -51,6 +52,7 @@ zmq::message_t ReplyBudget::message(const std::shared_ptr<QueuedBytes>& client, 
   if (size > 0) std::memcpy(payload, data, size);
   queued_.fetch_add(cost, std::memory_order_relaxed);
   client->bytes.fetch_add(cost, std::memory_order_relaxed);
+  client->replies.fetch_add(1, std::memory_order_relaxed);
   return zmq::message_t(payload, size, give_back, charge);
 }
 

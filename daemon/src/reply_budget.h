@@ -13,16 +13,18 @@
 
 namespace posetree::daemon {
 
-// One client's unsent reply bytes (shared with its messages, which may outlive its table entry).
+// One client's unsent replies and their bytes (shared with its messages, which may outlive its
+// table entry).
 struct QueuedBytes {
   std::atomic<std::int64_t> bytes{0};
+  std::atomic<std::int32_t> replies{0};
 };
 
 class ReplyBudget {
  public:
   // A client that reads (nothing of it queued) always gets a reply up to this size, whatever
-  // others hold: KNN, Info and Busy replies reach well-behaved clients under any load.
-  static constexpr std::int64_t kAlwaysQueued = 16 << 10;
+  // others hold: KNN, Info, CenterView and Busy replies reach well-behaved clients under any load.
+  static constexpr std::int64_t kAlwaysQueued = 64 << 10;
   // What a queued reply costs beyond its payload: its envelope frames and ZeroMQ's bookkeeping.
   static constexpr std::int64_t kOverhead = 256;
 

@@ -6,7 +6,7 @@ half flood Info/KNN requests as fast as the daemon takes them, never reading eit
 again, sampling the daemon's RSS throughout. Prints one JSON object.
 
 usage: tools/bench/bench_hostile_peers.py BUILD_DIR INDEX [--peers 1000] [--seconds 10]
-       [-- extra posetreed options]
+       [--mode mixed|never-read|flood] [--daemon-args "--tcp-send-buffer 65536 ..."]
 Needs pyzmq (Debian's python3-zmq) and an open-files limit above 2 x PEERS (ulimit -n)."""
 import argparse
 import json
@@ -48,8 +48,9 @@ def main():
     ap.add_argument("--requests-per-peer", type=int, default=2000)
     ap.add_argument("--mode", choices=["mixed", "never-read", "flood"], default="mixed",
                     help="mixed: half never read, half flood; or all of one kind")
-    ap.add_argument("daemon_args", nargs="*")
+    ap.add_argument("--daemon-args", default="", help="extra posetreed options, as one string")
     a = ap.parse_args()
+    a.daemon_args = a.daemon_args.split()
     soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
     resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
     with tempfile.TemporaryDirectory() as work:

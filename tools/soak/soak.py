@@ -6,7 +6,7 @@ errors and Busy replies, p99 per type (ms), the daemon's RSS; then a JSON summar
 Latencies include the Python client's own time (numpy decoding, the GIL shared by the threads).
 
 usage: PYTHONPATH=BUILD/python tools/soak/soak.py BUILD INDEX [--clients 64] [--minutes 30]
-       [--sighup-every S] [--sighup-count N] [-- extra posetreed options]"""
+       [--sighup-every S] [--sighup-count N] [--daemon-args "..."]"""
 import argparse
 import json
 import os
@@ -73,8 +73,9 @@ def main():
     ap.add_argument("--minutes", type=float, default=30)
     ap.add_argument("--sighup-every", type=float, default=0)
     ap.add_argument("--sighup-count", type=int, default=0, help="stop sending SIGHUP after N")
-    ap.add_argument("daemon_args", nargs="*")
+    ap.add_argument("--daemon-args", default="", help="extra posetreed options, as one string")
     a = ap.parse_args()
+    a.daemon_args = a.daemon_args.split()
     work = tempfile.mkdtemp()
     ready = os.path.join(work, "endpoint")
     daemon = subprocess.Popen([os.path.join(a.build, "daemon", "posetreed"), "--index", a.index,
