@@ -127,10 +127,11 @@ void take_request(FrontEnd& front) {
     return;
   }
   const std::string peer = front.frames[0].to_string();
-  // A client with a full share of replies unread gets no more work done for it: a peer that
-  // floods without reading then costs a receive per request, not a KNN.
+  // A client with as many replies unread as ZeroMQ queues for it (SNDHWM) gets no more work done:
+  // its reply could not be queued, and a peer that floods without reading then costs a receive
+  // per request, not a query.
   const bool unread = front.peers.queued(peer)->replies.load(std::memory_order_relaxed) >=
-                      static_cast<std::int32_t>(front.shared.limits.max_in_flight_per_client);
+                      static_cast<std::int32_t>(front.shared.limits.max_queued_replies);
   if (unread || front.peers.stalled(peer, arrival)) {
     front.shared.stats.count(Event::kDroppedReply);  // its reply could not be queued either
     return;
