@@ -4,7 +4,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config clang clang-format
   libeigen3-dev libzmq3-dev cppzmq-dev flatbuffers-compiler libflatbuffers-dev libspdlog-dev
-  catch2 libcli11-dev nlohmann-json3-dev
+  catch2 libcli11-dev nlohmann-json3-dev libassimp-dev
   python3 python3-numpy python3-sklearn python3-zmq python3-flatbuffers python3-pytest
 )
 missing=()

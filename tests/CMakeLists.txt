@@ -24,6 +24,7 @@ posetree_stage_tests(core SOURCES core/npy_test.cpp core/text_input_test.cpp cor
 posetree_stage_tests(import
   SOURCES import/asf_amc_reader_test.cpp import/bad_input_test.cpp import/bvh_reader_test.cpp
           import/joint_map_test.cpp import/motion_importer_test.cpp import/pose_normalizer_test.cpp
+          import/rest_retarget_test.cpp import/scene_reader_test.cpp
   LINKS posetree_import)
 # ap_implicit_pass_test.cpp, pose_similarity_test.cpp and sklearn_noise_test.cpp check the
 # stage's private headers, through its INTERFACE target.
@@ -65,7 +66,8 @@ posetree_stage_tests(eval SOURCES eval/abstraction_baselines_test.cpp eval/encod
   LINKS posetree_eval posetree_abstraction)
 
 # Tests over ../shared/data: each exits with 77 (ctest: skipped) when the folder is absent.
-add_executable(posetree_shared_tests shared/shared_data_test.cpp shared/shared_encoder_eval_test.cpp)
+add_executable(posetree_shared_tests shared/shared_data_test.cpp shared/shared_encoder_eval_test.cpp
+  shared/shared_retarget_test.cpp)
 target_link_libraries(posetree_shared_tests PRIVATE posetree_test_main posetree_import
   posetree_encoder_train posetree_eval)
 posetree_warnings(posetree_shared_tests)

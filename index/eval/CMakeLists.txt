@@ -1,9 +1,11 @@
 # Measures and baselines: KMeans, Splitting, Davies-Bouldin, cluster agreement (abstraction);
-# neighbour joining, hierarchical KMeans, neighbourhood measures (tree); the encoder's evaluation.
+# neighbour joining, hierarchical KMeans, neighbourhood measures (tree); the encoder's evaluation;
+# cross-format agreement of two readings of one take.
 add_library(posetree_eval
   src/cluster_agreement.cpp
   src/davies_bouldin.cpp
   src/encoder_eval.cpp
+  src/format_agreement.cpp
   src/hierarchical_kmeans.cpp
   src/kmeans.cpp
   src/neighbor_joining.cpp

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "posetree/core/process_stats.h"
+#include "normalization_options.h"
 #include "posetree/import/motion_importer.h"
 
 namespace posetree {
@@ -24,6 +25,8 @@ struct ImportArgs {
   std::size_t skip_frames = 0;
   bool skip_bad = false;
   bool json = false;
+  Normalization normalization = Normalization::kRetarget;
+  RestPose rest = RestPose::kBind;
 };
 
 nlohmann::json summary_json(const ImportReport& r, const ImportArgs& a, double seconds) {
@@ -65,6 +68,8 @@ int run_import(const ImportArgs& a) {
   options.asf_path = a.asf;
   options.skip_frames = a.skip_frames;
   options.skip_bad = a.skip_bad;
+  options.normalization = a.normalization;
+  options.rest = a.rest;
   if (!a.joint_map.empty()) {
     Result<JointNames> map = read_joint_map_file(a.joint_map);
     if (!map) {
@@ -107,8 +112,8 @@ int run_import(const ImportArgs& a) {
 void add_import_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<ImportArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "import", "Read BVH and ASF/AMC clips (files or folders, recursively) into normalized poses");
-  cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc) or folders")->required();
+      "import", "Read BVH, ASF/AMC, FBX and glTF clips (files or folders, recursively) into normalized poses");
+  cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc, .fbx, .glb, .gltf, .dae) or folders")->required();
   cmd->add_option("--out", args->out, "Write the poses here (N x 16 x 3 float32 .npy)");
   cmd->add_option("--clips", args->clips, "Write the clip table here (CSV)");
   cmd->add_option("--fps", args->fps, "Target frame rate")->capture_default_str();
@@ -117,6 +122,7 @@ void add_import_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--joint-map", args->joint_map, "Joint map file for other skeletons (README)");
   cmd->add_option("--up", args->up, "Source up axis: x, y, z, -x, -y, -z (default: detected)");
   cmd->add_option("--skip-frames", args->skip_frames, "Drop this many leading frames of each clip");
+  add_normalization_options(cmd, args->normalization, args->rest);
   cmd->add_flag("--skip-bad", args->skip_bad, "Import the other files when one is bad; list it");
   cmd->add_flag("--json", args->json, "Print the summary as JSON");
   cmd->callback([args, &exit_code]() { exit_code = run_import(*args); });

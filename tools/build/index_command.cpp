@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "normalization_options.h"
 #include "posetree/build/build_index.h"
 
 namespace posetree {
@@ -63,7 +64,7 @@ void add_index_command(CLI::App& app, int& exit_code) {
   BuildOptions* a = &args->options;
   CLI::App* cmd = app.add_subcommand("index", "Run the whole pipeline into one index file");
   CLI::Option* inputs =
-      cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc) or folders");
+      cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc, .fbx, .glb, .gltf, .dae) or folders");
   CLI::Option* poses = cmd->add_option(
       "--poses", a->poses, "Instead of motion files: an import's poses.npy (N x 16 x 3)");
   CLI::Option* clips = cmd->add_option("--clips", a->clips, "With --poses: its clips.csv");
@@ -76,6 +77,7 @@ void add_index_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--fps", a->fps, "Target frame rate")->capture_default_str();
   cmd->add_option("--skip-frames", a->skip_frames, "Drop this many leading frames of each clip");
   cmd->add_flag("--skip-bad", a->skip_bad, "Index the other files when one is bad");
+  add_normalization_options(cmd, a->normalization, a->rest);
   cmd->add_option("--delta", a->delta, "AP preference factor")->capture_default_str();
   CLI::Option* dense = cmd->add_flag(
       "--dense", a->dense, "Dense AP (default: dense up to 30000 poses, sparse with K = 64 above)");

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "eval_abstraction_command.h"
+#include "eval_agreement_command.h"
 #include "eval_encoder_command.h"
 #include "eval_tree_command.h"
 
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   posetree::add_eval_abstraction_command(app, exit_code);
   posetree::add_eval_tree_command(app, exit_code);
   posetree::add_eval_encoder_command(app, exit_code);
+  posetree::add_eval_agreement_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

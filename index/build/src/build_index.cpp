@@ -94,12 +94,24 @@ Result<ApResult> abstraction(const PoseSet& set, const BuildOptions& a, int spar
   return abstract_poses_sparse(set.poses.data(), n, sparse_k, options, "poses");
 }
 
+// How the poses were normalized, for cache keys: "normalize=retarget rest=bind", ...
+std::string normalization_key(const BuildOptions& a) {
+  if (!a.poses.empty()) return "normalize=given";
+  return "normalize=" + std::string(normalization_name(a.normalization)) +
+         (a.normalization != Normalization::kDirections
+              ? " rest=" + std::string(rest_pose_name(a.rest))
+              : std::string());
+}
+
 // AP labels from the cache when the poses and parameters are unchanged.
 // The key holds the AP method: dense and sparse (or two K) give different labellings.
 Result<ApResult> cached_abstraction(const PoseSet& set, const BuildOptions& a, int sparse_k,
                                     const std::string& dir,
                                     std::map<std::string, std::string>& cache_log) {
-  const std::string k = key("ap delta=" + std::to_string(a.delta) + " " + ap_method_name(sparse_k),
+  // The poses' bytes already differ between normalizations; the mode is named too, so that no
+  // cached stage of one is ever read for the other.
+  const std::string k = key("ap delta=" + std::to_string(a.delta) + " " + ap_method_name(sparse_k) +
+                                " " + normalization_key(a),
                             set.poses.data(), set.poses.size() * 4);
   const std::string path = dir + "/ap-" + k + ".npy";
   Result<NpyArray<std::int64_t>> hit = read_npy_i64(path);
@@ -225,6 +237,8 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   io.target_fps = a.fps;
   io.skip_frames = a.skip_frames;
   io.skip_bad = a.skip_bad;
+  io.normalization = a.normalization;
+  io.rest = a.rest;
   Result<ImportReport> report = timed("import", a, built, [&]() -> Result<ImportReport> {
     if (a.poses.empty()) return import_motions(inputs, io);
     // An earlier import's arrays (posetree-build import, or poses made elsewhere).
@@ -314,6 +328,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
       {"levels", level_sizes(c)},
       {"parameters",
        {{"delta", a.delta},
+        {"normalization", normalization_key(a)},
         {"ap", ap_method_name(sparse_k)},
         {"K", a.neighbours},
         {"ratio", a.ratio},

@@ -58,6 +58,7 @@ class AmcParser {
       }
     }
     clip_.rest = frame_positions(true);
+    clip_.rest_rotations = joint_rotations_;
   }
 
   Result<RawClip> parse(std::string_view text) {
@@ -148,6 +149,7 @@ class AmcParser {
     const std::vector<Eigen::Vector3d> p = frame_positions(false);
     for (const Eigen::Vector3d& v : p)
       clip_.positions.insert(clip_.positions.end(), {v.x(), v.y(), v.z()});
+    clip_.rotations.insert(clip_.rotations.end(), joint_rotations_.begin(), joint_rotations_.end());
     ++frames_;
     return Ok{};
   }
@@ -177,6 +179,12 @@ class AmcParser {
       out[b + 1] = start;
     }
     for (std::size_t i = 0; i < leaf_ends_.size(); ++i) out[n + 1 + i] = end_[leaf_ends_[i]];
+    // A joint (a bone's start) turns its children with the bone's rotation; an end with its bone's.
+    joint_rotations_.resize(out.size());
+    joint_rotations_[0] = Eigen::Quaterniond(root_rotation);
+    for (std::size_t b = 0; b < n; ++b) joint_rotations_[b + 1] = Eigen::Quaterniond(rotation_[b]);
+    for (std::size_t i = 0; i < leaf_ends_.size(); ++i)
+      joint_rotations_[n + 1 + i] = joint_rotations_[leaf_ends_[i] + 1];
     return out;
   }
 
@@ -191,6 +199,7 @@ class AmcParser {
   std::vector<std::size_t> leaf_ends_;
   std::vector<Eigen::Matrix3d> rotation_;
   std::vector<Eigen::Vector3d> end_;
+  std::vector<Eigen::Quaterniond> joint_rotations_;  // of the last frame_positions(), per joint
   std::size_t frames_ = 0;
   long long number_ = 0;
   bool in_frame_ = false;

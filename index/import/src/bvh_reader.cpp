@@ -289,6 +289,8 @@ RawClip bvh_to_raw_clip(const BvhFile& bvh, const std::string& path) {
     clip.rest[j] = bvh.joints[j].offset + (p < 0 ? Eigen::Vector3d::Zero() : clip.rest[p]);
   }
   clip.positions.resize(bvh.frame_count * n * 3);
+  clip.rest_rotations.assign(n, Eigen::Quaterniond::Identity());
+  clip.rotations.resize(bvh.frame_count * n);
   std::vector<Eigen::Matrix3d> rotation(n);
   std::vector<Eigen::Vector3d> position(n);
   for (std::size_t f = 0; f < bvh.frame_count; ++f) {
@@ -314,6 +316,7 @@ RawClip bvh_to_raw_clip(const BvhFile& bvh, const std::string& path) {
         rotation[j] = rotation[joint.parent] * local;
         position[j] = position[joint.parent] + rotation[joint.parent] * translation;
       }
+      clip.rotations[f * n + j] = Eigen::Quaterniond(rotation[j]);
       double* out = &clip.positions[3 * (f * n + j)];
       out[0] = position[j].x();
       out[1] = position[j].y();

@@ -4,10 +4,12 @@
 #include <filesystem>
 #include <set>
 
+#include "posetree/core/posed_skeleton.h"
 #include "posetree/core/resampler.h"
 #include "posetree/core/text_input.h"
 #include "posetree/import/asf_amc_reader.h"
 #include "posetree/import/bvh_reader.h"
+#include "posetree/import/scene_reader.h"
 
 namespace fs = std::filesystem;
 
@@ -19,7 +21,33 @@ bool has_extension(const fs::path& p, std::string_view ext) {
 }
 
 bool is_motion_file(const fs::path& p) {
-  return has_extension(p, ".bvh") || has_extension(p, ".amc");
+  return has_extension(p, ".bvh") || has_extension(p, ".amc") || is_scene_file(p.string());
+}
+
+Result<RawClip> read_raw_clip(const std::string& path, const ImportOptions& options);
+
+// A read clip and how many of its frames are still to be skipped.
+struct SourceClip {
+  RawClip clip;
+  std::size_t skip = 0;
+  std::int64_t source_frames = 0;
+  double source_fps = 0;
+};
+
+Result<SourceClip> read_source_clip(const std::string& path, const ImportOptions& options) {
+  if (is_scene_file(path)) {
+    // Sampled at the target rate from the first kept key frame after frame 0, the first key.
+    Result<SceneClip> scene = read_scene(path, options.target_fps, options.skip_frames);
+    if (!scene) return scene.error();
+    const auto keys = static_cast<std::int64_t>(scene.value().key_frames);
+    const double key_fps = scene.value().key_fps;
+    return SourceClip{std::move(scene.value().clip), 1, keys, key_fps};
+  }
+  Result<RawClip> raw = read_raw_clip(path, options);
+  if (!raw) return raw.error();
+  const auto frames = static_cast<std::int64_t>(raw.value().frame_count());
+  const double fps = raw.value().fps;
+  return SourceClip{std::move(raw.value()), options.skip_frames, frames, fps};
 }
 
 Result<RawClip> read_raw_clip(const std::string& path, const ImportOptions& options) {
@@ -51,7 +79,7 @@ Result<std::vector<std::string>> find_motion_files(const std::vector<std::string
           found.push_back(it->path().string());
       }
       if (ec) return Error{input + ": cannot list folder: " + ec.message()};
-      if (found.empty()) return Error{input + ": no .bvh or .amc files in this folder"};
+      if (found.empty()) return Error{input + ": no motion files (.bvh, .amc, .fbx, .glb, .gltf, .dae) in this folder"};
       std::sort(found.begin(), found.end());
       files.insert(files.end(), found.begin(), found.end());
     } else if (is_motion_file(input)) {
@@ -61,7 +89,7 @@ Result<std::vector<std::string>> find_motion_files(const std::vector<std::string
                    ": give the .amc motion files; their .asf is found beside them or "
                    "given with --asf"};
     } else {
-      return Error{input + ": not a .bvh or .amc file"};
+      return Error{input + ": not a motion file (.bvh, .amc, .fbx, .glb, .gltf, .dae)"};
     }
   }
   return files;
@@ -92,36 +120,45 @@ Result<std::string> find_asf_beside(const std::string& amc_path) {
 }
 
 Result<ImportedClip> import_clip(const std::string& path, const ImportOptions& options) {
-  Result<RawClip> raw = read_raw_clip(path, options);
-  if (!raw) return raw.error();
-  const RawClip& clip = raw.value();
+  Result<SourceClip> source = read_source_clip(path, options);
+  if (!source) return source.error();
+  const RawClip& clip = source.value().clip;
+  const std::size_t skip = source.value().skip;
   Result<JointMap> map = resolve_joint_map(clip, options.joint_map);
   if (!map) return map.error();
   Status bones = check_rest_bones(clip, map.value());
   if (!bones) return bones.error();
-  if (options.skip_frames >= clip.frame_count()) {
-    return Error{path + ": no frames left after skipping " + std::to_string(options.skip_frames) +
-                 " of " + std::to_string(clip.frame_count())};
+  if (skip >= clip.frame_count()) {
+    return Error{path + ": no frames left after skipping " + std::to_string(skip) + " of " +
+                 std::to_string(clip.frame_count())};
   }
   ImportedClip out;
   out.name = fs::path(path).stem().string();
   out.source = path;
   out.skeleton = map.value().origin;
   out.up = options.up ? *options.up : detect_up_axis(clip, map.value());
-  out.source_frames = static_cast<std::int64_t>(clip.frame_count());
-  out.source_fps = clip.fps;
+  out.source_frames = source.value().source_frames;
+  out.source_fps = source.value().source_fps;
   const Eigen::Matrix3d up = rotation_to_y_up(out.up);
-  const JointTrack track =
-      resample(extract_joints(clip, map.value(), up, options.skip_frames), options.target_fps);
-  double fallback[kPoseFloats];
-  for (int j = 0; j < kJointCount; ++j) {
-    const Eigen::Vector3d r = up * clip.rest[map.value().index[j]];
-    for (int k = 0; k < 3; ++k) fallback[3 * j + k] = r[k];
+  const bool retarget = options.normalization != Normalization::kDirections;
+  const bool all = options.normalization == Normalization::kRest;
+  const JointTrack track = resample(
+      retarget ? retarget_joints(clip, map.value(), up, skip, options.rest, all)
+               : extract_joints(clip, map.value(), up, skip),
+      options.target_fps);
+  // A bone that interpolation shrank to nothing takes its rest direction.
+  std::array<double, kPoseFloats> fallback = standard_tpose();
+  if (!retarget) {
+    for (int j = 0; j < kJointCount; ++j) {
+      const Eigen::Vector3d r = up * clip.rest[map.value().index[j]];
+      for (int k = 0; k < 3; ++k) fallback[3 * j + k] = r[k];
+    }
   }
   out.poses.resize(track.xyz.size());
   FacingState facing;
   for (std::size_t f = 0; f < track.frame_count(); ++f) {
-    normalize_frame(&track.xyz[f * kPoseFloats], fallback, facing, &out.poses[f * kPoseFloats]);
+    normalize_frame(&track.xyz[f * kPoseFloats], fallback.data(), facing,
+                    &out.poses[f * kPoseFloats]);
   }
   return out;
 }

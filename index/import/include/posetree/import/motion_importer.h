@@ -11,6 +11,7 @@
 #include "posetree/core/result.h"
 #include "posetree/import/joint_map.h"
 #include "posetree/import/pose_normalizer.h"
+#include "posetree/import/rest_retarget.h"
 
 namespace posetree {
 
@@ -22,6 +23,8 @@ struct ImportOptions {
   std::optional<UpAxis> up;             // source up axis; empty: detected per clip
   std::size_t skip_frames = 0;          // leading source frames dropped (e.g. an added T-pose)
   bool skip_bad = false;                // import the rest when a file fails
+  Normalization normalization = Normalization::kRetarget;
+  RestPose rest = RestPose::kBind;  // retargeting's rest pose (first-frame: the file's frame 0)
 };
 
 // One clip, normalized.

@@ -1,0 +1,84 @@
+// Retargeting and scene import on ../shared/data: the same take from different rigs and formats
+// agrees after normalization (README, "Cross-format agreement"); skipped when the data is absent.
+#include <catch2/catch.hpp>
+
+#include "posetree/eval/format_agreement.h"
+#include "posetree/import/motion_importer.h"
+#include "test_support.h"
+
+using namespace posetree;
+
+namespace {
+
+ImportedClip import_as(const std::string& path, std::size_t skip,
+                       Normalization n = Normalization::kRetarget, double fps = 30) {
+  ImportOptions options;
+  options.skip_frames = skip;
+  options.normalization = n;
+  options.target_fps = fps;
+  Result<ImportedClip> clip = import_clip(path, options);
+  INFO(path);
+  REQUIRE(clip.ok());
+  return std::move(clip.value());
+}
+
+FormatAgreement agree(const ImportedClip& a, const ImportedClip& b) {
+  REQUIRE(a.poses.size() == b.poses.size());
+  return compare_poses(a.poses, b.poses);
+}
+
+}  // namespace
+
+TEST_CASE("shared: 02_01 from ASF/AMC and from the Daz BVH agree once retargeted", "[shared]") {
+  const std::string dir = test::shared_data_or_skip() + "/cmu";
+  const FormatAgreement r = agree(import_as(dir + "/asf-amc/02/02_01.amc", 0),
+                                  import_as(dir + "/bvh-daz/02/02_01.bvh", 1));
+  INFO("mean " << r.mean << " max " << r.max);
+  CHECK(r.mean < 0.03);
+  // Keeping directions, the Daz rest layout shows in every frame (the 9.6 cm).
+  const FormatAgreement kept =
+      agree(import_as(dir + "/asf-amc/02/02_01.amc", 0, Normalization::kDirections),
+            import_as(dir + "/bvh-daz/02/02_01.bvh", 1, Normalization::kDirections));
+  INFO("directions: mean " << kept.mean);
+  CHECK(kept.mean > 0.08);
+  CHECK(r.bones[kLHip].median < kept.bones[kLHip].median / 4);
+  CHECK(r.bones[kLShoulder].median < kept.bones[kLShoulder].median / 2);
+}
+
+TEST_CASE("shared: 01_01 from ASF/AMC and from the Motionbuilder BVH, retargeted", "[shared]") {
+  const std::string dir = test::shared_data_or_skip() + "/cmu";
+  const FormatAgreement r = agree(import_as(dir + "/asf-amc/01/01_01.amc", 0),
+                                  import_as(dir + "/bvh-mb/01_01.bvh", 1));
+  const FormatAgreement kept =
+      agree(import_as(dir + "/asf-amc/01/01_01.amc", 0, Normalization::kDirections),
+            import_as(dir + "/bvh-mb/01_01.bvh", 1, Normalization::kDirections));
+  INFO("retarget mean " << r.mean << " max " << r.max << "; directions mean " << kept.mean
+                        << " max " << kept.max);
+  // Unchanged or better than keeping directions (1.1 cm mean, 3.0 cm worst).
+  CHECK(r.mean <= kept.mean + 1e-4);
+  CHECK(r.max <= kept.max + 1e-4);
+  for (int j : {kLKnee, kLAnkle, kRKnee, kRAnkle}) CHECK(r.joints[j].max < 1e-4);
+}
+
+TEST_CASE("shared: the same take from BVH and from FBX or glTF agrees within 1 mm", "[shared]") {
+  const std::string dir = test::shared_data_or_skip() + "/cmu";
+  const std::pair<std::string, std::string> takes[] = {
+      {"/bvh-mb/01_01.bvh", "/fbx-blender/01_01"}, {"/bvh-daz/02/02_01.bvh", "/fbx-blender/02_01"}};
+  for (const auto& [bvh, scene] : takes) {
+    for (Normalization n : {Normalization::kRetarget, Normalization::kDirections}) {
+      for (std::size_t skip : {std::size_t{0}, std::size_t{1}}) {
+        const ImportedClip b = import_as(dir + bvh, skip, n);
+        for (const char* ext : {".fbx", ".glb"}) {
+          const ImportedClip s = import_as(dir + scene + ext, skip, n);
+          CHECK(s.skeleton == b.skeleton);
+          CHECK(s.source_frames == b.source_frames);
+          CHECK(s.source_fps == b.source_fps);
+          const FormatAgreement r = agree(b, s);
+          INFO(scene << ext << " " << normalization_name(n) << " skip " << skip << ": max "
+                     << r.max);
+          CHECK(r.max < 0.001);
+        }
+      }
+    }
+  }
+}
