@@ -38,6 +38,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(cppzmq REQUIRED)
 find_package(spdlog REQUIRED)
+# FBX, glTF and COLLADA import (posetree_import only; the daemon never links it).
+find_package(assimp 5 REQUIRED)
 
 add_subdirectory(index)
 add_subdirectory(protocol)
@@ -50,7 +52,7 @@ include(PosetreeInstall)
 # The daemon serves an index; it must never link the offline stages it does not run.
 include(PosetreeLinkCheck)
 set(POSETREE_DAEMON_FORBIDDEN posetree_import posetree_tree posetree_hierarchy
-    posetree_encoder_train posetree_eval posetree_build)
+    posetree_encoder_train posetree_eval posetree_build assimp::assimp)
 posetree_check_links(posetreed FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_service FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_capi FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})

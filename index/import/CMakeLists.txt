@@ -15,6 +15,5 @@ add_library(posetree_import
   src/scene_sampler.cpp
 )
 target_include_directories(posetree_import PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-find_package(assimp REQUIRED)
 target_link_libraries(posetree_import PUBLIC posetree_core PRIVATE assimp::assimp)
 posetree_warnings(posetree_import)

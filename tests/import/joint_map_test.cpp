@@ -3,6 +3,7 @@
 #include "posetree/import/asf_amc_reader.h"
 #include "posetree/import/bvh_reader.h"
 #include "posetree/import/joint_map.h"
+#include "posetree/import/motion_importer.h"
 #include "test_support.h"
 
 using namespace posetree;
@@ -121,4 +122,43 @@ TEST_CASE("user joint map files", "[joint_map]") {
   Result<JointMap> missing = resolve_joint_map(clip.value(), absent);
   REQUIRE_FALSE(missing.ok());
   CHECK_THAT(missing.error().message, Contains("names joints the file lacks: 'Skull'"));
+}
+
+// Left and right as each built-in map reads them are the performer's own: knees bend forward in
+// the normalized frames; the same map with its sides swapped mirrors the body and fails this.
+// (The Motionbuilder BVH map is checked on ../shared/data, tests/shared.)
+TEST_CASE("left and right are the performer's for each built-in map", "[joint_map]") {
+  const std::pair<std::string, std::string> clips[] = {
+      {"data/cmu/asf-amc/01/01_01.amc", "CMU ASF"}, {"data/cmu/bvh-daz/07_01.bvh", "CMU Daz BVH"}};
+  for (const auto& [relative, origin] : clips) {
+    const std::string path = test::source_path(relative);
+    for (Normalization n : {Normalization::kRetarget, Normalization::kDirections}) {
+      ImportOptions o;
+      o.normalization = n;
+      Result<ImportedClip> clip = import_clip(path, o);
+      REQUIRE(clip.ok());
+      CHECK(clip.value().skeleton == origin);
+      INFO(relative << " " << normalization_name(n));
+      CHECK(test::knee_forward_fraction(clip.value().poses) > 0.9);
+      // The built-in map with left and right swapped, given as a user map.
+      const JointNames* builtin = nullptr;
+      for (const JointNames& m : builtin_joint_maps()) {
+        if (m.origin == origin) builtin = &m;
+      }
+      REQUIRE(builtin != nullptr);
+      JointNames swapped = *builtin;
+      for (const auto& [l, r] : {std::pair{kLShoulder, kRShoulder},
+                                 {kLElbow, kRElbow},
+                                 {kLWrist, kRWrist},
+                                 {kLHip, kRHip},
+                                 {kLKnee, kRKnee},
+                                 {kLAnkle, kRAnkle}}) {
+        std::swap(swapped.names[l], swapped.names[r]);
+      }
+      o.joint_map = swapped;
+      Result<ImportedClip> mirrored = import_clip(path, o);
+      REQUIRE(mirrored.ok());
+      CHECK(test::knee_forward_fraction(mirrored.value().poses) < 0.1);
+    }
+  }
 }

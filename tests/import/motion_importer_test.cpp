@@ -10,24 +10,29 @@
 using namespace posetree;
 using Catch::Matchers::Contains;
 
-TEST_CASE("folders are searched recursively for .bvh and .amc only", "[import]") {
+TEST_CASE("folders are searched recursively for motion files only", "[import]") {
   const std::string dir = test::make_temp_dir("tree");
   test::write_temp_file("tree/b/x.BVH", "");
   test::write_temp_file("tree/a/deep/y.amc", "");
   test::write_temp_file("tree/a/notes.txt", "");
   test::write_temp_file("tree/a/skel.asf", "");
+  test::write_temp_file("tree/c/take.fbx", "");
+  test::write_temp_file("tree/c/take.GLB", "");
+  test::write_temp_file("tree/c/take.bin", "");  // a .gltf's buffer, no motion file itself
   Result<std::vector<std::string>> files = find_motion_files({dir});
   REQUIRE(files.ok());
-  REQUIRE(files.value().size() == 2);
+  REQUIRE(files.value().size() == 4);
   CHECK_THAT(files.value()[0], Contains("tree/a/deep/y.amc"));
   CHECK_THAT(files.value()[1], Contains("tree/b/x.BVH"));
+  CHECK_THAT(files.value()[2], Contains("tree/c/take.GLB"));
+  CHECK_THAT(files.value()[3], Contains("tree/c/take.fbx"));
   CHECK_THAT(find_motion_files({dir + "/a/notes.txt"}).error().message,
-             Contains("not a .bvh or .amc file"));
+             Contains("not a motion file (.bvh, .amc, .fbx, .glb, .gltf, .dae)"));
   CHECK_THAT(find_motion_files({dir + "/a/skel.asf"}).error().message, Contains("give the .amc"));
   CHECK_THAT(find_motion_files({dir + "/nope"}).error().message,
              Contains("no such file or folder"));
   CHECK_THAT(find_motion_files({test::make_temp_dir("empty")}).error().message,
-             Contains("no .bvh or .amc files"));
+             Contains("no motion files"));
 }
 
 TEST_CASE("an AMC finds its ASF beside it", "[import]") {

@@ -1,8 +1,8 @@
 // Retargeting through the rest pose: rest layouts vanish, motion stays (README, "Rest pose").
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
-
 
 #include "posetree/core/posed_skeleton.h"
 #include "posetree/core/text_input.h"
@@ -15,9 +15,10 @@ using namespace posetree;
 
 namespace {
 
-ImportedClip import_with(const std::string& path, Normalization n) {
+ImportedClip import_with(const std::string& path, Normalization n, double fps = 30) {
   ImportOptions o;
   o.normalization = n;
+  o.target_fps = fps;
   Result<ImportedClip> clip = import_clip(path, o);
   INFO(path);
   REQUIRE(clip.ok());
@@ -45,8 +46,8 @@ std::string apose_bvh() {
   const double c = std::cos(3.14159265358979 / 4);
   std::string s = text.value();
   const auto turn = [&](const std::string& from, double length, double sign) {
-    const std::string to = "OFFSET " + std::to_string(sign * length * c) + " " +
-                           std::to_string(-length * c) + " 0";
+    const std::string to =
+        "OFFSET " + std::to_string(sign * length * c) + " " + std::to_string(-length * c) + " 0";
     const std::size_t at = s.find(from);
     REQUIRE(at != std::string::npos);
     s.replace(at, from.size(), to);
@@ -58,47 +59,77 @@ std::string apose_bvh() {
   return test::write_temp_file("apose_tiny.bvh", s);
 }
 
+double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+}
+
+constexpr double kQuarterPi = 3.14159265358979 / 4;
+
 }  // namespace
 
 TEST_CASE("retargeting forgets a rest layout that directions keep", "[retarget]") {
+  // The A-pose BVH lowers the upper arm (the elbow's offset) and the forearm (the hand's). At the
+  // file's 24 fps, so that no interpolation bends the bones.
   const std::string tpose = test::source_path("tests/fixtures/mixamo_tiny.bvh");
   const std::string apose = apose_bvh();
-  const ImportedClip t = import_with(tpose, Normalization::kRetarget);
-  const ImportedClip a = import_with(apose, Normalization::kRetarget);
-  CHECK(max_difference(t.poses, a.poses) < 1e-5);
-  // Keeping directions, the A-pose's forearms hang 45 degrees lower in every frame.
-  const ImportedClip td = import_with(tpose, Normalization::kDirections);
-  const ImportedClip ad = import_with(apose, Normalization::kDirections);
-  const double angle = std::acos(bone(&td.poses[0], kLWrist).dot(bone(&ad.poses[0], kLWrist)));
-  CHECK(angle == Approx(3.14159265358979 / 4).margin(1e-4));
+  // Every bone through the rest pose: the two rigs give the same poses.
+  CHECK(max_difference(import_with(tpose, Normalization::kRest, 24).poses,
+                       import_with(apose, Normalization::kRest, 24).poses) < 1e-5);
+  // The default places the hand through the rest pose and keeps the upper arm's direction.
+  const ImportedClip t = import_with(tpose, Normalization::kRetarget, 24);
+  const ImportedClip a = import_with(apose, Normalization::kRetarget, 24);
+  const ImportedClip td = import_with(tpose, Normalization::kDirections, 24);
+  const ImportedClip ad = import_with(apose, Normalization::kDirections, 24);
+  for (std::size_t f = 0; f < t.poses.size() / kPoseFloats; ++f) {
+    const float* pt = &t.poses[f * kPoseFloats];
+    const float* pa = &a.poses[f * kPoseFloats];
+    INFO("frame " << f);
+    for (int j : {kLWrist, kRWrist}) CHECK(angle_between(bone(pt, j), bone(pa, j)) < 1e-4);
+    for (int j : {kLElbow, kRElbow}) {
+      CHECK(angle_between(bone(pt, j), bone(pa, j)) == Approx(kQuarterPi).margin(1e-4));
+    }
+    // Keeping directions, both arm bones hang 45 degrees lower.
+    const float* pdt = &td.poses[f * kPoseFloats];
+    const float* pda = &ad.poses[f * kPoseFloats];
+    CHECK(angle_between(bone(pdt, kLWrist), bone(pda, kLWrist)) == Approx(kQuarterPi).margin(1e-4));
+  }
 }
 
 TEST_CASE("an A-pose bind pose in glTF maps onto the T-pose; motion stays", "[retarget]") {
   const std::string path = test::source_path("tests/fixtures/apose_tiny.gltf");
-  const ImportedClip clip = import_with(path, Normalization::kRetarget);
-  CHECK(clip.skeleton == "auto");
-  CHECK(clip.source_fps == 30);
-  REQUIRE(clip.poses.size() == 3 * kPoseFloats);
+  const ImportedClip rest = import_with(path, Normalization::kRest);
+  CHECK(rest.skeleton == "auto");
+  CHECK(rest.source_fps == 30);
+  REQUIRE(rest.poses.size() == 3 * kPoseFloats);
   // Key 0 is the rest pose: exactly the standard T-pose.
   const std::array<double, kPoseFloats> tpose = standard_tpose();
-  for (int k = 0; k < kPoseFloats; ++k) CHECK(clip.poses[k] == Approx(tpose[k]).margin(1e-6));
+  for (int k = 0; k < kPoseFloats; ++k) CHECK(rest.poses[k] == Approx(tpose[k]).margin(1e-6));
   // Key 1 bends the left elbow 90 degrees about z: the T-pose's forearm (+x) turns to +y.
-  const Eigen::Vector3d forearm = bone(&clip.poses[kPoseFloats], kLWrist);
+  const Eigen::Vector3d forearm = bone(&rest.poses[kPoseFloats], kLWrist);
   CHECK(forearm.x() == Approx(0).margin(1e-5));
   CHECK(forearm.y() == Approx(1).margin(1e-5));
-  CHECK(bone(&clip.poses[kPoseFloats], kLElbow).x() == Approx(1).margin(1e-5));
+  CHECK(bone(&rest.poses[kPoseFloats], kLElbow).x() == Approx(1).margin(1e-5));
   // Key 2 turns the whole body about the vertical: facing takes it back to the rest pose.
   for (int k = 0; k < kPoseFloats; ++k)
-    CHECK(clip.poses[2 * kPoseFloats + k] == Approx(tpose[k]).margin(1e-5));
-  // Keeping directions, the upper arm hangs as the A-pose has it.
+    CHECK(rest.poses[2 * kPoseFloats + k] == Approx(tpose[k]).margin(1e-5));
+
+  // The default: the hand is placed as the T-pose's (+x at rest, +y bent), the upper arm hangs
+  // where the A-pose has it.
+  const ImportedClip placed = import_with(path, Normalization::kRetarget);
+  CHECK(bone(&placed.poses[0], kLWrist).x() == Approx(1).margin(1e-5));
+  CHECK(bone(&placed.poses[kPoseFloats], kLWrist).y() == Approx(1).margin(1e-5));
+  CHECK(bone(&placed.poses[0], kLElbow).y() == Approx(-std::sqrt(0.5)).margin(1e-5));
+  CHECK(bone(&placed.poses[0], kLHip).y() == Approx(-0.8).margin(1e-5));
+  // Keeping directions, the hand goes on along the A-pose's forearm.
   const ImportedClip kept = import_with(path, Normalization::kDirections);
-  CHECK(bone(&kept.poses[0], kLElbow).y() == Approx(-std::sqrt(0.5)).margin(1e-5));
+  CHECK(bone(&kept.poses[0], kLWrist).y() == Approx(-std::sqrt(0.5)).margin(1e-5));
 }
 
 TEST_CASE("a first-frame rest pose: the first frame becomes the T-pose", "[retarget]") {
   // The CMU Daz conversions start with an added T-pose frame; their bind pose is not a T-pose.
   const std::string path = test::source_path("data/cmu/bvh-daz/05_01.bvh");
   ImportOptions o;
+  o.normalization = Normalization::kRest;
   o.rest = RestPose::kFirstFrame;
   Result<ImportedClip> clip = import_clip(path, o);
   REQUIRE(clip.ok());
@@ -112,6 +143,17 @@ TEST_CASE("a first-frame rest pose: the first frame becomes the T-pose", "[retar
   for (int k = 0; k < kPoseFloats; ++k)
     off = std::max(off, double(std::abs(bind.value().poses[k] - tpose[k])));
   CHECK(off > 0.02);
+  // The default places hips, shoulders, head and hands as the T-pose does in that frame.
+  o.normalization = Normalization::kRetarget;
+  o.rest = RestPose::kFirstFrame;
+  Result<ImportedClip> placed = import_clip(path, o);
+  REQUIRE(placed.ok());
+  for (int j = 1; j < kJointCount; ++j) {
+    if (!is_placed_bone(j)) continue;
+    const Eigen::Vector3d t(kTPoseDirection[j][0], kTPoseDirection[j][1], kTPoseDirection[j][2]);
+    INFO(kJointNames[j]);
+    CHECK(angle_between(bone(&placed.value().poses[0], j), t) < 1e-4);
+  }
 }
 
 TEST_CASE("a bone's carrier skips joints that sit on their parent at rest", "[retarget]") {
@@ -123,8 +165,8 @@ TEST_CASE("a bone's carrier skips joints that sit on their parent at rest", "[re
   clip.rest = {{0, 0, 0}, {0, 0, 0}, {1, 0, 0}, {0, 0, 0}, {0, 1, 0}, {0, 1, 0}};
   JointMap map;
   map.index.fill(0);
-  map.index[kLHip] = 2;    // root -> b: carried by a, whose offset moves b
-  map.index[kRHip] = 5;    // root -> e: e sits on d, so d's parent c carries it
+  map.index[kLHip] = 2;  // root -> b: carried by a, whose offset moves b
+  map.index[kRHip] = 5;  // root -> e: e sits on d, so d's parent c carries it
   const std::array<int, kJointCount> carriers = bone_carriers(clip, map);
   CHECK(carriers[kLHip] == 1);
   CHECK(carriers[kRHip] == 3);
@@ -133,6 +175,10 @@ TEST_CASE("a bone's carrier skips joints that sit on their parent at rest", "[re
 TEST_CASE("normalization and rest pose names", "[retarget]") {
   CHECK(parse_normalization("Retarget").value() == Normalization::kRetarget);
   CHECK(parse_normalization("directions").value() == Normalization::kDirections);
+  CHECK(parse_normalization("rest").value() == Normalization::kRest);
+  CHECK(normalization_name(Normalization::kRest) == "rest");
+  CHECK(is_placed_bone(kLHip));
+  CHECK_FALSE(is_placed_bone(kLKnee));
   CHECK_FALSE(parse_normalization("bones").ok());
   CHECK(parse_rest_pose("first-frame").value() == RestPose::kFirstFrame);
   CHECK_FALSE(parse_rest_pose("tpose").ok());

@@ -81,7 +81,8 @@ TEST_CASE("bad scene files give errors naming the file", "[scene]") {
 
   // Bones the joint map cannot place: the same error as BVH, naming the file.
   std::string renamed = std::regex_replace(text, std::regex("\"Left"), "\"Port");
-  Result<ImportedClip> unmapped = import_clip(test::write_temp_file("scene/port.gltf", renamed), {});
+  Result<ImportedClip> unmapped =
+      import_clip(test::write_temp_file("scene/port.gltf", renamed), {});
   REQUIRE_FALSE(unmapped.ok());
   CHECK_THAT(unmapped.error().message, Contains("port.gltf: cannot place joints l_shoulder"));
 }

@@ -101,7 +101,7 @@ TEST_CASE("shared: invariants on every frame of every shared file", "[shared]") 
   Result<ImportReport> report = import_motions({dir}, ImportOptions{});
   REQUIRE(report.ok());
   const PoseSet& set = report.value().poses;
-  CHECK(set.clips.size() == 28 + 2 + 58);  // AMC, Motionbuilder BVH, Daz BVH
+  CHECK(set.clips.size() == 28 + 2 + 58 + 4);  // AMC, Motionbuilder BVH, Daz BVH, FBX and GLB
   CHECK(report.value().skipped.empty());
   std::int64_t bad_bones = 0;
   std::int64_t bad_frames = 0;

@@ -47,8 +47,8 @@ TEST_CASE("shared: 02_01 from ASF/AMC and from the Daz BVH agree once retargeted
 
 TEST_CASE("shared: 01_01 from ASF/AMC and from the Motionbuilder BVH, retargeted", "[shared]") {
   const std::string dir = test::shared_data_or_skip() + "/cmu";
-  const FormatAgreement r = agree(import_as(dir + "/asf-amc/01/01_01.amc", 0),
-                                  import_as(dir + "/bvh-mb/01_01.bvh", 1));
+  const FormatAgreement r =
+      agree(import_as(dir + "/asf-amc/01/01_01.amc", 0), import_as(dir + "/bvh-mb/01_01.bvh", 1));
   const FormatAgreement kept =
       agree(import_as(dir + "/asf-amc/01/01_01.amc", 0, Normalization::kDirections),
             import_as(dir + "/bvh-mb/01_01.bvh", 1, Normalization::kDirections));
@@ -80,5 +80,16 @@ TEST_CASE("shared: the same take from BVH and from FBX or glTF agrees within 1 m
         }
       }
     }
+  }
+}
+
+TEST_CASE("shared: left and right are the performer's for the Motionbuilder map and scenes",
+          "[shared]") {
+  const std::string dir = test::shared_data_or_skip() + "/cmu";
+  for (const char* file : {"/bvh-mb/01_01.bvh", "/bvh-mb/01_03.bvh", "/fbx-blender/01_01.fbx",
+                           "/fbx-blender/01_01.glb", "/fbx-blender/02_01.glb"}) {
+    const ImportedClip clip = import_as(dir + file, 1);
+    INFO(file << " " << clip.skeleton);
+    CHECK(test::knee_forward_fraction(clip.poses) > 0.9);
   }
 }

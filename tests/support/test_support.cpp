@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -69,6 +71,27 @@ std::vector<float> random_similarities(std::int64_t n, std::uint32_t seed, float
     }
   }
   return s;
+}
+
+double knee_forward_fraction(const std::vector<float>& poses) {
+  const auto at = [&](std::size_t f, int j, int k) { return double(poses[f * 48 + 3 * j + k]); };
+  int bent = 0, forward = 0;
+  for (std::size_t f = 0; f < poses.size() / 48; ++f) {
+    for (const auto& [hip, knee, ankle] : {std::array<int, 3>{10, 11, 12}, {13, 14, 15}}) {
+      double u[3], v[3], dot = 0, nu = 0, nv = 0;
+      for (int k = 0; k < 3; ++k) {
+        u[k] = at(f, knee, k) - at(f, hip, k);
+        v[k] = at(f, ankle, k) - at(f, knee, k);
+        dot += u[k] * v[k], nu += u[k] * u[k], nv += v[k] * v[k];
+      }
+      if (dot / std::sqrt(nu * nv) > std::cos(20 * 3.14159265358979 / 180)) continue;
+      ++bent;
+      // The knee ahead of the line from hip to ankle.
+      const double mid = 0.5 * (at(f, hip, 2) + at(f, ankle, 2));
+      if (at(f, knee, 2) > mid) ++forward;
+    }
+  }
+  return bent == 0 ? 0.0 : double(forward) / bent;
 }
 
 }  // namespace posetree::test

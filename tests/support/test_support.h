@@ -24,4 +24,9 @@ std::string make_temp_dir(const std::string& name);
 // in four loose groups whose points scatter by `spread`.
 std::vector<float> random_similarities(std::int64_t n, std::uint32_t seed, float spread = 1.0f);
 
+// Of the frames where a knee bends by more than 20 degrees, the fraction where it bends forward
+// (+z, the facing normalization's front): near 1 when left and right are labelled right, near 0
+// when a map swaps them (the body then faces -z).
+double knee_forward_fraction(const std::vector<float>& poses);
+
 }  // namespace posetree::test

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "posetree/core/process_stats.h"
 #include "normalization_options.h"
+#include "posetree/core/process_stats.h"
 #include "posetree/import/motion_importer.h"
 
 namespace posetree {
@@ -111,9 +111,12 @@ int run_import(const ImportArgs& a) {
 
 void add_import_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<ImportArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "import", "Read BVH, ASF/AMC, FBX and glTF clips (files or folders, recursively) into normalized poses");
-  cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc, .fbx, .glb, .gltf, .dae) or folders")->required();
+  CLI::App* cmd = app.add_subcommand("import",
+                                     "Read BVH, ASF/AMC, FBX and glTF clips (files or folders, "
+                                     "recursively) into normalized poses");
+  cmd->add_option("inputs", args->inputs,
+                  "Motion files (.bvh, .amc, .fbx, .glb, .gltf, .dae) or folders")
+      ->required();
   cmd->add_option("--out", args->out, "Write the poses here (N x 16 x 3 float32 .npy)");
   cmd->add_option("--clips", args->clips, "Write the clip table here (CSV)");
   cmd->add_option("--fps", args->fps, "Target frame rate")->capture_default_str();

@@ -63,8 +63,8 @@ void add_index_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<IndexArgs>();
   BuildOptions* a = &args->options;
   CLI::App* cmd = app.add_subcommand("index", "Run the whole pipeline into one index file");
-  CLI::Option* inputs =
-      cmd->add_option("inputs", args->inputs, "Motion files (.bvh, .amc, .fbx, .glb, .gltf, .dae) or folders");
+  CLI::Option* inputs = cmd->add_option(
+      "inputs", args->inputs, "Motion files (.bvh, .amc, .fbx, .glb, .gltf, .dae) or folders");
   CLI::Option* poses = cmd->add_option(
       "--poses", a->poses, "Instead of motion files: an import's poses.npy (N x 16 x 3)");
   CLI::Option* clips = cmd->add_option("--clips", a->clips, "With --poses: its clips.csv");

@@ -10,8 +10,7 @@
 
 namespace posetree {
 
-inline void add_normalization_options(CLI::App* cmd, Normalization& normalization,
-                                      RestPose& rest) {
+inline void add_normalization_options(CLI::App* cmd, Normalization& normalization, RestPose& rest) {
   static const std::map<std::string, Normalization> kModes = {
       {"retarget", Normalization::kRetarget},
       {"rest", Normalization::kRest},

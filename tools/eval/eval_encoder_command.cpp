@@ -37,6 +37,7 @@ struct EvalEncoderArgs {
   std::string save_model, save_model_beta0;
   std::string training_poses, training_clips;
   bool same_clip = false;
+  std::string train_rig = "all", eval_rig = "all";
   int timing_queries = 3;
   bool json = false;
 };
@@ -180,7 +181,10 @@ int run(const EvalEncoderArgs& a) {
   const Stopwatch clock;
   Result<std::vector<encoder_eval::Take>> takes = encoder_eval::distinct_takes(a.cmu);
   if (!takes) return fail(takes.error().message);
-  const encoder_eval::TakeSplit split = encoder_eval::split_takes(takes.value(), a.every);
+  encoder_eval::TakeSplit split = encoder_eval::split_takes(takes.value(), a.every);
+  // Across rigs: train on one rig's takes and evaluate on another's (the split keeps them apart).
+  split.train = encoder_eval::takes_of_rig(split.train, a.train_rig);
+  split.held_out = encoder_eval::takes_of_rig(split.held_out, a.eval_rig);
   if (split.held_out.empty() || split.train.empty()) {
     return fail("--hold-out-every " + std::to_string(a.every) + " leaves no held-out or no " +
                 "training takes among " + std::to_string(takes.value().size()));
@@ -266,6 +270,8 @@ int run(const EvalEncoderArgs& a) {
       {"split",
        {{"rule", "distinct takes sorted by name; take k held out when k % " +
                      std::to_string(a.every) + " == " + std::to_string(a.every - 1)},
+        {"train_rig", a.train_rig},
+        {"eval_rig", a.eval_rig},
         {"train_takes", names_of(split.train)},
         {"held_out_takes", names_of(split.held_out)},
         {"train_frames", train.value().frame_count()},
@@ -377,6 +383,15 @@ void add_eval_encoder_command(CLI::App& app, int& exit_code) {
                   "Write the training split's poses (.npy) for posetree-build train");
   cmd->add_option("--training-clips", args->training_clips,
                   "Write the training split's clip table (.csv)");
+  const std::vector<std::string> rigs = {"all", "asf", "daz", "mb"};
+  cmd->add_option("--train-rig", args->train_rig,
+                  "Train only on the training takes of this rig: all, asf, daz, mb")
+      ->check(CLI::IsMember(rigs))
+      ->capture_default_str();
+  cmd->add_option("--eval-rig", args->eval_rig,
+                  "Evaluate only on the held-out takes of this rig: all, asf, daz, mb")
+      ->check(CLI::IsMember(rigs))
+      ->capture_default_str();
   cmd->add_flag("--same-clip", args->same_clip,
                 "Rank windows of the query's own take too (default: only other takes)");
   cmd->add_option("--timing-queries", args->timing_queries, "Queries timed for the ranking")

@@ -123,6 +123,22 @@ Result<std::vector<Take>> distinct_takes(const std::string& cmu_dir) {
   return takes;
 }
 
+std::string take_rig(const Take& take) {
+  const std::string path = fs::path(take.path).generic_string();
+  if (fs::path(path).extension() == ".amc") return "asf";
+  if (path.find("/bvh-daz/") != std::string::npos) return "daz";
+  if (path.find("/bvh-mb/") != std::string::npos) return "mb";
+  return "other";
+}
+
+std::vector<Take> takes_of_rig(const std::vector<Take>& takes, std::string_view rig) {
+  std::vector<Take> out;
+  for (const Take& t : takes) {
+    if (rig == "all" || take_rig(t) == rig) out.push_back(t);
+  }
+  return out;
+}
+
 TakeSplit split_takes(const std::vector<Take>& takes, int every) {
   TakeSplit split;
   for (std::size_t k = 0; k < takes.size(); ++k) {

@@ -79,7 +79,9 @@ Result<std::vector<std::string>> find_motion_files(const std::vector<std::string
           found.push_back(it->path().string());
       }
       if (ec) return Error{input + ": cannot list folder: " + ec.message()};
-      if (found.empty()) return Error{input + ": no motion files (.bvh, .amc, .fbx, .glb, .gltf, .dae) in this folder"};
+      if (found.empty())
+        return Error{input +
+                     ": no motion files (.bvh, .amc, .fbx, .glb, .gltf, .dae) in this folder"};
       std::sort(found.begin(), found.end());
       files.insert(files.end(), found.begin(), found.end());
     } else if (is_motion_file(input)) {
@@ -142,10 +144,10 @@ Result<ImportedClip> import_clip(const std::string& path, const ImportOptions& o
   const Eigen::Matrix3d up = rotation_to_y_up(out.up);
   const bool retarget = options.normalization != Normalization::kDirections;
   const bool all = options.normalization == Normalization::kRest;
-  const JointTrack track = resample(
-      retarget ? retarget_joints(clip, map.value(), up, skip, options.rest, all)
-               : extract_joints(clip, map.value(), up, skip),
-      options.target_fps);
+  const JointTrack track =
+      resample(retarget ? retarget_joints(clip, map.value(), up, skip, options.rest, all)
+                        : extract_joints(clip, map.value(), up, skip),
+               options.target_fps);
   // A bone that interpolation shrank to nothing takes its rest direction.
   std::array<double, kPoseFloats> fallback = standard_tpose();
   if (!retarget) {

@@ -24,12 +24,12 @@ Eigen::Matrix3d rest_facing(const std::array<Eigen::Vector3d, kJointCount>& rest
 // and shoulder joints off the trunk, the head joint atop the neck, the hand joint beyond the
 // forearm. They take their carrier's rotation from the rest pose onto the T-pose.
 constexpr std::array<bool, kJointCount> kPlacedBone = {
-    false,                // root
-    false, false, true,   // root-spine, spine-neck, neck-head
-    true, false, true,    // neck-l_shoulder, l_shoulder-l_elbow, l_elbow-l_wrist
-    true, false, true,    // neck-r_shoulder, r_shoulder-r_elbow, r_elbow-r_wrist
-    true, false, false,   // root-l_hip, l_hip-l_knee, l_knee-l_ankle
-    true, false, false};  // root-r_hip, r_hip-r_knee, r_knee-r_ankle
+    false,                 // root
+    false, false, true,    // root-spine, spine-neck, neck-head
+    true,  false, true,    // neck-l_shoulder, l_shoulder-l_elbow, l_elbow-l_wrist
+    true,  false, true,    // neck-r_shoulder, r_shoulder-r_elbow, r_elbow-r_wrist
+    true,  false, false,   // root-l_hip, l_hip-l_knee, l_knee-l_ankle
+    true,  false, false};  // root-r_hip, r_hip-r_knee, r_knee-r_ankle
 
 // The shortest rotation from bone j's T-pose direction to `d`.
 Eigen::Matrix3d swing_from_tpose(int j, const Eigen::Vector3d& d) {
@@ -39,7 +39,9 @@ Eigen::Matrix3d swing_from_tpose(int j, const Eigen::Vector3d& d) {
 
 }  // namespace
 
-bool is_placed_bone(int j) { return j > 0 && j < kJointCount && kPlacedBone[j]; }
+bool is_placed_bone(int j) {
+  return j > 0 && j < kJointCount && kPlacedBone[j];
+}
 
 Result<Normalization> parse_normalization(std::string_view text) {
   if (iequals(text, "retarget")) return Normalization::kRetarget;
@@ -59,7 +61,9 @@ Result<RestPose> parse_rest_pose(std::string_view text) {
   return Error{"--rest: '" + std::string(text) + "' is not one of bind, first-frame"};
 }
 
-std::string_view rest_pose_name(RestPose r) { return r == RestPose::kBind ? "bind" : "first-frame"; }
+std::string_view rest_pose_name(RestPose r) {
+  return r == RestPose::kBind ? "bind" : "first-frame";
+}
 
 std::array<int, kJointCount> bone_carriers(const RawClip& clip, const JointMap& map) {
   double size = 0;
@@ -70,9 +74,10 @@ std::array<int, kJointCount> bone_carriers(const RawClip& clip, const JointMap& 
     const int end = map.index[j];
     const int start = map.index[kJointParent[j]];
     int carrier = clip.parents[end] < 0 ? end : clip.parents[end];
-    // A joint at its parent's place (an offset of zero) is moved by the grandparent's rotation.
+    // A joint at its parent's place (an offset of zero, to float precision: FBX and glTF store
+    // floats) is moved by the grandparent's rotation.
     while (carrier != start && clip.parents[carrier] >= 0 &&
-           (clip.rest[carrier] - clip.rest[end]).norm() <= 1e-9 * size) {
+           (clip.rest[carrier] - clip.rest[end]).norm() <= 1e-5 * size) {
       carrier = clip.parents[carrier];
     }
     carriers[j] = carrier;

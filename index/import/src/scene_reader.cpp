@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <map>
 
-#include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include "posetree/core/text_input.h"
 #include "posetree/import/bvh_reader.h"
@@ -80,7 +80,8 @@ bool is_scene_file(const std::string& path) {
 
 Result<SceneClip> read_scene(const std::string& path, double fps, std::size_t skip_frames) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return Error{path + ": cannot open: no such file"};
+  if (!std::filesystem::is_regular_file(path, ec))
+    return Error{path + ": cannot open: no such file"};
   Assimp::Importer importer;
   // Keep the pivot helper nodes (each with its own channel) and fold them here, which stays exact
   // where assimp's own collapsing would drop an animated pivot.
@@ -121,7 +122,8 @@ Result<SceneClip> read_scene(const std::string& path, double fps, std::size_t sk
 
   RawClip& clip = out.clip;
   clip.source = path;
-  clip.format = is_gltf(path) ? "gltf" : to_lower(std::filesystem::path(path).extension().string().substr(1));
+  clip.format =
+      is_gltf(path) ? "gltf" : to_lower(std::filesystem::path(path).extension().string().substr(1));
   clip.fps = fps;
   // Joints: skeleton nodes other than helpers, each under its nearest such ancestor.
   std::vector<int> joint_of(nodes.size(), -1);
@@ -133,12 +135,12 @@ Result<SceneClip> read_scene(const std::string& path, double fps, std::size_t sk
     clip.joint_names.push_back(nodes[n].node->mName.C_Str());
     clip.parents.push_back(p < 0 ? -1 : joint_of[p]);
   }
-  if (clip.joint_names.size() < 2) return Error{path + ": no skeleton (no bones or animated nodes)"};
+  if (clip.joint_names.size() < 2)
+    return Error{path + ": no skeleton (no bones or animated nodes)"};
   const std::size_t joints = clip.joint_names.size();
 
   const std::vector<Eigen::Matrix4d> rest = sampler.value().rest_globals();
-  const std::map<std::string, Eigen::Matrix4d> binds =
-      is_gltf(path) ? skin_binds(*scene, nodes, rest) : std::map<std::string, Eigen::Matrix4d>{};
+  const std::map<std::string, Eigen::Matrix4d> binds = skin_binds(*scene, nodes, rest);
   clip.rest.resize(joints);
   clip.rest_rotations.resize(joints);
   for (std::size_t n = 0; n < nodes.size(); ++n) {

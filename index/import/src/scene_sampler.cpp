@@ -109,10 +109,12 @@ Result<SceneSampler> SceneSampler::make(const std::string& path, const aiAnimati
     const aiNodeAnim* ch = it->second;
     s.channel_[n] = ch;
     for (const auto& [count, t0, t1] :
-         {std::tuple{ch->mNumPositionKeys, ch->mNumPositionKeys ? ch->mPositionKeys[0].mTime : 0.0,
-                     ch->mNumPositionKeys ? ch->mPositionKeys[ch->mNumPositionKeys - 1].mTime : 0.0},
-          std::tuple{ch->mNumRotationKeys, ch->mNumRotationKeys ? ch->mRotationKeys[0].mTime : 0.0,
-                     ch->mNumRotationKeys ? ch->mRotationKeys[ch->mNumRotationKeys - 1].mTime : 0.0}}) {
+         {std::tuple{
+              ch->mNumPositionKeys, ch->mNumPositionKeys ? ch->mPositionKeys[0].mTime : 0.0,
+              ch->mNumPositionKeys ? ch->mPositionKeys[ch->mNumPositionKeys - 1].mTime : 0.0},
+          std::tuple{
+              ch->mNumRotationKeys, ch->mNumRotationKeys ? ch->mRotationKeys[0].mTime : 0.0,
+              ch->mNumRotationKeys ? ch->mRotationKeys[ch->mNumRotationKeys - 1].mTime : 0.0}}) {
       if (count == 0) continue;
       first = std::min(first, t0);
       last = std::max(last, t1);

@@ -5,10 +5,10 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <assimp/anim.h>
 #include <assimp/scene.h>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "posetree/core/result.h"
 

@@ -62,22 +62,22 @@ constexpr std::array<double, kJointCount> kStandardBoneLength = {
 // direction of the bone ending at each joint (index 0 unused). Retargeting maps every rig's rest
 // pose onto it. The hips sit below the waist, as a pelvis does.
 constexpr std::array<std::array<double, 3>, kJointCount> kTPoseDirection = {{
-    {0, 0, 0},      // root
-    {0, 1, 0},      // root -> spine
-    {0, 1, 0},      // spine -> neck
-    {0, 1, 0},      // neck -> head
-    {1, 0, 0},      // neck -> l_shoulder
-    {1, 0, 0},      // l_shoulder -> l_elbow
-    {1, 0, 0},      // l_elbow -> l_wrist
-    {-1, 0, 0},     // neck -> r_shoulder
-    {-1, 0, 0},     // r_shoulder -> r_elbow
-    {-1, 0, 0},     // r_elbow -> r_wrist
+    {0, 0, 0},        // root
+    {0, 1, 0},        // root -> spine
+    {0, 1, 0},        // spine -> neck
+    {0, 1, 0},        // neck -> head
+    {1, 0, 0},        // neck -> l_shoulder
+    {1, 0, 0},        // l_shoulder -> l_elbow
+    {1, 0, 0},        // l_elbow -> l_wrist
+    {-1, 0, 0},       // neck -> r_shoulder
+    {-1, 0, 0},       // r_shoulder -> r_elbow
+    {-1, 0, 0},       // r_elbow -> r_wrist
     {0.6, -0.8, 0},   // root -> l_hip
-    {0, -1, 0},     // l_hip -> l_knee
-    {0, -1, 0},     // l_knee -> l_ankle
+    {0, -1, 0},       // l_hip -> l_knee
+    {0, -1, 0},       // l_knee -> l_ankle
     {-0.6, -0.8, 0},  // root -> r_hip
-    {0, -1, 0},     // r_hip -> r_knee
-    {0, -1, 0},     // r_knee -> r_ankle
+    {0, -1, 0},       // r_hip -> r_knee
+    {0, -1, 0},       // r_knee -> r_ankle
 }};
 
 // Index of a joint name ("l_knee"), or -1.

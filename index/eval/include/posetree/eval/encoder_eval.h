@@ -37,6 +37,12 @@ struct Take {
 // whose name no AMC trial has (the same take in two formats is indexed once, as AMC).
 Result<std::vector<Take>> distinct_takes(const std::string& cmu_dir);
 
+// The rig a take was recorded in: "asf" (ASF/AMC), "daz" (bvh-daz), "mb" (bvh-mb), else "other".
+std::string take_rig(const Take& take);
+
+// The takes of one rig, in order ("all": every take).
+std::vector<Take> takes_of_rig(const std::vector<Take>& takes, std::string_view rig);
+
 // Take k of the sorted list (0-based) is held out when k % every == every - 1.
 struct TakeSplit {
   std::vector<Take> train;

@@ -25,7 +25,7 @@ struct FormatAgreement {
   std::size_t frames_a = 0, frames_b = 0, frames = 0;  // frames compared: the common prefix
   std::array<JointAgreement, kJointCount> joints;      // the root is 0 by normalization
   std::array<BoneAgreement, kJointCount> bones;        // by the bone's end joint; 0 unused
-  double mean = 0;  // over every joint of every frame
+  double mean = 0;                                     // over every joint of every frame
   double max = 0;
 };
 

@@ -13,8 +13,8 @@ namespace posetree {
 // A scene file's first animation: its first key frame, then samples at `fps` from its
 // `skip_frames`-th key frame on.
 struct SceneClip {
-  RawClip clip;             // fps = the sampling rate; frame 0 = the first key frame
-  double key_fps = 0;       // the rate of the animation's keys (the file's own frame rate)
+  RawClip clip;        // fps = the sampling rate; frame 0 = the first key frame
+  double key_fps = 0;  // the rate of the animation's keys (the file's own frame rate)
   std::size_t key_frames = 0;
 };
 
