@@ -73,8 +73,8 @@ TEST_CASE("shared: the same take from BVH and from FBX or glTF agrees within 1 m
         for (const char* ext : {".fbx", ".glb"}) {
           const ImportedClip s = import_as(dir + scene + ext, skip, n);
           CHECK(s.skeleton == b.skeleton);
-          // Blender's export spans one key more than the BVH has frames (its scene's end).
-          CHECK(s.source_frames == b.source_frames + 1);
+          // Blender's FBX bake keys one frame past the BVH's last (its scene's end); GLB does not.
+          CHECK(s.source_frames == b.source_frames + (std::string(ext) == ".fbx" ? 1 : 0));
           CHECK(s.source_fps == b.source_fps);
           const FormatAgreement r = agree(b, s);
           INFO(scene << ext << " " << normalization_name(n) << " skip " << skip << ": max "

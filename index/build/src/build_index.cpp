@@ -94,9 +94,9 @@ Result<ApResult> abstraction(const PoseSet& set, const BuildOptions& a, int spar
   return abstract_poses_sparse(set.poses.data(), n, sparse_k, options, "poses");
 }
 
-// How the poses were normalized, for cache keys: "normalize=retarget rest=bind", ...
+// How the poses were normalized, for cache keys and metadata: "normalize=retarget rest=bind", ...
+// (given --poses, the options say how that import was made; import's defaults are these).
 std::string normalization_key(const BuildOptions& a) {
-  if (!a.poses.empty()) return "normalize=given";
   return "normalize=" + std::string(normalization_name(a.normalization)) +
          (a.normalization != Normalization::kDirections
               ? " rest=" + std::string(rest_pose_name(a.rest))
