@@ -22,7 +22,7 @@ before=$(visible)
 # Every stage of a build with new tree parameters (so that tree, codes and write run again).
 # The progress lines come through a FIFO, so the kill follows a stage's first line at once.
 mkfifo "$tmp/progress"
-for stage in import abstraction tree encoder codes knn-lists write; do
+for stage in import abstraction tree encoder codes knn-lists knn-quantized write; do
   index --ratio 1.7 --knn-lists-min-frames 1 2> "$tmp/progress" > /dev/null &
   pid=$!
   while IFS= read -r line; do
@@ -30,6 +30,14 @@ for stage in import abstraction tree encoder codes knn-lists write; do
   done < "$tmp/progress"
   status=0
   wait $pid 2> /dev/null || status=$?
+  if [ $status -eq 0 ]; then
+    # On a loaded machine a stage of milliseconds can end, and the build with it, before the
+    # kill lands: the new index must then be whole; the old one is put back for the next stage.
+    "$build" verify "$tmp/lib.ptree" > /dev/null || fail "a build past [$stage] left a broken index"
+    echo "note: the build ended before the kill at [$stage] landed"
+    cp "$tmp/old.ptree" "$tmp/lib.ptree"
+    continue
+  fi
   [ $status -eq 137 ] || fail "the build was not killed at [$stage] (exit $status)"
   if [ "$stage" = write ] && ! cmp -s "$tmp/lib.ptree" "$tmp/old.ptree"; then
     # The write takes milliseconds: the kill may land after the rename, and then the new index

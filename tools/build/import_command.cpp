@@ -25,7 +25,7 @@ struct ImportArgs {
   std::size_t skip_frames = 0;
   bool skip_bad = false;
   bool json = false;
-  Normalization normalization = Normalization::kRetarget;
+  Normalization normalization = Normalization::kDirections;
   RestPose rest = RestPose::kBind;
 };
 

@@ -28,7 +28,7 @@ struct BuildOptions {
   double delta = 0.2;                                      // AP preference factor
   std::size_t skip_frames = 0;                             // leading frames dropped from each clip
   bool skip_bad = false;                                   // index the other files when one is bad
-  Normalization normalization = Normalization::kRetarget;  // through the rest pose, or directions
+  Normalization normalization = Normalization::kDirections;  // or through the rest pose
   RestPose rest = RestPose::kBind;                         // retargeting's rest pose
   bool dense = false;   // dense AP even above the automatic limit (if memory allows)
   int sparse = 0;       // K of sparse AP's nearest-neighbour graph; 0: chosen by the pose count

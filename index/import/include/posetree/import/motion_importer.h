@@ -23,7 +23,7 @@ struct ImportOptions {
   std::optional<UpAxis> up;             // source up axis; empty: detected per clip
   std::size_t skip_frames = 0;          // leading source frames dropped (e.g. an added T-pose)
   bool skip_bad = false;                // import the rest when a file fails
-  Normalization normalization = Normalization::kRetarget;
+  Normalization normalization = Normalization::kDirections;
   RestPose rest = RestPose::kBind;  // retargeting's rest pose (first-frame: the file's frame 0)
 };
 

@@ -16,11 +16,11 @@
 
 namespace posetree {
 
-// How frames become 16-joint poses. kRetarget (the default): the bones that place joints (hips,
-// shoulders, head, hands) through the rest pose, limb and trunk segments by their direction.
-// kRest: every bone through the rest pose (rigs animated relative to their rest, e.g. an A-pose
-// rig retargeted from a T-pose one). kDirections: every source bone's direction (the method's
-// original normalization).
+// How frames become 16-joint poses. kRetarget: the bones that place joints (hips, shoulders,
+// head, hands) through the rest pose, limb and trunk segments by their direction. kRest: every
+// bone through the rest pose (rigs animated relative to their rest, e.g. an A-pose rig retargeted
+// from a T-pose one). kDirections (the default, as the daemon normalizes raw windows): every
+// source bone's direction (the method's original normalization).
 enum class Normalization { kRetarget, kRest, kDirections };
 
 // What a rig's rest pose is: its bind pose (BVH OFFSETs, the ASF's directions, FBX/glTF bind
