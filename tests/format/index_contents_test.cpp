@@ -42,6 +42,16 @@ IndexContents small_contents() {
   return c;
 }
 
+// `contents` written into `bytes` as a file and read back (the view points into `bytes`).
+Result<IndexView> view_of(const IndexContents& contents, std::string& bytes) {
+  Result<std::vector<IndexSection>> sections = encode_contents(contents);
+  REQUIRE(sections.ok());
+  bytes = encode_index(sections.value()).value();
+  Result<MappedIndex> m = MappedIndex::view(bytes.data(), bytes.size(), "x.ptree", true);
+  REQUIRE(m.ok());
+  return IndexView::from(m.value());
+}
+
 }  // namespace
 
 TEST_CASE("index contents survive the file and are checked on the way in", "[index]") {
@@ -238,14 +248,6 @@ TEST_CASE("KNN's lists survive the file; lists that do not tile the frames are r
   l.runs = {{0, 10}, {25, 13}, {10, 15}};
   l.nprobe = 1;
   l.min_candidates = 20;
-  const auto view_of = [](const IndexContents& contents, std::string& bytes) {
-    Result<std::vector<IndexSection>> sections = encode_contents(contents);
-    REQUIRE(sections.ok());
-    bytes = encode_index(sections.value()).value();
-    Result<MappedIndex> m = MappedIndex::view(bytes.data(), bytes.size(), "x.ptree", true);
-    REQUIRE(m.ok());
-    return IndexView::from(m.value());
-  };
   std::string bytes;
   Result<IndexView> good = view_of(c, bytes);
   REQUIRE(good.ok());
@@ -308,14 +310,6 @@ TEST_CASE("the codes' 8-bit copy survives the file; a bound that does not hold i
   }
   q.positions = {0, 23, 38};
   q.error_bound = 0.03f;  // each value within half a step (0.002), so at most 0.022 per code
-  const auto view_of = [](const IndexContents& contents, std::string& bytes) {
-    Result<std::vector<IndexSection>> sections = encode_contents(contents);
-    REQUIRE(sections.ok());
-    bytes = encode_index(sections.value()).value();
-    Result<MappedIndex> m = MappedIndex::view(bytes.data(), bytes.size(), "x.ptree", true);
-    REQUIRE(m.ok());
-    return IndexView::from(m.value());
-  };
   std::string bytes;
   Result<IndexView> good = view_of(c, bytes);
   REQUIRE(good.ok());

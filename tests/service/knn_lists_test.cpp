@@ -81,91 +81,6 @@ std::shared_ptr<const posetree::daemon::ServedIndex> served_with_lists(posetree:
   return loaded.value();
 }
 
-struct Answer {
-  std::vector<std::int64_t> frames;
-  std::uint64_t candidates = 0;
-};
-
-Answer ask(const posetree::daemon::ServedIndex& index, const std::vector<float>& code,
-           std::uint32_t k, std::int32_t gap, bool exact, posetree::daemon::Workspace& ws) {
-  flatbuffers::FlatBufferBuilder b;
-  const auto query = pr::CreateCodeQuery(b, b.CreateVector(code)).Union();
-  const auto knn = pr::CreateKnnRequest(b, pr::KnnQuery::CodeQuery, query, k, pr::Scope::Library, 0,
-                                        0, gap, exact);
-  b.Finish(pr::CreateRequest(b, 1, 1, pr::RequestBody::KnnRequest, knn.Union()),
-           pr::kRequestIdentifier);
-  const posetree::daemon::Limits limits;
-  posetree::daemon::RequestStats stats;
-  const auto handled =
-      posetree::daemon::handle_request(index, b.GetBufferPointer(), b.GetSize(), limits, stats, ws);
-  REQUIRE(handled.status == pr::StatusCode::Ok);
-  const auto* r = flatbuffers::GetRoot<pr::Response>(handled.data)->body_as_KnnResponse();
-  Answer a;
-  a.candidates = r->candidates();
-  for (const pr::Match* m : *r->matches())
-    a.frames.push_back(std::int64_t{m->clip()} * kClipFrames + m->frame());
-  return a;
-}
-
-// A held-out query: a library frame's code moved by noise.
-std::vector<float> query_near(const posetree::IndexContents& c, std::mt19937& rng) {
-  const auto frame = std::uniform_int_distribution<std::int64_t>(0, kClips * kClipFrames - 1)(rng);
-  std::normal_distribution<float> noise(0.0f, 0.1f);
-  std::vector<float> q(c.codes.begin() + frame * kCodeDimension,
-                       c.codes.begin() + (frame + 1) * kCodeDimension);
-  for (float& v : q) v += noise(rng);
-  return q;
-}
-
-}  // namespace
-
-TEST_CASE("KNN over every list equals the exact scan, gap and k as asked") {
-  const posetree::IndexContents c = smooth_contents(7);
-  const auto index = served_with_lists(c, kClips * kClipFrames, "lists-all.ptree");
-  auto ws = std::make_unique<posetree::daemon::Workspace>();
-  std::mt19937 rng(11);
-  for (int q = 0; q < 20; ++q) {
-    const std::vector<float> code = query_near(c, rng);
-    for (const std::uint32_t k : {1u, 30u, 200u}) {
-      for (const std::int32_t gap : {0, 61}) {
-        const Answer fast = ask(*index, code, k, gap, false, *ws);
-        const Answer exact = ask(*index, code, k, gap, true, *ws);
-        INFO("query " << q << " k " << k << " gap " << gap);
-        CHECK(fast.frames == exact.frames);
-        CHECK(exact.candidates == kClips * kClipFrames);
-      }
-    }
-  }
-}
-
-TEST_CASE("KNN over the nearest lists scores few frames and finds nearly all exact results") {
-  const posetree::IndexContents c = smooth_contents(8);
-  const auto index = served_with_lists(c, 2000, "lists-some.ptree");
-  auto ws = std::make_unique<posetree::daemon::Workspace>();
-  std::mt19937 rng(12);
-  double found = 0, total = 0;
-  for (int q = 0; q < 50; ++q) {
-    const std::vector<float> code = query_near(c, rng);
-    const Answer fast = ask(*index, code, 30, 61, false, *ws);
-    const Answer exact = ask(*index, code, 30, 61, true, *ws);
-    CHECK(fast.candidates >= 2000);
-    CHECK(fast.candidates < exact.candidates / 4);
-    REQUIRE(fast.frames.size() == 30);
-    // Results of one clip stay at least the gap apart on the fast path too.
-    for (std::size_t i = 0; i < fast.frames.size(); ++i)
-      for (std::size_t j = 0; j < i; ++j)
-        if (fast.frames[i] / kClipFrames == fast.frames[j] / kClipFrames)
-          CHECK(std::llabs(fast.frames[i] - fast.frames[j]) >= 61);
-    const std::set<std::int64_t> truth(exact.frames.begin(), exact.frames.end());
-    for (const std::int64_t f : fast.frames) found += truth.count(f);
-    total += static_cast<double>(exact.frames.size());
-  }
-  INFO("recall@30 with min_gap " << found / total);
-  CHECK(found / total >= 0.95);
-}
-
-namespace {
-
 struct Ranked {
   std::vector<std::int64_t> frames;
   std::vector<float> distances;
@@ -199,7 +114,62 @@ Ranked rank(const posetree::daemon::ServedIndex& index, const std::vector<float>
   return a;
 }
 
+// A held-out query: a library frame's code moved by noise.
+std::vector<float> query_near(const posetree::IndexContents& c, std::mt19937& rng) {
+  const auto frame = std::uniform_int_distribution<std::int64_t>(0, kClips * kClipFrames - 1)(rng);
+  std::normal_distribution<float> noise(0.0f, 0.1f);
+  std::vector<float> q(c.codes.begin() + frame * kCodeDimension,
+                       c.codes.begin() + (frame + 1) * kCodeDimension);
+  for (float& v : q) v += noise(rng);
+  return q;
+}
+
 }  // namespace
+
+TEST_CASE("KNN over every list equals the exact scan, gap and k as asked") {
+  const posetree::IndexContents c = smooth_contents(7);
+  const auto index = served_with_lists(c, kClips * kClipFrames, "lists-all.ptree");
+  auto ws = std::make_unique<posetree::daemon::Workspace>();
+  std::mt19937 rng(11);
+  for (int q = 0; q < 20; ++q) {
+    const std::vector<float> code = query_near(c, rng);
+    for (const std::uint32_t k : {1u, 30u, 200u}) {
+      for (const std::int32_t gap : {0, 61}) {
+        const Ranked fast = rank(*index, code, k, gap, false, {}, *ws);
+        const Ranked exact = rank(*index, code, k, gap, true, {}, *ws);
+        INFO("query " << q << " k " << k << " gap " << gap);
+        CHECK(fast.frames == exact.frames);
+        CHECK(exact.candidates == kClips * kClipFrames);
+      }
+    }
+  }
+}
+
+TEST_CASE("KNN over the nearest lists scores few frames and finds nearly all exact results") {
+  const posetree::IndexContents c = smooth_contents(8);
+  const auto index = served_with_lists(c, 2000, "lists-some.ptree");
+  auto ws = std::make_unique<posetree::daemon::Workspace>();
+  std::mt19937 rng(12);
+  double found = 0, total = 0;
+  for (int q = 0; q < 50; ++q) {
+    const std::vector<float> code = query_near(c, rng);
+    const Ranked fast = rank(*index, code, 30, 61, false, {}, *ws);
+    const Ranked exact = rank(*index, code, 30, 61, true, {}, *ws);
+    CHECK(fast.candidates >= 2000);
+    CHECK(fast.candidates < exact.candidates / 4);
+    REQUIRE(fast.frames.size() == 30);
+    // Results of one clip stay at least the gap apart on the fast path too.
+    for (std::size_t i = 0; i < fast.frames.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (fast.frames[i] / kClipFrames == fast.frames[j] / kClipFrames)
+          CHECK(std::llabs(fast.frames[i] - fast.frames[j]) >= 61);
+    const std::set<std::int64_t> truth(exact.frames.begin(), exact.frames.end());
+    for (const std::int64_t f : fast.frames) found += truth.count(f);
+    total += static_cast<double>(exact.frames.size());
+  }
+  INFO("recall@30 with min_gap " << found / total);
+  CHECK(found / total >= 0.95);
+}
 
 TEST_CASE("KNN from the codes' 8-bit copy answers exactly what the float codes answer") {
   const posetree::IndexContents c = smooth_contents(9);
