@@ -300,13 +300,19 @@ TEST_CASE(
     if (peers.back()->answered(p < 7 ? 3000 : 500)) ++answered;
   }
   CHECK(answered == 7);
-  const pr::StatsResponse* s = stats_of(probe.stats());
+  const auto stats = probe.stats();  // s points into it
+  const pr::StatsResponse* s = stats_of(stats);
   CHECK(s->refused_connections() >= 5);
   CHECK(s->connections() <= 9);
   // Three leave: three new connections get in (a refused ZeroMQ peer does not retry by itself;
   // the client library's reconnect after a timeout does), and a fourth does not.
+  const std::uint64_t before = s->connections();
   peers.erase(peers.begin(), peers.begin() + 3);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // The daemon learns of a disconnect from its socket monitor, later under load: wait for it.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (stats_of(probe.stats())->connections() + 3 > before &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   int late = 0;
   for (int p = 0; p < 4; ++p) {
     peers.push_back(std::make_unique<RawPeer>(daemon.endpoint()));

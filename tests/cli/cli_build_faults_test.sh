@@ -23,9 +23,11 @@ before=$(visible)
 # The progress lines come through a FIFO, so the kill follows a stage's first line at once.
 mkfifo "$tmp/progress"
 for stage in import abstraction tree encoder codes knn-lists knn-quantized write; do
-  index --ratio 1.7 --knn-lists-min-frames 1 2> "$tmp/progress" > /dev/null &
+  # exec: $! is then the builder itself, not a subshell that the kill would leave it behind.
+  (exec "$build" index "${clips[@]}" --out "$tmp/lib.ptree" --preset quick --epochs 3 --ratio 1.7 \
+    --knn-lists-min-frames 1 2> "$tmp/progress" > /dev/null) &
   pid=$!
-  while IFS= read -r line; do
+  while IFS= read -r -t 300 line; do
     case "$line" in "[$stage] ..."*) kill -9 $pid; break ;; esac
   done < "$tmp/progress"
   status=0

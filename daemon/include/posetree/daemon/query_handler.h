@@ -42,6 +42,9 @@ struct Workspace {
   std::pair<int, std::int32_t> single_node{-1, -1};  // {level >= 1, node} when one leaf is marked
   // Knn
   struct Scored {
+    // Left uninitialized, so that growing `scored` before a scan writes nothing twice.
+    Scored() {}  // NOLINT: not = default, which would zero it in resize()
+    Scored(float d, std::int32_t f) : distance(d), frame(f) {}
     float distance;  // squared
     std::int32_t frame;
     bool operator<(const Scored& o) const {
