@@ -153,13 +153,10 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
   ScoreRange range;
   if (!score_scope(index, request, limits, scorer, ws, range, failure)) return failure;
   const std::size_t candidates = ws.scored.size();
-  if (!approximate || !take_refined(index, exact, quantized->error_bound, k, apart_by, range, ws)) {
-    if (approximate) {  // rare: the same candidates, every one scored exactly
-      range = ScoreRange{};
-      if (!score_scope(index, request, limits, exact, ws, range, failure)) return failure;
-    }
+  if (approximate)
+    take_rescored(index, exact, quantized->error_bound, k, apart_by, range, ws);
+  else
     take_greedily(index, k, apart_by, range, ws);
-  }
   fb::FlatBufferBuilder& b = ws.builder;
   const auto matches = b.CreateVectorOfStructs(ws.matches.data(), ws.matches.size());
   const auto code = b.CreateVector(ws.query_code.data(), ws.query_code.size());

@@ -35,15 +35,8 @@ void flag_neighbourhood(const ServedIndex& index, std::int32_t frame, std::int32
 
 }  // namespace
 
-// The order is made lazily: a counting sort spreads the candidates over up to kBuckets buckets
-// of their distance's bits, and only the buckets the greedy reaches are sorted, so the work
-// follows how far down the order the k-th result lies. Each frame is flagged at most twice, as
-// results of one clip are at least apart_by apart.
-void take_greedily(const ServedIndex& index, std::uint32_t k, std::int64_t apart_by,
-                   const ScoreRange& range, Workspace& ws) {
-  constexpr std::uint32_t kBuckets = 4096;
+CandidateOrder::CandidateOrder(const ScoreRange& range, Workspace& ws) : ws_(ws) {
   const std::size_t m = ws.scored.size();
-  if (m == 0) return;
   const Workspace::Scored* s = ws.scored.data();
   const std::uint32_t lowest = std::min(key_of(range.lowest), key_of(range.highest));
   const std::uint32_t highest = key_of(range.highest);
@@ -64,19 +57,42 @@ void take_greedily(const ServedIndex& index, std::uint32_t k, std::int64_t apart
     slot = s[i];
     std::memcpy(&slot.distance, &key, sizeof key);  // NaN became +inf
   }
-  Workspace::Scored* ordered = ws.bucketed.data();
-  std::uint32_t begin = 0;
-  for (std::uint32_t b = 0; b < kBuckets && ws.matches.size() < k; begin = end[b++]) {
-    std::sort(ordered + begin, ordered + end[b]);
-    for (std::uint32_t i = begin; i < end[b] && ws.matches.size() < k; ++i) {
-      const std::int32_t frame = ordered[i].frame;
-      if (ws.blocked[static_cast<std::size_t>(frame)]) continue;
-      const std::int32_t clip = index.clip_of(frame);
-      ws.matches.emplace_back(static_cast<std::uint32_t>(clip),
-                              static_cast<std::uint32_t>(frame - index.first_frame(clip)),
-                              std::sqrt(ordered[i].distance));
-      ws.match_frames.push_back(frame);
-      flag_neighbourhood(index, frame, clip, apart_by, 1, ws);
+  if (m == 0) bucket_ = kBuckets;
+}
+
+std::pair<const Workspace::Scored*, const Workspace::Scored*> CandidateOrder::next() {
+  Workspace::Scored* ordered = ws_.bucketed.data();
+  while (bucket_ < kBuckets) {
+    const std::uint32_t begin = begin_;
+    const std::uint32_t end = ws_.histogram[bucket_++];
+    begin_ = end;
+    if (begin == end) continue;
+    std::sort(ordered + begin, ordered + end);
+    return {ordered + begin, ordered + end};
+  }
+  return {ordered, ordered};
+}
+
+void take_match(const ServedIndex& index, std::int32_t frame, float distance, std::int64_t apart_by,
+                Workspace& ws) {
+  const std::int32_t clip = index.clip_of(frame);
+  ws.matches.emplace_back(static_cast<std::uint32_t>(clip),
+                          static_cast<std::uint32_t>(frame - index.first_frame(clip)),
+                          std::sqrt(distance));
+  ws.match_frames.push_back(frame);
+  flag_neighbourhood(index, frame, clip, apart_by, 1, ws);
+}
+
+// Each frame is flagged at most twice, as results of one clip are at least apart_by apart.
+void take_greedily(const ServedIndex& index, std::uint32_t k, std::int64_t apart_by,
+                   const ScoreRange& range, Workspace& ws) {
+  CandidateOrder order(range, ws);
+  while (ws.matches.size() < k) {
+    const auto [begin, end] = order.next();
+    if (begin == end) return;
+    for (const Workspace::Scored* c = begin; c != end && ws.matches.size() < k; ++c) {
+      if (!ws.blocked[static_cast<std::size_t>(c->frame)])
+        take_match(index, c->frame, c->distance, apart_by, ws);
     }
   }
 }

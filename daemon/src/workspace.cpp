@@ -22,6 +22,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   spans.reserve(index.runs().size());
   scored.reserve(std::max<std::size_t>(frames, limits.max_list));
   bucketed.reserve(scored.capacity());
+  pending.reserve(scored.capacity());
   const CodeListsView* lists = index.view().code_lists();
   list_scored.reserve(lists ? lists->list_count : 0);
   histogram.reserve(4096);

@@ -1,7 +1,8 @@
 // bench-handlers: the daemon's answer time per request type without sockets: handle_request on
 // one thread over the mapped index, random arguments, p50/p99/p99.9 and the mean (not a test).
+#include <time.h>
+
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -67,6 +68,13 @@ void build_request(const std::string& type, const ServedIndex& index, std::uint3
   b.Finish(pr::CreateRequest(b, 1, pr::kProtocolVersion, kind, body), pr::kRequestIdentifier);
 }
 
+// Microseconds on the wall clock or on this thread's CPU clock.
+double now_us(const std::string& clock) {
+  timespec t{};
+  clock_gettime(clock == "cpu" ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC, &t);
+  return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) * 1e-3;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,6 +82,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> types = {"info", "tree", "center", "region", "knn"};
   int requests = 5000;
   std::uint32_t k = 30;
+  std::string clock = "wall";
   CLI::App app{"bench-handlers: answer time of posetreed's handlers, without sockets"};
   app.add_option("index", index_path, "The index file")->required();
   app.add_option("--types", types, "info, tree, center, region, knn, window (a raw window)")
@@ -81,6 +90,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--requests", requests, "Requests per type")->check(CLI::Range(1, 10000000));
   app.add_option("-k", k, "k of knn requests")->capture_default_str();
+  app.add_option("--clock", clock,
+                 "wall, or cpu: the thread's CPU time, which preemption by other work on a "
+                 "shared machine leaves out")
+      ->check(CLI::IsMember({"wall", "cpu"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   auto loaded = ServedIndex::load(index_path);
@@ -91,20 +105,18 @@ int main(int argc, char** argv) {
   auto ws = std::make_unique<posetree::daemon::Workspace>();
   fb::FlatBufferBuilder b;
   std::mt19937_64 rng(1);
-  std::printf("%lld frames, %d exemplars\n", static_cast<long long>(index.frame_count()),
-              index.exemplar_count());
+  std::printf("%lld frames, %d exemplars, %s clock\n", static_cast<long long>(index.frame_count()),
+              index.exemplar_count(), clock.c_str());
   for (const std::string& type : types) {
     std::vector<double> us;
     us.reserve(static_cast<std::size_t>(requests));
     int errors = 0;
     for (int r = 0; r < requests + 50; ++r) {  // the first 50 warm the caches
       build_request(type, index, k, rng, b);
-      const auto start = std::chrono::steady_clock::now();
+      const double start = now_us(clock);
       const auto handled =
           handle_request(index, b.GetBufferPointer(), b.GetSize(), limits, stats, *ws);
-      const double t =
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
-              .count();
+      const double t = now_us(clock) - start;
       if (handled.status != pr::StatusCode::Ok) ++errors;
       if (r >= 50) us.push_back(t);
     }

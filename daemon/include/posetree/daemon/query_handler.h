@@ -54,6 +54,7 @@ struct Workspace {
   std::vector<Scored> scored;            // per candidate
   std::vector<Scored> list_scored;       // per list of the index's inverted file (frame: list)
   std::vector<Scored> bucketed;          // the candidates counting-sorted by distance
+  std::vector<Scored> pending;           // candidates scored exactly, not yet taken (a heap)
   std::vector<std::uint32_t> histogram;  // where each bucket ends
   std::vector<std::uint8_t> blocked;     // per frame: too close in time to a result taken
   std::vector<protocol::Match> matches;
