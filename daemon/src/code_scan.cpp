@@ -17,6 +17,13 @@ namespace {
 
 static_assert(kCodeDimension % 32 == 0, "the kernels take codes 32 floats at a time");
 
+// Every kernel's last step for one code: its result, and the range the selection's buckets span.
+inline void record(float total, std::int64_t frame, Workspace::Scored& out, ScoreRange& range) {
+  out = {total, static_cast<std::int32_t>(frame)};
+  range.lowest = std::min(range.lowest, total);
+  range.highest = std::max(range.highest, total);
+}
+
 // Eight running sums, so the compiler vectorizes it without -ffast-math (any CPU).
 template <int kLanes>
 void score_run_lanes(const float* __restrict codes, std::int64_t first, std::int64_t count,
@@ -32,9 +39,7 @@ void score_run_lanes(const float* __restrict codes, std::int64_t first, std::int
     }
     float total = 0;
     for (int j = 0; j < kLanes; ++j) total += sum[j];
-    out[i] = {total, static_cast<std::int32_t>(first + i)};
-    range.lowest = std::min(range.lowest, total);
-    range.highest = std::max(range.highest, total);
+    record(total, first + i, out[i], range);
   }
 }
 
@@ -64,9 +69,7 @@ __attribute__((target("avx512f"))) void score_run_avx512(const float* codes, std
       odd = _mm512_add_ps(odd, _mm512_mul_ps(y, y));
     }
     const float total = _mm512_reduce_add_ps(_mm512_add_ps(even, odd));
-    out[i] = {total, static_cast<std::int32_t>(first + i)};
-    range.lowest = std::min(range.lowest, total);
-    range.highest = std::max(range.highest, total);
+    record(total, first + i, out[i], range);
   }
 }
 #endif
@@ -89,9 +92,7 @@ void score_quantized_lanes(const std::uint8_t* __restrict codes, const float* __
     }
     float total = 0;
     for (int j = 0; j < kLanes; ++j) total += sum[j];
-    out[i] = {total, static_cast<std::int32_t>(first + i)};
-    range.lowest = std::min(range.lowest, total);
-    range.highest = std::max(range.highest, total);
+    record(total, first + i, out[i], range);
   }
 }
 
@@ -119,9 +120,7 @@ __attribute__((target("avx2,fma"))) void score_quantized_avx2(
     t = _mm_add_ps(t, _mm_movehl_ps(t, t));
     t = _mm_add_ss(t, _mm_movehdup_ps(t));
     const float total = _mm_cvtss_f32(t);
-    out[i] = {total, static_cast<std::int32_t>(first + i)};
-    range.lowest = std::min(range.lowest, total);
-    range.highest = std::max(range.highest, total);
+    record(total, first + i, out[i], range);
   }
 }
 
@@ -150,9 +149,7 @@ __attribute__((target("avx512f"))) void score_quantized_avx512(
       odd = _mm512_fmadd_ps(y, y, odd);
     }
     const float total = _mm512_reduce_add_ps(_mm512_add_ps(even, odd));
-    out[i] = {total, static_cast<std::int32_t>(first + i)};
-    range.lowest = std::min(range.lowest, total);
-    range.highest = std::max(range.highest, total);
+    record(total, first + i, out[i], range);
   }
 }
 #endif
