@@ -18,6 +18,7 @@
 #include "daemon_process.h"
 #include "posetree/client/client.h"
 #include "posetree/client/curve_keys.h"
+#include "raw_peer.h"
 #include "test_support.h"
 
 namespace {
@@ -29,6 +30,7 @@ using Clock = std::chrono::steady_clock;
 using pc::Client;
 using pc::Reply;
 using posetree::test::DaemonProcess;
+using posetree::test::RawPeer;
 
 constexpr const char* kTinyIndex = POSETREE_DAEMON_TEST_INDEX;
 
@@ -73,32 +75,6 @@ std::vector<std::uint8_t> request_bytes(
   b.Finish(r.Finish(), pr::kRequestIdentifier);
   return {b.GetBufferPointer(), b.GetBufferPointer() + b.GetSize()};
 }
-
-// A DEALER on a context of its own that sends raw requests and may never read the replies.
-struct RawPeer {
-  zmq::context_t context;
-  zmq::socket_t socket{context, zmq::socket_type::dealer};
-  explicit RawPeer(const std::string& endpoint) {
-    socket.set(zmq::sockopt::linger, 0);
-    socket.set(zmq::sockopt::rcvhwm, 1);
-    socket.set(zmq::sockopt::rcvbuf, 4096);
-    socket.connect(endpoint);
-  }
-  void send(const std::vector<std::uint8_t>& bytes) {
-    socket.send(zmq::const_buffer(nullptr, 0), zmq::send_flags::sndmore);
-    socket.send(zmq::const_buffer(bytes.data(), bytes.size()), zmq::send_flags::none);
-  }
-  // Whether a reply came within `timeout_ms`.
-  bool answered(int timeout_ms) {
-    zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) == 0) return false;
-    zmq::message_t frame;
-    do {
-      (void)socket.recv(frame);
-    } while (frame.more());
-    return true;
-  }
-};
 
 std::vector<std::uint8_t> info_request(std::uint64_t id) {
   return request_bytes(id, pr::RequestBody::InfoRequest,
@@ -241,7 +217,7 @@ TEST_CASE(
   {
     std::vector<std::unique_ptr<RawPeer>> hostile;
     for (int p = 0; p < 50; ++p) {
-      hostile.push_back(std::make_unique<RawPeer>(daemon.endpoint()));
+      hostile.push_back(std::make_unique<RawPeer>(daemon.endpoint(), 1));
       for (int i = 0; i < 100; ++i) hostile.back()->send(clip);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2000));
@@ -295,7 +271,7 @@ TEST_CASE(
   std::vector<std::unique_ptr<RawPeer>> peers;
   int answered = 0;
   for (int p = 0; p < 12; ++p) {
-    peers.push_back(std::make_unique<RawPeer>(daemon.endpoint()));
+    peers.push_back(std::make_unique<RawPeer>(daemon.endpoint(), 1));
     peers.back()->send(info_request(100 + p));
     if (peers.back()->answered(p < 7 ? 3000 : 500)) ++answered;
   }
@@ -315,7 +291,7 @@ TEST_CASE(
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   int late = 0;
   for (int p = 0; p < 4; ++p) {
-    peers.push_back(std::make_unique<RawPeer>(daemon.endpoint()));
+    peers.push_back(std::make_unique<RawPeer>(daemon.endpoint(), 1));
     peers.back()->send(info_request(200 + p));
     late += peers.back()->answered(p < 3 ? 3000 : 500) ? 1 : 0;
   }

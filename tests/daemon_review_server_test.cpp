@@ -19,6 +19,7 @@
 
 #include "daemon_process.h"
 #include "posetree/client/client.h"
+#include "raw_peer.h"
 #include "test_support.h"
 
 namespace {
@@ -29,6 +30,7 @@ using Clock = std::chrono::steady_clock;
 using posetree::client::Client;
 using posetree::client::Reply;
 using posetree::test::DaemonProcess;
+using posetree::test::RawPeer;
 
 constexpr const char* kTinyIndex = POSETREE_DAEMON_TEST_INDEX;
 
@@ -79,38 +81,6 @@ std::vector<std::uint8_t> long_recluster(std::uint64_t id, std::uint32_t m,
       },
       timeout_ms);
 }
-
-// A DEALER that sends raw requests with the REQ-style empty delimiter and reads replies.
-struct RawPeer {
-  zmq::context_t context;
-  zmq::socket_t socket{context, zmq::socket_type::dealer};
-  explicit RawPeer(const std::string& endpoint, int rcvhwm = 1000) {
-    socket.set(zmq::sockopt::linger, 0);
-    socket.set(zmq::sockopt::rcvhwm, rcvhwm);
-    socket.set(zmq::sockopt::rcvbuf, 4096);
-    socket.connect(endpoint);
-  }
-  void send(const std::vector<std::uint8_t>& bytes) {
-    socket.send(zmq::const_buffer(nullptr, 0), zmq::send_flags::sndmore);
-    socket.send(zmq::const_buffer(bytes.data(), bytes.size()), zmq::send_flags::none);
-  }
-  // The next reply within `timeout_ms`, or a failure.
-  Reply receive(int timeout_ms) {
-    zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) == 0)
-      return Reply::failure("no reply");
-    zmq::message_t frame;
-    std::vector<std::uint8_t> payload;
-    bool more = true;
-    while (more) {
-      (void)socket.recv(frame);
-      more = frame.more();
-      const auto* p = static_cast<const std::uint8_t*>(frame.data());
-      payload.assign(p, p + frame.size());
-    }
-    return Reply::from_bytes(std::move(payload));
-  }
-};
 
 }  // namespace
 
