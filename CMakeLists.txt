@@ -58,6 +58,9 @@ set(POSETREE_DAEMON_FORBIDDEN posetree_import posetree_tree posetree_hierarchy
 posetree_check_links(posetreed FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_service FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_capi FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
+# The broker only moves messages: no index reading, no encoder, no query code.
+posetree_check_links(posetree-broker FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN} posetree_service
+                     posetree_format posetree_encoder posetree_abstraction)
 if(POSETREE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -2,7 +2,7 @@
 # application finds it with find_package(posetree) and links posetree::client.
 include(CMakePackageConfigHelpers)
 
-install(TARGETS posetree-build posetree-eval posetreed posetree
+install(TARGETS posetree-build posetree-eval posetreed posetree-broker posetree
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS posetree_client posetree_protocol EXPORT posetreeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

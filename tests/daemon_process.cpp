@@ -22,6 +22,20 @@ DaemonProcess::DaemonProcess(const std::string& index_path, const std::string& l
   if (std::find(args.begin(), args.end(), "--bind") == args.end())
     argv.insert(argv.end(), {"--bind", "tcp://127.0.0.1:*"});
   argv.insert(argv.end(), args.begin(), args.end());
+  launch(POSETREED_PATH, std::move(argv), log_path, ready);
+}
+
+DaemonProcess::DaemonProcess(const std::string& program, const std::vector<std::string>& args,
+                             const std::string& log_path, int wait_ms) {
+  const std::string ready = make_temp_dir("daemon-ready") + "/endpoint";
+  std::vector<std::string> argv = {program};
+  argv.insert(argv.end(), args.begin(), args.end());
+  argv.insert(argv.end(), {"--ready-file", ready});
+  launch(program, std::move(argv), log_path, ready, wait_ms);
+}
+
+void DaemonProcess::launch(const std::string& program, std::vector<std::string> argv,
+                           const std::string& log_path, const std::string& ready, int wait_ms) {
   std::vector<char*> pointers;
   for (std::string& a : argv) pointers.push_back(a.data());
   pointers.push_back(nullptr);
@@ -32,12 +46,15 @@ DaemonProcess::DaemonProcess(const std::string& index_path, const std::string& l
       dup2(fileno(log), 1);
       dup2(fileno(log), 2);
     }
-    execv(POSETREED_PATH, pointers.data());
+    execv(program.c_str(), pointers.data());
     _exit(127);
   }
-  for (int i = 0; i < 200 && pid_ > 0; ++i) {
+  for (int i = 0; i < wait_ms / 50 && pid_ > 0; ++i) {
     std::ifstream in(ready);
-    if (in >> endpoint_) return;
+    if (in >> endpoint_) {
+      in >> second_endpoint_;
+      return;
+    }
     int status = 0;
     if (waitpid(pid_, &status, WNOHANG) == pid_) {
       pid_ = -1;  // exited before serving
@@ -54,6 +71,13 @@ DaemonProcess::~DaemonProcess() {
 
 void DaemonProcess::signal(int signo) const {
   if (pid_ > 0) kill(pid_, signo);
+}
+
+void DaemonProcess::kill_now() {
+  if (pid_ <= 0) return;
+  kill(pid_, SIGKILL);
+  waitpid(pid_, nullptr, 0);
+  pid_ = -1;
 }
 
 int DaemonProcess::stop() {

@@ -12,8 +12,9 @@ int main(int argc, char** argv) {
   CLI::App app{"posetreed: the posetree query daemon (ZeroMQ + FlatBuffers)"};
   app.add_option("--index", options.index_path, "The index file to serve (posetree-build index)")
       ->required();
-  app.add_option("--bind", options.bind, "ZeroMQ endpoint (loopback by default)")
-      ->capture_default_str();
+  CLI::Option* bind =
+      app.add_option("--bind", options.bind, "ZeroMQ endpoint (loopback by default)")
+          ->capture_default_str();
   app.add_option("--threads", options.threads,
                  "Worker threads (the main loop answers the cheap requests itself)")
       ->capture_default_str()
@@ -66,6 +67,16 @@ int main(int argc, char** argv) {
   app.add_flag(
       "--insecure", options.insecure,
       "Allow a bind beyond loopback without CURVE: anyone who reaches it reads the library");
+  app.add_option("--replica-of", options.replica_of,
+                 "Serve as a replica behind posetree-broker: connect to its back end (this "
+                 "endpoint) instead of binding; the broker holds the clients' front end")
+      ->excludes(bind)
+      ->excludes("--curve-server-key")
+      ->excludes("--authorized-keys");
+  app.add_option("--heartbeat-ms", options.heartbeat_ms,
+                 "Replica: heartbeat period to and from the broker (give the broker the same)")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 10000));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);

@@ -25,6 +25,7 @@
 #include "peer_table.h"
 #include "posetree/core/atomic_file.h"
 #include "posetree/daemon/query_handler.h"
+#include "replica_link.h"
 #include "server_state.h"
 #include "worker_pool.h"
 #include "zap_handler.h"
@@ -45,6 +46,7 @@ struct FrontEnd {
   PeerTable peers;
   Workspace ws;
   Frames frames;
+  ReplicaLink* link;  // null unless a replica behind posetree-broker
 };
 
 // A client that stopped reading: nothing more for it until it reads again.
@@ -120,6 +122,7 @@ void refuse_busy(FrontEnd& front, std::size_t count, std::uint64_t id, const cha
 // always go to the pool, so that the front end keeps answering the rest.
 void take_request(FrontEnd& front) {
   const std::size_t count = receive_message(front.socket, front.frames);
+  if (front.link && front.link->take(front.frames, count)) return;  // the broker's heartbeats
   if (count < 2) return;
   const Clock::time_point arrival = Clock::now();
   if (!sender_authorized(front, front.frames[count - 1])) {
@@ -288,7 +291,7 @@ void raise_descriptor_limit(std::uint32_t max_connections) {
 
 // Sets the front end's options: bounds on messages and queues, ZAP for every handshake, CURVE.
 void configure_front_end(zmq::socket_t& frontend, const Limits& limits,
-                         const client::CurveKeyFile& keys) {
+                         const client::CurveKeyFile& keys, bool router) {
   frontend.set(zmq::sockopt::linger, 0);
   // Beyond 4x the request limit a peer is dropped unread; below it, it gets an error reply.
   frontend.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(4 * limits.max_message_bytes));
@@ -297,13 +300,23 @@ void configure_front_end(zmq::socket_t& frontend, const Limits& limits,
   // A client's requests wait unread up to this many; then ZeroMQ stops reading its connection.
   frontend.set(zmq::sockopt::rcvhwm, static_cast<int>(limits.max_unread_requests));
   frontend.set(zmq::sockopt::sndbuf, static_cast<int>(limits.tcp_send_buffer_bytes));
-  frontend.set(zmq::sockopt::router_mandatory, 1);
+  if (router) frontend.set(zmq::sockopt::router_mandatory, 1);
   // With a domain set, ZeroMQ asks the ZAP handler about plain connections too (the cap).
   frontend.set(zmq::sockopt::zap_domain, kZapDomain);
   if (!keys.secret_key.empty()) {
     frontend.set(zmq::sockopt::curve_server, 1);
     frontend.set(zmq::sockopt::curve_secretkey, keys.secret_key);
   }
+}
+
+// The replica's side of the broker's back end: its capacity is its workers and the main loop.
+ReplicaSettings replica_settings(const ServerOptions& options) {
+  ReplicaSettings settings;
+  settings.broker = options.replica_of;
+  settings.heartbeat = std::chrono::milliseconds(options.heartbeat_ms);
+  settings.capacity = static_cast<std::uint16_t>(options.threads + 1);
+  settings.ready_file = options.ready_file;
+  return settings;
 }
 
 }  // namespace
@@ -349,13 +362,21 @@ int run_server(const ServerOptions& options) {
   // Both answer before the front end binds: no handshake goes unchecked or uncounted.
   ZapHandler zap(context, shared.stats, options.limits.max_connections);
   zap.authorize(authorized.value());
-  zmq::socket_t frontend(context, zmq::socket_type::router);
+  // A replica's front end is a DEALER connected to the broker, which holds the clients' ROUTER.
+  const bool replica = !options.replica_of.empty();
+  zmq::socket_t frontend(context, replica ? zmq::socket_type::dealer : zmq::socket_type::router);
   ConnectionMonitor monitor(context, frontend, shared.stats);
   std::string endpoint;
+  std::unique_ptr<ReplicaLink> link;
   try {
-    configure_front_end(frontend, options.limits, keys.value());
-    frontend.bind(options.bind);
-    endpoint = frontend.get(zmq::sockopt::last_endpoint);
+    configure_front_end(frontend, options.limits, keys.value(), !replica);
+    if (replica) {
+      link = std::make_unique<ReplicaLink>(frontend, shared, replica_settings(options));
+      endpoint = options.replica_of;
+    } else {
+      frontend.bind(options.bind);
+      endpoint = frontend.get(zmq::sockopt::last_endpoint);
+    }
   } catch (const zmq::error_t& e) {
     spdlog::error("cannot bind {}: {}", options.bind, e.what());
     frontend.close();
@@ -368,12 +389,13 @@ int run_server(const ServerOptions& options) {
   // The main loop answers what takes microseconds; the workers (at least one, so a long request
   // never delays a signal) take the rest.
   WorkerPool pool(context, shared, options.threads);
-  spdlog::info("serving on {} with {} workers{}", endpoint, options.threads,
+  spdlog::info("{} {} with {} workers{}", replica ? "replica of the broker at" : "serving on",
+               endpoint, options.threads,
                keys.value().secret_key.empty() ? ""
                : authorized.value() ? ", CURVE with " + std::to_string(authorized.value()->size()) +
                                           " authorized keys"
                                     : ", CURVE (any client key)");
-  if (!options.ready_file.empty()) {
+  if (!options.ready_file.empty() && !replica) {  // a replica's once the broker accepts it
     if (const Status written = write_file_atomically(options.ready_file, endpoint + "\n"); !written)
       spdlog::error("{}", written.error().message);
   }
@@ -390,16 +412,19 @@ int run_server(const ServerOptions& options) {
                  authorized.value(),
                  {},
                  {},
-                 {}};
+                 {},
+                 link.get()};
   Reloader reloader(reload_fd);
   bool reload_again = false;  // a SIGHUP came while a reload was running
   auto last_sweep = Clock::now();
   bool running = true;
   while (running) {
     try {
-      zmq::poll(items.data(), items.size(), std::chrono::milliseconds(1000));
+      zmq::poll(items.data(), items.size(),
+                link ? link->wait(Clock::now()) : std::chrono::milliseconds(1000));
       if (items[0].revents & ZMQ_POLLIN) take_request(front);
       if (items[1].revents & ZMQ_POLLIN) take_worker_message(front);
+      if (link) link->tick(Clock::now());
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
       spdlog::error("serving failed: {}", e.what());

@@ -35,6 +35,8 @@ struct Settings {
   double seconds = 10;
   std::uint32_t k = 30;
   std::uint32_t recluster_size = 200;
+  int attempts = 1;  // Lazy Pirate sends per request (behind posetree-broker)
+  int timeout_ms = 30000;
   bool json = false;
   std::string curve_server_public, curve_key;  // CURVE key files (posetree keygen)
   std::optional<posetree::client::CurveClientKeys> curve;
@@ -112,6 +114,13 @@ int main(int argc, char** argv) {
   app.add_option("-k", s.k, "k of knn requests")->capture_default_str();
   app.add_option("--recluster-size", s.recluster_size, "Motions per recluster")
       ->capture_default_str();
+  app.add_option("--timeout-ms", s.timeout_ms, "Each request's timeout, all attempts together")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 3600000));
+  app.add_option("--attempts", s.attempts,
+                 "Sends of a request whose reply does not come (Lazy Pirate), within the timeout")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_flag("--json", s.json, "Print JSON");
   app.add_option("--curve-server-public", s.curve_server_public,
                  "The daemon's CURVE public-key file (posetree keygen)");
@@ -166,13 +175,15 @@ int main(int argc, char** argv) {
 
   std::atomic<bool> stop{false};
   std::atomic<std::uint64_t> errors{0};
+  std::atomic<std::uint64_t> retries{0};
   std::vector<std::vector<double>> latencies(static_cast<std::size_t>(s.clients));
   std::vector<std::string> first_error(static_cast<std::size_t>(s.clients));
   std::vector<std::thread> threads;
   const auto started = std::chrono::steady_clock::now();
   for (int c = 0; c < s.clients; ++c) {
     threads.emplace_back([&, c] {
-      Client client(s.endpoint, 30000, s.curve);
+      Client client(s.endpoint, s.timeout_ms, s.curve);
+      client.set_attempts(s.attempts);
       std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(c));
       std::vector<double>& mine = latencies[static_cast<std::size_t>(c)];
       mine.reserve(1 << 20);
@@ -185,6 +196,7 @@ int main(int argc, char** argv) {
           if (errors.fetch_add(1) == 0) first_error[static_cast<std::size_t>(c)] = reply.error();
         }
       }
+      retries += client.retries();
     });
   }
   std::this_thread::sleep_for(std::chrono::duration<double>(s.seconds));
@@ -213,6 +225,7 @@ int main(int argc, char** argv) {
                               {"seconds", elapsed},
                               {"requests", all.size()},
                               {"errors", errors.load()},
+                              {"retries", retries.load()},
                               {"first_error", error_text},
                               {"throughput_per_s", static_cast<double>(all.size()) / elapsed},
                               {"p50_us", percentile(all, 0.50)},
@@ -227,11 +240,11 @@ int main(int argc, char** argv) {
   } else {
     std::printf(
         "%-10s clients %3d  %8zu requests in %.1f s  %9.0f/s  p50 %8.1f us  p99 %8.1f us  "
-        "p99.9 %8.1f us  errors %llu  daemon RSS %.1f -> %.1f MiB\n",
+        "p99.9 %8.1f us  errors %llu  retries %llu  daemon RSS %.1f -> %.1f MiB\n",
         s.request.c_str(), s.clients, all.size(), elapsed,
         static_cast<double>(all.size()) / elapsed, percentile(all, 0.50), percentile(all, 0.99),
-        percentile(all, 0.999), static_cast<unsigned long long>(errors.load()), rss_before,
-        rss_after);
+        percentile(all, 0.999), static_cast<unsigned long long>(errors.load()),
+        static_cast<unsigned long long>(retries.load()), rss_before, rss_after);
     if (!error_text.empty()) std::printf("  first error: %s\n", error_text.c_str());
   }
   return errors.load() == 0 ? 0 : 1;

@@ -25,8 +25,11 @@ std::optional<posetree::client::CurveClientKeys> curve_keys(const std::string& s
 
 std::unique_ptr<Client> connect(const Common& common) {
   try {
-    return std::make_unique<Client>(common.endpoint, common.timeout_ms,
-                                    curve_keys(common.curve_server_public, common.curve_key));
+    auto client =
+        std::make_unique<Client>(common.endpoint, common.timeout_ms,
+                                 curve_keys(common.curve_server_public, common.curve_key));
+    client->set_attempts(common.attempts);
+    return client;
   } catch (const CLI::RuntimeError& e) {
     std::fprintf(stderr, "posetree: %s\n", e.what());
     throw;

@@ -23,6 +23,8 @@ using posetree::client::Reply;
 struct Common {
   std::string endpoint = pr::kDefaultEndpoint;
   int timeout_ms = 10000;
+  int attempts =
+      1;  // Lazy Pirate: sends of a request whose reply does not come, within the timeout
   bool json = false;
   std::string curve_server_public;  // the daemon's public-key file: CURVE when set
   std::string curve_key;            // this client's key-pair file

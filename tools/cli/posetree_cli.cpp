@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       "  posetree info\n"
       "  posetree knn --clip 01_01 --frame 40 -k 5 --json\n"
       "  posetree --connect tcp://127.0.0.1:5730 --timeout-ms 2000 tree\n"
+      "  posetree --connect tcp://broker:5730 --attempts 3 info\n"
       "  posetree center 12\n"
       "  posetree region 3 17 --min-length 10\n"
       "  posetree knn --file take.bvh --frame 100 --min-gap 30\n"
@@ -30,6 +31,11 @@ int main(int argc, char** argv) {
   app.add_option("--connect", common.endpoint, "The daemon's endpoint")->capture_default_str();
   app.add_option("--timeout-ms", common.timeout_ms, "How long to wait for a reply")
       ->capture_default_str();
+  app.add_option("--attempts", common.attempts,
+                 "Sends of a request whose reply does not come, sharing --timeout-ms (behind "
+                 "posetree-broker: a replica that died with it)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_flag("--json", common.json, "Print JSON");
   add_curve_options(app, common.curve_server_public, common.curve_key);
   int exit_code = 0;

@@ -47,6 +47,15 @@ std::string Reply::error() const {
   return text;
 }
 
+namespace {
+
+// Each attempt's share of a call's timeout.
+int attempt_ms(int timeout_ms, int attempts) {
+  return std::max(timeout_ms, 0) / std::max(attempts, 1);
+}
+
+}  // namespace
+
 Client::Client(const std::string& endpoint, int timeout_ms, std::optional<CurveClientKeys> curve)
     : context_(std::make_unique<zmq::context_t>(1)),
       builder_(std::make_unique<fb::FlatBufferBuilder>(1024)),
@@ -65,7 +74,7 @@ void Client::reconnect() {
   // Queue only to a live connection, and wait at most the timeout for one: a request is never
   // parked to run when a daemon that was down comes back.
   socket_->set(zmq::sockopt::immediate, 1);
-  socket_->set(zmq::sockopt::sndtimeo, timeout_ms_);
+  socket_->set(zmq::sockopt::sndtimeo, attempt_ms(timeout_ms_, attempts_));
   if (curve_) {
     socket_->set(zmq::sockopt::curve_serverkey, curve_->server_public_key);
     socket_->set(zmq::sockopt::curve_publickey, curve_->public_key);
@@ -82,14 +91,30 @@ Reply Client::call(pr::RequestBody type, fb::Offset<void> body) {
   request.add_version(pr::kProtocolVersion);
   request.add_body_type(type);
   request.add_body(body);
-  request.add_timeout_ms(static_cast<std::uint32_t>(std::max(timeout_ms_, 0)));
+  // What one attempt waits: work for an attempt already given up is dropped where it waits.
+  request.add_timeout_ms(static_cast<std::uint32_t>(attempt_ms(timeout_ms_, attempts_)));
   b.Finish(request.Finish(), pr::kRequestIdentifier);
   return send_raw(b.GetBufferPointer(), b.GetSize(), id);
 }
 
+void Client::set_attempts(int attempts) {
+  attempts_ = std::max(attempts, 1);
+  reconnect();  // the send timeout is one attempt's
+}
+
 Reply Client::send_raw(const void* data, std::size_t size, std::uint64_t expect_id) {
+  const int wait_ms = attempt_ms(timeout_ms_, attempts_);
+  Reply reply = attempt(data, size, expect_id, wait_ms);
+  for (int again = 1; again < attempts_ && reply.response() == nullptr; ++again) {
+    ++retries_;
+    reply = attempt(data, size, expect_id, wait_ms);
+  }
+  return reply;
+}
+
+Reply Client::attempt(const void* data, std::size_t size, std::uint64_t expect_id, int wait_ms) {
   using Clock = std::chrono::steady_clock;
-  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms_);
+  const auto deadline = Clock::now() + std::chrono::milliseconds(wait_ms);
   try {
     // The empty frame makes the envelope a REQ socket's, so the daemon treats both alike.
     if (!socket_->send(zmq::const_buffer(nullptr, 0), zmq::send_flags::sndmore) ||
@@ -97,7 +122,7 @@ Reply Client::send_raw(const void* data, std::size_t size, std::uint64_t expect_
       reconnect();
       // A refused CURVE handshake looks the same: the connection never completes.
       return Reply::failure("no daemon reachable at " + endpoint_ + " within " +
-                            std::to_string(timeout_ms_) + " ms (the request was not sent" +
+                            std::to_string(wait_ms) + " ms (the request was not sent" +
                             (curve_ ? "; or the daemon refused this client's CURVE key)"
                                     : "; or the daemon requires CURVE keys)"));
     }
@@ -105,14 +130,15 @@ Reply Client::send_raw(const void* data, std::size_t size, std::uint64_t expect_
     reconnect();
     return Reply::failure(std::string("send failed: ") + e.what());
   }
-  Reply reply = exchange(expect_id, deadline);
+  Reply reply = exchange(expect_id, deadline, wait_ms);
   // Lazy Pirate: after a timeout the socket is replaced, so a late reply to this request can
   // never be taken for the answer to the next one.
   if (reply.response() == nullptr) reconnect();
   return reply;
 }
 
-Reply Client::exchange(std::uint64_t id, std::chrono::steady_clock::time_point deadline) {
+Reply Client::exchange(std::uint64_t id, std::chrono::steady_clock::time_point deadline,
+                       int wait_ms) {
   using Clock = std::chrono::steady_clock;
   try {
     for (;;) {
@@ -145,7 +171,9 @@ Reply Client::exchange(std::uint64_t id, std::chrono::steady_clock::time_point d
   } catch (const zmq::error_t& e) {
     return Reply::failure(std::string("receive failed: ") + e.what());
   }
-  return Reply::failure("no reply within " + std::to_string(timeout_ms_) + " ms");
+  return Reply::failure(
+      "no reply within " + std::to_string(wait_ms) + " ms" +
+      (attempts_ > 1 ? " (each of " + std::to_string(attempts_) + " attempts)" : std::string()));
 }
 
 Reply Client::info() {

@@ -17,6 +17,10 @@ struct ServerOptions {
   std::string curve_server_key;
   std::string authorized_keys;
   bool insecure = false;
+  // A replica behind posetree-broker: connect to this back end instead of binding (see
+  // replica_link.h); heartbeats this often.
+  std::string replica_of;
+  int heartbeat_ms = 250;
   Limits limits;
 };
 

@@ -101,10 +101,20 @@ class Client {
   // Sends any bytes as a request and waits for the reply with `expect_id` (tests, fuzzing).
   Reply send_raw(const void* data, std::size_t size, std::uint64_t expect_id);
 
+  // Lazy Pirate retries: a call splits its timeout into `attempts` equal waits; when one ends
+  // without a reply (a replica behind posetree-broker died with the request, a connection
+  // dropped), the request goes again on a fresh connection. Every posetree request only reads,
+  // so a repeat is harmless. 1 (the default): one wait of the whole timeout.
+  void set_attempts(int attempts);
+  // Requests sent again so far.
+  std::uint64_t retries() const { return retries_; }
+
  private:
   // Finishes `body` of `type` (built in builder_) into a request with the next id and sends it.
   Reply call(protocol::RequestBody type, flatbuffers::Offset<void> body);
-  Reply exchange(std::uint64_t id, std::chrono::steady_clock::time_point deadline);
+  // One send of the request and the wait for its reply, at most `wait_ms`.
+  Reply attempt(const void* data, std::size_t size, std::uint64_t expect_id, int wait_ms);
+  Reply exchange(std::uint64_t id, std::chrono::steady_clock::time_point deadline, int wait_ms);
   // A fresh socket to endpoint_ (Lazy Pirate): nothing queued on the old one is ever sent.
   void reconnect();
 
@@ -115,6 +125,8 @@ class Client {
   std::optional<CurveClientKeys> curve_;
   std::uint64_t next_id_ = 1;
   int timeout_ms_;
+  int attempts_ = 1;
+  std::uint64_t retries_ = 0;
 };
 
 // A status code's name ("OutOfRange").

@@ -1,0 +1,439 @@
+#include "broker.h"
+
+#include <signal.h>
+#include <sys/signalfd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstring>
+#include <memory>
+
+#include <spdlog/spdlog.h>
+#include <zmq.hpp>
+
+#include "broker_counts.h"
+#include "connection_monitor.h"
+#include "front_end_security.h"
+#include "message_frames.h"
+#include "posetree/core/atomic_file.h"
+#include "posetree/protocol/protocol.h"
+#include "replica_protocol.h"
+#include "replica_set.h"
+#include "request_table.h"
+#include "zap_handler.h"
+
+namespace posetree::broker {
+namespace {
+
+namespace fb = flatbuffers;
+namespace pr = posetree::protocol;
+namespace rp = posetree::daemon::replica;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+// A client's message: its routing id, at most a few delimiters (REQ, proxies), the request.
+constexpr std::size_t kMaxClientFrames = 6;
+
+struct Broker {
+  const BrokerOptions& options;
+  zmq::socket_t& frontend;
+  zmq::socket_t& backend;
+  ReplicaSet replicas;
+  RequestTable requests;
+  std::shared_ptr<const daemon::KeySet> keys;  // null: no list of client keys
+  BrokerCounts counts;
+  std::uint64_t next_tag = 1;
+  fb::FlatBufferBuilder builder{512};
+  daemon::Frames frames;
+  Clock::time_point next_heartbeat;
+};
+
+std::int64_t ms_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration_cast<milliseconds>(b - a).count();
+}
+
+// Sends our own error reply (Busy, Unavailable) to the client of `envelope`.
+void answer_error(Broker& b, std::vector<zmq::message_t>& envelope, std::uint64_t id,
+                  pr::StatusCode status, const std::string& why) {
+  b.builder.Clear();
+  const auto text = b.builder.CreateString(why);
+  b.builder.Finish(pr::CreateResponse(b.builder, id, status, text), pr::kResponseIdentifier);
+  zmq::message_t payload(b.builder.GetBufferPointer(), b.builder.GetSize());
+  if (!daemon::send_without_waiting(b.frontend, envelope.data(), envelope.size(), payload))
+    b.counts.dropped_replies++;
+}
+
+// Sends `request` to a replica with room; false when none has any.
+bool send_to_replica(Broker& b, PendingRequest& request, Clock::time_point now);
+
+// Queued requests go to replicas while any has room.
+void drain(Broker& b, Clock::time_point now) {
+  while (b.requests.has_queued()) {
+    PendingRequest next = b.requests.take_queued();
+    if (!send_to_replica(b, next, now)) {
+      b.requests.enqueue(std::move(next), true);
+      return;
+    }
+  }
+}
+
+// A replica is gone: what it had goes to the others (every request is a read, so a repeat is
+// harmless), oldest first.
+void drop_replica(Broker& b, const std::string& id, const std::string& why, Clock::time_point now) {
+  b.replicas.remove(id);
+  std::vector<PendingRequest> taken = b.requests.take_from(id);
+  spdlog::warn("dropped replica {}: {} ({} left, {} requests sent again)", hex_id(id), why,
+               b.replicas.replicas().size(), taken.size());
+  b.counts.resent += taken.size();
+  for (auto it = taken.rbegin(); it != taken.rend(); ++it) b.requests.enqueue(std::move(*it), true);
+  drain(b, now);
+}
+
+bool send_to_replica(Broker& b, PendingRequest& request, Clock::time_point now) {
+  for (;;) {
+    ReplicaSet::Replica* replica = b.replicas.pick();
+    if (replica == nullptr) return false;
+    const std::uint64_t tag = b.next_tag++;
+    // [replica, client, tag, delimiters..., request]: the replica answers with the same envelope.
+    std::array<zmq::message_t, kMaxClientFrames + 2> parts;
+    parts[0].rebuild(replica->id.data(), replica->id.size());
+    parts[1].copy(request.envelope[0]);
+    parts[2].rebuild(&tag, sizeof tag);
+    for (std::size_t f = 1; f < request.envelope.size(); ++f)
+      parts[f + 2].copy(request.envelope[f]);
+    zmq::message_t payload;
+    payload.copy(request.payload);  // shares the bytes; the original stays for a resend
+    if (daemon::send_without_waiting(b.backend, parts.data(), request.envelope.size() + 2,
+                                     payload)) {
+      b.replicas.started(*replica, now);
+      request.replica = replica->id;
+      b.requests.sent(tag, std::move(request));
+      return true;
+    }
+    const std::string gone = replica->id;  // disconnected (or not reading): try the next
+    drop_replica(b, gone, "its connection is gone", now);
+  }
+}
+
+bool sender_authorized(const Broker& b, zmq::message_t& request) {
+  if (!b.keys) return true;
+  const char* user = zmq_msg_gets(request.handle(), "User-Id");
+  return user != nullptr && b.keys->count(user) > 0;
+}
+
+// The request's id and the client's timeout, when it is a verifiable request (else the replica
+// answers Malformed with the field at fault, and ours use id 0).
+void read_request(const zmq::message_t& payload, std::uint64_t& id, std::uint32_t& timeout_ms) {
+  const auto* bytes = static_cast<const std::uint8_t*>(payload.data());
+  fb::Verifier verifier(bytes, payload.size(), 16, 1u << 20);
+  if (payload.size() < 8 || !fb::BufferHasIdentifier(bytes, pr::kRequestIdentifier) ||
+      !verifier.VerifyBuffer<pr::Request>(pr::kRequestIdentifier))
+    return;
+  const pr::Request* request = fb::GetRoot<pr::Request>(bytes);
+  id = request->id();
+  timeout_ms = request->timeout_ms();
+}
+
+void take_client_request(Broker& b) {
+  const std::size_t count = daemon::receive_message(b.frontend, b.frames);
+  if (count < 2 || count > kMaxClientFrames) {
+    b.counts.malformed_client++;
+    return;
+  }
+  if (!sender_authorized(b, b.frames[count - 1])) {
+    b.counts.refused_auth++;
+    return;
+  }
+  const Clock::time_point now = Clock::now();
+  PendingRequest request;
+  for (std::size_t f = 0; f + 1 < count; ++f) request.envelope.push_back(std::move(b.frames[f]));
+  request.payload = std::move(b.frames[count - 1]);
+  std::uint32_t timeout_ms = 0;
+  read_request(request.payload, request.id, timeout_ms);
+  b.counts.requests++;
+  // It waits for a replica at most as long as its client waits, and the broker allows.
+  const std::int64_t queue_ms = b.options.queue_timeout_ms;
+  const std::int64_t client_ms = timeout_ms > 0 ? timeout_ms : b.options.request_timeout_ms;
+  request.arrival = now;
+  request.wait_until = now + milliseconds(std::min(queue_ms, client_ms));
+  request.give_up = now + milliseconds(client_ms) + std::chrono::seconds(1);
+  if (!b.requests.admits(request.client())) {
+    b.counts.busy++;
+    answer_error(b, request.envelope, request.id, pr::StatusCode::Busy,
+                 "busy: this client already has its share of requests with the broker "
+                 "(--max-in-flight-per-client); retry later");
+    return;
+  }
+  if (!b.requests.has_queued() && send_to_replica(b, request, now)) return;
+  if (b.requests.queue_full()) {
+    b.counts.busy++;
+    answer_error(b, request.envelope, request.id, pr::StatusCode::Busy,
+                 "busy: every replica is busy and the broker's queue is full; retry later");
+    return;
+  }
+  b.requests.enqueue(std::move(request));
+}
+
+// A one-frame message from a replica: READY or a heartbeat.
+void take_control(Broker& b, const std::string& id, const zmq::message_t& frame,
+                  Clock::time_point now) {
+  const auto reply = [&](const rp::Control& control) {
+    const std::string bytes = rp::encode(control);
+    zmq::message_t to(id.data(), id.size()), body(bytes.data(), bytes.size());
+    if (!daemon::send_without_waiting(b.backend, &to, 1, body)) b.counts.dropped_replies++;
+  };
+  Result<rp::Control> control = rp::decode(frame.data(), frame.size());
+  if (!control) {
+    b.counts.malformed_replica++;
+    spdlog::warn("back end peer {}: {}", hex_id(id), control.error().message);
+    reply({rp::Command::kRefused, 0, 0, "unreadable control message: " + control.error().message});
+    return;
+  }
+  if (control.value().command == rp::Command::kReady) {
+    const bool known = b.replicas.heard(id, now);
+    const std::string refusal = b.replicas.admit(id, control.value(), now);
+    if (!refusal.empty()) {
+      b.counts.refused_replicas++;
+      spdlog::error("refused replica {}: {}", hex_id(id), refusal);
+      if (known) drop_replica(b, id, "it changed build", now);
+      reply({rp::Command::kRefused, 0, 0, refusal});
+      return;
+    }
+    spdlog::info("replica {} registered: build {}, capacity {} ({} replicas)", hex_id(id),
+                 control.value().text, control.value().capacity, b.replicas.replicas().size());
+    reply({rp::Command::kAccepted, 0, 0, {}});
+    drain(b, now);  // work that waited for a replica
+    return;
+  }
+  if (control.value().command == rp::Command::kHeartbeat) {
+    if (!b.replicas.heard(id, now)) reply({rp::Command::kUnknown, 0, 0, {}});
+    return;
+  }
+  b.counts.malformed_replica++;
+  spdlog::warn("back end peer {}: a broker's command from a replica", hex_id(id));
+}
+
+// A replica's message: control, or a reply [replica, client, tag, delimiters..., response].
+void take_replica_message(Broker& b) {
+  const std::size_t count = daemon::receive_message(b.backend, b.frames);
+  if (count < 2) return;
+  const Clock::time_point now = Clock::now();
+  const std::string id = b.frames[0].to_string();
+  if (count == 2) {
+    take_control(b, id, b.frames[1], now);
+    return;
+  }
+  if (!b.replicas.heard(id, now)) {
+    b.counts.late_replies++;  // a replica dropped for silence: its requests went elsewhere
+    return;                   // (its next heartbeat is told to register again)
+  }
+  std::uint64_t tag = 0;
+  if (count < 4 || count > kMaxClientFrames + 2 || b.frames[2].size() != sizeof tag) {
+    b.counts.malformed_replica++;
+    return;
+  }
+  std::memcpy(&tag, b.frames[2].data(), sizeof tag);
+  PendingRequest request;
+  if (!b.requests.answered(tag, id, request)) {
+    b.counts.late_replies++;
+    return;
+  }
+  b.replicas.finished(id);
+  b.counts.answered++;
+  // The client's envelope as it came: [client, delimiters...], then the response.
+  b.frames[2] = std::move(b.frames[1]);
+  if (!daemon::send_without_waiting(b.frontend, &b.frames[2], count - 3, b.frames[count - 1]))
+    b.counts.dropped_replies++;
+  drain(b, now);
+}
+
+// Heartbeats out, silent replicas dropped, waits that ran out answered, lost work forgotten.
+void keep_time(Broker& b, Clock::time_point now) {
+  if (now >= b.next_heartbeat) {
+    b.next_heartbeat = now + milliseconds(b.options.heartbeat_ms);
+    const std::string beat = rp::encode({rp::Command::kHeartbeat, 0, 0, {}});
+    std::vector<std::string> gone;
+    for (const ReplicaSet::Replica& r : b.replicas.replicas()) {
+      zmq::message_t to(r.id.data(), r.id.size()), body(beat.data(), beat.size());
+      if (!daemon::send_without_waiting(b.backend, &to, 1, body)) gone.push_back(r.id);
+    }
+    for (const std::string& id : gone) drop_replica(b, id, "its connection is gone", now);
+  }
+  const auto silence = b.replicas.expiry();
+  for (const ReplicaSet::Replica& r : b.replicas.replicas()) {
+    if (r.expires > now) continue;
+    const std::string id = r.id;
+    drop_replica(b, id,
+                 "no heartbeat for " + std::to_string(ms_between(r.expires - silence, now)) + " ms",
+                 now);
+    break;  // the list changed; the next loop takes the next one
+  }
+  for (PendingRequest& r : b.requests.take_waited_out(now)) {
+    b.counts.unavailable++;
+    answer_error(b, r.envelope, r.id, pr::StatusCode::Unavailable,
+                 "unavailable: no replica took the request within " +
+                     std::to_string(ms_between(r.arrival, now)) + " ms (" +
+                     std::to_string(b.replicas.replicas().size()) + " registered); retry later");
+  }
+  for (const PendingRequest& r : b.requests.take_abandoned(now)) {
+    b.replicas.finished(r.replica);
+    b.counts.abandoned++;
+  }
+}
+
+milliseconds poll_wait(const Broker& b, Clock::time_point now) {
+  Clock::time_point next = std::min(b.next_heartbeat, b.replicas.next_expiry());
+  // Queued or lost work is looked at every 10 ms.
+  if (b.requests.queued() > 0 || b.requests.in_flight() > 0)
+    next = std::min(next, now + milliseconds(10));
+  return std::clamp(std::chrono::duration_cast<milliseconds>(next - now), milliseconds(0),
+                    milliseconds(b.options.heartbeat_ms));
+}
+
+void configure_frontend(zmq::socket_t& s, const BrokerOptions& o, const std::string& secret) {
+  s.set(zmq::sockopt::linger, 0);
+  s.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(4 * o.max_message_bytes));
+  s.set(zmq::sockopt::sndhwm, static_cast<int>(o.max_queued_replies));
+  s.set(zmq::sockopt::rcvhwm, static_cast<int>(o.max_unread_requests));
+  s.set(zmq::sockopt::router_mandatory, 1);
+  s.set(zmq::sockopt::zap_domain, daemon::kZapDomain);
+  if (!secret.empty()) {
+    s.set(zmq::sockopt::curve_server, 1);
+    s.set(zmq::sockopt::curve_secretkey, secret);
+  }
+}
+
+void configure_backend(zmq::socket_t& s, const BrokerOptions& o) {
+  s.set(zmq::sockopt::linger, 0);
+  // Replies are as big as the daemon makes them (a Clip of 20,000 frames: 3.8 MB).
+  s.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(64 * o.max_message_bytes));
+  s.set(zmq::sockopt::sndhwm, 100000);  // credits bound what each replica is sent
+  s.set(zmq::sockopt::rcvhwm, 100000);
+  s.set(zmq::sockopt::router_mandatory, 1);
+}
+
+// The same rules as posetreed's front end: beyond loopback only with CURVE or --insecure.
+Result<client::CurveKeyFile> frontend_keys(const BrokerOptions& o) {
+  daemon::ServerOptions as_server;
+  as_server.bind = o.bind;
+  as_server.curve_server_key = o.curve_server_key;
+  as_server.authorized_keys = o.authorized_keys;
+  as_server.insecure = o.insecure;
+  if (!daemon::is_loopback_endpoint(o.backend) && !o.insecure)
+    return Error{"--backend " + o.backend +
+                 " is reachable from other machines and the replicas' link is not encrypted: "
+                 "bind it on loopback, or give --insecure on a network you trust"};
+  return daemon::front_end_keys(as_server);
+}
+
+int serve(Broker& b, int signal_fd, daemon::ZapHandler& zap) {
+  std::array<zmq::pollitem_t, 3> items = {{{b.frontend.handle(), 0, ZMQ_POLLIN, 0},
+                                           {b.backend.handle(), 0, ZMQ_POLLIN, 0},
+                                           {nullptr, signal_fd, ZMQ_POLLIN, 0}}};
+  for (;;) {
+    try {
+      zmq::poll(items.data(), items.size(), poll_wait(b, Clock::now()));
+      // Replies first: they free replicas for the requests behind them.
+      if (items[1].revents & ZMQ_POLLIN) take_replica_message(b);
+      if (items[0].revents & ZMQ_POLLIN) take_client_request(b);
+      keep_time(b, Clock::now());
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;
+      spdlog::error("brokering failed: {}", e.what());
+    }
+    if (!(items[2].revents & ZMQ_POLLIN)) continue;
+    signalfd_siginfo info{};
+    if (read(signal_fd, &info, sizeof info) != static_cast<ssize_t>(sizeof info)) continue;
+    if (info.ssi_signo != SIGHUP) {
+      spdlog::info("signal {}: stopping; {}", info.ssi_signo, b.counts.summary());
+      return 0;
+    }
+    if (b.options.authorized_keys.empty()) continue;
+    Result<std::shared_ptr<const daemon::KeySet>> keys =
+        daemon::read_key_set(b.options.authorized_keys);
+    if (!keys) {
+      spdlog::error("{}; keeping the previous authorized keys", keys.error().message);
+      continue;
+    }
+    zap.authorize(keys.value());
+    b.keys = keys.value();
+    spdlog::info("authorized keys: {} from {}", b.keys->size(), b.options.authorized_keys);
+  }
+}
+
+}  // namespace
+
+int run_broker(const BrokerOptions& options) {
+  sigset_t signals;
+  sigemptyset(&signals);
+  for (const int s : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&signals, s);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);  // before any thread starts: they inherit it
+  const int signal_fd = signalfd(-1, &signals, SFD_CLOEXEC);
+  if (signal_fd < 0) {
+    spdlog::error("signalfd failed");
+    return 1;
+  }
+  const Result<client::CurveKeyFile> keys = frontend_keys(options);
+  Result<std::shared_ptr<const daemon::KeySet>> authorized =
+      daemon::read_key_set(options.authorized_keys);
+  if (!keys || !authorized) {
+    spdlog::error("{}", !keys ? keys.error().message : authorized.error().message);
+    close(signal_fd);
+    return 2;
+  }
+  zmq::context_t context(1);
+  daemon::RequestStats stats;  // the ZAP handler's and the monitor's connection counts
+  daemon::ZapHandler zap(context, stats, options.max_connections);
+  zap.authorize(authorized.value());
+  zmq::socket_t frontend(context, zmq::socket_type::router);
+  zmq::socket_t backend(context, zmq::socket_type::router);
+  daemon::ConnectionMonitor monitor(context, frontend, stats);
+  std::string front_endpoint, back_endpoint;
+  try {
+    configure_frontend(frontend, options, keys.value().secret_key);
+    configure_backend(backend, options);
+    frontend.bind(options.bind);
+    backend.bind(options.backend);
+    front_endpoint = frontend.get(zmq::sockopt::last_endpoint);
+    back_endpoint = backend.get(zmq::sockopt::last_endpoint);
+  } catch (const zmq::error_t& e) {
+    spdlog::error("cannot bind {} and {}: {}", options.bind, options.backend, e.what());
+    frontend.close();
+    backend.close();
+    context.shutdown();
+    close(signal_fd);
+    return 1;
+  }
+  const auto expiry = milliseconds(options.heartbeat_ms) * options.liveness;
+  Broker b{options,
+           frontend,
+           backend,
+           ReplicaSet(options.build_id, expiry),
+           RequestTable(options.max_queued, options.max_in_flight_per_client),
+           authorized.value(),
+           {},
+           1,
+           fb::FlatBufferBuilder(512),
+           {},
+           Clock::now()};
+  spdlog::info("broker: clients on {}, replicas on {}{}", front_endpoint, back_endpoint,
+               keys.value().secret_key.empty() ? "" : ", CURVE on the clients' side");
+  if (!options.ready_file.empty()) {
+    if (const Status written =
+            write_file_atomically(options.ready_file, front_endpoint + "\n" + back_endpoint + "\n");
+        !written)
+      spdlog::error("{}", written.error().message);
+  }
+  const int code = serve(b, signal_fd, zap);
+  frontend.close();
+  backend.close();
+  context.shutdown();
+  zap.join();
+  monitor.join();
+  close(signal_fd);
+  return code;
+}
+
+}  // namespace posetree::broker

@@ -1,0 +1,334 @@
+// posetreed replicas behind posetree-broker (issue 22): registration and answers equal to one
+// daemon's, a replica dropped within a second of its last heartbeat, a replica killed under load
+// without a failed request, a replica of another build refused, and hostile frames on both of
+// the broker's sides answered or dropped while it keeps serving.
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <sstream>
+#include <thread>
+#include <tuple>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <zmq.hpp>
+
+#include "daemon_process.h"
+#include "posetree/client/client.h"
+#include "test_support.h"
+
+namespace {
+
+namespace pr = posetree::protocol;
+namespace pc = posetree::client;
+using Clock = std::chrono::steady_clock;
+using pc::Client;
+using pc::Reply;
+using posetree::test::DaemonProcess;
+
+constexpr const char* kTinyIndex = POSETREE_DAEMON_TEST_INDEX;
+constexpr const char* kLevelsIndex = POSETREE_LEVELS_TEST_INDEX;
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Waits up to `ms` for `pattern` to appear in the file; returns the first match (empty: none).
+std::smatch wait_for_log(const std::string& path, const std::string& pattern, int ms,
+                         std::string& text) {
+  const std::regex re(pattern);
+  std::smatch match;
+  for (const auto end = Clock::now() + std::chrono::milliseconds(ms); Clock::now() < end;) {
+    text = read_text(path);
+    if (std::regex_search(text, match, re)) return match;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return match;
+}
+
+int count_of(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1))
+    ++n;
+  return n;
+}
+
+// Waits up to `ms` for `needle` to appear `n` times in the file; returns how often it did.
+int wait_for_count(const std::string& path, const std::string& needle, int n, int ms) {
+  int seen = 0;
+  for (const auto end = Clock::now() + std::chrono::milliseconds(ms); Clock::now() < end;) {
+    seen = count_of(read_text(path), needle);
+    if (seen >= n) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return seen;
+}
+
+// A broker on free loopback ports, and replicas of `index` registered with it.
+struct ReplicaSet {
+  std::string dir = posetree::test::make_temp_dir("broker");
+  std::unique_ptr<DaemonProcess> broker;
+  std::vector<std::unique_ptr<DaemonProcess>> replicas;
+
+  explicit ReplicaSet(std::vector<std::string> broker_args = {}) {
+    broker_args.insert(broker_args.end(),
+                       {"--bind", "tcp://127.0.0.1:*", "--backend", "tcp://127.0.0.1:*"});
+    broker = std::make_unique<DaemonProcess>(POSETREE_BROKER_PATH, broker_args, log("broker"));
+    REQUIRE(broker->running());
+    REQUIRE(!broker->second_endpoint().empty());
+  }
+  std::string log(const std::string& name) const { return dir + "/" + name + ".log"; }
+  std::string replica_log(std::size_t r) const { return log("replica" + std::to_string(r)); }
+  DaemonProcess& add(const std::string& index = kTinyIndex, int wait_ms = 10000) {
+    const std::string name = "replica" + std::to_string(replicas.size());
+    replicas.push_back(std::make_unique<DaemonProcess>(
+        POSETREED_PATH,
+        std::vector<std::string>{"--index", index, "--threads", "1", "--replica-of",
+                                 broker->second_endpoint()},
+        log(name), wait_ms));
+    return *replicas.back();
+  }
+  const std::string& endpoint() const { return broker->endpoint(); }
+};
+
+using Matches = std::vector<std::tuple<std::uint32_t, std::uint32_t, float>>;
+
+Matches matches_of(const Reply& reply) {
+  Matches out;
+  if (!reply.ok()) return out;
+  for (const auto* m : *reply.body<pr::KnnResponse>()->matches())
+    out.emplace_back(m->clip(), m->frame(), m->distance());
+  return out;
+}
+
+std::uint64_t knn_served(const Reply& stats) {
+  REQUIRE(stats.ok());
+  for (const auto* t : *stats.body<pr::StatsResponse>()->requests())
+    if (t->type()->str() == "knn") return t->served();
+  return 0;
+}
+
+// The same calls to both clients (so the same request ids): every reply but Stats byte for byte.
+void require_same_answers(Client& direct, Client& brokered) {
+  pc::KnnOptions knn;
+  knn.k = 7;
+  pc::KnnOptions exact = knn;
+  exact.exact = true;
+  pc::ReclusterOptions recluster;
+  const std::vector<pr::FrameRef> motions = {pr::FrameRef(0, 10), pr::FrameRef(1, 20),
+                                             pr::FrameRef(2, 30), pr::FrameRef(0, 200)};
+  const std::vector<std::function<Reply(Client&)>> calls = {
+      [](Client& c) { return c.info(); },
+      [](Client& c) { return c.tree(); },
+      [](Client& c) { return c.center(3); },
+      [](Client& c) {
+        return c.region({1, 2});
+      },
+      [&](Client& c) { return c.knn_frame(pr::FrameRef(0, 40), knn); },
+      [&](Client& c) { return c.knn_frame(pr::FrameRef(1, 100), exact); },
+      [&](Client& c) { return c.knn_frame(pr::FrameRef(2, 5), knn); },
+      [](Client& c) { return c.poses(motions); },
+      [](Client& c) { return c.clip(1, 10, 50); },
+      [&](Client& c) { return c.recluster_motions(motions, recluster); },
+      [](Client& c) { return c.center(1 << 30); },  // an error, relayed alike
+  };
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    INFO("call " << i);
+    const Reply a = calls[i](direct);
+    const Reply b = calls[i](brokered);
+    REQUIRE(a.response() != nullptr);
+    REQUIRE(b.response() != nullptr);
+    CHECK(a.bytes() == b.bytes());
+  }
+}
+
+}  // namespace
+
+TEST_CASE("broker: replicas register, share the load, and answer what one daemon answers",
+          "[broker]") {
+  ReplicaSet set;
+  set.add();
+  set.add();
+  std::string text;
+  CHECK(wait_for_count(set.log("broker"), "registered: build", 2, 1000) == 2);
+  DaemonProcess direct(kTinyIndex, set.log("direct"), 1);
+  REQUIRE(direct.running());
+  Client to_daemon(direct.endpoint());
+  Client through_broker(set.endpoint());
+  require_same_answers(to_daemon, through_broker);
+
+  // One client, one request at a time: each goes to the replica used least recently.
+  Client client(set.endpoint());
+  pc::KnnOptions knn;
+  for (std::uint32_t i = 0; i < 20; ++i) REQUIRE(client.knn_frame(pr::FrameRef(0, i), knn).ok());
+  const std::uint64_t first = knn_served(client.stats());
+  const std::uint64_t second = knn_served(client.stats());
+  CHECK(first + second == 20 + 3);  // and the three of require_same_answers
+  CHECK(first >= 10);
+  CHECK(second >= 10);
+}
+
+TEST_CASE("broker: a replica whose heartbeats stop is dropped within a second, and comes back",
+          "[broker]") {
+  ReplicaSet set({"--heartbeat-ms", "250", "--liveness", "3"});
+  DaemonProcess& replica = set.add();
+  Client client(set.endpoint(), 3000);
+  REQUIRE(client.info().ok());
+  replica.signal(SIGSTOP);  // alive to the kernel (its connection stays), silent to the broker
+  const auto stopped = Clock::now();
+  std::string text;
+  const std::smatch dropped = wait_for_log(
+      set.log("broker"), "dropped replica [0-9a-f]+: no heartbeat for ([0-9]+) ms", 3000, text);
+  const auto seen = Clock::now();
+  replica.signal(SIGCONT);
+  REQUIRE(!dropped.empty());
+  // The broker's own measure, from the last heartbeat it had; and ours, from the stop.
+  CHECK(std::stoi(dropped[1].str()) < 1000);
+  CHECK(seen - stopped < std::chrono::milliseconds(1500));
+  // Back from its stop, the replica hears "unknown" and registers again.
+  CHECK(wait_for_count(set.log("broker"), "registered: build", 2, 3000) == 2);
+  CHECK(client.info().ok());
+}
+
+TEST_CASE("broker: a replica killed under load costs no failed request", "[broker]") {
+  ReplicaSet set;
+  set.add();
+  set.add();
+  DaemonProcess direct(kTinyIndex, set.log("direct"), 1);
+  REQUIRE(direct.running());
+  // What one daemon answers for each of the frames the clients ask about.
+  std::vector<Matches> expected;
+  pc::KnnOptions knn;
+  knn.k = 5;
+  {
+    Client c(direct.endpoint());
+    for (std::uint32_t f = 0; f < 16; ++f)
+      expected.push_back(matches_of(c.knn_frame({0, f * 7}, knn)));
+  }
+  std::atomic<bool> stop{false};
+  std::atomic<int> failed{0}, wrong{0}, answered{0};
+  std::atomic<std::uint64_t> retries{0};
+  std::vector<std::thread> clients;
+  for (int t = 0; t < 4; ++t) {
+    clients.emplace_back([&, t] {
+      Client c(set.endpoint(), 4000);
+      c.set_attempts(4);  // 1 s each
+      for (std::uint32_t i = static_cast<std::uint32_t>(t); !stop; ++i) {
+        const Reply r = c.knn_frame({0, (i % 16) * 7}, knn);
+        if (!r.ok())
+          ++failed;
+        else if (matches_of(r) != expected[i % 16])
+          ++wrong;
+        else
+          ++answered;
+      }
+      retries += c.retries();
+    });
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const int before = answered.load();
+  set.replicas[0]->kill_now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  stop = true;
+  for (std::thread& t : clients) t.join();
+  INFO("answered " << answered << " (" << before << " before the kill), retries " << retries);
+  CHECK(failed == 0);
+  CHECK(wrong == 0);
+  CHECK(before > 0);
+  CHECK(answered > before);
+  std::string text;
+  CHECK(!wait_for_log(set.log("broker"), "dropped replica", 1000, text).empty());
+}
+
+TEST_CASE("broker: a replica of another index build is refused", "[broker]") {
+  ReplicaSet set;
+  set.add();
+  DaemonProcess& other = set.add(kLevelsIndex, 1500);
+  CHECK(!other.running());  // never accepted, so it never wrote its ready file
+  std::string text;
+  CHECK(
+      !wait_for_log(set.replica_log(1), "refused by the broker.*serves build", 3000, text).empty());
+  CHECK(!wait_for_log(set.log("broker"), "refused replica [0-9a-f]+: it serves build", 1000, text)
+             .empty());
+  Client client(set.endpoint(), 2000);
+  const Reply info = client.info();
+  REQUIRE(info.ok());
+  const std::string build = info.body<pr::InfoResponse>()->build_id()->str();
+  // Every request goes to the first replica: the refused one's build never answers.
+  for (int i = 0; i < 10; ++i) {
+    const Reply again = client.info();
+    REQUIRE(again.ok());
+    CHECK(again.body<pr::InfoResponse>()->build_id()->str() == build);
+  }
+  CHECK(read_text(set.replica_log(0)).find(build) != std::string::npos);
+}
+
+TEST_CASE("broker: hostile frames on either side get errors, and it keeps serving", "[broker]") {
+  ReplicaSet set({"--queue-timeout-ms", "300"});
+  // No replica yet: a request waits its turn, then gets Unavailable (bounded, never forever).
+  {
+    Client client(set.endpoint(), 3000);
+    const auto t0 = Clock::now();
+    const Reply none = client.info();
+    CHECK(none.status() == pr::StatusCode::Unavailable);
+    CHECK(none.error().find("no replica took the request") != std::string::npos);
+    CHECK(Clock::now() - t0 < std::chrono::milliseconds(2000));
+  }
+  set.add();
+  zmq::context_t context;
+  // The clients' side: bytes that are no request, a message of many frames, an empty request.
+  zmq::socket_t peer(context, zmq::socket_type::dealer);
+  peer.set(zmq::sockopt::linger, 0);
+  peer.set(zmq::sockopt::rcvtimeo, 3000);
+  peer.connect(set.endpoint());
+  peer.send(zmq::str_buffer(""), zmq::send_flags::sndmore);
+  peer.send(zmq::str_buffer("this is no flatbuffer"), zmq::send_flags::none);
+  zmq::message_t delimiter, body;
+  REQUIRE(peer.recv(delimiter));
+  REQUIRE(peer.recv(body));
+  const Reply malformed =
+      Reply::from_bytes({static_cast<const std::uint8_t*>(body.data()),
+                         static_cast<const std::uint8_t*>(body.data()) + body.size()});
+  CHECK(malformed.status() == pr::StatusCode::Malformed);
+  for (int f = 0; f < 30; ++f) peer.send(zmq::str_buffer("x"), zmq::send_flags::sndmore);
+  peer.send(zmq::str_buffer("x"), zmq::send_flags::none);
+
+  // The replicas' side: garbage, a READY with capacity 0, READY of another protocol, frames of
+  // a reply from a peer that never registered.
+  zmq::socket_t fake(context, zmq::socket_type::dealer);
+  fake.set(zmq::sockopt::linger, 0);
+  fake.set(zmq::sockopt::rcvtimeo, 3000);
+  fake.connect(set.broker->second_endpoint());
+  const auto refusal_for = [&](const std::string& bytes) {
+    fake.send(zmq::buffer(bytes), zmq::send_flags::none);
+    zmq::message_t answer;
+    if (!fake.recv(answer)) return std::string("(no answer)");
+    return answer.to_string();
+  };
+  CHECK(refusal_for("garbage").rfind("PTB1Xunreadable control message", 0) == 0);
+  CHECK(refusal_for(std::string("PTB1R\x01\x00\x00\x00"
+                                "abc",
+                                12))
+            .find("capacity 0") != std::string::npos);
+  CHECK(refusal_for(std::string("PTB1R\x09\x00\x01\x00"
+                                "abc",
+                                12))
+            .find("protocol 9") != std::string::npos);
+  CHECK(refusal_for("PTB1H") == "PTB1U");  // a heartbeat from no replica: register first
+  fake.send(zmq::str_buffer("client"), zmq::send_flags::sndmore);
+  fake.send(zmq::str_buffer("12345678"), zmq::send_flags::sndmore);
+  fake.send(zmq::str_buffer("reply"), zmq::send_flags::none);
+
+  Client client(set.endpoint(), 3000);
+  REQUIRE(client.info().ok());
+  pc::KnnOptions knn;
+  CHECK(client.knn_frame({0, 10}, knn).ok());
+  CHECK(set.broker->running());
+}
