@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <regex>
 #include <sstream>
@@ -19,6 +20,7 @@
 
 #include "daemon_process.h"
 #include "posetree/client/client.h"
+#include "posetree/client/curve_keys.h"
 #include "test_support.h"
 
 namespace {
@@ -86,13 +88,13 @@ struct ReplicaSet {
   }
   std::string log(const std::string& name) const { return dir + "/" + name + ".log"; }
   std::string replica_log(std::size_t r) const { return log("replica" + std::to_string(r)); }
-  DaemonProcess& add(const std::string& index = kTinyIndex, int wait_ms = 10000) {
+  DaemonProcess& add(const std::string& index = kTinyIndex, int wait_ms = 10000,
+                     const std::vector<std::string>& extra = {}) {
     const std::string name = "replica" + std::to_string(replicas.size());
-    replicas.push_back(std::make_unique<DaemonProcess>(
-        POSETREED_PATH,
-        std::vector<std::string>{"--index", index, "--threads", "1", "--replica-of",
-                                 broker->second_endpoint()},
-        log(name), wait_ms));
+    std::vector<std::string> args = {"--index", index,          "--threads",
+                                     "1",       "--replica-of", broker->second_endpoint()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    replicas.push_back(std::make_unique<DaemonProcess>(POSETREED_PATH, args, log(name), wait_ms));
     return *replicas.back();
   }
   const std::string& endpoint() const { return broker->endpoint(); }
@@ -134,7 +136,7 @@ void require_same_answers(Client& direct, Client& brokered) {
       [&](Client& c) { return c.knn_frame(pr::FrameRef(0, 40), knn); },
       [&](Client& c) { return c.knn_frame(pr::FrameRef(1, 100), exact); },
       [&](Client& c) { return c.knn_frame(pr::FrameRef(2, 5), knn); },
-      [](Client& c) { return c.poses(motions); },
+      [&](Client& c) { return c.poses(motions); },
       [](Client& c) { return c.clip(1, 10, 50); },
       [&](Client& c) { return c.recluster_motions(motions, recluster); },
       [](Client& c) { return c.center(1 << 30); },  // an error, relayed alike
@@ -209,8 +211,10 @@ TEST_CASE("broker: a replica killed under load costs no failed request", "[broke
   knn.k = 5;
   {
     Client c(direct.endpoint());
-    for (std::uint32_t f = 0; f < 16; ++f)
-      expected.push_back(matches_of(c.knn_frame({0, f * 7}, knn)));
+    for (std::uint32_t f = 0; f < 16; ++f) {
+      expected.push_back(matches_of(c.knn_frame({0, f * 4}, knn)));  // clip 0 has 80 frames
+      REQUIRE(!expected.back().empty());
+    }
   }
   std::atomic<bool> stop{false};
   std::atomic<int> failed{0}, wrong{0}, answered{0};
@@ -221,7 +225,7 @@ TEST_CASE("broker: a replica killed under load costs no failed request", "[broke
       Client c(set.endpoint(), 4000);
       c.set_attempts(4);  // 1 s each
       for (std::uint32_t i = static_cast<std::uint32_t>(t); !stop; ++i) {
-        const Reply r = c.knn_frame({0, (i % 16) * 7}, knn);
+        const Reply r = c.knn_frame({0, (i % 16) * 4}, knn);
         if (!r.ok())
           ++failed;
         else if (matches_of(r) != expected[i % 16])
@@ -268,6 +272,17 @@ TEST_CASE("broker: a replica of another index build is refused", "[broker]") {
     CHECK(again.body<pr::InfoResponse>()->build_id()->str() == build);
   }
   CHECK(read_text(set.replica_log(0)).find(build) != std::string::npos);
+}
+
+TEST_CASE("broker: --build-id admits only replicas of that build", "[broker]") {
+  ReplicaSet pinned({"--build-id", "0123456789abcdef"});
+  CHECK(!pinned.add(kTinyIndex, 1500).running());
+  std::string text;
+  CHECK(!wait_for_log(pinned.log("broker"),
+                      "the set serves build 0123456789abcdef \\(--build-id\\)", 1000, text)
+             .empty());
+  Client probe(pinned.endpoint(), 1000);
+  CHECK(probe.info().status() == pr::StatusCode::Unavailable);  // nobody serves
 }
 
 TEST_CASE("broker: hostile frames on either side get errors, and it keeps serving", "[broker]") {
@@ -331,4 +346,85 @@ TEST_CASE("broker: hostile frames on either side get errors, and it keeps servin
   pc::KnnOptions knn;
   CHECK(client.knn_frame({0, 10}, knn).ok());
   CHECK(set.broker->running());
+}
+
+TEST_CASE("broker: the client's retry gets past a replica that takes a request and never answers",
+          "[broker]") {
+  ReplicaSet set;
+  set.add();
+  // The set's build as the broker logged it: the build id and the section digest.
+  std::string text;
+  const std::smatch registered =
+      wait_for_log(set.log("broker"), "registered: build ([0-9a-f]+/[0-9a-f]+),", 1000, text);
+  REQUIRE(!registered.empty());
+  const std::string build = registered[1].str();
+  // A replica of the same build and capacity (two) that heartbeats and swallows every request.
+  std::atomic<bool> stop{false};
+  std::atomic<int> swallowed{0};
+  std::thread black_hole([&] {
+    zmq::context_t context;
+    zmq::socket_t s(context, zmq::socket_type::dealer);
+    s.set(zmq::sockopt::linger, 0);
+    s.connect(set.broker->second_endpoint());
+    s.send(zmq::buffer(std::string("PTB1R\x01\x00\x02\x00", 9) + build), zmq::send_flags::none);
+    auto next_beat = Clock::now();
+    while (!stop) {
+      zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
+      zmq::poll(&item, 1, std::chrono::milliseconds(20));
+      zmq::message_t frame;
+      while (s.recv(frame, zmq::recv_flags::dontwait)) {
+        if (frame.more()) {
+          while (frame.more() && s.recv(frame)) {
+          }
+          ++swallowed;
+        }
+      }
+      if (Clock::now() >= next_beat) {
+        s.send(zmq::str_buffer("PTB1H"), zmq::send_flags::none);
+        next_beat = Clock::now() + std::chrono::milliseconds(100);
+      }
+    }
+  });
+  CHECK(wait_for_count(set.log("broker"), "registered: build", 2, 3000) == 2);
+  Client client(set.endpoint(), 2000);
+  client.set_attempts(2);  // 1 s each
+  pc::KnnOptions knn;
+  int ok = 0;
+  for (std::uint32_t i = 0; i < 6; ++i) ok += client.knn_frame({0, 10 + i}, knn).ok() ? 1 : 0;
+  stop = true;
+  black_hole.join();
+  // Ties go to the replica used least recently, so the black hole gets the second request; its
+  // retry goes to the replica with more room, the real one.
+  CHECK(ok == 6);
+  CHECK(swallowed >= 1);
+  CHECK(client.retries() == static_cast<std::uint64_t>(swallowed.load()));
+}
+
+TEST_CASE("broker: with --replica-keys, only listed replicas register, over CURVE", "[broker]") {
+  const std::string keys = posetree::test::make_temp_dir("broker-keys");
+  const auto pair = [&](const std::string& name) {
+    pc::CurveKeyFile k = pc::generate_curve_key_pair();
+    REQUIRE(pc::write_curve_key_files(k, keys + "/" + name).empty());
+    return k;
+  };
+  const pc::CurveKeyFile broker = pair("broker"), listed = pair("listed");
+  pair("unlisted");
+  std::ofstream(keys + "/replicas") << listed.public_key << "\n";
+  ReplicaSet set(
+      {"--curve-server-key", keys + "/broker.key", "--replica-keys", keys + "/replicas"});
+  const std::string pub = keys + "/broker.pub";
+  CHECK(set.add(kTinyIndex, 10000, {"--broker-public", pub, "--replica-key", keys + "/listed.key"})
+            .running());
+  CHECK(
+      !set.add(kTinyIndex, 1000, {"--broker-public", pub, "--replica-key", keys + "/unlisted.key"})
+           .running());
+  CHECK(!set.add(kTinyIndex, 1000).running());  // plain: no handshake with a CURVE back end
+  CHECK(wait_for_count(set.log("broker"), "registered: build", 1, 100) == 1);
+  // --curve-server-key makes the clients' side CURVE as well (any client key: no list given).
+  const pc::CurveKeyFile own = pc::generate_curve_key_pair();
+  Client client(set.endpoint(), 3000,
+                pc::CurveClientKeys{broker.public_key, own.public_key, own.secret_key});
+  CHECK(client.info().ok());
+  Client plain(set.endpoint(), 500);
+  CHECK(plain.info().response() == nullptr);
 }

@@ -42,7 +42,8 @@ struct Broker {
   zmq::socket_t& backend;
   ReplicaSet replicas;
   RequestTable requests;
-  std::shared_ptr<const daemon::KeySet> keys;  // null: no list of client keys
+  std::shared_ptr<const daemon::KeySet> keys;          // null: no list of client keys
+  std::shared_ptr<const daemon::KeySet> replica_keys;  // null: a plain back end
   BrokerCounts counts;
   std::uint64_t next_tag = 1;
   fb::FlatBufferBuilder builder{512};
@@ -117,10 +118,12 @@ bool send_to_replica(Broker& b, PendingRequest& request, Clock::time_point now) 
   }
 }
 
-bool sender_authorized(const Broker& b, zmq::message_t& request) {
-  if (!b.keys) return true;
-  const char* user = zmq_msg_gets(request.handle(), "User-Id");
-  return user != nullptr && b.keys->count(user) > 0;
+// A message from a key still on `keys` (null: any), so that a key removed at SIGHUP loses the
+// connection it opened before.
+bool sender_authorized(const std::shared_ptr<const daemon::KeySet>& keys, zmq::message_t& message) {
+  if (!keys) return true;
+  const char* user = zmq_msg_gets(message.handle(), "User-Id");
+  return user != nullptr && keys->count(user) > 0;
 }
 
 // The request's id and the client's timeout, when it is a verifiable request (else the replica
@@ -142,7 +145,7 @@ void take_client_request(Broker& b) {
     b.counts.malformed_client++;
     return;
   }
-  if (!sender_authorized(b, b.frames[count - 1])) {
+  if (!sender_authorized(b.keys, b.frames[count - 1])) {
     b.counts.refused_auth++;
     return;
   }
@@ -153,11 +156,12 @@ void take_client_request(Broker& b) {
   std::uint32_t timeout_ms = 0;
   read_request(request.payload, request.id, timeout_ms);
   b.counts.requests++;
-  // It waits for a replica at most as long as its client waits, and the broker allows.
+  // It waits for a replica as long as the broker allows, and less than its client waits, so
+  // that the Unavailable reply comes while the client still listens.
   const std::int64_t queue_ms = b.options.queue_timeout_ms;
   const std::int64_t client_ms = timeout_ms > 0 ? timeout_ms : b.options.request_timeout_ms;
   request.arrival = now;
-  request.wait_until = now + milliseconds(std::min(queue_ms, client_ms));
+  request.wait_until = now + milliseconds(std::min(queue_ms, client_ms - client_ms / 10));
   request.give_up = now + milliseconds(client_ms) + std::chrono::seconds(1);
   if (!b.requests.admits(request.client())) {
     b.counts.busy++;
@@ -219,6 +223,10 @@ void take_control(Broker& b, const std::string& id, const zmq::message_t& frame,
 void take_replica_message(Broker& b) {
   const std::size_t count = daemon::receive_message(b.backend, b.frames);
   if (count < 2) return;
+  if (!sender_authorized(b.replica_keys, b.frames[count - 1])) {
+    b.counts.refused_auth++;
+    return;
+  }
   const Clock::time_point now = Clock::now();
   const std::string id = b.frames[0].to_string();
   if (count == 2) {
@@ -305,13 +313,18 @@ void configure_frontend(zmq::socket_t& s, const BrokerOptions& o, const std::str
   }
 }
 
-void configure_backend(zmq::socket_t& s, const BrokerOptions& o) {
+void configure_backend(zmq::socket_t& s, const BrokerOptions& o, const std::string& secret) {
   s.set(zmq::sockopt::linger, 0);
   // Replies are as big as the daemon makes them (a Clip of 20,000 frames: 3.8 MB).
   s.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(64 * o.max_message_bytes));
   s.set(zmq::sockopt::sndhwm, 100000);  // credits bound what each replica is sent
   s.set(zmq::sockopt::rcvhwm, 100000);
   s.set(zmq::sockopt::router_mandatory, 1);
+  if (!o.replica_keys.empty()) {
+    s.set(zmq::sockopt::zap_domain, daemon::kZapDomain);
+    s.set(zmq::sockopt::curve_server, 1);
+    s.set(zmq::sockopt::curve_secretkey, secret);
+  }
 }
 
 // The same rules as posetreed's front end: beyond loopback only with CURVE or --insecure.
@@ -321,14 +334,32 @@ Result<client::CurveKeyFile> frontend_keys(const BrokerOptions& o) {
   as_server.curve_server_key = o.curve_server_key;
   as_server.authorized_keys = o.authorized_keys;
   as_server.insecure = o.insecure;
-  if (!daemon::is_loopback_endpoint(o.backend) && !o.insecure)
+  if (!o.replica_keys.empty() && o.curve_server_key.empty())
+    return Error{"--replica-keys " + o.replica_keys +
+                 " needs --curve-server-key (keys are checked in the CURVE handshake)"};
+  if (!daemon::is_loopback_endpoint(o.backend) && o.replica_keys.empty() && !o.insecure)
     return Error{"--backend " + o.backend +
-                 " is reachable from other machines and the replicas' link is not encrypted: "
-                 "bind it on loopback, or give --insecure on a network you trust"};
+                 " is reachable from other machines: give --curve-server-key FILE and "
+                 "--replica-keys FILE (replicas then need --broker-public and --replica-key), "
+                 "or --insecure on a network you trust"};
   return daemon::front_end_keys(as_server);
 }
 
-int serve(Broker& b, int signal_fd, daemon::ZapHandler& zap) {
+// SIGHUP: a key list is read again; one that does not read keeps the previous keys.
+void reload_keys(const std::string& path, std::shared_ptr<const daemon::KeySet>& keys,
+                 daemon::ZapHandler& zap) {
+  if (path.empty()) return;
+  Result<std::shared_ptr<const daemon::KeySet>> read = daemon::read_key_set(path);
+  if (!read) {
+    spdlog::error("{}; keeping the previous keys", read.error().message);
+    return;
+  }
+  zap.authorize(read.value());
+  keys = read.value();
+  spdlog::info("keys: {} from {}", keys->size(), path);
+}
+
+int serve(Broker& b, int signal_fd, daemon::ZapHandler& zap, daemon::ZapHandler& replica_zap) {
   std::array<zmq::pollitem_t, 3> items = {{{b.frontend.handle(), 0, ZMQ_POLLIN, 0},
                                            {b.backend.handle(), 0, ZMQ_POLLIN, 0},
                                            {nullptr, signal_fd, ZMQ_POLLIN, 0}}};
@@ -350,16 +381,8 @@ int serve(Broker& b, int signal_fd, daemon::ZapHandler& zap) {
       spdlog::info("signal {}: stopping; {}", info.ssi_signo, b.counts.summary());
       return 0;
     }
-    if (b.options.authorized_keys.empty()) continue;
-    Result<std::shared_ptr<const daemon::KeySet>> keys =
-        daemon::read_key_set(b.options.authorized_keys);
-    if (!keys) {
-      spdlog::error("{}; keeping the previous authorized keys", keys.error().message);
-      continue;
-    }
-    zap.authorize(keys.value());
-    b.keys = keys.value();
-    spdlog::info("authorized keys: {} from {}", b.keys->size(), b.options.authorized_keys);
+    reload_keys(b.options.authorized_keys, b.keys, zap);
+    reload_keys(b.options.replica_keys, b.replica_keys, replica_zap);
   }
 }
 
@@ -378,22 +401,29 @@ int run_broker(const BrokerOptions& options) {
   const Result<client::CurveKeyFile> keys = frontend_keys(options);
   Result<std::shared_ptr<const daemon::KeySet>> authorized =
       daemon::read_key_set(options.authorized_keys);
-  if (!keys || !authorized) {
-    spdlog::error("{}", !keys ? keys.error().message : authorized.error().message);
+  Result<std::shared_ptr<const daemon::KeySet>> replica_keys =
+      daemon::read_key_set(options.replica_keys);
+  if (!keys || !authorized || !replica_keys) {
+    spdlog::error("{}", !keys         ? keys.error().message
+                        : !authorized ? authorized.error().message
+                                      : "--replica-keys: " + replica_keys.error().message);
     close(signal_fd);
     return 2;
   }
-  zmq::context_t context(1);
-  daemon::RequestStats stats;  // the ZAP handler's and the monitor's connection counts
+  // Each side has a context of its own, so each has its own ZAP handler and key list.
+  zmq::context_t context(1), backend_context(1);
+  daemon::RequestStats stats, backend_stats;  // the ZAP handlers' and the monitor's counts
   daemon::ZapHandler zap(context, stats, options.max_connections);
+  daemon::ZapHandler replica_zap(backend_context, backend_stats, options.max_connections);
   zap.authorize(authorized.value());
+  replica_zap.authorize(replica_keys.value());
   zmq::socket_t frontend(context, zmq::socket_type::router);
-  zmq::socket_t backend(context, zmq::socket_type::router);
+  zmq::socket_t backend(backend_context, zmq::socket_type::router);
   daemon::ConnectionMonitor monitor(context, frontend, stats);
   std::string front_endpoint, back_endpoint;
   try {
     configure_frontend(frontend, options, keys.value().secret_key);
-    configure_backend(backend, options);
+    configure_backend(backend, options, keys.value().secret_key);
     frontend.bind(options.bind);
     backend.bind(options.backend);
     front_endpoint = frontend.get(zmq::sockopt::last_endpoint);
@@ -403,6 +433,7 @@ int run_broker(const BrokerOptions& options) {
     frontend.close();
     backend.close();
     context.shutdown();
+    backend_context.shutdown();
     close(signal_fd);
     return 1;
   }
@@ -413,24 +444,28 @@ int run_broker(const BrokerOptions& options) {
            ReplicaSet(options.build_id, expiry),
            RequestTable(options.max_queued, options.max_in_flight_per_client),
            authorized.value(),
+           replica_keys.value(),
            {},
            1,
            fb::FlatBufferBuilder(512),
            {},
            Clock::now()};
-  spdlog::info("broker: clients on {}, replicas on {}{}", front_endpoint, back_endpoint,
-               keys.value().secret_key.empty() ? "" : ", CURVE on the clients' side");
+  spdlog::info("broker: clients on {}, replicas on {}{}{}", front_endpoint, back_endpoint,
+               keys.value().secret_key.empty() ? "" : ", CURVE for clients",
+               options.replica_keys.empty() ? "" : " and replicas");
   if (!options.ready_file.empty()) {
     if (const Status written =
             write_file_atomically(options.ready_file, front_endpoint + "\n" + back_endpoint + "\n");
         !written)
       spdlog::error("{}", written.error().message);
   }
-  const int code = serve(b, signal_fd, zap);
+  const int code = serve(b, signal_fd, zap, replica_zap);
   frontend.close();
   backend.close();
   context.shutdown();
+  backend_context.shutdown();
   zap.join();
+  replica_zap.join();
   monitor.join();
   close(signal_fd);
   return code;

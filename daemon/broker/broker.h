@@ -24,6 +24,7 @@ struct BrokerOptions {
   std::uint32_t max_connections = 1100;
   std::string curve_server_key;  // CURVE on the front end (posetree keygen)
   std::string authorized_keys;   // client keys allowed on it (reloaded on SIGHUP)
+  std::string replica_keys;      // replica keys allowed on the back end: CURVE there too
   bool insecure = false;         // allow binds beyond loopback without CURVE
 };
 

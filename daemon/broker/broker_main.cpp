@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
   app.add_option("--ready-file", o.ready_file,
                  "Write the bound endpoints here once serving: clients', then replicas'");
   app.add_option("--build-id", o.build_id,
-                 "Accept only replicas of this index build (default: the first replica's)");
+                 "Accept only replicas of this index: its build id (posetree info), or the "
+                 "BUILD/DIGEST the broker logs (default: the first replica's)");
   app.add_option("--heartbeat-ms", o.heartbeat_ms, "Heartbeat period (give replicas the same)")
       ->capture_default_str()
       ->check(CLI::Range(10, 10000));
@@ -58,6 +59,9 @@ int main(int argc, char** argv) {
                  "bind beyond loopback unless --insecure");
   app.add_option("--authorized-keys", o.authorized_keys,
                  "Client public keys allowed to connect, one a line (reloaded on SIGHUP)");
+  app.add_option("--replica-keys", o.replica_keys,
+                 "Replica public keys allowed on the back end, one a line: CURVE there too "
+                 "(replicas give --broker-public and --replica-key; reloaded on SIGHUP)");
   app.add_flag("--insecure", o.insecure,
                "Allow binds beyond loopback without CURVE: anyone who reaches them reads the "
                "library, or serves as a replica");

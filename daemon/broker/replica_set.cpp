@@ -21,11 +21,16 @@ std::string ReplicaSet::admit(const std::string& id, const daemon::replica::Cont
     return "the replica answers protocol " + std::to_string(ready.protocol) +
            ", the broker forwards protocol " + std::to_string(protocol::kProtocolVersion);
   Replica* known = find(id);
-  // The only replica may change build (a reload) unless the build is pinned.
+  // The only replica may bring a build of its own (a reload) if it fits --build-id: the whole
+  // identity, or the build id alone (then any digest, which every later replica must share).
   const bool alone = replicas_.empty() || (known != nullptr && replicas_.size() == 1);
-  if (ready.text != build_ && !(pinned_.empty() && alone)) {
+  const bool fits_pin =
+      pinned_.empty() || ready.text == pinned_ ||
+      (pinned_.find('/') == std::string::npos && ready.text.rfind(pinned_ + "/", 0) == 0);
+  if (ready.text != build_ && !(alone && fits_pin)) {
     if (known != nullptr) remove(id);
-    return "it serves build " + ready.text + ", the set serves build " + build_ +
+    return "it serves build " + ready.text + ", the set serves build " +
+           (build_.empty() ? pinned_ : build_) +
            (pinned_.empty() ? " (the first replica's)" : " (--build-id)") +
            ": every replica must map the same index file";
   }
@@ -76,7 +81,7 @@ bool ReplicaSet::remove(const std::string& id) {
                                [&](const Replica& r) { return r.id == id; });
   if (it == replicas_.end()) return false;
   replicas_.erase(it);
-  if (replicas_.empty() && pinned_.empty()) build_.clear();  // the next replica sets it again
+  if (replicas_.empty()) build_ = pinned_;  // the next replica sets it again
   return true;
 }
 

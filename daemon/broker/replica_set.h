@@ -24,7 +24,9 @@ class ReplicaSet {
     Clock::time_point last_used;
   };
 
-  // `pinned_build`: the only build accepted (empty: the first replica's, until the set empties).
+  // A build is a replica's index identity: "BUILD_ID/DIGEST" (the digest covers every section's
+  // checksum). `pinned_build`: the only one accepted, whole or its build id alone (empty: the
+  // first replica's, until the set empties).
   ReplicaSet(std::string pinned_build, Clock::duration expiry);
 
   // A READY from `id`: an empty string when registered, else why it is refused. A registered

@@ -17,11 +17,12 @@ bool is_loopback_endpoint(const std::string& endpoint) {
 
 Result<client::CurveKeyFile> front_end_keys(const ServerOptions& options) {
   const bool loopback = is_loopback_endpoint(options.bind);
-  if (!options.replica_of.empty() && !is_loopback_endpoint(options.replica_of)) {
+  if (!options.replica_of.empty() && !is_loopback_endpoint(options.replica_of) &&
+      options.broker_public.empty()) {
     if (!options.insecure)
       return Error{"--replica-of " + options.replica_of +
-                   " is on another machine: the link to the broker is not encrypted; give "
-                   "--insecure on a network you trust"};
+                   " is on another machine: give --broker-public FILE and --replica-key FILE "
+                   "(CURVE to a broker with --replica-keys), or --insecure on a network you trust"};
     spdlog::warn("--insecure: requests and replies to the broker at {} pass unencrypted",
                  options.replica_of);
   }

@@ -73,6 +73,13 @@ int main(int argc, char** argv) {
       ->excludes(bind)
       ->excludes("--curve-server-key")
       ->excludes("--authorized-keys");
+  app.add_option("--broker-public", options.broker_public,
+                 "Replica: the broker's CURVE public-key file (a broker with --replica-keys)")
+      ->needs("--replica-of");
+  app.add_option("--replica-key", options.replica_key,
+                 "Replica: this replica's CURVE key-pair file (posetree keygen), listed in the "
+                 "broker's --replica-keys")
+      ->needs("--replica-of");
   app.add_option("--heartbeat-ms", options.heartbeat_ms,
                  "Replica: heartbeat period to and from the broker (give the broker the same)")
       ->capture_default_str()

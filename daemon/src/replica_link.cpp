@@ -1,6 +1,7 @@
 #include "replica_link.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include <spdlog/spdlog.h>
 
@@ -15,12 +16,54 @@ constexpr auto kRetryAfterRefusal = std::chrono::seconds(5);
 // Replies for every client of the set leave on this one connection: a deep queue, not a stall.
 constexpr int kLinkHighWaterMark = 100000;
 
+// The build id and a digest of every section's type, size and checksum: the build id hashes the
+// poses and the seed only, so files built from the same takes with other parameters (another
+// encoder, levels) share it, and their answers differ.
+std::string index_identity(const ServedIndex& index) {
+  std::uint64_t h = 14695981039346656037ull;  // 64-bit FNV-1a
+  const auto mix = [&h](std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) {
+      h ^= (v >> (8 * i)) & 0xFF;
+      h *= 1099511628211ull;
+    }
+  };
+  for (const SectionEntry& s : index.mapped().sections()) {
+    mix(s.type);
+    mix(s.size);
+    mix(s.crc);
+  }
+  char digest[17];
+  std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(h));
+  return index.build_id() + "/" + digest;
+}
+
 }  // namespace
+
+Result<ReplicaSettings> replica_settings(const ServerOptions& options) {
+  ReplicaSettings settings;
+  settings.broker = options.replica_of;
+  settings.heartbeat = std::chrono::milliseconds(options.heartbeat_ms);
+  settings.capacity = static_cast<std::uint16_t>(options.threads + 1);
+  settings.ready_file = options.ready_file;
+  if (options.broker_public.empty() && options.replica_key.empty()) return settings;
+  if (options.broker_public.empty() || options.replica_key.empty())
+    return Error{"--broker-public and --replica-key go together"};
+  std::string error;
+  settings.curve =
+      client::read_curve_client_keys(options.broker_public, options.replica_key, error);
+  if (!error.empty()) return Error{error};
+  return settings;
+}
 
 ReplicaLink::ReplicaLink(zmq::socket_t& socket, const Shared& shared, ReplicaSettings settings)
     : socket_(socket), shared_(shared), settings_(std::move(settings)) {
   socket_.set(zmq::sockopt::sndhwm, kLinkHighWaterMark);
   socket_.set(zmq::sockopt::rcvhwm, kLinkHighWaterMark);
+  if (settings_.curve) {
+    socket_.set(zmq::sockopt::curve_serverkey, settings_.curve->server_public_key);
+    socket_.set(zmq::sockopt::curve_publickey, settings_.curve->public_key);
+    socket_.set(zmq::sockopt::curve_secretkey, settings_.curve->secret_key);
+  }
   socket_.connect(settings_.broker);
   const Clock::time_point now = Clock::now();
   last_heard_ = now;
@@ -41,7 +84,7 @@ void ReplicaLink::say_ready(Clock::time_point now) {
   ready.command = replica::Command::kReady;
   ready.protocol = protocol::kProtocolVersion;
   ready.capacity = settings_.capacity;
-  ready.text = index->build_id();
+  ready.text = index_identity(*index);
   announced_build_ = ready.text;
   announced_index_ = index.get();
   registered_ = false;
@@ -101,9 +144,8 @@ void ReplicaLink::tick(Clock::time_point now) {
   const auto silence = settings_.heartbeat * settings_.liveness;
   if (index.get() != announced_index_) {
     announced_index_ = index.get();  // a reload, or a private copy of the same file
-    if (index->build_id() != announced_build_) {
-      spdlog::info("replica: now serving build {}; registering it with the broker",
-                   index->build_id());
+    if (const std::string identity = index_identity(*index); identity != announced_build_) {
+      spdlog::info("replica: now serving build {}; registering it with the broker", identity);
       refused_ = false;
       say_ready(now);
     }

@@ -5,11 +5,15 @@
 #pragma once
 
 #include <chrono>
+#include <optional>
 #include <string>
 
 #include <zmq.hpp>
 
 #include "message_frames.h"
+#include "posetree/client/curve_keys.h"
+#include "posetree/core/result.h"
+#include "posetree/daemon/server.h"
 #include "replica_protocol.h"
 #include "server_state.h"
 
@@ -21,7 +25,12 @@ struct ReplicaSettings {
   int liveness = 3;            // heartbeats missed before the broker counts as gone
   std::uint16_t capacity = 1;  // requests answered at once: the workers and the main loop
   std::string ready_file;      // written once the broker has accepted this replica
+  std::optional<client::CurveClientKeys> curve;  // CURVE to a broker with --replica-keys
 };
+
+// The link's settings from the daemon's options (its capacity: the workers and the main loop);
+// an error when key files do not read.
+Result<ReplicaSettings> replica_settings(const ServerOptions& options);
 
 class ReplicaLink {
  public:
@@ -44,7 +53,7 @@ class ReplicaLink {
   zmq::socket_t& socket_;
   const Shared& shared_;
   ReplicaSettings settings_;
-  std::string announced_build_;                   // the build id of the last READY
+  std::string announced_build_;  // the last READY's index identity (build id / section digest)
   const ServedIndex* announced_index_ = nullptr;  // the index it came from (a reload swaps it)
   bool registered_ = false;
   bool refused_ = false;

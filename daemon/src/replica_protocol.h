@@ -28,7 +28,7 @@ struct Control {
   Command command = Command::kHeartbeat;
   std::uint16_t protocol = 0;  // READY: the request protocol version the replica answers
   std::uint16_t capacity = 0;  // READY: requests it answers at once (its workers and main loop)
-  std::string text;            // READY: the index's build id; REFUSED: why
+  std::string text;  // READY: the index's build id and section digest ("ID/DIGEST"); REFUSED: why
 };
 
 // The control frame's bytes: "PTB1", the command, then READY's fields or REFUSED's reason.

@@ -309,16 +309,6 @@ void configure_front_end(zmq::socket_t& frontend, const Limits& limits,
   }
 }
 
-// The replica's side of the broker's back end: its capacity is its workers and the main loop.
-ReplicaSettings replica_settings(const ServerOptions& options) {
-  ReplicaSettings settings;
-  settings.broker = options.replica_of;
-  settings.heartbeat = std::chrono::milliseconds(options.heartbeat_ms);
-  settings.capacity = static_cast<std::uint16_t>(options.threads + 1);
-  settings.ready_file = options.ready_file;
-  return settings;
-}
-
 }  // namespace
 
 int run_server(const ServerOptions& options) {
@@ -336,8 +326,11 @@ int run_server(const ServerOptions& options) {
 
   const Result<client::CurveKeyFile> keys = front_end_keys(options);
   Result<std::shared_ptr<const KeySet>> authorized = read_key_set(options.authorized_keys);
-  if (!keys || !authorized) {
-    spdlog::error("{}", !keys ? keys.error().message : authorized.error().message);
+  const Result<ReplicaSettings> link_settings = replica_settings(options);
+  if (!keys || !authorized || !link_settings) {
+    spdlog::error("{}", !keys         ? keys.error().message
+                        : !authorized ? authorized.error().message
+                                      : link_settings.error().message);
     close(signal_fd);
     close(reload_fd);
     return 2;
@@ -371,7 +364,7 @@ int run_server(const ServerOptions& options) {
   try {
     configure_front_end(frontend, options.limits, keys.value(), !replica);
     if (replica) {
-      link = std::make_unique<ReplicaLink>(frontend, shared, replica_settings(options));
+      link = std::make_unique<ReplicaLink>(frontend, shared, link_settings.value());
       endpoint = options.replica_of;
     } else {
       frontend.bind(options.bind);

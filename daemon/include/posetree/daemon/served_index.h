@@ -68,6 +68,8 @@ class ServedIndex {
   // Distinct for every load in this process (never 0), so per-load state can tell loads apart.
   std::uint64_t load_id() const { return load_id_; }
   const IndexView& view() const { return view_; }
+  // The file's header and section table (each section's checksum), as mapped.
+  const MappedIndex& mapped() const { return *mapped_; }
   std::int64_t frame_count() const { return view_.frame_count(); }
   std::int32_t exemplar_count() const { return static_cast<std::int32_t>(view_.exemplar_count()); }
   std::int32_t clip_count() const { return static_cast<std::int32_t>(view_.clips().size()); }

@@ -21,6 +21,8 @@ struct ServerOptions {
   // replica_link.h); heartbeats this often.
   std::string replica_of;
   int heartbeat_ms = 250;
+  std::string broker_public;  // CURVE to the broker: its public-key file and this replica's pair
+  std::string replica_key;
   Limits limits;
 };
 
