@@ -345,6 +345,13 @@ Result<client::CurveKeyFile> frontend_keys(const BrokerOptions& o) {
   return daemon::front_end_keys(as_server);
 }
 
+// Takes up to 64 messages that wait on `socket`, the first of them known to be there.
+void take_waiting(Broker& b, zmq::socket_t& socket, void (*take)(Broker&)) {
+  constexpr int kBatch = 64;
+  take(b);
+  for (int n = 1; n < kBatch && (socket.get(zmq::sockopt::events) & ZMQ_POLLIN); ++n) take(b);
+}
+
 // SIGHUP: a key list is read again; one that does not read keeps the previous keys.
 void reload_keys(const std::string& path, std::shared_ptr<const daemon::KeySet>& keys,
                  daemon::ZapHandler& zap) {
@@ -366,9 +373,10 @@ int serve(Broker& b, int signal_fd, daemon::ZapHandler& zap, daemon::ZapHandler&
   for (;;) {
     try {
       zmq::poll(items.data(), items.size(), poll_wait(b, Clock::now()));
-      // Replies first: they free replicas for the requests behind them.
-      if (items[1].revents & ZMQ_POLLIN) take_replica_message(b);
-      if (items[0].revents & ZMQ_POLLIN) take_client_request(b);
+      // Replies first: they free replicas for the requests behind them. Whatever else waits is
+      // taken in the same wakeup (a bounded batch, so neither side starves the other).
+      if (items[1].revents & ZMQ_POLLIN) take_waiting(b, b.backend, take_replica_message);
+      if (items[0].revents & ZMQ_POLLIN) take_waiting(b, b.frontend, take_client_request);
       keep_time(b, Clock::now());
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;

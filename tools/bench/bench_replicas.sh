@@ -24,12 +24,27 @@ wait_file() {  # FILE LOG: until FILE is written (a daemon's or the broker's rea
   cat "$2" >&2
   exit 1
 }
-bench() {  # LABEL ENDPOINT
+cpu_s() {  # PID...: user + system CPU seconds of these processes so far
+  local ticks=0
+  for p in "$@"; do ticks=$((ticks + $(awk '{print $14 + $15}' "/proc/$p/stat"))); done
+  echo "scale=3; $ticks / $(getconf CLK_TCK)" | bc
+}
+bench() {  # LABEL ENDPOINT: the runs (CPU counted from here, after the daemons' loads)
+  : > "$work/runs"
+  for p in "${pids[@]}"; do echo "$p $(cpu_s "$p")"; done > "$work/cpu"
   for clients in ${BENCH_CLIENTS:-1 8}; do
     [ -n "${BENCH_JSON:-}" ] || printf '%-12s ' "$1"
     "$build/tools/posetree-bench" --connect "$2" --request "${BENCH_REQUEST:-knn}" \
-      --clients "$clients" --seconds "$seconds" --attempts 3 ${BENCH_JSON:+--json} || true
+      --clients "$clients" --seconds "$seconds" --attempts 3 ${BENCH_JSON:+--json} |
+      tee -a "$work/runs" || true
   done
+}
+per_request() {  # LABEL PID...: CPU microseconds per benchmarked request, since bench began
+  local requests before=0
+  requests=$(grep -oE '[0-9]+ requests|"requests": [0-9]+' "$work/runs" | grep -oE '[0-9]+' |
+    paste -sd+ | bc)
+  for p in "${@:2}"; do before=$(echo "$before + $(awk -v p="$p" '$1 == p {print $2}' "$work/cpu")" | bc); done
+  echo "  $1 CPU: $(echo "scale=1; ($(cpu_s "${@:2}") - $before) * 1000000 / $requests" | bc) us per request"
 }
 
 "$build/daemon/posetreed" --index "$index" --bind 'tcp://127.0.0.1:*' --threads "$threads" \
@@ -38,6 +53,7 @@ pids+=($!)
 wait_file "$work/direct" "$work/direct.log"
 "$build/tools/posetree" --connect "$(cat "$work/direct")" info | sed -n 1p
 bench direct "$(cat "$work/direct")"
+per_request daemon "${pids[0]}"
 stop_all
 
 for n in ${REPLICAS:-1 2 3}; do
@@ -55,6 +71,8 @@ for n in ${REPLICAS:-1 2 3}; do
   done
   for r in $(seq "$n"); do wait_file "$work/ready.$r" "$work/replica$r.log"; done
   bench "broker+$n" "$frontend"
+  per_request broker "${pids[0]}"
+  per_request replicas "${pids[@]:1}"
   stop_all
   grep -h 'stopping' "$work/broker.log" | sed 's/^.*stopping; /  broker: /' || true
 done
