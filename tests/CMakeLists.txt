@@ -198,6 +198,11 @@ add_test(NAME cli/hierarchy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_hie
 add_test(NAME cli/query-options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_query_test.sh
          $<TARGET_FILE:posetreed> $<TARGET_FILE:posetree> ${POSETREE_DAEMON_TEST_INDEX})
 set_tests_properties(cli/query-options PROPERTIES FIXTURES_REQUIRED daemon_index)
+# posetree-broker and posetreed --replica-of from the command line: refusals and a replica set.
+add_test(NAME cli/broker COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_broker_test.sh
+         $<TARGET_FILE:posetreed> $<TARGET_FILE:posetree-broker> $<TARGET_FILE:posetree>
+         ${POSETREE_DAEMON_TEST_INDEX})
+set_tests_properties(cli/broker PROPERTIES FIXTURES_REQUIRED daemon_index)
 
 # The C API: tests/capi/.
 add_subdirectory(capi)

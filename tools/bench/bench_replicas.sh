@@ -27,7 +27,7 @@ wait_file() {  # FILE LOG: until FILE is written (a daemon's or the broker's rea
 cpu_s() {  # PID...: user + system CPU seconds of these processes so far
   local ticks=0
   for p in "$@"; do ticks=$((ticks + $(awk '{print $14 + $15}' "/proc/$p/stat"))); done
-  echo "scale=3; $ticks / $(getconf CLK_TCK)" | bc
+  awk -v t="$ticks" -v hz="$(getconf CLK_TCK)" 'BEGIN { printf "%.3f", t / hz }'
 }
 bench() {  # LABEL ENDPOINT: the runs (CPU counted from here, after the daemons' loads)
   : > "$work/runs"
@@ -40,11 +40,13 @@ bench() {  # LABEL ENDPOINT: the runs (CPU counted from here, after the daemons'
   done
 }
 per_request() {  # LABEL PID...: CPU microseconds per benchmarked request, since bench began
-  local requests before=0
+  local requests before
   requests=$(grep -oE '[0-9]+ requests|"requests": [0-9]+' "$work/runs" | grep -oE '[0-9]+' |
-    paste -sd+ | bc)
-  for p in "${@:2}"; do before=$(echo "$before + $(awk -v p="$p" '$1 == p {print $2}' "$work/cpu")" | bc); done
-  echo "  $1 CPU: $(echo "scale=1; ($(cpu_s "${@:2}") - $before) * 1000000 / $requests" | bc) us per request"
+    awk '{ n += $1 } END { print n }')
+  before=$(for p in "${@:2}"; do awk -v p="$p" '$1 == p {print $2}' "$work/cpu"; done |
+    awk '{ s += $1 } END { print s }')
+  awk -v label="$1" -v now="$(cpu_s "${@:2}")" -v before="$before" -v n="$requests" \
+    'BEGIN { printf "  %s CPU: %.1f us per request\n", label, (now - before) * 1e6 / n }'
 }
 
 "$build/daemon/posetreed" --index "$index" --bind 'tcp://127.0.0.1:*' --threads "$threads" \
