@@ -8,6 +8,7 @@
 #include <chrono>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <regex>
 #include <sstream>
@@ -427,4 +428,55 @@ TEST_CASE("broker: with --replica-keys, only listed replicas register, over CURV
   CHECK(client.info().ok());
   Client plain(set.endpoint(), 500);
   CHECK(plain.info().response() == nullptr);
+}
+
+TEST_CASE("broker: a client's share and the queue are bounded: Busy at once, Unavailable later",
+          "[broker]") {
+  ReplicaSet set(
+      {"--max-in-flight-per-client", "2", "--max-queued", "3", "--queue-timeout-ms", "300"});
+  zmq::context_t context;
+  const auto info_request = [](std::uint64_t id) {
+    flatbuffers::FlatBufferBuilder b;
+    const auto body = pr::CreateInfoRequest(b).Union();
+    b.Finish(pr::CreateRequest(b, id, 1, pr::RequestBody::InfoRequest, body, 5000),
+             pr::kRequestIdentifier);
+    return std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize());
+  };
+  // Replies to one peer's requests, by id: their statuses.
+  const auto send_all = [&](zmq::socket_t& s, std::uint64_t first, int n) {
+    for (int i = 0; i < n; ++i) {
+      s.send(zmq::str_buffer(""), zmq::send_flags::sndmore);
+      s.send(zmq::buffer(info_request(first + static_cast<std::uint64_t>(i))),
+             zmq::send_flags::none);
+    }
+  };
+  const auto statuses = [](zmq::socket_t& s, int n) {
+    std::map<std::uint64_t, pr::StatusCode> out;
+    for (int i = 0; i < n; ++i) {
+      zmq::message_t delimiter, body;
+      if (!s.recv(delimiter) || !s.recv(body)) break;
+      const Reply r =
+          Reply::from_bytes({static_cast<const std::uint8_t*>(body.data()),
+                             static_cast<const std::uint8_t*>(body.data()) + body.size()});
+      if (r.response() != nullptr) out[r.response()->id()] = r.status();
+    }
+    return out;
+  };
+  zmq::socket_t a(context, zmq::socket_type::dealer), b(context, zmq::socket_type::dealer);
+  for (zmq::socket_t* s : {&a, &b}) {
+    s->set(zmq::sockopt::linger, 0);
+    s->set(zmq::sockopt::rcvtimeo, 3000);
+    s->connect(set.endpoint());
+  }
+  send_all(a, 1, 3);  // no replica: two wait, the third is beyond this client's share
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  send_all(b, 11, 2);  // one more fills the queue; the next finds it full
+  const auto from_a = statuses(a, 3), from_b = statuses(b, 2);
+  REQUIRE(from_a.size() == 3);
+  REQUIRE(from_b.size() == 2);
+  CHECK(from_a.at(1) == pr::StatusCode::Unavailable);
+  CHECK(from_a.at(2) == pr::StatusCode::Unavailable);
+  CHECK(from_a.at(3) == pr::StatusCode::Busy);
+  CHECK(from_b.at(11) == pr::StatusCode::Unavailable);
+  CHECK(from_b.at(12) == pr::StatusCode::Busy);
 }
