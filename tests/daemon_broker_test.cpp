@@ -480,3 +480,24 @@ TEST_CASE("broker: a client's share and the queue are bounded: Busy at once, Una
   CHECK(from_b.at(11) == pr::StatusCode::Unavailable);
   CHECK(from_b.at(12) == pr::StatusCode::Busy);
 }
+
+TEST_CASE("broker: what a silent replica had goes to another once it is dropped", "[broker]") {
+  ReplicaSet set;
+  DaemonProcess& silent = set.add();
+  set.add();
+  Client client(set.endpoint(), 4000);  // one attempt: the broker alone must save the request
+  pc::KnnOptions knn;
+  REQUIRE(client.knn_frame({0, 1}, knn).ok());
+  silent.signal(SIGSTOP);
+  // Sequential requests alternate, so one of these two goes to the stopped replica.
+  const bool first = client.knn_frame({0, 2}, knn).ok();
+  const bool second = client.knn_frame({0, 3}, knn).ok();
+  silent.signal(SIGCONT);
+  CHECK(first);
+  CHECK(second);
+  CHECK(client.retries() == 0);
+  std::string text;
+  CHECK(!wait_for_log(set.log("broker"), "no heartbeat for [0-9]+ ms \\(1 left, 1 requests sent",
+                      1000, text)
+             .empty());
+}

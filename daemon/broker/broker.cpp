@@ -88,7 +88,12 @@ void drop_replica(Broker& b, const std::string& id, const std::string& why, Cloc
   spdlog::warn("dropped replica {}: {} ({} left, {} requests sent again)", hex_id(id), why,
                b.replicas.replicas().size(), taken.size());
   b.counts.resent += taken.size();
-  for (auto it = taken.rbegin(); it != taken.rend(); ++it) b.requests.enqueue(std::move(*it), true);
+  // A fresh wait for a replica with room, within what the client still waits.
+  const auto wait = now + milliseconds(b.options.queue_timeout_ms);
+  for (auto it = taken.rbegin(); it != taken.rend(); ++it) {
+    it->wait_until = std::min(wait, it->answer_by);
+    b.requests.enqueue(std::move(*it), true);
+  }
   drain(b, now);
 }
 
@@ -161,7 +166,8 @@ void take_client_request(Broker& b) {
   const std::int64_t queue_ms = b.options.queue_timeout_ms;
   const std::int64_t client_ms = timeout_ms > 0 ? timeout_ms : b.options.request_timeout_ms;
   request.arrival = now;
-  request.wait_until = now + milliseconds(std::min(queue_ms, client_ms - client_ms / 10));
+  request.answer_by = now + milliseconds(client_ms - client_ms / 10);
+  request.wait_until = std::min(now + milliseconds(queue_ms), request.answer_by);
   request.give_up = now + milliseconds(client_ms) + std::chrono::seconds(1);
   if (!b.requests.admits(request.client())) {
     b.counts.busy++;

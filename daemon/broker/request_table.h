@@ -19,6 +19,7 @@ struct PendingRequest {
   std::uint64_t id = 0;                  // the request's id (0 when unreadable), for our replies
   std::chrono::steady_clock::time_point arrival;
   std::chrono::steady_clock::time_point wait_until;  // queued past this: Unavailable
+  std::chrono::steady_clock::time_point answer_by;   // while its client still listens
   std::chrono::steady_clock::time_point give_up;     // with a replica past this: forgotten
   std::string replica;                               // who has it (empty while queued)
   std::string client() const { return envelope.front().to_string(); }
