@@ -48,9 +48,12 @@ target_link_libraries(posetreed PRIVATE posetree_service posetree_front_end pose
 posetree_warnings(posetreed)
 
 # posetree-broker: the replicas' load balancer; no index code at all (just the front end's).
-add_executable(posetree-broker broker/broker_main.cpp broker/broker.cpp broker/replica_set.cpp
-               broker/request_table.cpp)
-target_link_libraries(posetree-broker PRIVATE posetree_front_end posetree_protocol CLI11::CLI11)
+add_library(posetree_broker STATIC broker/broker.cpp broker/replica_set.cpp broker/request_table.cpp)
+target_include_directories(posetree_broker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/broker)
+target_link_libraries(posetree_broker PUBLIC posetree_front_end posetree_protocol)
+posetree_warnings(posetree_broker)
+add_executable(posetree-broker broker/broker_main.cpp)
+target_link_libraries(posetree-broker PRIVATE posetree_broker CLI11::CLI11)
 posetree_warnings(posetree-broker)
 
 # The client library that applications link: the protocol and ZeroMQ, nothing of posetree's own.

@@ -147,8 +147,9 @@ add_test(NAME daemon/levels-index
 set_tests_properties(daemon/levels-index PROPERTIES FIXTURES_SETUP daemon_index)
 add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp
                daemon_review_handler_test.cpp daemon_review_server_test.cpp
-               daemon_network_test.cpp daemon_broker_test.cpp)
+               daemon_network_test.cpp daemon_broker_test.cpp daemon_replica_set_test.cpp)
 target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
+                      posetree_broker
                       posetree_encoder posetree_abstraction cppzmq)
 target_compile_definitions(posetree_daemon_tests PRIVATE
   POSETREED_PATH="$<TARGET_FILE:posetreed>"
