@@ -2,6 +2,7 @@
 
 add_library(posetree_service
   src/code_scan.cpp
+  src/frame_filter.cpp
   src/knn_lists.cpp
   src/knn_query.cpp
   src/knn_refine.cpp

@@ -62,7 +62,8 @@ posetree_stage_tests(format
   SOURCES format/index_contents_test.cpp format/index_file_test.cpp format/index_golden_test.cpp
           format/hierarchy_section_test.cpp
   LINKS posetree_format posetree_import posetree_abstraction posetree_tree)
-posetree_stage_tests(build SOURCES build/build_index_test.cpp LINKS posetree_build)
+posetree_stage_tests(build SOURCES build/build_index_test.cpp build/clip_tags_test.cpp
+  LINKS posetree_build)
 posetree_stage_tests(eval SOURCES eval/abstraction_baselines_test.cpp eval/encoder_eval_test.cpp
   LINKS posetree_eval posetree_abstraction)
 
@@ -159,7 +160,8 @@ catch_discover_tests(posetree_daemon_tests TEST_PREFIX "daemon/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
 # posetree_service in process, no daemon: request costs and the KNN handler against brute force.
 add_executable(posetree_service_tests service/request_handling_test.cpp
-               service/knn_lists_test.cpp service/hierarchy_requests_test.cpp)
+               service/knn_lists_test.cpp service/hierarchy_requests_test.cpp
+               service/knn_filter_test.cpp)
 target_link_libraries(posetree_service_tests PRIVATE posetree_test_main posetree_client
                       posetree_service posetree_build)
 target_compile_definitions(posetree_service_tests PRIVATE

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "code_scan.h"
+#include "frame_filter.h"
 #include "handlers.h"
 #include "knn_lists.h"
 #include "knn_refine.h"
@@ -66,14 +67,40 @@ bool resolve_query(const ServedIndex& index, const pr::KnnRequest& request, cons
   }
 }
 
+// A filter that keeps at least this share of the frames is scanned from the 8-bit copy (when the
+// index has one) list by list, skipping the rest; fewer frames, span by span from the codes.
+constexpr std::int64_t kQuantizedFilterShare = 8;  // 1 / 8
+
+// Scores every frame of `spans` exactly, in order, into ws.scored.
+void score_spans(const ServedIndex& index, const std::vector<FrameSpan>& spans, const float* query,
+                 Workspace& ws, ScoreRange& range) {
+  std::size_t total = 0;
+  for (const FrameSpan& span : spans) total += static_cast<std::size_t>(span.end - span.start);
+  ws.scored.resize(total);
+  Workspace::Scored* out = ws.scored.data();
+  for (const FrameSpan& span : spans) {
+    score_run(index.view().code(span.start), span.start, span.end - span.start, query, out, range);
+    out += span.end - span.start;
+  }
+}
+
 // Scores every frame in the request's scope into ws.scored: over the library with `scorer`
-// where the index has lists, a region's or a list's frames exactly.
+// where the index has lists, a region's or a list's frames exactly; with a filter, only its
+// allowed frames, every one of them.
 bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const Limits& limits,
                  const CodeScorer& scorer, Workspace& ws, ScoreRange& range, Outcome& failure) {
   const float* query = ws.query_code.data();
   switch (request.scope()) {
     case pr::Scope::Library:
-      if (const CodeListsView* lists = index.view().code_lists(); lists && !request.exact()) {
+      if (ws.filtered && scorer.quantized) {  // many allowed frames: their copies, list by list
+        mark_allowed_frames(1, ws);
+        score_every_list(*index.view().code_lists(), scorer, ws, range, ws.frame_marks.data());
+        mark_allowed_frames(0, ws);
+        return true;
+      } else if (ws.filtered) {
+        score_spans(index, ws.allowed, query, ws, range);
+        return true;
+      } else if (const CodeListsView* lists = index.view().code_lists(); lists && !request.exact()) {
         score_nearest_lists(*lists, scorer, ws, range);
         return true;
       } else if (lists && scorer.quantized) {  // every copy, a quarter of the bytes
@@ -88,16 +115,8 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
         return false;
       collect_spans(index, 1, ws);
       clear_marks(ws);
-      std::size_t total = 0;
-      for (const FrameSpan& span : ws.spans)
-        total += static_cast<std::size_t>(span.end - span.start);
-      ws.scored.resize(total);
-      Workspace::Scored* out = ws.scored.data();
-      for (const FrameSpan& span : ws.spans) {
-        score_run(index.view().code(span.start), span.start, span.end - span.start, query, out,
-                  range);
-        out += span.end - span.start;
-      }
+      if (ws.filtered) restrict_spans(1, ws);
+      score_spans(index, ws.spans, query, ws, range);
       return true;
     }
     case pr::Scope::Motions: {
@@ -112,12 +131,15 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
         return false;
       }
       ws.scored.resize(motions->size());
+      std::size_t kept = 0;
       for (std::uint32_t i = 0; i < motions->size(); ++i) {
         std::int64_t frame = 0;
         if (!resolve_frame(index, *motions->Get(i), "knn: motions[]", frame, ws, failure))
           return false;
-        score_run(index.view().code(frame), frame, 1, query, &ws.scored[i], range);
+        if (frame_allowed(ws, frame))
+          score_run(index.view().code(frame), frame, 1, query, &ws.scored[kept++], range);
       }
+      ws.scored.resize(kept);
       return true;
     }
   }
@@ -138,11 +160,15 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
   const int gap = request.min_gap() < 0 ? index.window_frames() : request.min_gap();
   Outcome failure;
   if (!resolve_query(index, request, limits, ws, failure)) return failure;
+  if (!resolve_filter(index, request.filter(), "knn", limits, ws, failure)) return failure;
   const std::int64_t apart_by = std::max(gap, 1);
   const CodeScorer exact{index.view().code(0), ws.query_code.data()};
-  // The 8-bit copy first over the library (it is laid out by KNN's lists).
+  // The 8-bit copy first over the library (it is laid out by KNN's lists), unless a filter
+  // leaves so few frames that their float codes cost less.
   const QuantizedCodesView* quantized = index.view().quantized_codes();
-  const bool approximate = quantized != nullptr && request.scope() == pr::Scope::Library;
+  const bool approximate =
+      quantized != nullptr && request.scope() == pr::Scope::Library &&
+      (!ws.filtered || ws.allowed_frames * kQuantizedFilterShare >= index.frame_count());
   CodeScorer scorer = exact;
   if (approximate) {
     for (int d = 0; d < kCodeDimension; ++d)

@@ -68,14 +68,29 @@ fb::Offset<fb::String> view_string(fb::FlatBufferBuilder& b, std::string_view s)
 
 Outcome handle_info(const ServedIndex& index, const Limits& limits, Workspace& ws) {
   fb::FlatBufferBuilder& b = ws.builder;
-  std::vector<fb::Offset<pr::ClipInfo>> clips;  // built once a load per thread (cached_reply)
+  // Built once a load per thread (cached_reply), so strings are shared rather than counted.
+  const ClipTagsView* tags = index.view().clip_tags();
+  std::vector<fb::Offset<fb::String>> tag_names;
+  if (tags != nullptr)
+    for (const std::string_view name : tags->names) tag_names.push_back(view_string(b, name));
+  std::vector<fb::Offset<pr::ClipInfo>> clips;
   clips.reserve(static_cast<std::size_t>(index.clip_count()));
-  for (const ClipView& c : index.view().clips()) {
-    clips.push_back(pr::CreateClipInfo(b, view_string(b, c.name), view_string(b, c.source),
-                                       static_cast<std::uint64_t>(c.first_frame),
-                                       static_cast<std::uint32_t>(c.frame_count)));
+  std::vector<fb::Offset<fb::String>> clip_tags;
+  for (std::int32_t i = 0; i < index.clip_count(); ++i) {
+    const ClipView& c = index.view().clips()[i];
+    clip_tags.clear();
+    if (tags != nullptr)
+      for (std::uint32_t t = 0; t < tags->tag_count(i); ++t)
+        clip_tags.push_back(tag_names[tags->tags_of(i)[t]]);
+    const auto clip_tag_vector = tags != nullptr ? b.CreateVector(clip_tags) : 0;
+    const auto name = view_string(b, c.name);
+    const auto source = view_string(b, c.source);
+    clips.push_back(pr::CreateClipInfo(b, name, source, static_cast<std::uint64_t>(c.first_frame),
+                                       static_cast<std::uint32_t>(c.frame_count),
+                                       clip_tag_vector));
   }
   const auto clip_vector = b.CreateVector(clips);
+  const auto tag_vector = b.CreateVector(tag_names);
   const auto build_id = b.CreateString(index.build_id());
   const auto metadata = view_string(b, index.view().metadata_json());
   const auto limit_text = b.CreateString(limits_json(limits));
@@ -90,7 +105,7 @@ Outcome handle_info(const ServedIndex& index, const Limits& limits, Workspace& w
                                      static_cast<std::uint32_t>(index.exemplar_count()),
                                      index.fps(), index.view().has_codes(), kCodeDimension,
                                      static_cast<std::uint32_t>(index.window_frames()), clip_vector,
-                                     limit_text, sizes));
+                                     limit_text, sizes, tag_vector));
 }
 
 Outcome handle_tree(const ServedIndex& index, const pr::TreeRef* ref, Workspace& ws) {

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 
+#include "frame_filter.h"
 #include "handlers.h"
 #include "posetree/abstraction/affinity_propagation.h"
 
@@ -17,6 +18,7 @@ bool collect_motions(const ServedIndex& index, const pr::ReclusterRequest& reque
                      const Limits& limits, Workspace& ws, Outcome& failure) {
   ws.motions.clear();
   ws.motion_frames.clear();
+  if (!resolve_filter(index, request.filter(), "recluster", limits, ws, failure)) return false;
   if (request.motions() != nullptr && request.motions()->size() > 0) {
     const auto* motions = request.motions();
     if (motions->size() > limits.max_recluster) {
@@ -28,6 +30,7 @@ bool collect_motions(const ServedIndex& index, const pr::ReclusterRequest& reque
       std::int64_t frame = 0;
       if (!resolve_frame(index, *motions->Get(i), "recluster: motions[]", frame, ws, failure))
         return false;
+      if (!frame_allowed(ws, frame)) continue;  // the filter leaves it out
       ws.motions.push_back(*motions->Get(i));
       ws.motion_frames.push_back(frame);
     }
@@ -35,7 +38,7 @@ bool collect_motions(const ServedIndex& index, const pr::ReclusterRequest& reque
   }
   if (!mark_region(index, request.region_tree(), request.region_nodes(), limits, ws, failure))
     return false;
-  collect_spans(index, request.min_length(), ws);
+  collect_allowed_spans(index, request.min_length(), ws);
   clear_marks(ws);
   if (ws.spans.size() > limits.max_recluster) {
     failure = fail(ws, pr::StatusCode::Oversized,

@@ -1,5 +1,6 @@
 #include <algorithm>
 
+#include "frame_filter.h"
 #include "handlers.h"
 
 namespace posetree::daemon::detail {
@@ -120,8 +121,9 @@ void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace
 Outcome handle_region(const ServedIndex& index, const pr::RegionRequest& request,
                       const Limits& limits, Workspace& ws) {
   Outcome failure;
+  if (!resolve_filter(index, request.filter(), "region", limits, ws, failure)) return failure;
   if (!mark_region(index, request.tree(), request.nodes(), limits, ws, failure)) return failure;
-  collect_spans(index, request.min_length(), ws);
+  collect_allowed_spans(index, request.min_length(), ws);
   const std::size_t total = ws.spans.size();
   const std::size_t shown = std::min<std::size_t>({total, request.limit(), limits.max_segments});
   std::uint64_t frames = 0;

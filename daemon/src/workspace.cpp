@@ -19,7 +19,16 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   marked_leaves.reserve(static_cast<std::size_t>(index.max_tree_leaves()));
   run_ids.reserve(index.runs().size());
   run_bits.assign((index.runs().size() + 63) / 64, 0);
-  spans.reserve(index.runs().size());
+  // A region's spans and their cut to a filter's allowed frames swap places, so alike.
+  const std::size_t span_room = index.runs().size() + static_cast<std::size_t>(index.clip_count()) +
+                                limits.max_list + 1;
+  spans.reserve(span_room);
+  clipped.reserve(span_room);
+  allowed.reserve(static_cast<std::size_t>(index.clip_count()) + limits.max_list + 1);
+  excluded.reserve(limits.max_list);
+  const ClipTagsView* tags = index.view().clip_tags();
+  tag_marks.assign(tags ? tags->names.size() : 0, 0);
+  frame_marks.assign(frames, 0);
   scored.reserve(std::max<std::size_t>(frames, limits.max_list));
   bucketed.reserve(scored.capacity());
   const CodeListsView* lists = index.view().code_lists();

@@ -37,6 +37,7 @@ int inspect(const std::string& path, bool json) {
     out["clips"] = v.clips().size();
     out["exemplars"] = v.exemplar_count();
     out["codes"] = v.has_codes();
+    out["clip_tags"] = v.clip_tags() ? v.clip_tags()->names.size() : 0;
     out["metadata"] = nlohmann::json::parse(v.metadata_json(), nullptr, false);
   } else {
     out["contents_error"] = view.error().message;
@@ -56,6 +57,8 @@ int inspect(const std::string& path, bool json) {
                   static_cast<long long>(view.value().frame_count()), view.value().clips().size(),
                   static_cast<long long>(view.value().exemplar_count()),
                   view.value().has_codes() ? ", codes" : "");
+      if (const ClipTagsView* tags = view.value().clip_tags())
+        std::printf("  %zu clip tags\n", tags->names.size());
       std::printf("  metadata %s\n", std::string(view.value().metadata_json()).c_str());
     } else {
       std::printf("  contents: %s\n", view.error().message.c_str());

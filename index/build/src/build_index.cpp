@@ -9,6 +9,7 @@
 #include "hierarchy_stage.h"
 #include "posetree/abstraction/affinity_propagation.h"
 #include "posetree/abstraction/sparse_affinity_propagation.h"
+#include "posetree/build/clip_tags_file.h"
 #include "posetree/build/code_quantizer.h"
 #include "posetree/core/atomic_file.h"
 #include "posetree/core/crc32.h"
@@ -264,6 +265,12 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   built.skipped = report.value().skipped;
   const PoseSet& set = report.value().poses;
   if (set.frame_count() < 4) return fail("an index needs at least 4 frames");
+  ClipTags tags;  // read now, so a bad file is refused before the long stages
+  if (!a.clip_tags.empty()) {
+    Result<ClipTags> read = read_clip_tags_csv(a.clip_tags, set.clips);
+    if (!read) return fail(read.error().message);
+    tags = std::move(read.value());
+  }
 
   const Result<int> method = ap_method(set.frame_count(), a);
   if (!method) return fail(method.error().message);
@@ -318,6 +325,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
     return fail("the encoder's codes are not 128-d");
   c.codes = std::move(codes.value());
   c.encoder = encoder::serialize_model(model.value());
+  c.clip_tags = std::move(tags);
   if (set.frame_count() >= a.code_lists.min_frames) {
     CodeListOptions lo = a.code_lists;
     lo.seed = a.seed;

@@ -17,35 +17,6 @@ std::string csv_field(const std::string& s) {
   return q + "\"";
 }
 
-// Splits one CSV record (no embedded newlines) into fields; false on an unclosed quote.
-bool split_csv(std::string_view line, std::vector<std::string>& fields) {
-  fields.clear();
-  std::string field;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        field += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.push_back(field);
-      field.clear();
-    } else {
-      field += c;
-    }
-  }
-  fields.push_back(field);
-  return !quoted;
-}
-
 }  // namespace
 
 std::string format_clips_csv(const std::vector<ClipRecord>& clips) {
@@ -63,14 +34,14 @@ Result<std::vector<ClipRecord>> parse_clips_csv(std::string_view text, const std
   LineReader lines(text);
   std::string_view line;
   std::vector<std::string> f;
-  if (!lines.next(line) || !split_csv(line, f) || f.size() != 5 || f[0] != "name") {
+  if (!lines.next(line) || !split_csv_record(line, f) || f.size() != 5 || f[0] != "name") {
     return Error{where(path, 1) + "expected the header name,source,first_frame,frame_count,fps"};
   }
   std::vector<ClipRecord> clips;
   while (lines.next(line)) {
     if (line.empty()) continue;
     const int n = lines.number();
-    if (!split_csv(line, f)) return Error{where(path, n) + "unclosed quote"};
+    if (!split_csv_record(line, f)) return Error{where(path, n) + "unclosed quote"};
     if (f.size() != 5) {
       return Error{where(path, n) + std::to_string(f.size()) + " fields, expected 5"};
     }

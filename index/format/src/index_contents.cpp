@@ -104,6 +104,14 @@ Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
     sections.push_back(
         {u32(SectionType::kQuantizedCodes), encode_quantized_codes(c.quantized_codes)});
   }
+  if (!c.clip_tags.empty()) {
+    std::string tags = encode_clip_tags(c.clip_tags);
+    // Never write tags this reader would refuse (the same checks as at load).
+    if (Result<ClipTagsView> v = view_clip_tags(tags, static_cast<std::int64_t>(c.clips.size()));
+        !v)
+      return Error{"index: clip tags: " + v.error().message};
+    sections.push_back({u32(SectionType::kClipTags), std::move(tags)});
+  }
   return sections;
 }
 
@@ -280,6 +288,13 @@ Result<IndexView> IndexView::from(const MappedIndex& index) {
     if (!q) return fail(SectionType::kQuantizedCodes, q.error().message);
     v.quantized_codes_ = q.value();
     v.has_quantized_codes_ = true;
+  }
+  if (index.has(SectionType::kClipTags)) {
+    Result<ClipTagsView> tags = view_clip_tags(index.section(SectionType::kClipTags),
+                                               static_cast<std::int64_t>(v.clips_.size()));
+    if (!tags) return fail(SectionType::kClipTags, tags.error().message);
+    v.clip_tags_ = std::move(tags.value());
+    v.has_clip_tags_ = true;
   }
   return v;
 }

@@ -45,6 +45,7 @@ std::string_view section_name(std::uint32_t type) {
   if (type == static_cast<std::uint32_t>(SectionType::kCodeLists)) return "code_lists";
   if (type == static_cast<std::uint32_t>(SectionType::kHierarchy)) return "hierarchy";
   if (type == static_cast<std::uint32_t>(SectionType::kQuantizedCodes)) return "quantized_codes";
+  if (type == static_cast<std::uint32_t>(SectionType::kClipTags)) return "clip_tags";
   return type > 0 && type < std::size(kNames) ? kNames[type] : "unknown";
 }
 

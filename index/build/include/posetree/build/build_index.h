@@ -22,6 +22,7 @@ struct BuildOptions {
   // Instead of motion files: an import's poses.npy (N x 16 x 3) and clips.csv, used as they are.
   std::string poses, clips;
   std::string model;               // a trained encoder to use instead of training one
+  std::string clip_tags;           // CSV of each clip's tags (clip_tags_file.h); empty: none
   std::string cache;               // stage cache folder; empty: OUT.cache
   std::string preset = "default";  // "quick" (sample, tests) or "default"
   double fps = 30;

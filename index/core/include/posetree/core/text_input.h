@@ -38,6 +38,10 @@ class LineReader {
 // Splits on whitespace (and commas, which some exporters write between numbers).
 void split_tokens(std::string_view line, std::vector<std::string_view>& out);
 
+// Splits one CSV record (RFC 4180 quoting, no embedded newlines) into fields; false on an
+// unclosed quote.
+bool split_csv_record(std::string_view line, std::vector<std::string>& fields);
+
 // The line up to a '#' comment.
 std::string_view strip_comment(std::string_view line);
 

@@ -8,6 +8,7 @@
 
 #include "posetree/core/pose_set.h"
 #include "posetree/core/unrooted_tree.h"
+#include "posetree/format/clip_tags.h"
 #include "posetree/format/code_lists.h"
 #include "posetree/format/hierarchy_section.h"
 #include "posetree/format/index_file.h"
@@ -32,6 +33,7 @@ struct IndexContents {
   std::string encoder;             // the encoder's model file bytes, or empty
   CodeLists code_lists;            // KNN's inverted file, or empty (list_start)
   QuantizedCodes quantized_codes;  // the codes' 8-bit copy, or empty (codes)
+  ClipTags clip_tags;              // each clip's tags, or empty (names)
 };
 
 // Whether an index may hold `exemplars` exemplars (at most kMaxIndexExemplars); the builder asks
@@ -82,6 +84,8 @@ class IndexView {
   const QuantizedCodesView* quantized_codes() const {
     return has_quantized_codes_ ? &quantized_codes_ : nullptr;
   }
+  // Each clip's tags, or nullptr when the index has none.
+  const ClipTagsView* clip_tags() const { return has_clip_tags_ ? &clip_tags_ : nullptr; }
 
  private:
   std::int64_t frames_ = 0;
@@ -99,6 +103,8 @@ class IndexView {
   bool has_code_lists_ = false;
   QuantizedCodesView quantized_codes_;
   bool has_quantized_codes_ = false;
+  ClipTagsView clip_tags_;
+  bool has_clip_tags_ = false;
 };
 
 }  // namespace posetree

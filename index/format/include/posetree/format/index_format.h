@@ -40,6 +40,7 @@ enum class SectionType : std::uint32_t {
   kCodeLists = 16,       // the KNN inverted file over the codes (code_lists.h); optional
   kHierarchy = 17,       // levels above the exemplars (hierarchy_section.h); version 3 only
   kQuantizedCodes = 18,  // the codes' 8-bit copy KNN scans first (quantized_codes.h); optional
+  kClipTags = 19,        // each clip's tags, which filters name (clip_tags.h); optional
 };
 
 // The most exemplars an index holds: leaf-to-leaf edge counts, at most K - 1, are uint16 in the
