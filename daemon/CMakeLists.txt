@@ -35,7 +35,8 @@ target_link_libraries(posetreed PRIVATE posetree_service posetree_client cppzmq 
 posetree_warnings(posetreed)
 
 # The client library that applications link: the protocol and ZeroMQ, nothing of posetree's own.
-add_library(posetree_client client/src/client.cpp client/src/curve_keys.cpp)
+add_library(posetree_client client/src/client.cpp client/src/curve_keys.cpp
+            client/src/live_stream.cpp)
 target_include_directories(posetree_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/client/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -43,4 +44,5 @@ target_link_libraries(posetree_client PUBLIC posetree_protocol PRIVATE cppzmq)
 set_target_properties(posetree_client PROPERTIES EXPORT_NAME client)
 posetree_warnings(posetree_client)
 install(FILES client/include/posetree/client/client.h client/include/posetree/client/curve_keys.h
+              client/include/posetree/client/live_stream.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/posetree/client)

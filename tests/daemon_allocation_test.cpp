@@ -151,6 +151,36 @@ int main(int argc, char** argv) {
                                                      pr::Scope::Region, b.CreateVector(nodes))
                                     .Union());
                           }));
+    // Filters: one that keeps nearly every frame (the 8-bit copy's lists, marked frames), one
+    // that keeps a few (their spans), and a region cut by one.
+    for (const bool few : {false, true}) {
+      requests.emplace_back(
+          few ? "knn-filter-few" : "knn-filter-most", build([&](fb::FlatBufferBuilder& b) {
+            const pr::FrameRef f = frame_of(i + 7);
+            const auto q = pr::CreateFrameQuery(b, &f).Union();
+            std::vector<pr::FrameRange> ranges = {
+                {static_cast<std::uint32_t>(longest), 10 + i, 40 + i}};
+            if (few)  // every other clip out, and the longest's frames from 60 + i on
+              for (std::uint32_t c = 0; c < index.view().clips().size(); ++c)
+                ranges.emplace_back(c, c == longest ? 60 + i : 0u,
+                                    static_cast<std::uint32_t>(index.view().clips()[c].frame_count));
+            const auto filter = pr::CreateFilter(b, 0, 0, b.CreateVectorOfStructs(ranges));
+            return pr::CreateRequest(b, i, 1, pr::RequestBody::KnnRequest,
+                                     pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, q, 30,
+                                                          pr::Scope::Library, 0, 0, -1, false,
+                                                          nullptr, filter)
+                                         .Union());
+          }));
+    }
+    requests.emplace_back(
+        "region-filter", build([&](fb::FlatBufferBuilder& b) {
+          const std::vector<int> nodes = {index.top_tree().root};
+          const std::vector<pr::FrameRange> ranges = {{static_cast<std::uint32_t>(longest), 5, 50}};
+          const auto filter = pr::CreateFilter(b, 0, 0, b.CreateVectorOfStructs(ranges));
+          return pr::CreateRequest(
+              b, i, 1, pr::RequestBody::RegionRequest,
+              pr::CreateRegionRequest(b, b.CreateVector(nodes), 1, 10000, nullptr, filter).Union());
+        }));
     requests.emplace_back(
         "knn-window", build([&](fb::FlatBufferBuilder& b) {
           std::vector<float> window;

@@ -91,7 +91,7 @@ posetree_warnings(posetree-eval)
 
 # posetree: the command line over the daemon's client library.
 add_executable(posetree cli/posetree_cli.cpp cli/cli_common.cpp cli/browse_commands.cpp
-  cli/search_commands.cpp cli/frame_commands.cpp cli/keygen_command.cpp)
+  cli/search_commands.cpp cli/frame_commands.cpp cli/keygen_command.cpp cli/stream_command.cpp)
 target_link_libraries(posetree PRIVATE posetree_client posetree_import CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 posetree_warnings(posetree)

@@ -111,6 +111,8 @@ typedef struct posetree_info {
   const char* build_id;
   const char* metadata_json; /* build parameters, tool version, skeleton, ... */
   const char* limits_json;   /* the bounds on k, lists and windows */
+  const char* const* tags;   /* every clip tag of the index, sorted (filters name them) */
+  size_t tag_count;
 } posetree_info;
 POSETREE_API void posetree_info_init(posetree_info* info);
 POSETREE_API posetree_status posetree_get_info(const posetree_index* index, posetree_info* out);
@@ -122,6 +124,8 @@ typedef struct posetree_clip_info {
   uint64_t first_frame; /* in the library's frame numbering */
   uint32_t frame_count;
   uint32_t reserved;
+  const char* const* tags; /* the clip's tags, sorted */
+  size_t tag_count;
 } posetree_clip_info;
 POSETREE_API void posetree_clip_info_init(posetree_clip_info* info);
 POSETREE_API posetree_status posetree_get_clip_info(const posetree_index* index, uint32_t clip,
@@ -172,12 +176,31 @@ POSETREE_API posetree_status posetree_center_view(posetree_index* index,
                                                   const posetree_center_request* request,
                                                   posetree_center_result* result);
 
+/* Which frames a request may use: those of clips that carry every include tag and none of the
+ * exclude tags (posetree_info's tags), less the excluded ranges. NULL, or every count 0: all. */
+typedef struct posetree_frame_range {
+  uint32_t clip;
+  uint32_t start; /* first frame, within the clip */
+  uint32_t end;   /* one past the last */
+} posetree_frame_range;
+typedef struct posetree_filter {
+  size_t struct_size;
+  const char* const* include_tags;
+  size_t include_tag_count;
+  const char* const* exclude_tags;
+  size_t exclude_tag_count;
+  const posetree_frame_range* excluded_ranges;
+  size_t excluded_range_count;
+} posetree_filter;
+POSETREE_API void posetree_filter_init(posetree_filter* filter);
+
 typedef struct posetree_region_request {
   size_t struct_size;
   const int32_t* nodes; /* tree nodes: leaves, or inner nodes standing for their subtree */
   size_t node_count;
   uint32_t min_length; /* drop segments shorter than this many frames (default 1) */
   uint32_t limit;      /* at most this many segments (default 10000) */
+  const posetree_filter* filter; /* segments of the allowed frames only; NULL: all */
 } posetree_region_request;
 typedef struct posetree_region_result {
   size_t struct_size;
@@ -224,6 +247,7 @@ typedef struct posetree_knn_request {
   size_t motion_count;
   int32_t min_gap; /* frames between two results of one clip; -1 (default): one window */
   uint32_t exact;  /* 1: scan every code even where the index has KNN's lists */
+  const posetree_filter* filter; /* rank only the allowed frames (always exactly); NULL: all */
 } posetree_knn_request;
 typedef struct posetree_knn_result {
   size_t struct_size;
@@ -257,6 +281,7 @@ typedef struct posetree_recluster_request {
   uint32_t convergence_iter; /* default 15 */
   uint32_t timeout_ms;       /* stop with POSETREE_INTERNAL after this long; 0: no limit */
   uint32_t reserved;
+  const posetree_filter* filter; /* cluster only the allowed motions; NULL: all */
 } posetree_recluster_request;
 typedef struct posetree_recluster_result {
   size_t struct_size;

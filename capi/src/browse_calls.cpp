@@ -68,13 +68,17 @@ posetree_status posetree_region(posetree_index* index, const posetree_region_req
   if (!read_call(index, request, q, result, r, call, status) ||
       !check_array(q.nodes, q.node_count, call, "nodes", status))
     return status;
+  posetree_filter filter;
+  if (!read_filter(q.filter, filter, call, status)) return status;
   return guarded(call, [&] {
     return run_request(
         *index,
         [&](fb::FlatBufferBuilder& b) {
           const auto nodes = array_vector(b, q.nodes, q.node_count);
-          return Body{pr::RequestBody::RegionRequest,
-                      pr::CreateRegionRequest(b, nodes, q.min_length, q.limit).Union()};
+          const auto allowed = filter_offset(b, filter);
+          return Body{
+              pr::RequestBody::RegionRequest,
+              pr::CreateRegionRequest(b, nodes, q.min_length, q.limit, nullptr, allowed).Union()};
         },
         [&](const pr::Response& response) {
           static_assert(sizeof(posetree_segment) == sizeof(pr::Segment), "mirrors Segment");

@@ -7,6 +7,7 @@
 #include <functional>
 #include <new>
 #include <thread>
+#include <tuple>
 
 namespace posetree::capi {
 
@@ -85,7 +86,17 @@ posetree_status answer_once(posetree_index& index) {
             index.clip_sources.push_back(text(c->source()));
             index.clip_first_frames.push_back(c->first_frame());
             index.clip_frame_counts.push_back(c->frame_count());
+            std::vector<std::string>& tags = index.clip_tags.emplace_back();
+            if (c->tags())
+              for (const fb::String* t : *c->tags()) tags.push_back(text(t));
           }
+        }
+        if (info->tags())
+          for (const fb::String* t : *info->tags()) index.tags.push_back(text(t));
+        for (const std::string& t : index.tags) index.tag_views.push_back(t.c_str());
+        for (const auto& tags : index.clip_tags) {
+          std::vector<const char*>& views = index.clip_tag_views.emplace_back();
+          for (const std::string& t : tags) views.push_back(t.c_str());
         }
         posetree_info& out = index.info;
         posetree_info_init(&out);
@@ -100,6 +111,8 @@ posetree_status answer_once(posetree_index& index) {
         out.build_id = index.build_id.c_str();
         out.metadata_json = index.metadata_json.c_str();
         out.limits_json = index.limits_json.c_str();
+        out.tags = index.tag_views.data();
+        out.tag_count = index.tag_views.size();
         return POSETREE_OK;
       });
   if (status != POSETREE_OK) return status;
@@ -254,6 +267,8 @@ posetree_status posetree_get_clip_info(const posetree_index* index, uint32_t cli
   info.source = index->clip_sources[clip].c_str();
   info.first_frame = index->clip_first_frames[clip];
   info.frame_count = index->clip_frame_counts[clip];
+  info.tags = index->clip_tag_views[clip].data();
+  info.tag_count = index->clip_tag_views[clip].size();
   write_struct(out, info);
   return POSETREE_OK;
 }
@@ -284,4 +299,48 @@ posetree_status posetree_get_tree(const posetree_index* index, const posetree_tr
   return POSETREE_OK;
 }
 
+void posetree_filter_init(posetree_filter* filter) {
+  *filter = posetree_filter{};
+  filter->struct_size = sizeof *filter;
+}
+
 }  // extern "C"
+
+
+namespace posetree::capi {
+
+bool read_filter(const posetree_filter* filter, posetree_filter& out, const char* call,
+                 posetree_status& status) {
+  posetree_filter_init(&out);
+  if (filter == nullptr) return true;
+  if (!read_struct(filter, out, call, status) ||
+      !check_array(out.include_tags, out.include_tag_count, call, "filter.include_tags", status) ||
+      !check_array(out.exclude_tags, out.exclude_tag_count, call, "filter.exclude_tags", status) ||
+      !check_array(out.excluded_ranges, out.excluded_range_count, call, "filter.excluded_ranges",
+                   status))
+    return false;
+  for (const auto& [tags, count, field] :
+       {std::make_tuple(out.include_tags, out.include_tag_count, "include_tags"),
+        std::make_tuple(out.exclude_tags, out.exclude_tag_count, "exclude_tags")}) {
+    for (std::size_t i = 0; i < count; ++i) {
+      if (tags[i] == nullptr) {
+        status = fail(POSETREE_INVALID_ARGUMENT, "%s: filter.%s[%zu] is NULL", call, field, i);
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+fb::Offset<pr::Filter> filter_offset(fb::FlatBufferBuilder& b, const posetree_filter& f) {
+  if (f.include_tag_count + f.exclude_tag_count + f.excluded_range_count == 0) return 0;
+  // Strings through the builder's scratch space: no allocation beyond the builder's own.
+  const auto include = b.CreateVectorOfStrings(f.include_tags, f.include_tags + f.include_tag_count);
+  const auto exclude = b.CreateVectorOfStrings(f.exclude_tags, f.exclude_tags + f.exclude_tag_count);
+  static_assert(sizeof(posetree_frame_range) == sizeof(pr::FrameRange), "mirrors FrameRange");
+  const auto ranges = b.CreateVectorOfStructs(
+      reinterpret_cast<const pr::FrameRange*>(f.excluded_ranges), f.excluded_range_count);
+  return pr::CreateFilter(b, include, exclude, ranges);
+}
+
+}  // namespace posetree::capi

@@ -41,6 +41,10 @@ struct posetree_index {
   std::vector<std::string> clip_names, clip_sources;
   std::vector<std::uint64_t> clip_first_frames;
   std::vector<std::uint32_t> clip_frame_counts;
+  std::vector<std::string> tags;                          // Info's tags
+  std::vector<std::vector<std::string>> clip_tags;        // each clip's
+  std::vector<const char*> tag_views;                     // C views of them
+  std::vector<std::vector<const char*>> clip_tag_views;
   std::vector<std::int32_t> tree_edges, tree_parent;
   std::vector<posetree_frame_ref> tree_leaves;
   std::vector<float> tree_layout;
@@ -163,6 +167,12 @@ posetree_status run_request(posetree_index& index, Build&& build, Read&& read,
   if (status != POSETREE_OK) return status;
   return read(*response);
 }
+
+// The caller's filter as the protocol's (none when NULL or empty); false, with `status`, when
+// its struct or arrays are unreadable.
+bool read_filter(const posetree_filter* filter, posetree_filter& out, const char* call,
+                 posetree_status& status);
+fb::Offset<pr::Filter> filter_offset(fb::FlatBufferBuilder& b, const posetree_filter& f);
 
 // A vector of the caller's array for a request; none (absent, as the C++ client sends) when empty.
 template <class T>

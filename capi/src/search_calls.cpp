@@ -62,6 +62,8 @@ posetree_status posetree_knn(posetree_index* index, const posetree_knn_request* 
       !check_array(q.region_nodes, q.region_node_count, call, "region_nodes", status) ||
       !check_array(q.motions, q.motion_count, call, "motions", status))
     return status;
+  posetree_filter filter;
+  if (!read_filter(q.filter, filter, call, status)) return status;
   if (q.query > POSETREE_KNN_WINDOW)
     return fail(POSETREE_INVALID_ARGUMENT, "%s: query %u is not a posetree_knn_query", call,
                 q.query);
@@ -76,9 +78,11 @@ posetree_status posetree_knn(posetree_index* index, const posetree_knn_request* 
           knn_query(b, q, type, query);
           const auto nodes = array_vector(b, q.region_nodes, q.region_node_count);
           const auto motions = struct_vector<pr::FrameRef>(b, q.motions, q.motion_count);
+          const auto allowed = filter_offset(b, filter);
           return Body{pr::RequestBody::KnnRequest,
                       pr::CreateKnnRequest(b, type, query, q.k, static_cast<pr::Scope>(q.scope),
-                                           nodes, motions, q.min_gap, q.exact != 0)
+                                           nodes, motions, q.min_gap, q.exact != 0, nullptr,
+                                           allowed)
                           .Union()};
         },
         [&](const pr::Response& response) {
@@ -130,18 +134,22 @@ posetree_status posetree_recluster(posetree_index* index, const posetree_reclust
       !check_array(q.motions, q.motion_count, call, "motions", status) ||
       !check_array(q.region_nodes, q.region_node_count, call, "region_nodes", status))
     return status;
+  posetree_filter filter;
+  if (!read_filter(q.filter, filter, call, status)) return status;
   return guarded(call, [&] {
     return run_request(
         *index,
         [&](fb::FlatBufferBuilder& b) {
           const auto motions = struct_vector<pr::FrameRef>(b, q.motions, q.motion_count);
           const auto nodes = array_vector(b, q.region_nodes, q.region_node_count);
+          const auto allowed = filter_offset(b, filter);
           const flatbuffers::Optional<double> preference =
               q.has_preference ? flatbuffers::Optional<double>(q.preference) : flatbuffers::nullopt;
           return Body{
               pr::RequestBody::ReclusterRequest,
               pr::CreateReclusterRequest(b, motions, nodes, q.min_length, q.preference_factor,
-                                         preference, q.damping, q.max_iter, q.convergence_iter)
+                                         preference, q.damping, q.max_iter, q.convergence_iter,
+                                         nullptr, allowed)
                   .Union()};
         },
         [&](const pr::Response& response) {

@@ -176,13 +176,15 @@ class Client:
         for i in range(r.ClipsLength()):
             c = r.Clips(i)
             clips.append({"name": wire.text(c.Name()), "source": wire.text(c.Source()),
-                          "first_frame": c.FirstFrame(), "frame_count": c.FrameCount()})
+                          "first_frame": c.FirstFrame(), "frame_count": c.FrameCount(),
+                          "tags": [wire.text(c.Tags(t)) for t in range(c.TagsLength())]})
         self._clip_names = [c["name"] for c in clips]
         return {"protocol_version": r.ProtocolVersion(), "build_id": wire.text(r.BuildId()),
                 "metadata": json.loads(wire.text(r.MetadataJson()) or "{}"),
                 "frame_count": r.FrameCount(), "exemplar_count": r.ExemplarCount(),
                 "fps": r.Fps(), "has_codes": r.HasCodes(), "code_dimension": r.CodeDimension(),
                 "window_frames": r.WindowFrames(), "clips": clips,
+                "tags": [wire.text(r.Tags(t)) for t in range(r.TagsLength())],
                 "limits": json.loads(wire.text(r.LimitsJson()) or "{}")}
 
     def tree(self, tree=None):
@@ -209,18 +211,30 @@ class Client:
                    CenterViewResponse.CenterViewResponse)
         return wire.vector(r, 1, "<u2"), r.MaxEdgeCount()
 
-    def region(self, nodes, min_length=1, limit=10000, tree=None):
-        """Segments of every frame below `nodes` of the tree (tree as in tree())."""
-        r = _table(self._call(wire.region(nodes, min_length, limit, tree),
+    def _allowed(self, include_tags, exclude_tags, exclude_ranges):
+        """A filter's three parts, with the ranges' clips as indices."""
+        ranges = [(self.clip_index(c), int(s), int(e)) for c, s, e in exclude_ranges or ()]
+        return list(include_tags or ()), list(exclude_tags or ()), ranges
+
+    def region(self, nodes, min_length=1, limit=10000, tree=None, include_tags=(),
+               exclude_tags=(), exclude_ranges=()):
+        """Segments of every frame below `nodes` of the tree (tree as in tree()); with a filter
+        (clips with every include tag and none of the exclude tags, less the ranges
+        [(clip, start, end)]), only their allowed frames."""
+        allowed = self._allowed(include_tags, exclude_tags, exclude_ranges)
+        r = _table(self._call(wire.region(nodes, min_length, limit, tree, allowed),
                               ResponseBody.ResponseBody.RegionResponse),
                    RegionResponse.RegionResponse)
         return Region(wire.vector(r, 0, wire.SEGMENT), wire.vector(r, 3, "<i4"),
                       r.TotalSegments(), r.TotalFrames())
 
     def knn(self, frame=None, code=None, window=None, fps=30.0, k=10, region=None,
-            motions=None, min_gap=-1, exact=False):
+            motions=None, min_gap=-1, exact=False, include_tags=(), exclude_tags=(),
+            exclude_ranges=()):
         """Nearest frames to one of: frame=(clip, frame), code=floats, or window=positions
-        (frames x 16 x 3, Y up, at `fps`); within region=nodes or motions=[(clip, frame)]."""
+        (frames x 16 x 3, Y up, at `fps`); within region=nodes or motions=[(clip, frame)], and
+        only the frames a filter allows (as in region(); then always exactly)."""
+        allowed = self._allowed(include_tags, exclude_tags, exclude_ranges)
         given = [q for q in (frame, code, window) if q is not None]
         if len(given) != 1:
             raise ValueError("knn needs exactly one of frame, code, window")
@@ -232,7 +246,7 @@ class Client:
             query = ("window", (np.asarray(window, dtype=np.float32), fps))
         scope = _SCOPES["motions" if motions else "region" if region else "library"]
         r = _table(self._call(wire.knn(query, k, scope, list(region or []),
-                                       self._refs(motions or []), min_gap, exact),
+                                       self._refs(motions or []), min_gap, exact, allowed),
                               ResponseBody.ResponseBody.KnnResponse),
                    KnnResponse.KnnResponse)
         m = wire.vector(r, 0, wire.MATCH)
@@ -240,11 +254,14 @@ class Client:
                    wire.vector(r, 2, "<f4"))
 
     def recluster(self, motions=None, region=None, min_length=1, preference_factor=1.0,
-                  preference=None, damping=0.5, max_iter=200, convergence_iter=15):
-        """Affinity Propagation over motions=[(clip, frame)] or a region's segment centres."""
+                  preference=None, damping=0.5, max_iter=200, convergence_iter=15,
+                  include_tags=(), exclude_tags=(), exclude_ranges=()):
+        """Affinity Propagation over motions=[(clip, frame)] or a region's segment centres,
+        only those a filter allows (as in region())."""
+        allowed = self._allowed(include_tags, exclude_tags, exclude_ranges)
         r = _table(self._call(wire.recluster(self._refs(motions or []), list(region or []),
                                              min_length, preference_factor, preference, damping,
-                                             max_iter, convergence_iter),
+                                             max_iter, convergence_iter, allowed),
                               ResponseBody.ResponseBody.ReclusterResponse),
                    ReclusterResponse.ReclusterResponse)
         exemplars = np.array([r.Clusters(i).Exemplar() for i in range(r.ClustersLength())],

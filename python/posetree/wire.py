@@ -3,8 +3,8 @@ response vectors read straight into numpy arrays (no per-element Python objects)
 import flatbuffers
 import numpy as np
 
-from posetree.protocol import (CenterViewRequest, TreeRef, ClipRequest, CodeQuery, FrameQuery, FrameRef,
-                               InfoRequest, KnnQuery, KnnRequest, PosesRequest, ReclusterRequest,
+from posetree.protocol import (CenterViewRequest, TreeRef, ClipRequest, CodeQuery, Filter,
+                               FrameQuery, FrameRange, FrameRef, InfoRequest, KnnQuery, KnnRequest, PosesRequest, ReclusterRequest,
                                RegionRequest, Request, RequestBody, StatsRequest, TreeRequest,
                                WindowQuery)
 
@@ -46,6 +46,33 @@ def _frame_refs(b, start_vector, refs):
     for clip, frame in reversed(refs):
         FrameRef.CreateFrameRef(b, int(clip), int(frame))
     return b.EndVector()
+
+
+def _strings(b, start_vector, values):
+    offsets = [b.CreateString(str(v)) for v in values]
+    start_vector(b, len(offsets))
+    for o in reversed(offsets):
+        b.PrependUOffsetTRelative(o)
+    return b.EndVector()
+
+
+def _filter(b, allowed):
+    """A Filter of (include_tags, exclude_tags, excluded_ranges [(clip, start, end)]), or None
+    when all three are empty; built before the table that holds it."""
+    include, exclude, ranges = allowed
+    if not (include or exclude or ranges):
+        return None
+    inc = _strings(b, Filter.StartIncludeTagsVector, include)
+    exc = _strings(b, Filter.StartExcludeTagsVector, exclude)
+    Filter.StartExcludedRangesVector(b, len(ranges))
+    for clip, start, end in reversed(ranges):
+        FrameRange.CreateFrameRange(b, int(clip), int(start), int(end))
+    rng = b.EndVector()
+    Filter.Start(b)
+    Filter.AddIncludeTags(b, inc)
+    Filter.AddExcludeTags(b, exc)
+    Filter.AddExcludedRanges(b, rng)
+    return Filter.End(b)
 
 
 def finish(b, request_id, timeout_ms, body_type, body):
@@ -99,20 +126,23 @@ def center_view(exemplar, tree=None):
     return RequestBody.RequestBody.CenterViewRequest, build
 
 
-def region(nodes, min_length, limit, tree=None):
+def region(nodes, min_length, limit, tree=None, allowed=((), (), ())):
     def build(b):
+        f = _filter(b, allowed)
         v = _ints(b, nodes)
         RegionRequest.Start(b)
         RegionRequest.AddNodes(b, v)
         RegionRequest.AddMinLength(b, int(min_length))
         RegionRequest.AddLimit(b, int(limit))
+        if f is not None:
+            RegionRequest.AddFilter(b, f)
         if tree is not None:
             RegionRequest.AddTree(b, _tree_ref(b, tree))
         return RegionRequest.End(b)
     return RequestBody.RequestBody.RegionRequest, build
 
 
-def knn(query, k, scope, region_nodes, motions, min_gap, exact):
+def knn(query, k, scope, region_nodes, motions, min_gap, exact, allowed=((), (), ())):
     """query: ("frame", (clip, frame)), ("code", floats) or ("window", (positions, fps))."""
     kind, value = query
 
@@ -135,6 +165,7 @@ def knn(query, k, scope, region_nodes, motions, min_gap, exact):
             q, q_type = WindowQuery.End(b), KnnQuery.KnnQuery.WindowQuery
         nodes = _ints(b, region_nodes) if len(region_nodes) else None
         refs = (_frame_refs(b, KnnRequest.StartMotionsVector, motions) if len(motions) else None)
+        f = _filter(b, allowed)
         KnnRequest.Start(b)
         KnnRequest.AddQueryType(b, q_type)
         KnnRequest.AddQuery(b, q)
@@ -146,17 +177,22 @@ def knn(query, k, scope, region_nodes, motions, min_gap, exact):
             KnnRequest.AddMotions(b, refs)
         KnnRequest.AddMinGap(b, int(min_gap))
         KnnRequest.AddExact(b, bool(exact))
+        if f is not None:
+            KnnRequest.AddFilter(b, f)
         return KnnRequest.End(b)
     return RequestBody.RequestBody.KnnRequest, build
 
 
 def recluster(motions, region_nodes, min_length, preference_factor, preference, damping,
-              max_iter, convergence_iter):
+              max_iter, convergence_iter, allowed=((), (), ())):
     def build(b):
         refs = (_frame_refs(b, ReclusterRequest.StartMotionsVector, motions)
                 if len(motions) else None)
         nodes = _ints(b, region_nodes) if len(region_nodes) else None
+        f = _filter(b, allowed)
         ReclusterRequest.Start(b)
+        if f is not None:
+            ReclusterRequest.AddFilter(b, f)
         if refs is not None:
             ReclusterRequest.AddMotions(b, refs)
         if nodes is not None:

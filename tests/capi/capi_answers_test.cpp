@@ -329,3 +329,70 @@ TEST_CASE("recluster equals the handler's") {
   for (std::size_t c = 0; c < r.cluster_count; ++c)
     CHECK(exemplars[c] == expected->clusters()->Get(static_cast<fb::uoffset_t>(c))->exemplar());
 }
+
+TEST_CASE("a filter passes through: KNN and Region without the excluded frames, as the handler's") {
+  Handle h(kTinyIndex);
+  Reference ref(kTinyIndex);
+  posetree_tree tree;
+  posetree_tree_init(&tree);
+  REQUIRE(posetree_get_tree(h.index, nullptr, &tree) == POSETREE_OK);
+  const posetree_frame_range ranges[2] = {{2, 0, 60}, {0, 0, 20}};  // clip 2's frame 40 is out
+  posetree_filter filter;
+  posetree_filter_init(&filter);
+  filter.excluded_ranges = ranges;
+  filter.excluded_range_count = 2;
+  std::vector<posetree_match> matches(30);
+  posetree_knn_result r;
+  posetree_knn_result_init(&r);
+  r.matches = matches.data();
+  r.match_capacity = matches.size();
+  posetree_knn_request q;
+  posetree_knn_request_init(&q);
+  q.frame = {2, 40};
+  q.k = 30;
+  q.filter = &filter;
+  REQUIRE(posetree_knn(h.index, &q, &r) == POSETREE_OK);
+  const auto* filtered =
+      ref.ask(pr::RequestBody::KnnRequest, [&](fb::FlatBufferBuilder& b) {
+           const pr::FrameRef f(2, 40);
+           const pr::FrameRange out[2] = {{2, 0, 60}, {0, 0, 20}};
+           const auto allowed = pr::CreateFilter(b, 0, 0, b.CreateVectorOfStructs(out, 2));
+           return pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery,
+                                       pr::CreateFrameQuery(b, &f).Union(), 30, pr::Scope::Library,
+                                       0, 0, -1, false, nullptr, allowed)
+               .Union();
+         }).body_as_KnnResponse();
+  matches.resize(r.match_count);
+  CHECK(same(matches, matches_of(filtered)));
+  for (const posetree_match& m : matches) {
+    CHECK_FALSE((m.clip == 2 && m.frame < 60));
+    CHECK_FALSE((m.clip == 0 && m.frame < 20));
+  }
+  posetree_info info;
+  posetree_info_init(&info);
+  REQUIRE(posetree_get_info(h.index, &info) == POSETREE_OK);
+  CHECK(r.candidates == info.frame_count - 80);
+
+  // Region: the excluded frames are cut out of its segments.
+  posetree_region_request rq;
+  posetree_region_request_init(&rq);
+  rq.nodes = &tree.root;
+  rq.node_count = 1;
+  rq.filter = &filter;
+  std::vector<posetree_segment> segments(10000);
+  posetree_region_result rr;
+  posetree_region_result_init(&rr);
+  rr.segments = segments.data();
+  rr.segment_capacity = segments.size();
+  REQUIRE(posetree_region(h.index, &rq, &rr) == POSETREE_OK);
+  CHECK(rr.total_frames == info.frame_count - 80);
+
+  // A tag this index lacks (it has none) is refused, naming it.
+  const char* tags[1] = {"walk"};
+  filter.include_tags = tags;
+  filter.include_tag_count = 1;
+  CHECK(posetree_knn(h.index, &q, &r) == POSETREE_INVALID_ARGUMENT);
+  CHECK(std::string(posetree_last_message()) ==
+        "knn: filter.include_tags[0] = 'walk' is not a tag of this index (0 tags)");
+  CHECK(info.tag_count == 0);
+}

@@ -123,6 +123,33 @@ def test_knn_code_window_and_scopes(tools, endpoint, client):
     assert in_region.frames.tolist() == by_frame.frames.tolist()
 
 
+def test_filters_pass_through_as_the_clis(tools, endpoint, client):
+    name = client.info()["clips"][2]["name"]
+    # Clip 2's frames 0..59 (the query's own among them) and clip 0's first 20 are left out.
+    knn = client.knn(frame=(name, 40), k=6, exclude_ranges=[(name, 0, 60), (0, 0, 20)])
+    expected = cli(tools, endpoint, "knn", "--clip", name, "--frame", "40", "-k", "6",
+                   "--exclude", name + ":0-60", "--exclude", "0:0-20")
+    assert [(client.clip_name(int(c)), int(f)) for c, f in zip(knn.clips, knn.frames)] == \
+        [(m["clip"], m["frame"]) for m in expected["matches"]]
+    assert knn.candidates == client.info()["frame_count"] - 80 == expected["candidates"]
+    assert not any(c == 2 and f < 60 for c, f in zip(knn.clips, knn.frames))
+    root = client.tree()["root"]
+    region = client.region([root], exclude_ranges=[(name, 0, 60)])
+    assert region.total_frames == client.info()["frame_count"] - 60
+    rc = client.recluster(motions=[(0, 5), (0, 50), (2, 20), (2, 300)],
+                          exclude_ranges=[(name, 0, 60)])
+    assert rc.motions.tolist() == [(0, 5), (0, 50), (2, 300)]
+    # The tiny index has no tags: naming one is refused with the field.
+    with pytest.raises(posetree.PosetreeError) as refused:
+        client.knn(frame=(name, 40), include_tags=["walk"])
+    assert refused.value.status_name == "InvalidArgument"
+    assert "filter.include_tags[0] = 'walk'" in refused.value.message
+    run = cli(tools, endpoint, "knn", "--clip", name, "--frame", "40", "--tag", "walk",
+              check=False)
+    assert run.returncode == 1 and "filter.include_tags[0] = 'walk'" in run.stderr
+    assert client.info()["tags"] == [] and client.info()["clips"][0]["tags"] == []
+
+
 def test_motion_file_window_matches_the_cli(tools, endpoint, client):
     # A take the tiny index does not hold.
     path = os.path.join(tools["POSETREE_SOURCE_DIR"], "data/cmu/bvh-daz/05_01.bvh")

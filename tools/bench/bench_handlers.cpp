@@ -2,6 +2,7 @@
 // one thread over the mapped index, random arguments, p50/p99/p99.9 and the mean (not a test).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -17,9 +18,29 @@ namespace pr = posetree::protocol;
 namespace fb = flatbuffers;
 using posetree::daemon::ServedIndex;
 
-// One request of `type` with random arguments, finished into `b`.
+// A filter keeping the first `keep` of every clip's frames (at 1, all but the library's last
+// frame, so that there is a filter): excluded ranges, which any index takes.
+fb::Offset<pr::Filter> keep_filter(const ServedIndex& index, double keep,
+                                   fb::FlatBufferBuilder& b) {
+  std::vector<pr::FrameRange> ranges;
+  for (std::int32_t c = 0; c < index.clip_count(); ++c) {
+    const auto frames = static_cast<std::uint32_t>(index.view().clips()[c].frame_count);
+    const auto kept = std::max<std::uint32_t>(
+        1, static_cast<std::uint32_t>(std::ceil(keep * static_cast<double>(frames))));
+    if (kept < frames) ranges.emplace_back(static_cast<std::uint32_t>(c), kept, frames);
+  }
+  if (ranges.empty()) {
+    const auto last = static_cast<std::uint32_t>(index.clip_count() - 1);
+    const auto frames = static_cast<std::uint32_t>(index.view().clips()[last].frame_count);
+    ranges.emplace_back(last, frames - 1, frames);
+  }
+  return pr::CreateFilter(b, 0, 0, b.CreateVectorOfStructs(ranges));
+}
+
+// One request of `type` with random arguments, finished into `b`; knn-filter's filter keeps
+// `keep` of the frames.
 void build_request(const std::string& type, const ServedIndex& index, std::uint32_t k,
-                   std::mt19937_64& rng, fb::FlatBufferBuilder& b) {
+                   double keep, std::mt19937_64& rng, fb::FlatBufferBuilder& b) {
   b.Clear();
   const auto uniform = [&](std::int64_t n) {
     return std::uniform_int_distribution<std::int64_t>(0, n - 1)(rng);
@@ -38,15 +59,17 @@ void build_request(const std::string& type, const ServedIndex& index, std::uint3
     kind = pr::RequestBody::RegionRequest;
     const std::int32_t node = static_cast<std::int32_t>(uniform(index.view().tree().node_count));
     body = pr::CreateRegionRequest(b, b.CreateVector(&node, 1)).Union();
-  } else if (type == "knn") {
+  } else if (type == "knn" || type == "knn-exact" || type == "knn-filter") {
     kind = pr::RequestBody::KnnRequest;
     const std::int64_t frame = uniform(index.frame_count());
     const std::int32_t clip = index.clip_of(frame);
     const pr::FrameRef ref(static_cast<std::uint32_t>(clip),
                            static_cast<std::uint32_t>(frame - index.first_frame(clip)));
-    body =
-        pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, pr::CreateFrameQuery(b, &ref).Union(), k)
-            .Union();
+    const auto filter = type == "knn-filter" ? keep_filter(index, keep, b) : 0;
+    body = pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, pr::CreateFrameQuery(b, &ref).Union(),
+                                k, pr::Scope::Library, 0, 0, -1, type == "knn-exact", nullptr,
+                                filter)
+               .Union();
   } else if (type == "window") {
     // A raw 61-frame window of a random clip (its poses, at the index's rate): encoded, then KNN.
     kind = pr::RequestBody::KnnRequest;
@@ -76,11 +99,17 @@ int main(int argc, char** argv) {
   std::uint32_t k = 30;
   CLI::App app{"bench-handlers: answer time of posetreed's handlers, without sockets"};
   app.add_option("index", index_path, "The index file")->required();
-  app.add_option("--types", types, "info, tree, center, region, knn, window (a raw window)")
+  std::vector<double> keeps = {1.0, 0.1, 0.01};
+  app.add_option("--types", types,
+                 "info, tree, center, region, knn, knn-exact, knn-filter (once per --keep), "
+                 "window (a raw window)")
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--requests", requests, "Requests per type")->check(CLI::Range(1, 10000000));
   app.add_option("-k", k, "k of knn requests")->capture_default_str();
+  app.add_option("--keep", keeps, "knn-filter: shares of every clip's frames its filters keep")
+      ->delimiter(',')
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   auto loaded = ServedIndex::load(index_path);
@@ -93,12 +122,19 @@ int main(int argc, char** argv) {
   std::mt19937_64 rng(1);
   std::printf("%lld frames, %d exemplars\n", static_cast<long long>(index.frame_count()),
               index.exemplar_count());
+  std::vector<std::pair<std::string, double>> runs;  // knn-filter once per share kept
   for (const std::string& type : types) {
+    if (type != "knn-filter") runs.emplace_back(type, 1.0);
+    if (type == "knn-filter")
+      for (const double keep : keeps) runs.emplace_back(type, keep);
+  }
+  for (const auto& [type, keep] : runs) {
     std::vector<double> us;
+    std::uint64_t candidates = 0;
     us.reserve(static_cast<std::size_t>(requests));
     int errors = 0;
     for (int r = 0; r < requests + 50; ++r) {  // the first 50 warm the caches
-      build_request(type, index, k, rng, b);
+      build_request(type, index, k, keep, rng, b);
       const auto start = std::chrono::steady_clock::now();
       const auto handled =
           handle_request(index, b.GetBufferPointer(), b.GetSize(), limits, stats, *ws);
@@ -107,6 +143,8 @@ int main(int argc, char** argv) {
               .count();
       if (handled.status != pr::StatusCode::Ok) ++errors;
       if (r >= 50) us.push_back(t);
+      const auto* knn = fb::GetRoot<pr::Response>(handled.data)->body_as_KnnResponse();
+      if (r >= 50 && knn != nullptr) candidates += knn->candidates();
     }
     std::sort(us.begin(), us.end());
     double mean = 0;
@@ -115,10 +153,14 @@ int main(int argc, char** argv) {
       return us[std::min(us.size() - 1,
                          static_cast<std::size_t>(q * static_cast<double>(us.size())))];
     };
+    const std::string name =
+        type == "knn-filter" ? type + " " + std::to_string(keep * 100).substr(0, 5) + "%" : type;
     std::printf(
         "%-7s %6d requests  mean %8.1f us  p50 %8.1f us  p99 %8.1f us  p99.9 %8.1f us  "
-        "errors %d\n",
-        type.c_str(), requests, mean, at(0.5), at(0.99), at(0.999), errors);
+        "errors %d",
+        name.c_str(), requests, mean, at(0.5), at(0.99), at(0.999), errors);
+    if (candidates > 0) std::printf("  candidates %.0f", static_cast<double>(candidates) / requests);
+    std::printf("\n");
   }
   return 0;
 }

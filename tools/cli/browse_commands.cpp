@@ -30,12 +30,20 @@ int run_info(Client& client, const Common& common) {
   const auto* info = reply.body<pr::InfoResponse>();
   json clips = json::array();
   if (info->clips()) {
-    for (const pr::ClipInfo* c : *info->clips())
+    for (const pr::ClipInfo* c : *info->clips()) {
+      std::vector<std::string> tags;
+      if (c->tags())
+        for (const auto* t : *c->tags()) tags.push_back(t->str());
       clips.push_back({{"name", c->name() ? c->name()->str() : ""},
                        {"source", c->source() ? c->source()->str() : ""},
                        {"first_frame", c->first_frame()},
-                       {"frames", c->frame_count()}});
+                       {"frames", c->frame_count()},
+                       {"tags", tags}});
+    }
   }
+  std::vector<std::string> tags;
+  if (info->tags())
+    for (const auto* t : *info->tags()) tags.push_back(t->str());
   if (common.json) {
     print({{"protocol_version", info->protocol_version()},
            {"build_id", info->build_id() ? info->build_id()->str() : ""},
@@ -49,6 +57,7 @@ int run_info(Client& client, const Common& common) {
                                                                 info->level_exemplars()->end())
                                    : std::vector<std::uint32_t>{info->exemplar_count()}},
            {"clips", clips},
+           {"tags", tags},
            {"limits", json::parse(info->limits_json() ? info->limits_json()->str() : "{}")},
            {"metadata", json::parse(info->metadata_json() ? info->metadata_json()->str() : "{}",
                                     nullptr, false)}});
@@ -64,10 +73,18 @@ int run_info(Client& client, const Common& common) {
     for (const std::uint32_t n : *info->level_exemplars()) std::printf(" %u", n);
     std::printf("\n");
   }
-  for (std::size_t i = 0; i < clips.size(); ++i)
-    std::printf("  %3zu  %-12s %6llu frames  %s\n", i, clips[i]["name"].get<std::string>().c_str(),
+  if (!tags.empty()) {
+    std::printf("tags:");
+    for (const std::string& t : tags) std::printf(" %s", t.c_str());
+    std::printf("\n");
+  }
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    std::string clip_tags;
+    for (const json& t : clips[i]["tags"]) clip_tags += " [" + t.get<std::string>() + "]";
+    std::printf("  %3zu  %-12s %6llu frames  %s%s\n", i, clips[i]["name"].get<std::string>().c_str(),
                 static_cast<unsigned long long>(clips[i]["frames"].get<std::uint64_t>()),
-                clips[i]["source"].get<std::string>().c_str());
+                clips[i]["source"].get<std::string>().c_str(), clip_tags.c_str());
+  }
   return 0;
 }
 
@@ -171,11 +188,14 @@ void print_segments(const pr::RegionResponse* region, const ClipTable& clips, bo
 }
 
 int run_region(Client& client, const Common& common, const std::vector<int>& nodes,
-               unsigned min_length, unsigned limit, const TreeChoice& choice) {
+               unsigned min_length, unsigned limit, const TreeChoice& choice,
+               const FilterArgs& filter_args) {
   ClipTable clips;
   int code = 0;
   if (!load_clips(client, clips, code)) return code;
-  const Reply reply = client.region(nodes, min_length, limit, choice.ref());
+  posetree::client::FrameFilter filter;
+  if (!parse_filter(filter_args, clips, filter)) return 1;
+  const Reply reply = client.region(nodes, min_length, limit, choice.ref(), filter);
   if (!reply.ok()) return report_failure(reply);
   print_segments(reply.body<pr::RegionResponse>(), clips, common.json);
   return 0;
@@ -263,9 +283,11 @@ void add_browse_commands(CLI::App& app, const Common& common, int& exit_code) {
   region->add_option("--min-length", min_length, "Shortest segment, in frames");
   region->add_option("--limit", limit, "Most segments listed");
   add_tree_choice(region, region_choice);
+  static FilterArgs region_filter;
+  add_filter_options(region, region_filter);
   region->callback([&] {
-    exit_code =
-        run_region(*connect(common), common, region_nodes, min_length, limit, region_choice);
+    exit_code = run_region(*connect(common), common, region_nodes, min_length, limit,
+                           region_choice, region_filter);
   });
 }
 

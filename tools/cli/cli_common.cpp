@@ -56,6 +56,7 @@ bool load_clips(Client& client, ClipTable& table, int& exit_code) {
     }
   }
   table.window = static_cast<int>(info->window_frames());
+  table.fps = info->fps();
   return true;
 }
 
@@ -80,6 +81,41 @@ bool parse_frame_refs(const std::vector<std::string>& texts, const ClipTable& cl
       return false;
     }
     out.push_back(ref);
+  }
+  return true;
+}
+
+void add_filter_options(CLI::App* command, FilterArgs& args) {
+  command->add_option("--tag", args.tags, "Only clips with this tag (repeat: with every one)");
+  command->add_option("--not-tag", args.not_tags, "Leave out clips with this tag");
+  command->add_option("--exclude", args.excluded,
+                      "Leave out frames START..END-1 of a clip: CLIP:START-END");
+}
+
+bool parse_filter(const FilterArgs& args, const ClipTable& clips,
+                  posetree::client::FrameFilter& out) {
+  out.include_tags = args.tags;
+  out.exclude_tags = args.not_tags;
+  for (const std::string& text : args.excluded) {
+    const auto colon = text.rfind(':');
+    const auto dash = text.rfind('-');
+    char* start_end = nullptr;
+    char* end_end = nullptr;
+    const long clip = colon == std::string::npos ? -1 : clips.find(text.substr(0, colon));
+    const long start = std::strtol(text.c_str() + colon + 1, &start_end, 10);
+    const long end = dash == std::string::npos || dash < colon
+                         ? -1
+                         : std::strtol(text.c_str() + dash + 1, &end_end, 10);
+    if (clip < 0 || start < 0 || end <= start || start_end != text.c_str() + dash ||
+        *end_end != '\0') {
+      std::fprintf(stderr,
+                   "posetree: --exclude '%s' is not CLIP:START-END with a clip of this index\n",
+                   text.c_str());
+      return false;
+    }
+    out.excluded_ranges.emplace_back(static_cast<std::uint32_t>(clip),
+                                     static_cast<std::uint32_t>(start),
+                                     static_cast<std::uint32_t>(end));
   }
   return true;
 }

@@ -49,6 +49,7 @@ struct ClipTable {
   std::vector<std::string> names;
   std::vector<std::uint32_t> frames;
   int window = 61;
+  double fps = 30;
   std::string name(std::uint32_t clip) const {
     return clip < names.size() ? names[clip] : "#" + std::to_string(clip);
   }
@@ -72,11 +73,22 @@ bool parse_frame_ref(const std::string& text, const ClipTable& clips, pr::FrameR
 bool parse_frame_refs(const std::vector<std::string>& texts, const ClipTable& clips,
                       std::vector<pr::FrameRef>& out);
 
+// --tag, --not-tag and --exclude on a command that takes a filter (knn, region, recluster).
+struct FilterArgs {
+  std::vector<std::string> tags, not_tags, excluded;
+};
+void add_filter_options(CLI::App* command, FilterArgs& args);
+// The filter those options name; prints the first range that is not CLIP:START-END and returns
+// false.
+bool parse_filter(const FilterArgs& args, const ClipTable& clips,
+                  posetree::client::FrameFilter& out);
+
 // The command families, each adding its subcommands to `app` (their results go to exit_code).
 void add_browse_commands(CLI::App& app, const Common& common, int& exit_code);
 void add_search_commands(CLI::App& app, const Common& common, int& exit_code);
 void add_frame_commands(CLI::App& app, const Common& common, int& exit_code);
 void add_stats_command(CLI::App& app, const Common& common, int& exit_code);
+void add_stream_command(CLI::App& app, const Common& common, int& exit_code);
 void add_keygen_command(CLI::App& app, int& exit_code);
 
 }  // namespace posetree::cli

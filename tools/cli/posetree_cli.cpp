@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
       "  posetree poses 01_01:40 --json\n"
       "  posetree clip 01_01 --start 0 --count 120 --json\n"
       "  posetree stats\n"
+      "  posetree knn --clip 01_01 --frame 40 --tag walk --not-tag NG --exclude 02_01:0-300\n"
+      "  posetree stream --file take.bvh --rate 120 --every 4\n"
       "  posetree keygen --out studio-client\n"
       "  posetree --connect tcp://pose-server:5730 --curve-server-public server.pub "
       "--curve-key studio-client.key info");
@@ -38,6 +40,7 @@ int main(int argc, char** argv) {
   add_search_commands(app, common, exit_code);
   add_frame_commands(app, common, exit_code);
   add_stats_command(app, common, exit_code);
+  add_stream_command(app, common, exit_code);
   add_keygen_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;

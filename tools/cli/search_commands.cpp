@@ -36,12 +36,14 @@ struct KnnArgs {
   posetree::client::KnnOptions options;
   std::vector<int> region;
   std::vector<std::string> motions;
+  FilterArgs filter;
 };
 
 int run_knn(Client& client, const Common& common, KnnArgs& args) {
   ClipTable clips;
   int code = 0;
   if (!load_clips(client, clips, code)) return code;
+  if (!parse_filter(args.filter, clips, args.options.filter)) return 1;
   if (!args.region.empty()) {
     args.options.scope = pr::Scope::Region;
     args.options.region_nodes = args.region;
@@ -91,6 +93,7 @@ struct ReclusterArgs {
   posetree::client::ReclusterOptions options;
   double preference = 0;
   bool absolute = false;
+  FilterArgs filter;
 };
 
 int run_recluster(Client& client, const Common& common, ReclusterArgs& args) {
@@ -98,6 +101,7 @@ int run_recluster(Client& client, const Common& common, ReclusterArgs& args) {
   int code = 0;
   if (!load_clips(client, clips, code)) return code;
   if (args.absolute) args.options.preference = args.preference;
+  if (!parse_filter(args.filter, clips, args.options.filter)) return 1;
   Reply reply = Reply::failure("");
   if (!args.motions.empty()) {
     std::vector<pr::FrameRef> motions;
@@ -153,6 +157,7 @@ void add_search_commands(CLI::App& app, const Common& common, int& exit_code) {
                 "Scan every code even where the index has KNN's lists");
   knn->add_option("--region", knn_args.region, "Rank only frames below these tree nodes");
   knn->add_option("--motions", knn_args.motions, "Rank only these CLIP:FRAME motions");
+  add_filter_options(knn, knn_args.filter);
   knn->callback([&] {
     if (knn_args.clip.empty() && knn_args.file.empty()) {
       std::fprintf(stderr, "posetree: knn needs --clip or --file\n");
@@ -172,6 +177,7 @@ void add_search_commands(CLI::App& app, const Common& common, int& exit_code) {
       ->each([&](const std::string&) { rc.absolute = true; });
   recluster->add_option("--damping", rc.options.damping, "AP damping");
   recluster->add_option("--min-length", rc.options.min_length, "Shortest region segment");
+  add_filter_options(recluster, rc.filter);
   recluster->callback([&] { exit_code = run_recluster(*connect(common), common, rc); });
 }
 

@@ -75,6 +75,11 @@ void Client::reconnect() {
 }
 
 Reply Client::call(pr::RequestBody type, fb::Offset<void> body) {
+  const std::uint64_t id = finish(type, body);
+  return send_raw(builder_->GetBufferPointer(), builder_->GetSize(), id);
+}
+
+std::uint64_t Client::finish(pr::RequestBody type, fb::Offset<void> body) {
   const std::uint64_t id = next_id_++;
   fb::FlatBufferBuilder& b = *builder_;
   pr::RequestBuilder request(b);
@@ -84,7 +89,7 @@ Reply Client::call(pr::RequestBody type, fb::Offset<void> body) {
   request.add_body(body);
   request.add_timeout_ms(static_cast<std::uint32_t>(std::max(timeout_ms_, 0)));
   b.Finish(request.Finish(), pr::kRequestIdentifier);
-  return send_raw(b.GetBufferPointer(), b.GetSize(), id);
+  return id;
 }
 
 Reply Client::send_raw(const void* data, std::size_t size, std::uint64_t expect_id) {
@@ -113,15 +118,27 @@ Reply Client::send_raw(const void* data, std::size_t size, std::uint64_t expect_
 }
 
 Reply Client::exchange(std::uint64_t id, std::chrono::steady_clock::time_point deadline) {
-  using Clock = std::chrono::steady_clock;
   try {
+    if (std::optional<Reply> reply = receive(id, deadline)) return std::move(*reply);
+  } catch (const zmq::error_t& e) {
+    return Reply::failure(std::string("receive failed: ") + e.what());
+  }
+  return Reply::failure("no reply within " + std::to_string(timeout_ms_) + " ms");
+}
+
+std::optional<Reply> Client::receive(std::uint64_t id,
+                                     std::chrono::steady_clock::time_point deadline) {
+  using Clock = std::chrono::steady_clock;
+  {
     for (;;) {
       const auto left =
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-      if (left.count() <= 0) break;
       zmq::pollitem_t item{socket_->handle(), 0, ZMQ_POLLIN, 0};
-      zmq::poll(&item, 1, left);
-      if (!(item.revents & ZMQ_POLLIN)) continue;
+      zmq::poll(&item, 1, std::max(left, std::chrono::milliseconds(0)));  // at least one look
+      if (!(item.revents & ZMQ_POLLIN)) {
+        if (left.count() <= 0) break;
+        continue;
+      }
       // A reply is [empty, payload]; anything else is skipped.
       zmq::message_t frame;
       std::vector<zmq::message_t> frames;
@@ -142,10 +159,29 @@ Reply Client::exchange(std::uint64_t id, std::chrono::steady_clock::time_point d
         continue;
       return reply;
     }
+  }
+  return std::nullopt;
+}
+
+bool Client::send_built() {
+  try {
+    if (socket_->send(zmq::const_buffer(nullptr, 0), zmq::send_flags::sndmore) &&
+        socket_->send(zmq::const_buffer(builder_->GetBufferPointer(), builder_->GetSize()),
+                      zmq::send_flags::none))
+      return true;
+  } catch (const zmq::error_t&) {
+  }
+  reconnect();
+  return false;
+}
+
+std::optional<Reply> Client::take_reply(std::uint64_t id, int wait_ms) {
+  try {
+    return receive(id, std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms));
   } catch (const zmq::error_t& e) {
+    reconnect();
     return Reply::failure(std::string("receive failed: ") + e.what());
   }
-  return Reply::failure("no reply within " + std::to_string(timeout_ms_) + " ms");
 }
 
 Reply Client::info() {
@@ -157,6 +193,14 @@ namespace {
 
 const pr::TreeRef* ref_or_null(const std::optional<pr::TreeRef>& tree) {
   return tree ? &*tree : nullptr;
+}
+
+fb::Offset<pr::Filter> filter_or_null(fb::FlatBufferBuilder& b, const FrameFilter& f) {
+  if (f.empty()) return 0;
+  const auto include = b.CreateVectorOfStrings(f.include_tags);
+  const auto exclude = b.CreateVectorOfStrings(f.exclude_tags);
+  const auto ranges = b.CreateVectorOfStructs(f.excluded_ranges);
+  return pr::CreateFilter(b, include, exclude, ranges);
 }
 
 }  // namespace
@@ -174,12 +218,14 @@ Reply Client::center(std::int32_t exemplar, const std::optional<pr::TreeRef>& tr
 }
 
 Reply Client::region(const std::vector<std::int32_t>& nodes, std::uint32_t min_length,
-                     std::uint32_t limit, const std::optional<pr::TreeRef>& tree) {
+                     std::uint32_t limit, const std::optional<pr::TreeRef>& tree,
+                     const FrameFilter& filter) {
   fb::FlatBufferBuilder& b = *builder_;
   b.Clear();
   const auto list = b.CreateVector(nodes);
+  const auto f = filter_or_null(b, filter);
   return call(pr::RequestBody::RegionRequest,
-              pr::CreateRegionRequest(b, list, min_length, limit, ref_or_null(tree)).Union());
+              pr::CreateRegionRequest(b, list, min_length, limit, ref_or_null(tree), f).Union());
 }
 
 namespace {
@@ -188,8 +234,9 @@ fb::Offset<pr::KnnRequest> knn_request(fb::FlatBufferBuilder& b, pr::KnnQuery ty
                                        fb::Offset<void> query, const KnnOptions& o) {
   const auto nodes = o.region_nodes.empty() ? 0 : b.CreateVector(o.region_nodes);
   const auto motions = o.motions.empty() ? 0 : b.CreateVectorOfStructs(o.motions);
+  const auto filter = filter_or_null(b, o.filter);
   return pr::CreateKnnRequest(b, type, query, o.k, o.scope, nodes, motions, o.min_gap, o.exact,
-                              ref_or_null(o.region_tree));
+                              ref_or_null(o.region_tree), filter);
 }
 
 }  // namespace
@@ -210,6 +257,17 @@ Reply Client::knn_code(const std::vector<float>& code, const KnnOptions& options
               knn_request(b, pr::KnnQuery::CodeQuery, query, options).Union());
 }
 
+std::uint64_t Client::send_knn_window(const float* positions, std::size_t floats, float fps,
+                                      const KnnOptions& options) {
+  fb::FlatBufferBuilder& b = *builder_;
+  b.Clear();
+  const auto query = pr::CreateWindowQuery(b, b.CreateVector(positions, floats), fps).Union();
+  const std::uint64_t id =
+      finish(pr::RequestBody::KnnRequest,
+             knn_request(b, pr::KnnQuery::WindowQuery, query, options).Union());
+  return send_built() ? id : 0;
+}
+
 Reply Client::knn_window(const std::vector<float>& positions, float fps,
                          const KnnOptions& options) {
   fb::FlatBufferBuilder& b = *builder_;
@@ -224,7 +282,9 @@ namespace {
 fb::Offset<pr::ReclusterRequest> recluster_request(
     fb::FlatBufferBuilder& b, fb::Offset<fb::Vector<const pr::FrameRef*>> motions,
     fb::Offset<fb::Vector<std::int32_t>> nodes, const ReclusterOptions& o) {
+  const auto filter = filter_or_null(b, o.filter);  // before the table starts
   pr::ReclusterRequestBuilder r(b);
+  r.add_filter(filter);
   r.add_motions(motions);
   r.add_region_nodes(nodes);
   r.add_min_length(o.min_length);

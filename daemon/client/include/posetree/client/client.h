@@ -47,6 +47,16 @@ class Reply {
   std::string transport_error_;
 };
 
+// Which frames a request may use: clips with every include tag and none of the exclude tags
+// (Info's tags), less the excluded ranges. Empty: every frame.
+struct FrameFilter {
+  std::vector<std::string> include_tags, exclude_tags;
+  std::vector<protocol::FrameRange> excluded_ranges;
+  bool empty() const {
+    return include_tags.empty() && exclude_tags.empty() && excluded_ranges.empty();
+  }
+};
+
 struct KnnOptions {
   std::uint32_t k = 10;
   int min_gap = -1;    // frames between two results of one clip; -1: the daemon's window
@@ -55,6 +65,7 @@ struct KnnOptions {
   std::vector<std::int32_t> region_nodes;        // scope Region
   std::optional<protocol::TreeRef> region_tree;  // the tree they belong to; none: the top tree
   std::vector<protocol::FrameRef> motions;       // scope Motions
+  FrameFilter filter;  // rank only these frames of the scope (then always exactly)
 };
 
 struct ReclusterOptions {
@@ -65,6 +76,7 @@ struct ReclusterOptions {
   std::uint32_t convergence_iter = 15;
   std::uint32_t min_length = 1;                  // region segments shorter than this are left out
   std::optional<protocol::TreeRef> region_tree;  // recluster_region's tree; none: the top tree
+  FrameFilter filter;                            // cluster only the allowed motions or frames
 };
 
 class Client {
@@ -86,7 +98,8 @@ class Client {
   Reply center(std::int32_t exemplar, const std::optional<protocol::TreeRef>& tree = std::nullopt);
   Reply region(const std::vector<std::int32_t>& nodes, std::uint32_t min_length = 1,
                std::uint32_t limit = 10000,
-               const std::optional<protocol::TreeRef>& tree = std::nullopt);
+               const std::optional<protocol::TreeRef>& tree = std::nullopt,
+               const FrameFilter& filter = {});
   Reply knn_frame(protocol::FrameRef frame, const KnnOptions& options);
   Reply knn_code(const std::vector<float>& code, const KnnOptions& options);
   // positions: frames x 16 x 3 joint positions (Y up), as the daemon's Knn WindowQuery.
@@ -101,10 +114,25 @@ class Client {
   // Sends any bytes as a request and waits for the reply with `expect_id` (tests, fuzzing).
   Reply send_raw(const void* data, std::size_t size, std::uint64_t expect_id);
 
+  // Without waiting (a live stream keeps one request outstanding while frames arrive): sends a
+  // KNN of `floats` raw window values and returns its id, or 0 when it could not be sent (the
+  // connection is then replaced); take_reply waits at most `wait_ms` for that id's reply
+  // (nullopt: none yet); abandon replaces the connection, so a late reply never arrives.
+  std::uint64_t send_knn_window(const float* positions, std::size_t floats, float fps,
+                                const KnnOptions& options);
+  std::optional<Reply> take_reply(std::uint64_t id, int wait_ms);
+  void abandon() { reconnect(); }
+
  private:
   // Finishes `body` of `type` (built in builder_) into a request with the next id and sends it.
   Reply call(protocol::RequestBody type, flatbuffers::Offset<void> body);
+  // Finishes it only, returning its id.
+  std::uint64_t finish(protocol::RequestBody type, flatbuffers::Offset<void> body);
   Reply exchange(std::uint64_t id, std::chrono::steady_clock::time_point deadline);
+  // The reply with `id` (or id 0) by `deadline`; nullopt when none came.
+  std::optional<Reply> receive(std::uint64_t id, std::chrono::steady_clock::time_point deadline);
+  // Sends the finished request in builder_; false (the connection replaced) when it could not.
+  bool send_built();
   // A fresh socket to endpoint_ (Lazy Pirate): nothing queued on the old one is ever sent.
   void reconnect();
 

@@ -1,0 +1,111 @@
+#include "posetree/client/live_stream.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace posetree::client {
+namespace {
+
+constexpr int kPoseFloats = 48;  // 16 joints x 3
+
+}  // namespace
+
+LiveStream::LiveStream(Client& client, const StreamOptions& options, int window_frames,
+                       double index_fps)
+    : client_(client), options_(options) {
+  options_.every = std::max(options_.every, 1);
+  const double ratio = options_.rate / index_fps;
+  // A whole multiple of the index's rate: every step-th frame is exactly what the daemon's
+  // resampling would take, at a step-th of the bytes. Any other rate goes as it is.
+  if (std::abs(ratio - std::round(ratio)) < 1e-6 && std::round(ratio) >= 1) {
+    step_ = static_cast<int>(std::round(ratio));
+    window_ = window_frames;
+  } else {
+    step_ = 0;
+    window_ = static_cast<int>(std::lround((window_frames - 1) * ratio)) + 1;
+  }
+  span_ = step_ > 0 ? static_cast<std::size_t>((window_frames - 1) * step_ + 1)
+                    : static_cast<std::size_t>(window_);
+  ring_.assign(span_ * kPoseFloats, 0.0f);
+  window_floats_.assign(static_cast<std::size_t>(window_) * kPoseFloats, 0.0f);
+}
+
+void LiveStream::push(const float* positions) {
+  const Clock::time_point now = Clock::now();
+  if (pushed_ > since_ &&
+      std::chrono::duration<double>(now - last_push_).count() > options_.stall_seconds) {
+    since_ = pushed_;  // the motion before the gap is not this window's
+    ++counters_.stalls;
+  }
+  last_push_ = now;
+  const std::uint64_t frame = pushed_++;
+  std::memcpy(&ring_[(frame % span_) * kPoseFloats], positions, kPoseFloats * sizeof(float));
+  ++counters_.frames;
+  if ((frame - since_) % static_cast<std::uint64_t>(options_.every) != 0) return;
+  if (!awaiting()) {
+    send(frame, now);
+    return;
+  }
+  if (waiting_) ++counters_.dropped;  // a newer window replaces the one not yet sent
+  waiting_ = true;
+  waiting_frame_ = frame;
+  waiting_pushed_ = now;
+}
+
+void LiveStream::send(std::uint64_t frame, Clock::time_point pushed) {
+  // The window ending at `frame`; before the stream's (re)start, its first frame repeated, as
+  // the CLI pads a take's ends.
+  const std::uint64_t stride = step_ > 0 ? static_cast<std::uint64_t>(step_) : 1;
+  for (int i = 0; i < window_; ++i) {
+    const std::uint64_t back = static_cast<std::uint64_t>(window_ - 1 - i) * stride;
+    const std::uint64_t at = frame - std::min(back, frame - since_);
+    std::memcpy(&window_floats_[static_cast<std::size_t>(i) * kPoseFloats],
+                &ring_[(at % span_) * kPoseFloats], kPoseFloats * sizeof(float));
+  }
+  const double fps = step_ > 0 ? options_.rate / step_ : options_.rate;
+  ++counters_.asked;
+  in_flight_id_ = client_.send_knn_window(window_floats_.data(), window_floats_.size(),
+                                          static_cast<float>(fps), options_.knn);
+  in_flight_frame_ = frame;
+  in_flight_pushed_ = pushed;
+  in_flight_sent_ = Clock::now();
+  if (in_flight_id_ == 0) ++counters_.failed;
+}
+
+void LiveStream::poll(
+    int wait_ms,
+    const std::function<void(const StreamMatch&, const std::string& error)>& on_match) {
+  if (!awaiting()) return;
+  const auto waited = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() -
+                                                                            in_flight_sent_);
+  const int left = options_.timeout_ms - static_cast<int>(waited.count());
+  std::optional<Reply> reply = client_.take_reply(in_flight_id_, std::clamp(wait_ms, 0, std::max(left, 0)));
+  StreamMatch match;
+  match.frame = in_flight_frame_;
+  if (reply) {
+    match.latency_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - in_flight_pushed_).count();
+    if (reply->ok()) {
+      ++counters_.answered;
+      match.knn = reply->body<protocol::KnnResponse>();
+      on_match(match, std::string());
+    } else {
+      ++counters_.failed;
+      on_match(match, reply->error());
+    }
+  } else if (left > wait_ms) {
+    return;  // not yet
+  } else {
+    client_.abandon();  // its reply, if it ever comes, goes to the old connection
+    ++counters_.failed;
+    on_match(match, "no reply within " + std::to_string(options_.timeout_ms) + " ms");
+  }
+  in_flight_id_ = 0;
+  if (waiting_) {
+    waiting_ = false;
+    send(waiting_frame_, waiting_pushed_);
+  }
+}
+
+}  // namespace posetree::client

@@ -1,0 +1,112 @@
+// Live streams against posetreed: a take of the index streamed frame by frame matches itself,
+// a slow consumer holds one window waiting (older ones dropped and counted), and a stall starts
+// the window afresh.
+#include <chrono>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "daemon_process.h"
+#include "posetree/client/live_stream.h"
+#include "test_support.h"
+
+namespace {
+
+namespace pr = posetree::protocol;
+using posetree::client::Client;
+using posetree::client::LiveStream;
+using posetree::client::StreamMatch;
+
+struct Take {
+  std::vector<float> positions;  // frames x 48
+  int window_frames = 61;
+  double fps = 30;
+};
+
+// Clip 2 of the tiny index (01_02, hundreds of frames) as the daemon holds it.
+Take take_of(Client& client) {
+  Take t;
+  const auto info = client.info();
+  REQUIRE(info.ok());
+  t.window_frames = static_cast<int>(info.body<pr::InfoResponse>()->window_frames());
+  t.fps = info.body<pr::InfoResponse>()->fps();
+  const auto clip = client.clip(2, 0, 200);
+  REQUIRE(clip.ok());
+  const auto* p = clip.body<pr::ClipResponse>()->positions();
+  t.positions.assign(p->begin(), p->end());
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("a streamed take of the index matches itself, every window answered") {
+  posetree::test::DaemonProcess daemon(POSETREE_DAEMON_TEST_INDEX,
+                                       posetree::test::make_temp_dir("stream") + "/log", 2);
+  REQUIRE(daemon.running());
+  Client client(daemon.endpoint());
+  const Take take = take_of(client);
+  posetree::client::StreamOptions options;
+  options.rate = take.fps;  // the index's own rate: each window is 61 consecutive frames
+  options.every = 5;
+  options.knn.k = 3;
+  LiveStream stream(client, options, take.window_frames, take.fps);
+  int own = 0, answers = 0;
+  std::vector<std::uint64_t> frames;
+  const auto frame_count = static_cast<int>(take.positions.size() / 48);
+  for (int f = 0; f < frame_count; ++f) {
+    stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
+    while (stream.awaiting())  // a consumer as fast as the daemon: nothing waits, nothing drops
+      stream.poll(1000, [&](const StreamMatch& m, const std::string& error) {
+        REQUIRE(error.empty());
+        ++answers;
+        frames.push_back(m.frame);
+        CHECK(m.latency_ms > 0);
+        const auto* best = m.knn->matches()->Get(0);
+        // The window ends at m.frame; its code is its centre's, half a window earlier.
+        const int centre = static_cast<int>(m.frame) - take.window_frames / 2;
+        if (best->clip() == 2 && (centre < 0 || std::abs(static_cast<int>(best->frame()) - centre) <= 3))
+          ++own;
+      });
+  }
+  CHECK(stream.counters().frames == static_cast<std::uint64_t>(frame_count));
+  CHECK(stream.counters().asked == static_cast<std::uint64_t>((frame_count + 4) / 5));
+  CHECK(stream.counters().answered == stream.counters().asked);
+  CHECK(stream.counters().dropped == 0);
+  CHECK(frames.front() == 0);
+  CHECK(frames[1] == 5);
+  // Windows past the first half-window hold real motion around their centre frame.
+  CHECK(own >= answers * 8 / 10);
+  daemon.stop();
+}
+
+TEST_CASE("a stream that is not polled keeps one window waiting, and a stall restarts it") {
+  posetree::test::DaemonProcess daemon(POSETREE_DAEMON_TEST_INDEX,
+                                       posetree::test::make_temp_dir("stream-slow") + "/log", 2);
+  REQUIRE(daemon.running());
+  Client client(daemon.endpoint());
+  const Take take = take_of(client);
+  posetree::client::StreamOptions options;
+  options.rate = take.fps;
+  options.stall_seconds = 0.2;
+  LiveStream stream(client, options, take.window_frames, take.fps);
+  for (int f = 0; f < 50; ++f) stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
+  // Frame 0 went at once; 1..49 each replaced the one waiting before it: 48 dropped, 49 waits.
+  CHECK(stream.counters().asked == 1);
+  CHECK(stream.counters().dropped == 48);
+  std::vector<std::uint64_t> answered;
+  const auto collect = [&](const StreamMatch& m, const std::string& error) {
+    REQUIRE(error.empty());
+    answered.push_back(m.frame);
+  };
+  while (stream.awaiting()) stream.poll(1000, collect);
+  CHECK(answered == std::vector<std::uint64_t>{0, 49});
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  stream.push(&take.positions[100 * 48]);
+  CHECK(stream.counters().stalls == 1);
+  while (stream.awaiting()) stream.poll(1000, collect);
+  CHECK(answered.back() == 50);
+  CHECK(stream.counters().answered == 3);
+  daemon.stop();
+}

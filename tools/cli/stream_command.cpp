@@ -1,0 +1,204 @@
+// posetree stream: replays a take as a stage streams it (frames at --rate, in real time) and
+// prints the nearest motions of the latest window as they come; --streams S replays it S times
+// at once, each on its own connection, and sums up latencies and drops.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "cli_common.h"
+#include "posetree/client/live_stream.h"
+#include "posetree/core/skeleton16.h"
+#include "posetree/import/motion_importer.h"
+
+namespace posetree::cli {
+namespace {
+
+struct StreamArgs {
+  std::string file;
+  double rate = 120;
+  int every = 1;
+  int streams = 1;
+  bool quiet = false;
+  posetree::client::KnnOptions knn;
+  FilterArgs filter;
+};
+
+// What one replay saw.
+struct Replay {
+  posetree::client::StreamCounters counters;
+  std::vector<double> latencies_ms;
+  std::uint64_t own_best = 0;        // answers whose best match is a clip named as the take
+  std::string first_best;            // the first answer's best clip
+  std::string error;
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
+}
+
+// Streams `frames` (48 floats each) at args.rate in real time on a connection of its own.
+void replay(const Common& common, const StreamArgs& args, const ClipTable& clips,
+            const std::vector<float>& frames, const std::string& take, int stream_id,
+            std::mutex& print_lock, Replay& out) {
+  std::unique_ptr<Client> client = connect(common);
+  posetree::client::StreamOptions options;
+  options.rate = args.rate;
+  options.every = args.every;
+  options.knn = args.knn;
+  options.timeout_ms = common.timeout_ms;
+  posetree::client::LiveStream stream(*client, options, clips.window, clips.fps);
+  const auto report = [&](const posetree::client::StreamMatch& m, const std::string& error) {
+    if (!error.empty()) {
+      if (out.error.empty()) out.error = error;
+      return;
+    }
+    out.latencies_ms.push_back(m.latency_ms);
+    const auto* matches = m.knn->matches();
+    if (matches->size() > 0) {
+      const std::string best = clips.name(matches->Get(0)->clip());
+      out.own_best += best == take;
+      if (out.first_best.empty()) out.first_best = best;
+    }
+    if (args.quiet) return;
+    std::string line = "frame " + std::to_string(m.frame);
+    if (args.streams > 1) line = "stream " + std::to_string(stream_id) + " " + line;
+    char text[96];
+    for (const pr::Match* match : *matches) {
+      std::snprintf(text, sizeof text, "  %s:%u %.4f", clips.name(match->clip()).c_str(),
+                    match->frame(), match->distance());
+      line += text;
+    }
+    std::snprintf(text, sizeof text, "  (%.2f ms)", m.latency_ms);
+    const std::lock_guard<std::mutex> lock(print_lock);
+    std::printf("%s%s\n", line.c_str(), text);
+  };
+  using Clock = std::chrono::steady_clock;
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / args.rate));
+  const std::size_t count = frames.size() / kPoseFloats;
+  // Streams start a little apart, as performers' streams do, not in lockstep.
+  const Clock::time_point start = Clock::now() + period * stream_id / std::max(args.streams, 1);
+  for (std::size_t f = 0; f < count; ++f) {
+    const Clock::time_point due = start + period * static_cast<long>(f);
+    // Replies are taken while waiting for the frame's time; then the frame goes in.
+    for (Clock::time_point now = Clock::now(); now < due; now = Clock::now()) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(due - now);
+      if (stream.awaiting()) {
+        stream.poll(static_cast<int>(left.count()), report);
+      } else if (left.count() > 0) {
+        std::this_thread::sleep_for(left);
+      } else {
+        std::this_thread::sleep_until(due);
+      }
+    }
+    stream.push(&frames[f * kPoseFloats]);
+  }
+  while (stream.awaiting()) stream.poll(common.timeout_ms, report);
+  out.counters = stream.counters();
+}
+
+int run_stream(const Common& common, StreamArgs& args) {
+  if (!(args.rate >= 1 && args.rate <= 1000) || args.every < 1 || args.streams < 1 ||
+      args.streams > 256) {
+    std::fprintf(stderr, "posetree: stream needs --rate 1..1000, --every >= 1, --streams 1..256\n");
+    return 1;
+  }
+  ClipTable clips;
+  int code = 0;
+  if (!load_clips(*connect(common), clips, code)) return code;
+  if (!parse_filter(args.filter, clips, args.knn.filter)) return 1;
+  ImportOptions io;
+  io.target_fps = args.rate;  // the take as a stage would send it, frame by frame
+  Result<ImportedClip> take = import_clip(args.file, io);
+  if (!take) {
+    std::fprintf(stderr, "posetree: %s\n", take.error().message.c_str());
+    return 1;
+  }
+  const std::string name = std::filesystem::path(args.file).stem().string();
+  std::vector<Replay> replays(static_cast<std::size_t>(args.streams));
+  std::mutex print_lock;
+  std::vector<std::thread> threads;
+  for (int s = 0; s < args.streams; ++s)
+    threads.emplace_back([&, s] {
+      replay(common, args, clips, take.value().poses, name, s, print_lock, replays[s]);
+    });
+  for (std::thread& t : threads) t.join();
+  posetree::client::StreamCounters total;
+  std::vector<double> latencies;
+  std::uint64_t own = 0;
+  std::string error, first_best;
+  bool firsts_own = true;
+  for (const Replay& r : replays) {
+    total.frames += r.counters.frames;
+    total.asked += r.counters.asked;
+    total.answered += r.counters.answered;
+    total.dropped += r.counters.dropped;
+    total.failed += r.counters.failed;
+    total.stalls += r.counters.stalls;
+    latencies.insert(latencies.end(), r.latencies_ms.begin(), r.latencies_ms.end());
+    own += r.own_best;
+    firsts_own = firsts_own && r.first_best == name;
+    if (first_best.empty()) first_best = r.first_best;
+    if (error.empty()) error = r.error;
+  }
+  const json summary = {{"take", name},
+                        {"streams", args.streams},
+                        {"rate", args.rate},
+                        {"every", args.every},
+                        {"frames", total.frames},
+                        {"asked", total.asked},
+                        {"answered", total.answered},
+                        {"dropped", total.dropped},
+                        {"failed", total.failed},
+                        {"stalls", total.stalls},
+                        {"p50_ms", percentile(latencies, 0.50)},
+                        {"p99_ms", percentile(latencies, 0.99)},
+                        {"max_ms", percentile(latencies, 1.0)},
+                        {"first_best", first_best},
+                        {"every_first_best_is_the_take", firsts_own},
+                        {"best_is_the_take", total.answered ? double(own) / total.answered : 0.0}};
+  if (common.json) {
+    print(summary);
+  } else {
+    std::fprintf(stderr,
+                 "%d stream(s) of %s at %g fps, every %d: %llu frames, %llu asked, %llu "
+                 "answered, %llu dropped, %llu failed; latency p50 %.2f ms, p99 %.2f ms; best "
+                 "match is %s in %.1f %% of answers (first: %s)\n",
+                 args.streams, name.c_str(), args.rate, args.every,
+                 static_cast<unsigned long long>(total.frames),
+                 static_cast<unsigned long long>(total.asked),
+                 static_cast<unsigned long long>(total.answered),
+                 static_cast<unsigned long long>(total.dropped),
+                 static_cast<unsigned long long>(total.failed), summary["p50_ms"].get<double>(),
+                 summary["p99_ms"].get<double>(), name.c_str(),
+                 100 * summary["best_is_the_take"].get<double>(), first_best.c_str());
+  }
+  if (!error.empty()) std::fprintf(stderr, "posetree: first error: %s\n", error.c_str());
+  return total.failed == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+void add_stream_command(CLI::App& app, const Common& common, int& exit_code) {
+  auto* stream = app.add_subcommand(
+      "stream", "Replay a take as a live stream: the latest window's matches, frame by frame");
+  static StreamArgs args;
+  stream->add_option("--file", args.file, "The take (BVH, AMC, ...)")->required();
+  stream->add_option("--rate", args.rate, "Frames per second sent")->capture_default_str();
+  stream->add_option("--every", args.every, "Ask every N frames")->capture_default_str();
+  stream->add_option("-k", args.knn.k, "Matches per answer")->capture_default_str();
+  stream->add_option("--min-gap", args.knn.min_gap, "Frames between matches of one clip");
+  stream->add_option("--streams", args.streams, "Replay it this many times at once")
+      ->capture_default_str();
+  stream->add_flag("--quiet", args.quiet, "Only the summary (stderr, or --json)");
+  add_filter_options(stream, args.filter);
+  args.knn.k = 3;
+  stream->callback([&] { exit_code = run_stream(common, args); });
+}
+
+}  // namespace posetree::cli
