@@ -63,6 +63,7 @@ posetree_stage_tests(format
           format/hierarchy_section_test.cpp
   LINKS posetree_format posetree_import posetree_abstraction posetree_tree)
 posetree_stage_tests(build SOURCES build/build_index_test.cpp build/clip_tags_test.cpp
+  build/clip_mirrors_test.cpp
   LINKS posetree_build)
 posetree_stage_tests(eval SOURCES eval/abstraction_baselines_test.cpp eval/encoder_eval_test.cpp
   LINKS posetree_eval posetree_abstraction)

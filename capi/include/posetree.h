@@ -126,6 +126,8 @@ typedef struct posetree_clip_info {
   uint32_t reserved;
   const char* const* tags; /* the clip's tags, sorted */
   size_t tag_count;
+  uint32_t mirrored;   /* 1: a left/right mirror that posetree-build --mirror added */
+  int32_t mirror_clip; /* its counterpart (the mirror, or the original), same frames; -1: none */
 } posetree_clip_info;
 POSETREE_API void posetree_clip_info_init(posetree_clip_info* info);
 POSETREE_API posetree_status posetree_get_clip_info(const posetree_index* index, uint32_t clip,
@@ -176,6 +178,11 @@ POSETREE_API posetree_status posetree_center_view(posetree_index* index,
                                                   const posetree_center_request* request,
                                                   posetree_center_result* result);
 
+typedef enum posetree_mirroring {
+  POSETREE_MIRRORING_BOTH = 0,
+  POSETREE_MIRRORING_UNMIRRORED = 1,
+  POSETREE_MIRRORING_MIRRORED = 2
+} posetree_mirroring;
 /* Which frames a request may use: those of clips that carry every include tag and none of the
  * exclude tags (posetree_info's tags), less the excluded ranges. NULL, or every count 0: all. */
 typedef struct posetree_frame_range {
@@ -191,6 +198,8 @@ typedef struct posetree_filter {
   size_t exclude_tag_count;
   const posetree_frame_range* excluded_ranges;
   size_t excluded_range_count;
+  uint32_t mirroring; /* a posetree_mirroring (an index built with --mirror) */
+  uint32_t reserved;
 } posetree_filter;
 POSETREE_API void posetree_filter_init(posetree_filter* filter);
 

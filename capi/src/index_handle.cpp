@@ -86,6 +86,8 @@ posetree_status answer_once(posetree_index& index) {
             index.clip_sources.push_back(text(c->source()));
             index.clip_first_frames.push_back(c->first_frame());
             index.clip_frame_counts.push_back(c->frame_count());
+            index.clip_mirrored.push_back(c->mirrored() ? 1 : 0);
+            index.clip_mirror.push_back(c->mirror());
             std::vector<std::string>& tags = index.clip_tags.emplace_back();
             if (c->tags())
               for (const fb::String* t : *c->tags()) tags.push_back(text(t));
@@ -269,6 +271,8 @@ posetree_status posetree_get_clip_info(const posetree_index* index, uint32_t cli
   info.frame_count = index->clip_frame_counts[clip];
   info.tags = index->clip_tag_views[clip].data();
   info.tag_count = index->clip_tag_views[clip].size();
+  info.mirrored = index->clip_mirrored[clip];
+  info.mirror_clip = index->clip_mirror[clip];
   write_struct(out, info);
   return POSETREE_OK;
 }
@@ -319,6 +323,11 @@ bool read_filter(const posetree_filter* filter, posetree_filter& out, const char
       !check_array(out.excluded_ranges, out.excluded_range_count, call, "filter.excluded_ranges",
                    status))
     return false;
+  if (out.mirroring > POSETREE_MIRRORING_MIRRORED) {
+    status = fail(POSETREE_INVALID_ARGUMENT, "%s: filter.mirroring %u is not a posetree_mirroring",
+                  call, out.mirroring);
+    return false;
+  }
   for (const auto& [tags, count, field] :
        {std::make_tuple(out.include_tags, out.include_tag_count, "include_tags"),
         std::make_tuple(out.exclude_tags, out.exclude_tag_count, "exclude_tags")}) {
@@ -333,14 +342,16 @@ bool read_filter(const posetree_filter* filter, posetree_filter& out, const char
 }
 
 fb::Offset<pr::Filter> filter_offset(fb::FlatBufferBuilder& b, const posetree_filter& f) {
-  if (f.include_tag_count + f.exclude_tag_count + f.excluded_range_count == 0) return 0;
+  if (f.include_tag_count + f.exclude_tag_count + f.excluded_range_count == 0 &&
+      f.mirroring == POSETREE_MIRRORING_BOTH)
+    return 0;
   // Strings through the builder's scratch space: no allocation beyond the builder's own.
   const auto include = b.CreateVectorOfStrings(f.include_tags, f.include_tags + f.include_tag_count);
   const auto exclude = b.CreateVectorOfStrings(f.exclude_tags, f.exclude_tags + f.exclude_tag_count);
   static_assert(sizeof(posetree_frame_range) == sizeof(pr::FrameRange), "mirrors FrameRange");
   const auto ranges = b.CreateVectorOfStructs(
       reinterpret_cast<const pr::FrameRange*>(f.excluded_ranges), f.excluded_range_count);
-  return pr::CreateFilter(b, include, exclude, ranges);
+  return pr::CreateFilter(b, include, exclude, ranges, static_cast<pr::Mirroring>(f.mirroring));
 }
 
 }  // namespace posetree::capi

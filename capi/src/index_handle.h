@@ -45,6 +45,8 @@ struct posetree_index {
   std::vector<std::vector<std::string>> clip_tags;        // each clip's
   std::vector<const char*> tag_views;                     // C views of them
   std::vector<std::vector<const char*>> clip_tag_views;
+  std::vector<std::uint32_t> clip_mirrored;
+  std::vector<std::int32_t> clip_mirror;
   std::vector<std::int32_t> tree_edges, tree_parent;
   std::vector<posetree_frame_ref> tree_leaves;
   std::vector<float> tree_layout;

@@ -68,6 +68,13 @@ bool collect_excluded(const ServedIndex& index, const fb::Vector<const pr::Frame
   return true;
 }
 
+// Whether clip `c` is mirrored or not as `mirroring` asks.
+bool mirroring_passes(const IndexView& view, std::int32_t c, pr::Mirroring mirroring) {
+  if (mirroring == pr::Mirroring::Both) return true;
+  const bool mirrored = view.clip_mirrors() != nullptr && view.clip_mirrors()->mirrored(c);
+  return mirrored == (mirroring == pr::Mirroring::Mirrored);
+}
+
 // Whether clip `c` carries every included tag (`need` of them) and no excluded one.
 bool clip_passes(const ClipTagsView* tags, std::int32_t c, std::uint32_t need,
                  const Workspace& ws) {
@@ -102,7 +109,14 @@ bool resolve_filter(const ServedIndex& index, const pr::Filter* filter, const ch
       return false;
     }
   }
-  if (sizes[0] + sizes[1] + sizes[2] == 0) return true;
+  const pr::Mirroring mirroring = filter->mirroring();
+  if (mirroring != pr::Mirroring::Both && mirroring != pr::Mirroring::Unmirrored &&
+      mirroring != pr::Mirroring::Mirrored) {
+    failure = fail(ws, pr::StatusCode::InvalidArgument, "%s: filter.mirroring = %d is not one of "
+                   "Both, Unmirrored, Mirrored", what, static_cast<int>(mirroring));
+    return false;
+  }
+  if (sizes[0] + sizes[1] + sizes[2] == 0 && mirroring == pr::Mirroring::Both) return true;
   const ClipTagsView* tags = index.view().clip_tags();
   std::uint32_t need = 0;
   const bool marked =
@@ -119,7 +133,8 @@ bool resolve_filter(const ServedIndex& index, const pr::Filter* filter, const ch
   for (std::int32_t c = 0; c < index.clip_count(); ++c) {
     const std::int64_t first = index.first_frame(c);
     const std::int64_t end = first + index.view().clips()[c].frame_count;
-    const bool passes = clip_passes(tags, c, need, ws);
+    const bool passes =
+        clip_passes(tags, c, need, ws) && mirroring_passes(index.view(), c, mirroring);
     std::int64_t cursor = first;
     for (; e < ws.excluded.size() && ws.excluded[e].start < end; ++e) {
       if (passes && ws.excluded[e].start > cursor)

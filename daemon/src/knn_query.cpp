@@ -189,8 +189,16 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
   fb::FlatBufferBuilder& b = ws.builder;
   const auto matches = b.CreateVectorOfStructs(ws.matches.data(), ws.matches.size());
   const auto code = b.CreateVector(ws.query_code.data(), ws.query_code.size());
+  fb::Offset<fb::Vector<std::uint8_t>> mirrored;  // an index with mirrors flags each match
+  if (const ClipMirrorsView* mirrors = index.view().clip_mirrors()) {
+    std::uint8_t* flags = nullptr;
+    mirrored = b.CreateUninitializedVector(ws.matches.size(), &flags);
+    for (std::size_t i = 0; i < ws.matches.size(); ++i)
+      flags[i] = mirrors->mirrored(ws.matches[i].clip()) ? 1 : 0;
+  }
   clear_taken(index, apart_by, ws);
-  return done(pr::ResponseBody::KnnResponse, pr::CreateKnnResponse(b, matches, candidates, code));
+  return done(pr::ResponseBody::KnnResponse,
+              pr::CreateKnnResponse(b, matches, candidates, code, mirrored));
 }
 
 }  // namespace posetree::daemon::detail

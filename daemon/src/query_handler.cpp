@@ -85,9 +85,11 @@ Outcome handle_info(const ServedIndex& index, const Limits& limits, Workspace& w
     const auto clip_tag_vector = tags != nullptr ? b.CreateVector(clip_tags) : 0;
     const auto name = view_string(b, c.name);
     const auto source = view_string(b, c.source);
+    const ClipMirrorsView* mirrors = index.view().clip_mirrors();
     clips.push_back(pr::CreateClipInfo(b, name, source, static_cast<std::uint64_t>(c.first_frame),
-                                       static_cast<std::uint32_t>(c.frame_count),
-                                       clip_tag_vector));
+                                       static_cast<std::uint32_t>(c.frame_count), clip_tag_vector,
+                                       mirrors != nullptr && mirrors->mirrored(i),
+                                       mirrors != nullptr ? mirrors->counterpart(i) : -1));
   }
   const auto clip_vector = b.CreateVector(clips);
   const auto tag_vector = b.CreateVector(tag_names);
@@ -242,7 +244,9 @@ Outcome handle_clip(const ServedIndex& index, const pr::ClipRequest& request, co
   const float* first = index.view().pose(clip.first_frame + request.start());
   const auto positions = b.CreateVector(first, count * kPoseFloats);
   return done(pr::ResponseBody::ClipResponse,
-              pr::CreateClipResponse(b, request.clip(), request.start(), clip.fps, positions));
+              pr::CreateClipResponse(b, request.clip(), request.start(), clip.fps, positions,
+                                     index.view().clip_mirrors() != nullptr &&
+                                         index.view().clip_mirrors()->mirrored(request.clip())));
 }
 
 // A "Vm...:  1234 kB" line of /proc/self/status, in KiB (0 where unreadable).

@@ -1,5 +1,6 @@
 # The .ptree index file: sections, checksums, mapping, and its typed contents.
 add_library(posetree_format
+  src/clip_mirrors.cpp
   src/clip_tags.cpp
   src/code_lists.cpp
   src/hierarchy_section.cpp

@@ -18,6 +18,7 @@ __all__ = ["Client", "Knn", "PosetreeError", "PosetreeTimeout", "Recluster", "Re
 
 DEFAULT_ENDPOINT = "tcp://127.0.0.1:5730"
 _SCOPES = {"library": 0, "region": 1, "motions": 2}
+_MIRRORING = {"both": 0, "unmirrored": 1, "mirrored": 2}
 
 
 @dataclass
@@ -28,6 +29,7 @@ class Knn:
     distances: np.ndarray
     candidates: int
     query_code: np.ndarray
+    mirrored: np.ndarray = None  # per match, whether its clip is a mirror (--mirror)
 
 
 @dataclass
@@ -177,7 +179,8 @@ class Client:
             c = r.Clips(i)
             clips.append({"name": wire.text(c.Name()), "source": wire.text(c.Source()),
                           "first_frame": c.FirstFrame(), "frame_count": c.FrameCount(),
-                          "tags": [wire.text(c.Tags(t)) for t in range(c.TagsLength())]})
+                          "tags": [wire.text(c.Tags(t)) for t in range(c.TagsLength())],
+                          "mirrored": c.Mirrored(), "mirror": c.Mirror()})
         self._clip_names = [c["name"] for c in clips]
         return {"protocol_version": r.ProtocolVersion(), "build_id": wire.text(r.BuildId()),
                 "metadata": json.loads(wire.text(r.MetadataJson()) or "{}"),
@@ -211,17 +214,21 @@ class Client:
                    CenterViewResponse.CenterViewResponse)
         return wire.vector(r, 1, "<u2"), r.MaxEdgeCount()
 
-    def _allowed(self, include_tags, exclude_tags, exclude_ranges):
-        """A filter's three parts, with the ranges' clips as indices."""
+    def _allowed(self, include_tags, exclude_tags, exclude_ranges, mirroring="both"):
+        """A filter's parts, with the ranges' clips as indices and mirroring as its value."""
         ranges = [(self.clip_index(c), int(s), int(e)) for c, s, e in exclude_ranges or ()]
-        return list(include_tags or ()), list(exclude_tags or ()), ranges
+        if mirroring not in _MIRRORING:
+            raise ValueError("mirroring must be one of " + ", ".join(_MIRRORING))
+        return (list(include_tags or ()), list(exclude_tags or ()), ranges,
+                _MIRRORING[mirroring])
 
     def region(self, nodes, min_length=1, limit=10000, tree=None, include_tags=(),
-               exclude_tags=(), exclude_ranges=()):
+               exclude_tags=(), exclude_ranges=(), mirroring="both"):
         """Segments of every frame below `nodes` of the tree (tree as in tree()); with a filter
         (clips with every include tag and none of the exclude tags, less the ranges
-        [(clip, start, end)]), only their allowed frames."""
-        allowed = self._allowed(include_tags, exclude_tags, exclude_ranges)
+        [(clip, start, end)], mirroring "both", "unmirrored" or "mirrored"), only their allowed
+        frames."""
+        allowed = self._allowed(include_tags, exclude_tags, exclude_ranges, mirroring)
         r = _table(self._call(wire.region(nodes, min_length, limit, tree, allowed),
                               ResponseBody.ResponseBody.RegionResponse),
                    RegionResponse.RegionResponse)
@@ -230,7 +237,7 @@ class Client:
 
     def knn(self, frame=None, code=None, window=None, fps=30.0, k=10, region=None,
             motions=None, min_gap=-1, exact=False, include_tags=(), exclude_tags=(),
-            exclude_ranges=()):
+            exclude_ranges=(), mirroring="both"):
         """Nearest frames to one of: frame=(clip, frame), code=floats, or window=positions
         (frames x 16 x 3, Y up, at `fps`); within region=nodes or motions=[(clip, frame)], and
         only the frames a filter allows (as in region(); then always exactly)."""
@@ -250,15 +257,17 @@ class Client:
                               ResponseBody.ResponseBody.KnnResponse),
                    KnnResponse.KnnResponse)
         m = wire.vector(r, 0, wire.MATCH)
+        mirrored = wire.vector(r, 3, "u1").astype(bool)
         return Knn(m["clip"].copy(), m["frame"].copy(), m["distance"].copy(), r.Candidates(),
-                   wire.vector(r, 2, "<f4"))
+                   wire.vector(r, 2, "<f4"),
+                   mirrored if len(mirrored) == len(m) else np.zeros(len(m), bool))
 
     def recluster(self, motions=None, region=None, min_length=1, preference_factor=1.0,
                   preference=None, damping=0.5, max_iter=200, convergence_iter=15,
-                  include_tags=(), exclude_tags=(), exclude_ranges=()):
+                  include_tags=(), exclude_tags=(), exclude_ranges=(), mirroring="both"):
         """Affinity Propagation over motions=[(clip, frame)] or a region's segment centres,
         only those a filter allows (as in region())."""
-        allowed = self._allowed(include_tags, exclude_tags, exclude_ranges)
+        allowed = self._allowed(include_tags, exclude_tags, exclude_ranges, mirroring)
         r = _table(self._call(wire.recluster(self._refs(motions or []), list(region or []),
                                              min_length, preference_factor, preference, damping,
                                              max_iter, convergence_iter, allowed),

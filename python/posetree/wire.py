@@ -57,10 +57,11 @@ def _strings(b, start_vector, values):
 
 
 def _filter(b, allowed):
-    """A Filter of (include_tags, exclude_tags, excluded_ranges [(clip, start, end)]), or None
-    when all three are empty; built before the table that holds it."""
-    include, exclude, ranges = allowed
-    if not (include or exclude or ranges):
+    """A Filter of (include_tags, exclude_tags, excluded_ranges [(clip, start, end)][, mirroring]),
+    or None when it allows everything; built before the table that holds it."""
+    include, exclude, ranges = allowed[:3]
+    mirroring = allowed[3] if len(allowed) > 3 else 0
+    if not (include or exclude or ranges or mirroring):
         return None
     inc = _strings(b, Filter.StartIncludeTagsVector, include)
     exc = _strings(b, Filter.StartExcludeTagsVector, exclude)
@@ -72,6 +73,7 @@ def _filter(b, allowed):
     Filter.AddIncludeTags(b, inc)
     Filter.AddExcludeTags(b, exc)
     Filter.AddExcludedRanges(b, rng)
+    Filter.AddMirroring(b, mirroring)
     return Filter.End(b)
 
 

@@ -1,4 +1,4 @@
-// Filters (clip tags, excluded ranges) on KNN, Region and Recluster: filtered KNN returns what a
+// Filters (clip tags, mirroring, excluded ranges) on KNN, Region and Recluster: filtered KNN returns what a
 // brute-force ranking of the allowed frames returns, over many random filters, k, gaps and
 // scopes, on an index with and without KNN's lists and their 8-bit copy.
 #include <algorithm>
@@ -27,8 +27,9 @@ constexpr int kTakes = 24;
 // Sorted, as the section keeps them.
 const std::vector<std::string> kTags = {"NG", "actor:ana", "actor:bo", "day1", "run", "walk"};
 
-// 24 takes of 300-700 frames whose codes random-walk, each carrying each tag with odds 0.4;
-// four exemplars, each a quarter of the frames, under a tree whose nodes 1 and 2 are leaves.
+// 24 takes of 300-700 frames whose codes random-walk, each carrying each tag with odds 0.4, the
+// last 12 flagged as the first 12's mirrors; four exemplars, each a quarter of the frames, under a
+// tree whose nodes 1 and 2 are leaves.
 posetree::IndexContents tagged_library(std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> start(0.0f, 1.0f), step(0.0f, 0.06f);
@@ -37,7 +38,11 @@ posetree::IndexContents tagged_library(std::uint32_t seed) {
   c.clip_tags.names = kTags;
   std::int64_t n = 0;
   for (int t = 0; t < kTakes; ++t) {
-    const std::int64_t length = std::uniform_int_distribution<std::int64_t>(300, 700)(rng);
+    const std::int64_t length = t < kTakes / 2
+                                    ? std::uniform_int_distribution<std::int64_t>(300, 700)(rng)
+                                    : c.clips[t - kTakes / 2].frame_count;
+    c.clip_mirrors.counterpart.push_back(t < kTakes / 2 ? t + kTakes / 2 : t - kTakes / 2);
+    c.clip_mirrors.mirrored.push_back(t < kTakes / 2 ? 0 : 1);
     c.clips.push_back({"take" + std::to_string(t), "seeded", n, length, 30.0});
     std::vector<float> z(kCodeDimension);
     for (float& v : z) v = start(rng);
@@ -87,13 +92,14 @@ Index serve(posetree::IndexContents c, bool lists, const std::string& name) {
 struct Filter {
   std::vector<std::string> include, exclude;
   std::vector<pr::FrameRange> ranges;
+  pr::Mirroring mirroring = pr::Mirroring::Both;
 };
 
 fb::Offset<pr::Filter> build_filter(fb::FlatBufferBuilder& b, const Filter& f) {
   const auto include = b.CreateVectorOfStrings(f.include);
   const auto exclude = b.CreateVectorOfStrings(f.exclude);
   const auto ranges = b.CreateVectorOfStructs(f.ranges);
-  return pr::CreateFilter(b, include, exclude, ranges);
+  return pr::CreateFilter(b, include, exclude, ranges, f.mirroring);
 }
 
 struct Answer {
@@ -101,6 +107,7 @@ struct Answer {
   std::string message;
   std::vector<std::int64_t> frames;  // library frames, best first
   std::vector<float> distances;
+  std::vector<bool> mirrored;  // per match, as the reply flags it
   std::uint64_t candidates = 0;
 };
 
@@ -136,10 +143,12 @@ Answer knn(const posetree::daemon::ServedIndex& index, const std::vector<float>&
              [&](const pr::Response& r, Answer& a) {
                const auto* reply = r.body_as_KnnResponse();
                a.candidates = reply->candidates();
-               for (const pr::Match* m : *reply->matches()) {
+               for (std::uint32_t i = 0; i < reply->matches()->size(); ++i) {
+                 const pr::Match* m = reply->matches()->Get(i);
                  a.frames.push_back(index.first_frame(static_cast<std::int32_t>(m->clip())) +
                                     m->frame());
                  a.distances.push_back(m->distance());
+                 a.mirrored.push_back(reply->mirrored() && reply->mirrored()->Get(i));
                }
              });
 }
@@ -155,8 +164,11 @@ std::vector<bool> allowed_frames(const posetree::IndexContents& c, const Filter&
     const auto has = [&](const std::string& t) {
       return std::find(tags.begin(), tags.end(), index_of(t)) != tags.end();
     };
+    const bool mirrored = c.clip_mirrors.mirrored[clip] != 0;
     bool ok = std::all_of(f.include.begin(), f.include.end(), has) &&
-              std::none_of(f.exclude.begin(), f.exclude.end(), has);
+              std::none_of(f.exclude.begin(), f.exclude.end(), has) &&
+              (f.mirroring == pr::Mirroring::Both ||
+               mirrored == (f.mirroring == pr::Mirroring::Mirrored));
     for (std::int64_t frame = 0; frame < c.clips[clip].frame_count; ++frame) {
       bool in_range = false;
       for (const pr::FrameRange& r : f.ranges)
@@ -226,6 +238,7 @@ Filter random_filter(const posetree::IndexContents& c, std::mt19937& rng) {
   for (int i = std::uniform_int_distribution<int>(0, 2)(rng); i > 0; --i)
     f.exclude.push_back(kTags[tag(rng)]);
   add_ranges(std::uniform_int_distribution<int>(0, 5)(rng), kTakes);
+  f.mirroring = static_cast<pr::Mirroring>(std::uniform_int_distribution<int>(0, 2)(rng));
   return f;
 }
 
@@ -282,6 +295,8 @@ TEST_CASE("filtered KNN returns the brute-force ranking of the allowed frames") 
             REQUIRE(got.status == pr::StatusCode::Ok);
             REQUIRE(got.frames == want);
             if (scope != pr::Scope::Motions) CHECK(got.candidates == candidates.size());
+            for (std::size_t i = 0; i < got.frames.size(); ++i)  // the second half are mirrors
+              CHECK(got.mirrored[i] == (got.frames[i] >= c.clips[kTakes / 2].first_frame));
             ++compared;
           }
         }
@@ -410,4 +425,37 @@ TEST_CASE("Region and Recluster keep only the allowed frames") {
   }
   CHECK(want.size() < motions.size());  // frame 15 of take 0 at least
   CHECK(clustered == want);
+}
+
+TEST_CASE("Info and Clip flag the mirrors and name each clip's counterpart; Info lists the tags") {
+  const posetree::IndexContents c = tagged_library(26);
+  const Index index = serve(c, false, "filter-info.ptree");
+  auto ws = std::make_unique<posetree::daemon::Workspace>();
+  fb::FlatBufferBuilder b;
+  const Answer info = ask(*index, pr::RequestBody::InfoRequest, pr::CreateInfoRequest(b), b, *ws,
+                          [&](const pr::Response& r, Answer&) {
+                            const auto* reply = r.body_as_InfoResponse();
+                            REQUIRE(reply->tags()->size() == kTags.size());
+                            for (std::size_t t = 0; t < kTags.size(); ++t)
+                              CHECK(reply->tags()->Get(t)->str() == kTags[t]);
+                            for (int clip = 0; clip < kTakes; ++clip) {
+                              const pr::ClipInfo* ci = reply->clips()->Get(clip);
+                              CHECK(ci->mirrored() == (clip >= kTakes / 2));
+                              CHECK(ci->mirror() == c.clip_mirrors.counterpart[clip]);
+                              REQUIRE(ci->tags()->size() == c.clip_tags.of_clip[clip].size());
+                              for (std::uint32_t t = 0; t < ci->tags()->size(); ++t)
+                                CHECK(ci->tags()->Get(t)->str() ==
+                                      kTags[c.clip_tags.of_clip[clip][t]]);
+                            }
+                          });
+  REQUIRE(info.status == pr::StatusCode::Ok);
+  for (const std::uint32_t clip : {1u, 13u}) {
+    fb::FlatBufferBuilder cb;
+    bool mirrored = false;
+    const Answer a =
+        ask(*index, pr::RequestBody::ClipRequest, pr::CreateClipRequest(cb, clip, 0, 5), cb, *ws,
+            [&](const pr::Response& r, Answer&) { mirrored = r.body_as_ClipResponse()->mirrored(); });
+    REQUIRE(a.status == pr::StatusCode::Ok);
+    CHECK(mirrored == (clip == 13));
+  }
 }

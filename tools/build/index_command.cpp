@@ -75,6 +75,8 @@ void add_index_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--model", a->model, "Use this trained encoder instead of training one");
   cmd->add_option("--clip-tags", a->clip_tags,
                   "CSV of clip name, then its tags (action, performer, day, select/NG)");
+  cmd->add_flag("--mirror", a->mirror,
+                "Add each clip's left/right mirror to the library (as CLIP~mirror)");
   cmd->add_option("--cache", a->cache, "Stage cache folder (default: OUT.cache)");
   cmd->add_option("--fps", a->fps, "Target frame rate")->capture_default_str();
   cmd->add_option("--skip-frames", a->skip_frames, "Drop this many leading frames of each clip");

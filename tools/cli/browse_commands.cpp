@@ -38,7 +38,9 @@ int run_info(Client& client, const Common& common) {
                        {"source", c->source() ? c->source()->str() : ""},
                        {"first_frame", c->first_frame()},
                        {"frames", c->frame_count()},
-                       {"tags", tags}});
+                       {"tags", tags},
+                       {"mirrored", c->mirrored()},
+                       {"mirror", c->mirror()}});
     }
   }
   std::vector<std::string> tags;
@@ -81,6 +83,7 @@ int run_info(Client& client, const Common& common) {
   for (std::size_t i = 0; i < clips.size(); ++i) {
     std::string clip_tags;
     for (const json& t : clips[i]["tags"]) clip_tags += " [" + t.get<std::string>() + "]";
+    if (clips[i]["mirrored"].get<bool>()) clip_tags += " (mirror)";
     std::printf("  %3zu  %-12s %6llu frames  %s%s\n", i, clips[i]["name"].get<std::string>().c_str(),
                 static_cast<unsigned long long>(clips[i]["frames"].get<std::uint64_t>()),
                 clips[i]["source"].get<std::string>().c_str(), clip_tags.c_str());

@@ -90,12 +90,20 @@ void add_filter_options(CLI::App* command, FilterArgs& args) {
   command->add_option("--not-tag", args.not_tags, "Leave out clips with this tag");
   command->add_option("--exclude", args.excluded,
                       "Leave out frames START..END-1 of a clip: CLIP:START-END");
+  command
+      ->add_option("--mirroring", args.mirroring,
+                   "With an index built with --mirror: both, unmirrored or mirrored clips")
+      ->check(CLI::IsMember({"both", "unmirrored", "mirrored"}))
+      ->capture_default_str();
 }
 
 bool parse_filter(const FilterArgs& args, const ClipTable& clips,
                   posetree::client::FrameFilter& out) {
   out.include_tags = args.tags;
   out.exclude_tags = args.not_tags;
+  out.mirroring = args.mirroring == "mirrored"     ? pr::Mirroring::Mirrored
+                  : args.mirroring == "unmirrored" ? pr::Mirroring::Unmirrored
+                                                   : pr::Mirroring::Both;
   for (const std::string& text : args.excluded) {
     const auto colon = text.rfind(':');
     const auto dash = text.rfind('-');

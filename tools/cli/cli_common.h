@@ -73,9 +73,10 @@ bool parse_frame_ref(const std::string& text, const ClipTable& clips, pr::FrameR
 bool parse_frame_refs(const std::vector<std::string>& texts, const ClipTable& clips,
                       std::vector<pr::FrameRef>& out);
 
-// --tag, --not-tag and --exclude on a command that takes a filter (knn, region, recluster).
+// --tag, --not-tag, --exclude and --mirroring on a command that takes a filter (knn, region, recluster).
 struct FilterArgs {
   std::vector<std::string> tags, not_tags, excluded;
+  std::string mirroring = "both";
 };
 void add_filter_options(CLI::App* command, FilterArgs& args);
 // The filter those options name; prints the first range that is not CLIP:START-END and returns

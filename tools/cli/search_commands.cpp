@@ -72,9 +72,13 @@ int run_knn(Client& client, const Common& common, KnnArgs& args) {
   const auto* knn = reply.body<pr::KnnResponse>();
   if (common.json) {
     json matches = json::array();
-    for (const pr::Match* m : *knn->matches())
-      matches.push_back(
-          {{"clip", clips.name(m->clip())}, {"frame", m->frame()}, {"distance", m->distance()}});
+    for (std::uint32_t i = 0; i < knn->matches()->size(); ++i) {
+      const pr::Match* m = knn->matches()->Get(i);
+      matches.push_back({{"clip", clips.name(m->clip())},
+                         {"frame", m->frame()},
+                         {"distance", m->distance()},
+                         {"mirrored", knn->mirrored() && knn->mirrored()->Get(i)}});
+    }
     print({{"candidates", knn->candidates()}, {"matches", matches}});
     return 0;
   }

@@ -200,7 +200,7 @@ fb::Offset<pr::Filter> filter_or_null(fb::FlatBufferBuilder& b, const FrameFilte
   const auto include = b.CreateVectorOfStrings(f.include_tags);
   const auto exclude = b.CreateVectorOfStrings(f.exclude_tags);
   const auto ranges = b.CreateVectorOfStructs(f.excluded_ranges);
-  return pr::CreateFilter(b, include, exclude, ranges);
+  return pr::CreateFilter(b, include, exclude, ranges, f.mirroring);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hierarchy_stage.h"
+#include "posetree/build/mirrored_clips.h"
 #include "posetree/abstraction/affinity_propagation.h"
 #include "posetree/abstraction/sparse_affinity_propagation.h"
 #include "posetree/build/clip_tags_file.h"
@@ -263,13 +264,20 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   for (const SkippedFile& s : report.value().skipped)
     say(a, "skipped %s: %s\n", s.path.c_str(), s.reason.c_str());
   built.skipped = report.value().skipped;
-  const PoseSet& set = report.value().poses;
+  PoseSet& set = report.value().poses;
   if (set.frame_count() < 4) return fail("an index needs at least 4 frames");
   ClipTags tags;  // read now, so a bad file is refused before the long stages
   if (!a.clip_tags.empty()) {
     Result<ClipTags> read = read_clip_tags_csv(a.clip_tags, set.clips);
     if (!read) return fail(read.error().message);
     tags = std::move(read.value());
+  }
+  ClipMirrors mirrors;  // the mirrors join the library before every stage that reads it
+  if (a.mirror) {
+    if (Status s = add_mirrored_clips(set, tags, mirrors); !s)
+      return fail(s.error().message);
+    say(a, "--mirror: %zu clips with their mirrors, %lld frames\n", set.clips.size(),
+        static_cast<long long>(set.frame_count()));
   }
 
   const Result<int> method = ap_method(set.frame_count(), a);
@@ -326,6 +334,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   c.codes = std::move(codes.value());
   c.encoder = encoder::serialize_model(model.value());
   c.clip_tags = std::move(tags);
+  c.clip_mirrors = std::move(mirrors);
   if (set.frame_count() >= a.code_lists.min_frames) {
     CodeListOptions lo = a.code_lists;
     lo.seed = a.seed;
@@ -345,6 +354,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
       {"frames", set.frame_count()},
       {"clips", set.clips.size()},
       {"exemplars", c.exemplars.size()},
+      {"mirrored", a.mirror},
       {"levels", level_sizes(c)},
       {"parameters",
        {{"delta", a.delta},

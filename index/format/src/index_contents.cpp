@@ -112,6 +112,14 @@ Result<std::vector<IndexSection>> encode_contents(const IndexContents& c) {
       return Error{"index: clip tags: " + v.error().message};
     sections.push_back({u32(SectionType::kClipTags), std::move(tags)});
   }
+  if (!c.clip_mirrors.empty()) {
+    std::string mirrors = encode_clip_mirrors(c.clip_mirrors);
+    std::vector<std::int64_t> frames;
+    for (const ClipRecord& clip : c.clips) frames.push_back(clip.frame_count);
+    if (Result<ClipMirrorsView> v = view_clip_mirrors(mirrors, frames); !v)
+      return Error{"index: clip mirrors: " + v.error().message};
+    sections.push_back({u32(SectionType::kClipMirrors), std::move(mirrors)});
+  }
   return sections;
 }
 
@@ -295,6 +303,15 @@ Result<IndexView> IndexView::from(const MappedIndex& index) {
     if (!tags) return fail(SectionType::kClipTags, tags.error().message);
     v.clip_tags_ = std::move(tags.value());
     v.has_clip_tags_ = true;
+  }
+  if (index.has(SectionType::kClipMirrors)) {
+    std::vector<std::int64_t> frames;
+    for (const ClipView& clip : v.clips_) frames.push_back(clip.frame_count);
+    Result<ClipMirrorsView> mirrors =
+        view_clip_mirrors(index.section(SectionType::kClipMirrors), frames);
+    if (!mirrors) return fail(SectionType::kClipMirrors, mirrors.error().message);
+    v.clip_mirrors_ = mirrors.value();
+    v.has_clip_mirrors_ = true;
   }
   return v;
 }

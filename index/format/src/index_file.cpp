@@ -46,6 +46,7 @@ std::string_view section_name(std::uint32_t type) {
   if (type == static_cast<std::uint32_t>(SectionType::kHierarchy)) return "hierarchy";
   if (type == static_cast<std::uint32_t>(SectionType::kQuantizedCodes)) return "quantized_codes";
   if (type == static_cast<std::uint32_t>(SectionType::kClipTags)) return "clip_tags";
+  if (type == static_cast<std::uint32_t>(SectionType::kClipMirrors)) return "clip_mirrors";
   return type > 0 && type < std::size(kNames) ? kNames[type] : "unknown";
 }
 

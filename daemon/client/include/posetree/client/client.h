@@ -52,8 +52,10 @@ class Reply {
 struct FrameFilter {
   std::vector<std::string> include_tags, exclude_tags;
   std::vector<protocol::FrameRange> excluded_ranges;
+  protocol::Mirroring mirroring = protocol::Mirroring::Both;  // of an index built with --mirror
   bool empty() const {
-    return include_tags.empty() && exclude_tags.empty() && excluded_ranges.empty();
+    return include_tags.empty() && exclude_tags.empty() && excluded_ranges.empty() &&
+           mirroring == protocol::Mirroring::Both;
   }
 };
 

@@ -23,6 +23,7 @@ struct BuildOptions {
   std::string poses, clips;
   std::string model;               // a trained encoder to use instead of training one
   std::string clip_tags;           // CSV of each clip's tags (clip_tags_file.h); empty: none
+  bool mirror = false;             // add each clip's left/right mirror to the library
   std::string cache;               // stage cache folder; empty: OUT.cache
   std::string preset = "default";  // "quick" (sample, tests) or "default"
   double fps = 30;

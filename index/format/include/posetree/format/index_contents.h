@@ -8,6 +8,7 @@
 
 #include "posetree/core/pose_set.h"
 #include "posetree/core/unrooted_tree.h"
+#include "posetree/format/clip_mirrors.h"
 #include "posetree/format/clip_tags.h"
 #include "posetree/format/code_lists.h"
 #include "posetree/format/hierarchy_section.h"
@@ -34,6 +35,7 @@ struct IndexContents {
   CodeLists code_lists;            // KNN's inverted file, or empty (list_start)
   QuantizedCodes quantized_codes;  // the codes' 8-bit copy, or empty (codes)
   ClipTags clip_tags;              // each clip's tags, or empty (names)
+  ClipMirrors clip_mirrors;        // which clips mirror which, or empty (--mirror off)
 };
 
 // Whether an index may hold `exemplars` exemplars (at most kMaxIndexExemplars); the builder asks
@@ -86,6 +88,10 @@ class IndexView {
   }
   // Each clip's tags, or nullptr when the index has none.
   const ClipTagsView* clip_tags() const { return has_clip_tags_ ? &clip_tags_ : nullptr; }
+  // Which clips mirror which, or nullptr when the index has no mirrors.
+  const ClipMirrorsView* clip_mirrors() const {
+    return has_clip_mirrors_ ? &clip_mirrors_ : nullptr;
+  }
 
  private:
   std::int64_t frames_ = 0;
@@ -105,6 +111,8 @@ class IndexView {
   bool has_quantized_codes_ = false;
   ClipTagsView clip_tags_;
   bool has_clip_tags_ = false;
+  ClipMirrorsView clip_mirrors_;
+  bool has_clip_mirrors_ = false;
 };
 
 }  // namespace posetree

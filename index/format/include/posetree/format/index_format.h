@@ -41,6 +41,7 @@ enum class SectionType : std::uint32_t {
   kHierarchy = 17,       // levels above the exemplars (hierarchy_section.h); version 3 only
   kQuantizedCodes = 18,  // the codes' 8-bit copy KNN scans first (quantized_codes.h); optional
   kClipTags = 19,        // each clip's tags, which filters name (clip_tags.h); optional
+  kClipMirrors = 20,     // which clips are mirrors of which (clip_mirrors.h); optional
 };
 
 // The most exemplars an index holds: leaf-to-leaf edge counts, at most K - 1, are uint16 in the
