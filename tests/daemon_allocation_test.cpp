@@ -162,14 +162,15 @@ int main(int argc, char** argv) {
                 {static_cast<std::uint32_t>(longest), 10 + i, 40 + i}};
             if (few)  // every other clip out, and the longest's frames from 60 + i on
               for (std::uint32_t c = 0; c < index.view().clips().size(); ++c)
-                ranges.emplace_back(c, c == longest ? 60 + i : 0u,
-                                    static_cast<std::uint32_t>(index.view().clips()[c].frame_count));
+                ranges.emplace_back(
+                    c, c == longest ? 60 + i : 0u,
+                    static_cast<std::uint32_t>(index.view().clips()[c].frame_count));
             const auto filter = pr::CreateFilter(b, 0, 0, b.CreateVectorOfStructs(ranges));
-            return pr::CreateRequest(b, i, 1, pr::RequestBody::KnnRequest,
-                                     pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, q, 30,
-                                                          pr::Scope::Library, 0, 0, -1, false,
-                                                          nullptr, filter)
-                                         .Union());
+            return pr::CreateRequest(
+                b, i, 1, pr::RequestBody::KnnRequest,
+                pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, q, 30, pr::Scope::Library, 0, 0,
+                                     -1, false, nullptr, filter)
+                    .Union());
           }));
     }
     requests.emplace_back(

@@ -66,7 +66,8 @@ TEST_CASE("a streamed take of the index matches itself, every window answered") 
         const auto* best = m.knn->matches()->Get(0);
         // The window ends at m.frame; its code is its centre's, half a window earlier.
         const int centre = static_cast<int>(m.frame) - take.window_frames / 2;
-        if (best->clip() == 2 && (centre < 0 || std::abs(static_cast<int>(best->frame()) - centre) <= 3))
+        if (best->clip() == 2 &&
+            (centre < 0 || std::abs(static_cast<int>(best->frame()) - centre) <= 3))
           ++own;
       });
   }

@@ -207,8 +207,8 @@ typedef struct posetree_region_request {
   size_t struct_size;
   const int32_t* nodes; /* tree nodes: leaves, or inner nodes standing for their subtree */
   size_t node_count;
-  uint32_t min_length; /* drop segments shorter than this many frames (default 1) */
-  uint32_t limit;      /* at most this many segments (default 10000) */
+  uint32_t min_length;           /* drop segments shorter than this many frames (default 1) */
+  uint32_t limit;                /* at most this many segments (default 10000) */
   const posetree_filter* filter; /* segments of the allowed frames only; NULL: all */
 } posetree_region_request;
 typedef struct posetree_region_result {

@@ -310,7 +310,6 @@ void posetree_filter_init(posetree_filter* filter) {
 
 }  // extern "C"
 
-
 namespace posetree::capi {
 
 bool read_filter(const posetree_filter* filter, posetree_filter& out, const char* call,
@@ -346,8 +345,10 @@ fb::Offset<pr::Filter> filter_offset(fb::FlatBufferBuilder& b, const posetree_fi
       f.mirroring == POSETREE_MIRRORING_BOTH)
     return 0;
   // Strings through the builder's scratch space: no allocation beyond the builder's own.
-  const auto include = b.CreateVectorOfStrings(f.include_tags, f.include_tags + f.include_tag_count);
-  const auto exclude = b.CreateVectorOfStrings(f.exclude_tags, f.exclude_tags + f.exclude_tag_count);
+  const auto include =
+      b.CreateVectorOfStrings(f.include_tags, f.include_tags + f.include_tag_count);
+  const auto exclude =
+      b.CreateVectorOfStrings(f.exclude_tags, f.exclude_tags + f.exclude_tag_count);
   static_assert(sizeof(posetree_frame_range) == sizeof(pr::FrameRange), "mirrors FrameRange");
   const auto ranges = b.CreateVectorOfStructs(
       reinterpret_cast<const pr::FrameRange*>(f.excluded_ranges), f.excluded_range_count);

@@ -41,9 +41,9 @@ struct posetree_index {
   std::vector<std::string> clip_names, clip_sources;
   std::vector<std::uint64_t> clip_first_frames;
   std::vector<std::uint32_t> clip_frame_counts;
-  std::vector<std::string> tags;                          // Info's tags
-  std::vector<std::vector<std::string>> clip_tags;        // each clip's
-  std::vector<const char*> tag_views;                     // C views of them
+  std::vector<std::string> tags;                    // Info's tags
+  std::vector<std::vector<std::string>> clip_tags;  // each clip's
+  std::vector<const char*> tag_views;               // C views of them
   std::vector<std::vector<const char*>> clip_tag_views;
   std::vector<std::uint32_t> clip_mirrored;
   std::vector<std::int32_t> clip_mirror;

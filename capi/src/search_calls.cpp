@@ -79,11 +79,11 @@ posetree_status posetree_knn(posetree_index* index, const posetree_knn_request* 
           const auto nodes = array_vector(b, q.region_nodes, q.region_node_count);
           const auto motions = struct_vector<pr::FrameRef>(b, q.motions, q.motion_count);
           const auto allowed = filter_offset(b, filter);
-          return Body{pr::RequestBody::KnnRequest,
-                      pr::CreateKnnRequest(b, type, query, q.k, static_cast<pr::Scope>(q.scope),
-                                           nodes, motions, q.min_gap, q.exact != 0, nullptr,
-                                           allowed)
-                          .Union()};
+          return Body{
+              pr::RequestBody::KnnRequest,
+              pr::CreateKnnRequest(b, type, query, q.k, static_cast<pr::Scope>(q.scope), nodes,
+                                   motions, q.min_gap, q.exact != 0, nullptr, allowed)
+                  .Union()};
         },
         [&](const pr::Response& response) {
           static_assert(sizeof(posetree_match) == sizeof(pr::Match), "mirrors Match");
@@ -145,12 +145,11 @@ posetree_status posetree_recluster(posetree_index* index, const posetree_reclust
           const auto allowed = filter_offset(b, filter);
           const flatbuffers::Optional<double> preference =
               q.has_preference ? flatbuffers::Optional<double>(q.preference) : flatbuffers::nullopt;
-          return Body{
-              pr::RequestBody::ReclusterRequest,
-              pr::CreateReclusterRequest(b, motions, nodes, q.min_length, q.preference_factor,
-                                         preference, q.damping, q.max_iter, q.convergence_iter,
-                                         nullptr, allowed)
-                  .Union()};
+          return Body{pr::RequestBody::ReclusterRequest,
+                      pr::CreateReclusterRequest(b, motions, nodes, q.min_length,
+                                                 q.preference_factor, preference, q.damping,
+                                                 q.max_iter, q.convergence_iter, nullptr, allowed)
+                          .Union()};
         },
         [&](const pr::Response& response) {
           const auto* rc = response.body_as_ReclusterResponse();

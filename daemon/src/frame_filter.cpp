@@ -54,10 +54,11 @@ bool collect_excluded(const ServedIndex& index, const fb::Vector<const pr::Frame
     }
     const ClipView& clip = index.view().clips()[r.clip()];
     if (r.start() >= r.end() || r.end() > static_cast<std::uint64_t>(clip.frame_count)) {
-      failure = fail(ws, pr::StatusCode::OutOfRange,
-                     "%s: filter.excluded_ranges[%u] = frames %u..%u of clip %u, not a range "
-                     "within its %lld frames",
-                     what, i, r.start(), r.end(), r.clip(), static_cast<long long>(clip.frame_count));
+      failure =
+          fail(ws, pr::StatusCode::OutOfRange,
+               "%s: filter.excluded_ranges[%u] = frames %u..%u of clip %u, not a range "
+               "within its %lld frames",
+               what, i, r.start(), r.end(), r.clip(), static_cast<long long>(clip.frame_count));
       return false;
     }
     ws.excluded.push_back(FrameSpan{clip.first_frame + r.start(), clip.first_frame + r.end(),
@@ -112,16 +113,17 @@ bool resolve_filter(const ServedIndex& index, const pr::Filter* filter, const ch
   const pr::Mirroring mirroring = filter->mirroring();
   if (mirroring != pr::Mirroring::Both && mirroring != pr::Mirroring::Unmirrored &&
       mirroring != pr::Mirroring::Mirrored) {
-    failure = fail(ws, pr::StatusCode::InvalidArgument, "%s: filter.mirroring = %d is not one of "
-                   "Both, Unmirrored, Mirrored", what, static_cast<int>(mirroring));
+    failure = fail(ws, pr::StatusCode::InvalidArgument,
+                   "%s: filter.mirroring = %d is not one of "
+                   "Both, Unmirrored, Mirrored",
+                   what, static_cast<int>(mirroring));
     return false;
   }
   if (sizes[0] + sizes[1] + sizes[2] == 0 && mirroring == pr::Mirroring::Both) return true;
   const ClipTagsView* tags = index.view().clip_tags();
   std::uint32_t need = 0;
-  const bool marked =
-      mark_tags(tags, include, kInclude, what, kFields[0], need, ws, failure) &&
-      mark_tags(tags, exclude, kExclude, what, kFields[1], need, ws, failure);
+  const bool marked = mark_tags(tags, include, kInclude, what, kFields[0], need, ws, failure) &&
+                      mark_tags(tags, exclude, kExclude, what, kFields[1], need, ws, failure);
   if (!marked || !collect_excluded(index, ranges, what, ws, failure)) {
     unmark_tags(tags, include, ws);
     unmark_tags(tags, exclude, ws);

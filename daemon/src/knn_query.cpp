@@ -100,7 +100,8 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
       } else if (ws.filtered) {
         score_spans(index, ws.allowed, query, ws, range);
         return true;
-      } else if (const CodeListsView* lists = index.view().code_lists(); lists && !request.exact()) {
+      } else if (const CodeListsView* lists = index.view().code_lists();
+                 lists && !request.exact()) {
         score_nearest_lists(*lists, scorer, ws, range);
         return true;
       } else if (lists && scorer.quantized) {  // every copy, a quarter of the bytes

@@ -20,8 +20,8 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   run_ids.reserve(index.runs().size());
   run_bits.assign((index.runs().size() + 63) / 64, 0);
   // A region's spans and their cut to a filter's allowed frames swap places, so alike.
-  const std::size_t span_room = index.runs().size() + static_cast<std::size_t>(index.clip_count()) +
-                                limits.max_list + 1;
+  const std::size_t span_room =
+      index.runs().size() + static_cast<std::size_t>(index.clip_count()) + limits.max_list + 1;
   spans.reserve(span_room);
   clipped.reserve(span_room);
   allowed.reserve(static_cast<std::size_t>(index.clip_count()) + limits.max_list + 1);

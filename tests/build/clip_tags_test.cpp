@@ -12,7 +12,8 @@
 namespace {
 
 std::vector<posetree::ClipRecord> three_clips() {
-  return {{"01_01", "a.bvh", 0, 10, 30.0}, {"02_01", "b.bvh", 10, 10, 30.0},
+  return {{"01_01", "a.bvh", 0, 10, 30.0},
+          {"02_01", "b.bvh", 10, 10, 30.0},
           {"03_01", "c.bvh", 20, 10, 30.0}};
 }
 

@@ -353,15 +353,17 @@ TEST_CASE("a filter passes through: KNN and Region without the excluded frames, 
   q.filter = &filter;
   REQUIRE(posetree_knn(h.index, &q, &r) == POSETREE_OK);
   const auto* filtered =
-      ref.ask(pr::RequestBody::KnnRequest, [&](fb::FlatBufferBuilder& b) {
-           const pr::FrameRef f(2, 40);
-           const pr::FrameRange out[2] = {{2, 0, 60}, {0, 0, 20}};
-           const auto allowed = pr::CreateFilter(b, 0, 0, b.CreateVectorOfStructs(out, 2));
-           return pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery,
-                                       pr::CreateFrameQuery(b, &f).Union(), 30, pr::Scope::Library,
-                                       0, 0, -1, false, nullptr, allowed)
-               .Union();
-         }).body_as_KnnResponse();
+      ref.ask(pr::RequestBody::KnnRequest,
+              [&](fb::FlatBufferBuilder& b) {
+                const pr::FrameRef f(2, 40);
+                const pr::FrameRange out[2] = {{2, 0, 60}, {0, 0, 20}};
+                const auto allowed = pr::CreateFilter(b, 0, 0, b.CreateVectorOfStructs(out, 2));
+                return pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery,
+                                            pr::CreateFrameQuery(b, &f).Union(), 30,
+                                            pr::Scope::Library, 0, 0, -1, false, nullptr, allowed)
+                    .Union();
+              })
+          .body_as_KnnResponse();
   matches.resize(r.match_count);
   CHECK(same(matches, matches_of(filtered)));
   for (const posetree_match& m : matches) {

@@ -1,6 +1,6 @@
-// Filters (clip tags, mirroring, excluded ranges) on KNN, Region and Recluster: filtered KNN returns what a
-// brute-force ranking of the allowed frames returns, over many random filters, k, gaps and
-// scopes, on an index with and without KNN's lists and their 8-bit copy.
+// Filters (clip tags, mirroring, excluded ranges) on KNN, Region and Recluster: filtered KNN
+// returns what a brute-force ranking of the allowed frames returns, over many random filters, k,
+// gaps and scopes, on an index with and without KNN's lists and their 8-bit copy.
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -139,18 +139,17 @@ Answer knn(const posetree::daemon::ServedIndex& index, const std::vector<float>&
   const auto f = filter ? build_filter(b, *filter) : 0;
   const auto body = pr::CreateKnnRequest(b, pr::KnnQuery::CodeQuery, query, k, scope, nodes, listed,
                                          gap, false, 0, f);
-  return ask(index, pr::RequestBody::KnnRequest, body, b, ws,
-             [&](const pr::Response& r, Answer& a) {
-               const auto* reply = r.body_as_KnnResponse();
-               a.candidates = reply->candidates();
-               for (std::uint32_t i = 0; i < reply->matches()->size(); ++i) {
-                 const pr::Match* m = reply->matches()->Get(i);
-                 a.frames.push_back(index.first_frame(static_cast<std::int32_t>(m->clip())) +
-                                    m->frame());
-                 a.distances.push_back(m->distance());
-                 a.mirrored.push_back(reply->mirrored() && reply->mirrored()->Get(i));
-               }
-             });
+  return ask(
+      index, pr::RequestBody::KnnRequest, body, b, ws, [&](const pr::Response& r, Answer& a) {
+        const auto* reply = r.body_as_KnnResponse();
+        a.candidates = reply->candidates();
+        for (std::uint32_t i = 0; i < reply->matches()->size(); ++i) {
+          const pr::Match* m = reply->matches()->Get(i);
+          a.frames.push_back(index.first_frame(static_cast<std::int32_t>(m->clip())) + m->frame());
+          a.distances.push_back(m->distance());
+          a.mirrored.push_back(reply->mirrored() && reply->mirrored()->Get(i));
+        }
+      });
 }
 
 // The allowed frames, worked out frame by frame from the contents (not the daemon's spans).
@@ -229,7 +228,8 @@ Filter random_filter(const posetree::IndexContents& c, std::mt19937& rng) {
   if (std::uniform_int_distribution<int>(0, 3)(rng) == 0) {
     const std::uint32_t only = clip(rng);
     for (std::uint32_t t = 0; t < kTakes; ++t)
-      if (t != only) f.ranges.emplace_back(t, 0u, static_cast<std::uint32_t>(c.clips[t].frame_count));
+      if (t != only)
+        f.ranges.emplace_back(t, 0u, static_cast<std::uint32_t>(c.clips[t].frame_count));
     add_ranges(2, only);
     return f;
   }
@@ -280,8 +280,8 @@ TEST_CASE("filtered KNN returns the brute-force ranking of the allowed frames") 
           if (allowed[f] && (candidates.empty() || candidates.back() != f)) candidates.push_back(f);
       } else {
         for (std::int64_t f = 0; f < n; ++f)
-          if (allowed[f] && (scope == pr::Scope::Library || c.frame_cluster[f] == 1 ||
-                             c.frame_cluster[f] == 2))
+          if (allowed[f] &&
+              (scope == pr::Scope::Library || c.frame_cluster[f] == 1 || c.frame_cluster[f] == 2))
             candidates.push_back(f);
       }
       for (const std::uint32_t k : {1u, 10u, 60u}) {
@@ -289,9 +289,8 @@ TEST_CASE("filtered KNN returns the brute-force ranking of the allowed frames") 
           const std::vector<std::int64_t> want = brute_force(c, candidates, q, k, gap);
           for (const Index& index : {plain, lists}) {
             const Answer got = knn(*index, q, k, gap, scope, motions, &filter, *ws);
-            INFO("trial " << trial << " scope " << static_cast<int>(scope) << " k " << k
-                          << " gap " << gap << " lists " << (index == lists) << " allowed "
-                          << kept);
+            INFO("trial " << trial << " scope " << static_cast<int>(scope) << " k " << k << " gap "
+                          << gap << " lists " << (index == lists) << " allowed " << kept);
             REQUIRE(got.status == pr::StatusCode::Ok);
             REQUIRE(got.frames == want);
             if (scope != pr::Scope::Motions) CHECK(got.candidates == candidates.size());
@@ -432,29 +431,29 @@ TEST_CASE("Info and Clip flag the mirrors and name each clip's counterpart; Info
   const Index index = serve(c, false, "filter-info.ptree");
   auto ws = std::make_unique<posetree::daemon::Workspace>();
   fb::FlatBufferBuilder b;
-  const Answer info = ask(*index, pr::RequestBody::InfoRequest, pr::CreateInfoRequest(b), b, *ws,
-                          [&](const pr::Response& r, Answer&) {
-                            const auto* reply = r.body_as_InfoResponse();
-                            REQUIRE(reply->tags()->size() == kTags.size());
-                            for (std::size_t t = 0; t < kTags.size(); ++t)
-                              CHECK(reply->tags()->Get(t)->str() == kTags[t]);
-                            for (int clip = 0; clip < kTakes; ++clip) {
-                              const pr::ClipInfo* ci = reply->clips()->Get(clip);
-                              CHECK(ci->mirrored() == (clip >= kTakes / 2));
-                              CHECK(ci->mirror() == c.clip_mirrors.counterpart[clip]);
-                              REQUIRE(ci->tags()->size() == c.clip_tags.of_clip[clip].size());
-                              for (std::uint32_t t = 0; t < ci->tags()->size(); ++t)
-                                CHECK(ci->tags()->Get(t)->str() ==
-                                      kTags[c.clip_tags.of_clip[clip][t]]);
-                            }
-                          });
+  const Answer info =
+      ask(*index, pr::RequestBody::InfoRequest, pr::CreateInfoRequest(b), b, *ws,
+          [&](const pr::Response& r, Answer&) {
+            const auto* reply = r.body_as_InfoResponse();
+            REQUIRE(reply->tags()->size() == kTags.size());
+            for (std::size_t t = 0; t < kTags.size(); ++t)
+              CHECK(reply->tags()->Get(t)->str() == kTags[t]);
+            for (int clip = 0; clip < kTakes; ++clip) {
+              const pr::ClipInfo* ci = reply->clips()->Get(clip);
+              CHECK(ci->mirrored() == (clip >= kTakes / 2));
+              CHECK(ci->mirror() == c.clip_mirrors.counterpart[clip]);
+              REQUIRE(ci->tags()->size() == c.clip_tags.of_clip[clip].size());
+              for (std::uint32_t t = 0; t < ci->tags()->size(); ++t)
+                CHECK(ci->tags()->Get(t)->str() == kTags[c.clip_tags.of_clip[clip][t]]);
+            }
+          });
   REQUIRE(info.status == pr::StatusCode::Ok);
   for (const std::uint32_t clip : {1u, 13u}) {
     fb::FlatBufferBuilder cb;
     bool mirrored = false;
-    const Answer a =
-        ask(*index, pr::RequestBody::ClipRequest, pr::CreateClipRequest(cb, clip, 0, 5), cb, *ws,
-            [&](const pr::Response& r, Answer&) { mirrored = r.body_as_ClipResponse()->mirrored(); });
+    const Answer a = ask(
+        *index, pr::RequestBody::ClipRequest, pr::CreateClipRequest(cb, clip, 0, 5), cb, *ws,
+        [&](const pr::Response& r, Answer&) { mirrored = r.body_as_ClipResponse()->mirrored(); });
     REQUIRE(a.status == pr::StatusCode::Ok);
     CHECK(mirrored == (clip == 13));
   }

@@ -39,8 +39,8 @@ fb::Offset<pr::Filter> keep_filter(const ServedIndex& index, double keep,
 
 // One request of `type` with random arguments, finished into `b`; knn-filter's filter keeps
 // `keep` of the frames.
-void build_request(const std::string& type, const ServedIndex& index, std::uint32_t k,
-                   double keep, std::mt19937_64& rng, fb::FlatBufferBuilder& b) {
+void build_request(const std::string& type, const ServedIndex& index, std::uint32_t k, double keep,
+                   std::mt19937_64& rng, fb::FlatBufferBuilder& b) {
   b.Clear();
   const auto uniform = [&](std::int64_t n) {
     return std::uniform_int_distribution<std::int64_t>(0, n - 1)(rng);
@@ -66,10 +66,10 @@ void build_request(const std::string& type, const ServedIndex& index, std::uint3
     const pr::FrameRef ref(static_cast<std::uint32_t>(clip),
                            static_cast<std::uint32_t>(frame - index.first_frame(clip)));
     const auto filter = type == "knn-filter" ? keep_filter(index, keep, b) : 0;
-    body = pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, pr::CreateFrameQuery(b, &ref).Union(),
-                                k, pr::Scope::Library, 0, 0, -1, type == "knn-exact", nullptr,
-                                filter)
-               .Union();
+    body =
+        pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, pr::CreateFrameQuery(b, &ref).Union(), k,
+                             pr::Scope::Library, 0, 0, -1, type == "knn-exact", nullptr, filter)
+            .Union();
   } else if (type == "window") {
     // A raw 61-frame window of a random clip (its poses, at the index's rate): encoded, then KNN.
     kind = pr::RequestBody::KnnRequest;
@@ -159,7 +159,8 @@ int main(int argc, char** argv) {
         "%-7s %6d requests  mean %8.1f us  p50 %8.1f us  p99 %8.1f us  p99.9 %8.1f us  "
         "errors %d",
         name.c_str(), requests, mean, at(0.5), at(0.99), at(0.999), errors);
-    if (candidates > 0) std::printf("  candidates %.0f", static_cast<double>(candidates) / requests);
+    if (candidates > 0)
+      std::printf("  candidates %.0f", static_cast<double>(candidates) / requests);
     std::printf("\n");
   }
   return 0;

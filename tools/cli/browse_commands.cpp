@@ -84,7 +84,8 @@ int run_info(Client& client, const Common& common) {
     std::string clip_tags;
     for (const json& t : clips[i]["tags"]) clip_tags += " [" + t.get<std::string>() + "]";
     if (clips[i]["mirrored"].get<bool>()) clip_tags += " (mirror)";
-    std::printf("  %3zu  %-12s %6llu frames  %s%s\n", i, clips[i]["name"].get<std::string>().c_str(),
+    std::printf("  %3zu  %-12s %6llu frames  %s%s\n", i,
+                clips[i]["name"].get<std::string>().c_str(),
                 static_cast<unsigned long long>(clips[i]["frames"].get<std::uint64_t>()),
                 clips[i]["source"].get<std::string>().c_str(), clip_tags.c_str());
   }
@@ -289,8 +290,8 @@ void add_browse_commands(CLI::App& app, const Common& common, int& exit_code) {
   static FilterArgs region_filter;
   add_filter_options(region, region_filter);
   region->callback([&] {
-    exit_code = run_region(*connect(common), common, region_nodes, min_length, limit,
-                           region_choice, region_filter);
+    exit_code = run_region(*connect(common), common, region_nodes, min_length, limit, region_choice,
+                           region_filter);
   });
 }
 

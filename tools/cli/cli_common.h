@@ -73,7 +73,8 @@ bool parse_frame_ref(const std::string& text, const ClipTable& clips, pr::FrameR
 bool parse_frame_refs(const std::vector<std::string>& texts, const ClipTable& clips,
                       std::vector<pr::FrameRef>& out);
 
-// --tag, --not-tag, --exclude and --mirroring on a command that takes a filter (knn, region, recluster).
+// --tag, --not-tag, --exclude and --mirroring on a command that takes a filter (knn, region,
+// recluster).
 struct FilterArgs {
   std::vector<std::string> tags, not_tags, excluded;
   std::string mirroring = "both";

@@ -30,8 +30,8 @@ struct StreamArgs {
 struct Replay {
   posetree::client::StreamCounters counters;
   std::vector<double> latencies_ms;
-  std::uint64_t own_best = 0;        // answers whose best match is a clip named as the take
-  std::string first_best;            // the first answer's best clip
+  std::uint64_t own_best = 0;  // answers whose best match is a clip named as the take
+  std::string first_best;      // the first answer's best clip
   std::string error;
 };
 
@@ -78,8 +78,8 @@ void replay(const Common& common, const StreamArgs& args, const ClipTable& clips
     std::printf("%s%s\n", line.c_str(), text);
   };
   using Clock = std::chrono::steady_clock;
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(1.0 / args.rate));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / args.rate));
   const std::size_t count = frames.size() / kPoseFloats;
   // Streams start a little apart, as performers' streams do, not in lockstep.
   const Clock::time_point start = Clock::now() + period * stream_id / std::max(args.streams, 1);

@@ -77,10 +77,11 @@ void LiveStream::poll(
     int wait_ms,
     const std::function<void(const StreamMatch&, const std::string& error)>& on_match) {
   if (!awaiting()) return;
-  const auto waited = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() -
-                                                                            in_flight_sent_);
+  const auto waited =
+      std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - in_flight_sent_);
   const int left = options_.timeout_ms - static_cast<int>(waited.count());
-  std::optional<Reply> reply = client_.take_reply(in_flight_id_, std::clamp(wait_ms, 0, std::max(left, 0)));
+  std::optional<Reply> reply =
+      client_.take_reply(in_flight_id_, std::clamp(wait_ms, 0, std::max(left, 0)));
   StreamMatch match;
   match.frame = in_flight_frame_;
   if (reply) {

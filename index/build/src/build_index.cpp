@@ -7,11 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "hierarchy_stage.h"
-#include "posetree/build/mirrored_clips.h"
 #include "posetree/abstraction/affinity_propagation.h"
 #include "posetree/abstraction/sparse_affinity_propagation.h"
 #include "posetree/build/clip_tags_file.h"
 #include "posetree/build/code_quantizer.h"
+#include "posetree/build/mirrored_clips.h"
 #include "posetree/core/atomic_file.h"
 #include "posetree/core/crc32.h"
 #include "posetree/core/npy.h"
@@ -274,8 +274,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   }
   ClipMirrors mirrors;  // the mirrors join the library before every stage that reads it
   if (a.mirror) {
-    if (Status s = add_mirrored_clips(set, tags, mirrors); !s)
-      return fail(s.error().message);
+    if (Status s = add_mirrored_clips(set, tags, mirrors); !s) return fail(s.error().message);
     say(a, "--mirror: %zu clips with their mirrors, %lld frames\n", set.clips.size(),
         static_cast<long long>(set.frame_count()));
   }

@@ -156,5 +156,4 @@ bool split_csv_record(std::string_view line, std::vector<std::string>& fields) {
   return !quoted;
 }
 
-
 }  // namespace posetree

@@ -14,9 +14,9 @@
 namespace posetree::client {
 
 struct StreamOptions {
-  double rate = 120;  // frames per second the stream delivers
-  int every = 1;      // ask for the latest window's matches every this many frames
-  KnnOptions knn;     // k, gap, scope, filter of each ask
+  double rate = 120;           // frames per second the stream delivers
+  int every = 1;               // ask for the latest window's matches every this many frames
+  KnnOptions knn;              // k, gap, scope, filter of each ask
   int timeout_ms = 1000;       // a reply later than this is given up (the connection replaced)
   double stall_seconds = 0.5;  // a gap between frames longer than this starts the window afresh
 };
@@ -24,17 +24,17 @@ struct StreamOptions {
 // One answer: the stream frame whose arrival asked (its window ends there), and the matches.
 struct StreamMatch {
   std::uint64_t frame = 0;
-  double latency_ms = 0;  // from that frame's push to the reply's arrival
+  double latency_ms = 0;                       // from that frame's push to the reply's arrival
   const protocol::KnnResponse* knn = nullptr;  // valid during the callback
 };
 
 struct StreamCounters {
-  std::uint64_t frames = 0;     // pushed
-  std::uint64_t asked = 0;      // frames whose window was sent
-  std::uint64_t answered = 0;   // of those, answered Ok
-  std::uint64_t dropped = 0;    // due frames never sent: a newer frame replaced them while waiting
-  std::uint64_t failed = 0;     // asked but answered with an error, or not within the timeout
-  std::uint64_t stalls = 0;     // windows started afresh after a gap
+  std::uint64_t frames = 0;    // pushed
+  std::uint64_t asked = 0;     // frames whose window was sent
+  std::uint64_t answered = 0;  // of those, answered Ok
+  std::uint64_t dropped = 0;   // due frames never sent: a newer frame replaced them while waiting
+  std::uint64_t failed = 0;    // asked but answered with an error, or not within the timeout
+  std::uint64_t stalls = 0;    // windows started afresh after a gap
 };
 
 class LiveStream {
@@ -48,8 +48,8 @@ class LiveStream {
   void push(const float* positions);
   // Waits at most `wait_ms` for the awaited reply and reports it to `on_match` (errors too:
   // the callback's knn is then null and `error` says why); sends the waiting window after it.
-  void poll(int wait_ms, const std::function<void(const StreamMatch&, const std::string& error)>&
-                             on_match);
+  void poll(int wait_ms,
+            const std::function<void(const StreamMatch&, const std::string& error)>& on_match);
   bool awaiting() const { return in_flight_id_ != 0; }
   const StreamCounters& counters() const { return counters_; }
 
@@ -59,9 +59,9 @@ class LiveStream {
 
   Client& client_;
   StreamOptions options_;
-  int step_ = 0;          // frames of the stream per frame of the index (0: sent at the stream's rate)
-  int window_ = 0;        // frames each ask sends
-  std::size_t span_ = 0;  // frames of the stream a window covers
+  int step_ = 0;    // frames of the stream per frame of the index (0: sent at the stream's rate)
+  int window_ = 0;  // frames each ask sends
+  std::size_t span_ = 0;     // frames of the stream a window covers
   std::vector<float> ring_;  // the last span_ frames, 48 floats each
   std::vector<float> window_floats_;
   std::uint64_t pushed_ = 0, since_ = 0;  // frames pushed; the first since the last stall

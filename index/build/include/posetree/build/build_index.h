@@ -27,11 +27,11 @@ struct BuildOptions {
   std::string cache;               // stage cache folder; empty: OUT.cache
   std::string preset = "default";  // "quick" (sample, tests) or "default"
   double fps = 30;
-  double delta = 0.2;                                      // AP preference factor
-  std::size_t skip_frames = 0;                             // leading frames dropped from each clip
-  bool skip_bad = false;                                   // index the other files when one is bad
+  double delta = 0.2;           // AP preference factor
+  std::size_t skip_frames = 0;  // leading frames dropped from each clip
+  bool skip_bad = false;        // index the other files when one is bad
   Normalization normalization = Normalization::kDirections;  // or through the rest pose
-  RestPose rest = RestPose::kBind;                         // retargeting's rest pose
+  RestPose rest = RestPose::kBind;                           // retargeting's rest pose
   bool dense = false;   // dense AP even above the automatic limit (if memory allows)
   int sparse = 0;       // K of sparse AP's nearest-neighbour graph; 0: chosen by the pose count
   int neighbours = 30;  // quartet neighbours K

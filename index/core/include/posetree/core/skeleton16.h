@@ -40,7 +40,7 @@ constexpr std::array<int, kJointCount> kJointParent = {-1, 0, 1, 2,  2,  4, 5,  
 
 // Each joint's left/right counterpart (itself on the midline): a pose's mirror puts at joint j
 // the position of joint kMirrorJoint[j] with x negated, so its left stays along +x.
-constexpr std::array<int, kJointCount> kMirrorJoint = {0, 1,  2,  3,  7,  8,  9,  4,
+constexpr std::array<int, kJointCount> kMirrorJoint = {0, 1, 2,  3,  7,  8,  9,  4,
                                                        5, 6, 13, 14, 15, 10, 11, 12};
 
 // Standard length in metres of the bone ending at each joint (index 0 unused). See README.

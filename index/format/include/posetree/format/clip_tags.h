@@ -31,7 +31,7 @@ std::string encode_clip_tags(const ClipTags& tags);
 
 // The section in a mapped file.
 struct ClipTagsView {
-  std::vector<std::string_view> names;  // sorted
+  std::vector<std::string_view> names;        // sorted
   const std::uint32_t* clip_start = nullptr;  // C + 1
   const std::uint32_t* tags = nullptr;        // P
 
