@@ -39,19 +39,30 @@ Take take_of(Client& client) {
   return t;
 }
 
+// A daemon on the tiny index, a client of it, and the take to stream at the index's own rate
+// (each window is then 61 consecutive frames).
+struct Stage {
+  posetree::test::DaemonProcess daemon;
+  Client client;
+  Take take;
+  posetree::client::StreamOptions options;
+  explicit Stage(const std::string& name)
+      : daemon(POSETREE_DAEMON_TEST_INDEX, posetree::test::make_temp_dir(name) + "/log", 2),
+        client(daemon.endpoint()) {
+    REQUIRE(daemon.running());
+    take = take_of(client);
+    options.rate = take.fps;
+  }
+};
+
 }  // namespace
 
 TEST_CASE("a streamed take of the index matches itself, every window answered") {
-  posetree::test::DaemonProcess daemon(POSETREE_DAEMON_TEST_INDEX,
-                                       posetree::test::make_temp_dir("stream") + "/log", 2);
-  REQUIRE(daemon.running());
-  Client client(daemon.endpoint());
-  const Take take = take_of(client);
-  posetree::client::StreamOptions options;
-  options.rate = take.fps;  // the index's own rate: each window is 61 consecutive frames
-  options.every = 5;
-  options.knn.k = 3;
-  LiveStream stream(client, options, take.window_frames, take.fps);
+  Stage stage("stream");
+  const Take& take = stage.take;
+  stage.options.every = 5;
+  stage.options.knn.k = 3;
+  LiveStream stream(stage.client, stage.options, take.window_frames, take.fps);
   int own = 0, answers = 0;
   std::vector<std::uint64_t> frames;
   const auto frame_count = static_cast<int>(take.positions.size() / 48);
@@ -79,19 +90,13 @@ TEST_CASE("a streamed take of the index matches itself, every window answered") 
   CHECK(frames[1] == 5);
   // Windows past the first half-window hold real motion around their centre frame.
   CHECK(own >= answers * 8 / 10);
-  daemon.stop();
 }
 
 TEST_CASE("a stream that is not polled keeps one window waiting, and a stall restarts it") {
-  posetree::test::DaemonProcess daemon(POSETREE_DAEMON_TEST_INDEX,
-                                       posetree::test::make_temp_dir("stream-slow") + "/log", 2);
-  REQUIRE(daemon.running());
-  Client client(daemon.endpoint());
-  const Take take = take_of(client);
-  posetree::client::StreamOptions options;
-  options.rate = take.fps;
-  options.stall_seconds = 0.2;
-  LiveStream stream(client, options, take.window_frames, take.fps);
+  Stage stage("stream-slow");
+  const Take& take = stage.take;
+  stage.options.stall_seconds = 0.2;
+  LiveStream stream(stage.client, stage.options, take.window_frames, take.fps);
   for (int f = 0; f < 50; ++f) stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
   // Frame 0 went at once; 1..49 each replaced the one waiting before it: 48 dropped, 49 waits.
   CHECK(stream.counters().asked == 1);
@@ -109,5 +114,4 @@ TEST_CASE("a stream that is not polled keeps one window waiting, and a stall res
   while (stream.awaiting()) stream.poll(1000, collect);
   CHECK(answered.back() == 50);
   CHECK(stream.counters().answered == 3);
-  daemon.stop();
 }

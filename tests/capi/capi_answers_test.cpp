@@ -190,10 +190,7 @@ TEST_CASE("KNN by frame, code and window, in every scope, equals the handler's")
   REQUIRE(posetree_get_tree(h.index, nullptr, &tree) == POSETREE_OK);
   std::vector<posetree_match> matches(30);
   std::vector<float> code(128);
-  posetree_knn_result r;
-  posetree_knn_result_init(&r);
-  r.matches = matches.data();
-  r.match_capacity = matches.size();
+  posetree_knn_result r = knn_result_into(matches);
   r.query_code = code.data();
   r.query_code_capacity = code.size();
 
@@ -341,17 +338,20 @@ TEST_CASE("a filter passes through: KNN and Region without the excluded frames, 
   posetree_filter_init(&filter);
   filter.excluded_ranges = ranges;
   filter.excluded_range_count = 2;
-  std::vector<posetree_match> matches(30);
+  std::vector<posetree_match> matches;
   posetree_knn_result r;
-  posetree_knn_result_init(&r);
-  r.matches = matches.data();
-  r.match_capacity = matches.size();
-  posetree_knn_request q;
-  posetree_knn_request_init(&q);
-  q.frame = {2, 40};
-  q.k = 30;
-  q.filter = &filter;
-  REQUIRE(posetree_knn(h.index, &q, &r) == POSETREE_OK);
+  // KNN of frame 40 of clip 2 under `filter`, its matches into `matches`.
+  const auto knn_under_filter = [&] {
+    matches.assign(30, {});
+    r = knn_result_into(matches);
+    posetree_knn_request q;
+    posetree_knn_request_init(&q);
+    q.frame = {2, 40};
+    q.k = 30;
+    q.filter = &filter;
+    return posetree_knn(h.index, &q, &r);
+  };
+  REQUIRE(knn_under_filter() == POSETREE_OK);
   const auto* filtered =
       ref.ask(pr::RequestBody::KnnRequest,
               [&](fb::FlatBufferBuilder& b) {
@@ -393,7 +393,7 @@ TEST_CASE("a filter passes through: KNN and Region without the excluded frames, 
   const char* tags[1] = {"walk"};
   filter.include_tags = tags;
   filter.include_tag_count = 1;
-  CHECK(posetree_knn(h.index, &q, &r) == POSETREE_INVALID_ARGUMENT);
+  CHECK(knn_under_filter() == POSETREE_INVALID_ARGUMENT);
   CHECK(std::string(posetree_last_message()) ==
         "knn: filter.include_tags[0] = 'walk' is not a tag of this index (0 tags)");
   CHECK(info.tag_count == 0);

@@ -48,6 +48,15 @@ struct Reference {
   }
 };
 
+// A KNN result whose matches go into `matches` (its size is the capacity).
+inline posetree_knn_result knn_result_into(std::vector<posetree_match>& matches) {
+  posetree_knn_result r;
+  posetree_knn_result_init(&r);
+  r.matches = matches.data();
+  r.match_capacity = matches.size();
+  return r;
+}
+
 inline constexpr const char* kTinyIndex = POSETREE_DAEMON_TEST_INDEX;
 
 }  // namespace posetree::capi_test

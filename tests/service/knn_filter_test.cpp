@@ -14,7 +14,7 @@
 #include "posetree/build/code_quantizer.h"
 #include "posetree/daemon/query_handler.h"
 #include "posetree/format/index_contents.h"
-#include "test_support.h"
+#include "served_contents.h"
 
 namespace {
 
@@ -55,14 +55,7 @@ posetree::IndexContents tagged_library(std::uint32_t seed) {
     for (std::uint32_t k = 0; k < kTags.size(); ++k)
       if (has_tag(rng)) tags.push_back(k);
   }
-  c.poses.assign(static_cast<std::size_t>(n) * posetree::kPoseFloats, 0.0f);
-  for (int i = 0; i < 4; ++i) c.exemplars.push_back(i * n / 4);
-  for (std::int64_t f = 0; f < n; ++f)
-    c.frame_cluster.push_back(static_cast<std::int32_t>(f * 4 / n));
-  c.tree.leaf_count = 4;
-  c.tree.node_count = 6;
-  c.tree.edges = {{0, 4}, {1, 4}, {4, 5}, {2, 5}, {3, 5}};
-  c.metadata_json = "{}";
+  posetree::test::add_four_exemplars(c);
   return c;
 }
 
@@ -78,15 +71,11 @@ Index serve(posetree::IndexContents c, bool lists, const std::string& name) {
     c.code_lists = posetree::build_code_lists(c.codes.data(), n, c.clips, o);
     c.quantized_codes = posetree::quantize_codes(c.codes.data(), n, c.code_lists);
   }
-  auto sections = posetree::encode_contents(c);
-  REQUIRE(sections.ok());
-  const std::string path = posetree::test::write_temp_file(name, "");
-  REQUIRE(posetree::write_index_file(path, sections.value()).ok());
-  auto loaded = posetree::daemon::ServedIndex::load(path);
-  REQUIRE(loaded.ok());
-  REQUIRE(loaded.value()->view().clip_tags() != nullptr);
-  REQUIRE((loaded.value()->view().quantized_codes() != nullptr) == lists);
-  return loaded.value();
+  Index loaded = posetree::test::serve_contents(c, name);
+  REQUIRE(loaded->view().clip_tags() != nullptr);
+  REQUIRE(loaded->view().clip_mirrors() != nullptr);
+  REQUIRE((loaded->view().quantized_codes() != nullptr) == lists);
+  return loaded;
 }
 
 struct Filter {

@@ -13,6 +13,7 @@
 #include "posetree/build/code_quantizer.h"
 #include "posetree/daemon/query_handler.h"
 #include "posetree/format/index_contents.h"
+#include "served_contents.h"
 #include "test_support.h"
 
 namespace {
@@ -38,7 +39,6 @@ posetree::IndexContents smooth_contents(std::uint32_t seed) {
     }
   }
   posetree::IndexContents c;
-  const std::int64_t n = std::int64_t{kClips} * kClipFrames;
   for (int clip = 0; clip < kClips; ++clip) {
     c.clips.push_back({"clip" + std::to_string(clip), "seeded", std::int64_t{clip} * kClipFrames,
                        kClipFrames, 30.0});
@@ -46,14 +46,7 @@ posetree::IndexContents smooth_contents(std::uint32_t seed) {
     for (std::size_t i = 0; i < std::size_t{kClipFrames} * kCodeDimension; ++i)
       c.codes.push_back(takes[take * kClipFrames * kCodeDimension + i] + noise(rng));
   }
-  c.poses.assign(static_cast<std::size_t>(n) * posetree::kPoseFloats, 0.0f);
-  for (int i = 0; i < 4; ++i) c.exemplars.push_back(i * n / 4);
-  for (std::int64_t f = 0; f < n; ++f)
-    c.frame_cluster.push_back(static_cast<std::int32_t>(f * 4 / n));
-  c.tree.leaf_count = 4;
-  c.tree.node_count = 6;
-  c.tree.edges = {{0, 4}, {1, 4}, {4, 5}, {2, 5}, {3, 5}};
-  c.metadata_json = "{}";
+  posetree::test::add_four_exemplars(c);
   return c;
 }
 
@@ -70,15 +63,10 @@ std::shared_ptr<const posetree::daemon::ServedIndex> served_with_lists(posetree:
   if (quantized)
     c.quantized_codes = posetree::quantize_codes(
         c.codes.data(), static_cast<std::int64_t>(c.frame_cluster.size()), c.code_lists);
-  auto sections = posetree::encode_contents(c);
-  REQUIRE(sections.ok());
-  const std::string path = posetree::test::write_temp_file(name, "");
-  REQUIRE(posetree::write_index_file(path, sections.value()).ok());
-  auto loaded = posetree::daemon::ServedIndex::load(path);
-  REQUIRE(loaded.ok());
-  REQUIRE(loaded.value()->view().code_lists() != nullptr);
-  REQUIRE((loaded.value()->view().quantized_codes() != nullptr) == quantized);
-  return loaded.value();
+  auto loaded = posetree::test::serve_contents(c, name);
+  REQUIRE(loaded->view().code_lists() != nullptr);
+  REQUIRE((loaded->view().quantized_codes() != nullptr) == quantized);
+  return loaded;
 }
 
 struct Ranked {
