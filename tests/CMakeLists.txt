@@ -195,6 +195,11 @@ set_tests_properties(install/client-package PROPERTIES FIXTURES_REQUIRED daemon_
 # posetree-build hierarchy: its files, --json, the top tree as `tree` makes it, refusals.
 add_test(NAME cli/hierarchy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_hierarchy_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+# --clip-tags and --mirror through the builder, the daemon's filters from the CLI, and a replayed
+# stream (builds a two-take index, a few seconds).
+add_test(NAME cli/filters COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_filters_test.sh
+         $<TARGET_FILE:posetree-build> $<TARGET_FILE:posetreed> $<TARGET_FILE:posetree>
+         ${PROJECT_SOURCE_DIR})
 # posetree's global options before or after the command, and its --help examples.
 add_test(NAME cli/query-options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_query_test.sh
          $<TARGET_FILE:posetreed> $<TARGET_FILE:posetree> ${POSETREE_DAEMON_TEST_INDEX})

@@ -2,6 +2,7 @@
 // a slow consumer holds one window waiting (older ones dropped and counted), and a stall starts
 // the window afresh.
 #include <chrono>
+#include <cstdlib>
 #include <string>
 #include <thread>
 #include <vector>

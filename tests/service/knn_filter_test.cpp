@@ -228,6 +228,10 @@ Filter random_filter(const posetree::IndexContents& c, std::mt19937& rng) {
     f.exclude.push_back(kTags[tag(rng)]);
   add_ranges(std::uniform_int_distribution<int>(0, 5)(rng), kTakes);
   f.mirroring = static_cast<pr::Mirroring>(std::uniform_int_distribution<int>(0, 2)(rng));
+  // An empty filter is no filter (KNN's lists are then probed, not every frame ranked).
+  if (f.include.empty() && f.exclude.empty() && f.ranges.empty() &&
+      f.mirroring == pr::Mirroring::Both)
+    f.ranges.emplace_back(clip(rng), 0u, 1u);
   return f;
 }
 

@@ -9,7 +9,7 @@ namespace posetree::test {
 void add_four_exemplars(IndexContents& c) {
   const auto n = static_cast<std::int64_t>(c.codes.size() / kCodeDimension);
   c.poses.assign(static_cast<std::size_t>(n) * kPoseFloats, 0.0f);
-  for (int i = 0; i < 4; ++i) c.exemplars.push_back(i * n / 4);
+  for (int i = 0; i < 4; ++i) c.exemplars.push_back((i * n + 3) / 4);  // in their own quarter
   for (std::int64_t f = 0; f < n; ++f)
     c.frame_cluster.push_back(static_cast<std::int32_t>(f * 4 / n));
   c.tree.leaf_count = 4;

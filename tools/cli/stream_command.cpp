@@ -188,6 +188,7 @@ void add_stream_command(CLI::App& app, const Common& common, int& exit_code) {
   auto* stream = app.add_subcommand(
       "stream", "Replay a take as a live stream: the latest window's matches, frame by frame");
   static StreamArgs args;
+  args.knn.k = 3;  // a line per answer: the best few
   stream->add_option("--file", args.file, "The take (BVH, AMC, ...)")->required();
   stream->add_option("--rate", args.rate, "Frames per second sent")->capture_default_str();
   stream->add_option("--every", args.every, "Ask every N frames")->capture_default_str();
@@ -197,7 +198,6 @@ void add_stream_command(CLI::App& app, const Common& common, int& exit_code) {
       ->capture_default_str();
   stream->add_flag("--quiet", args.quiet, "Only the summary (stderr, or --json)");
   add_filter_options(stream, args.filter);
-  args.knn.k = 3;
   stream->callback([&] { exit_code = run_stream(common, args); });
 }
 

@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# posetree-build index --clip-tags --mirror, then posetree's filters and a live stream against it:
+# tags and mirrors in inspect and Info, KNN kept to a tag, to mirrored or unmirrored clips and
+# out of excluded frames, a bad tags file refused naming its line, and a take replayed as a stream.
+# usage: cli_filters_test.sh POSETREE_BUILD POSETREED POSETREE SOURCE_DIR
+set -euo pipefail
+build=$1 posetreed=$2 posetree=$3 src=$4
+work=$(mktemp -d)
+daemon=
+trap '[ -n "$daemon" ] && kill "$daemon" 2>/dev/null; rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+takes=("$src/data/cmu/bvh-daz/07_01.bvh" "$src/data/cmu/bvh-daz/09_01.bvh")
+
+printf 'clip,tags\n09_01,run,take:good\n' > "$work/bad.csv"
+printf '07_01,walk\n' >> "$work/bad.csv"
+printf '99_99,walk\n' >> "$work/bad.csv"
+if "$build" index "${takes[@]}" --out "$work/bad.ptree" --preset quick --epochs 1 --hidden 4 \
+  --clip-tags "$work/bad.csv" > "$work/bad.log" 2>&1; then fail "a tags file naming no clip was accepted"; fi
+grep -q "bad.csv:4: clip '99_99' is not in the index (2 clips)" "$work/bad.log" ||
+  fail "the error does not name the file and line: $(cat "$work/bad.log")"
+[ ! -e "$work/bad.ptree" ] || fail "an index was written anyway"
+
+printf 'clip,tags\n07_01,walk,actor:a\n09_01,run,actor:a,NG\n' > "$work/tags.csv"
+"$build" index "${takes[@]}" --out "$work/lib.ptree" --preset quick --epochs 2 --hidden 8 \
+  --clip-tags "$work/tags.csv" --mirror > "$work/build.log" 2>&1 || fail "index: $(cat "$work/build.log")"
+"$build" verify "$work/lib.ptree" > /dev/null || fail "verify refused the index"
+"$build" inspect "$work/lib.ptree" --json > "$work/inspect.json"
+grep -q '"name": "clip_tags"' "$work/inspect.json" || fail "no clip_tags section"
+grep -q '"name": "clip_mirrors"' "$work/inspect.json" || fail "no clip_mirrors section"
+grep -q '"frames": 236' "$work/inspect.json" || fail "the mirrors did not double the 118 frames"
+
+"$posetreed" --index "$work/lib.ptree" --bind 'tcp://127.0.0.1:*' --ready-file "$work/endpoint" \
+  > "$work/daemon.log" 2>&1 &
+daemon=$!
+for _ in $(seq 100); do [ -s "$work/endpoint" ] && break; sleep 0.1; done
+[ -s "$work/endpoint" ] || fail "posetreed did not start: $(cat "$work/daemon.log")"
+q() { "$posetree" --connect "$(cat "$work/endpoint")" --json "$@"; }
+
+python3 - "$(q info)" <<'PY' || fail "info"
+import json, sys
+info = json.loads(sys.argv[1])
+assert info["tags"] == ["NG", "actor:a", "run", "walk"], info["tags"]
+clips = {c["name"]: c for c in info["clips"]}
+assert set(clips) == {"07_01", "09_01", "07_01~mirror", "09_01~mirror"}, clips
+assert clips["07_01"]["tags"] == ["actor:a", "walk"] and clips["07_01~mirror"]["tags"] == ["actor:a", "walk"]
+assert not clips["07_01"]["mirrored"] and clips["07_01~mirror"]["mirrored"]
+names = [c["name"] for c in info["clips"]]
+assert names[clips["07_01"]["mirror"]] == "07_01~mirror" and names[clips["09_01~mirror"]["mirror"]] == "09_01"
+PY
+check_knn() {  # check_knn PYTHON-CONDITION-ON-m ARGS...
+  local condition=$1; shift
+  python3 - "$(q knn --clip 07_01 --frame 20 -k 6 --min-gap 0 "$@")" "$condition" <<'PY' || fail "knn $*"
+import json, sys
+knn = json.loads(sys.argv[1])
+assert knn["matches"], knn
+for m in knn["matches"]:
+    assert eval(sys.argv[2]), (sys.argv[2], m)
+PY
+}
+check_knn 'm["clip"].startswith("07_01")' --tag walk
+check_knn 'm["clip"] == "07_01~mirror" and m["mirrored"]' --tag walk --mirroring mirrored
+check_knn 'not m["mirrored"]' --mirroring unmirrored --not-tag NG
+check_knn 'not (m["clip"] == "07_01" and m["frame"] < 40)' --exclude 07_01:0-40
+check_knn 'm["clip"].startswith("09_01")' --tag NG
+if q knn --clip 07_01 --frame 20 --tag sprint > "$work/out" 2>&1; then fail "an unknown tag was accepted"; fi
+grep -q "filter.include_tags\[0\] = 'sprint' is not a tag of this index (4 tags)" "$work/out" ||
+  fail "unknown tag: $(cat "$work/out")"
+if q knn --clip 07_01 --frame 20 --exclude 07_01:40 > "$work/out" 2>&1; then fail "a bad range was accepted"; fi
+grep -q "is not CLIP:START-END" "$work/out" || fail "bad range: $(cat "$work/out")"
+
+# The take replayed at 120 fps, every 8th frame: each ask answered (or replaced while one waited).
+q stream --file "${takes[0]}" --rate 120 --every 8 --quiet > "$work/stream.json" 2> "$work/stream.err" ||
+  fail "stream: $(cat "$work/stream.err")"
+python3 - "$work/stream.json" <<'PY' || fail "stream summary: $(cat "$work/stream.json")"
+import json, math, sys
+s = json.load(open(sys.argv[1]))
+assert s["frames"] > 300 and s["failed"] == 0, s
+assert s["asked"] + s["dropped"] == math.ceil(s["frames"] / 8), s
+assert s["answered"] == s["asked"] and s["p50_ms"] > 0, s
+PY
+lines=$(q stream --file "${takes[0]}" --rate 120 --every 60 2>/dev/null | grep -c '^frame ' || true)
+[ "$lines" -ge 4 ] || fail "posetree stream printed $lines match lines"
+echo "ok"
