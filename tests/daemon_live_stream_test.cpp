@@ -1,6 +1,7 @@
 // Live streams against posetreed: a take of the index streamed frame by frame matches itself,
 // a slow consumer holds one window waiting (older ones dropped and counted), and a stall starts
 // the window afresh.
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <string>
@@ -76,20 +77,22 @@ TEST_CASE("a streamed take of the index matches itself, every window answered") 
         frames.push_back(m.frame);
         CHECK(m.latency_ms > 0);
         const auto* best = m.knn->matches()->Get(0);
-        // The window ends at m.frame; its code is its centre's, half a window earlier.
-        const int centre = static_cast<int>(m.frame) - take.window_frames / 2;
-        if (best->clip() == 2 &&
-            (centre < 0 || std::abs(static_cast<int>(best->frame()) - centre) <= 3))
-          ++own;
+        // The window ends at m.frame (from the take's start while shorter than a window); its
+        // code is its centre's.
+        const int sent = std::min(take.window_frames, static_cast<int>(m.frame) + 1);
+        const int centre = static_cast<int>(m.frame) - (sent - 1) + sent / 2;
+        if (best->clip() == 2 && std::abs(static_cast<int>(best->frame()) - centre) <= 3) ++own;
       });
   }
   CHECK(stream.counters().frames == static_cast<std::uint64_t>(frame_count));
-  CHECK(stream.counters().asked == static_cast<std::uint64_t>((frame_count + 4) / 5));
+  // The first ask waits for half a window (frames 0..30), then every 5th frame asks.
+  const int warm = take.window_frames / 2;
+  CHECK(stream.counters().warming == static_cast<std::uint64_t>(warm));
+  CHECK(stream.counters().asked == static_cast<std::uint64_t>((frame_count - warm + 4) / 5));
   CHECK(stream.counters().answered == stream.counters().asked);
   CHECK(stream.counters().dropped == 0);
-  CHECK(frames.front() == 0);
-  CHECK(frames[1] == 5);
-  // Windows past the first half-window hold real motion around their centre frame.
+  CHECK(frames.front() == static_cast<std::uint64_t>(warm));
+  CHECK(frames[1] == static_cast<std::uint64_t>(warm + 5));
   CHECK(own >= answers * 8 / 10);
 }
 
@@ -99,20 +102,24 @@ TEST_CASE("a stream that is not polled keeps one window waiting, and a stall res
   stage.options.stall_seconds = 0.2;
   LiveStream stream(stage.client, stage.options, take.window_frames, take.fps);
   for (int f = 0; f < 50; ++f) stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
-  // Frame 0 went at once; 1..49 each replaced the one waiting before it: 48 dropped, 49 waits.
+  // Frames 0..29 warm the window, 30 went at once, 31..49 each replaced the one waiting before
+  // it: 18 dropped, 49 waits.
+  CHECK(stream.counters().warming == 30);
   CHECK(stream.counters().asked == 1);
-  CHECK(stream.counters().dropped == 48);
+  CHECK(stream.counters().dropped == 18);
   std::vector<std::uint64_t> answered;
   const auto collect = [&](const StreamMatch& m, const std::string& error) {
     REQUIRE(error.empty());
     answered.push_back(m.frame);
   };
   while (stream.awaiting()) stream.poll(1000, collect);
-  CHECK(answered == std::vector<std::uint64_t>{0, 49});
+  CHECK(answered == std::vector<std::uint64_t>{30, 49});
+  // After a gap the window starts again from the next frame (50): it warms until frame 80.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  stream.push(&take.positions[100 * 48]);
+  for (int f = 100; f < 131; ++f) stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
   CHECK(stream.counters().stalls == 1);
+  CHECK(stream.counters().warming == 60);
   while (stream.awaiting()) stream.poll(1000, collect);
-  CHECK(answered.back() == 50);
+  CHECK(answered == std::vector<std::uint64_t>{30, 49, 80});
   CHECK(stream.counters().answered == 3);
 }

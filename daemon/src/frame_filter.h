@@ -25,8 +25,4 @@ void collect_allowed_spans(const ServedIndex& index, std::uint32_t min_length, W
 // Whether library frame `frame` is allowed (a binary search over ws.allowed).
 bool frame_allowed(const Workspace& ws, std::int64_t frame);
 
-// Sets ws.frame_marks to `flag` on the allowed frames: 1 before a scan, 0 after (it costs the
-// allowed frames, not the library).
-void mark_allowed_frames(std::uint8_t flag, Workspace& ws);
-
 }  // namespace posetree::daemon::detail

@@ -12,9 +12,8 @@ namespace posetree::daemon::detail {
 void score_nearest_lists(const CodeListsView& lists, const CodeScorer& scorer, Workspace& ws,
                          ScoreRange& range);
 
-// Scores every frame with `scorer`, list by list (the runs tile the frames); with `marked`, only
-// the frames f with marked[f] set.
+// Scores every frame with `scorer`, list by list (the runs tile the frames).
 void score_every_list(const CodeListsView& lists, const CodeScorer& scorer, Workspace& ws,
-                      ScoreRange& range, const std::uint8_t* marked = nullptr);
+                      ScoreRange& range);
 
 }  // namespace posetree::daemon::detail

@@ -67,10 +67,6 @@ bool resolve_query(const ServedIndex& index, const pr::KnnRequest& request, cons
   }
 }
 
-// A filter that keeps at least this share of the frames is scanned from the 8-bit copy (when the
-// index has one) list by list, skipping the rest; fewer frames, span by span from the codes.
-constexpr std::int64_t kQuantizedFilterShare = 8;  // 1 / 8
-
 // Scores every frame of `spans` exactly, in order, into ws.scored.
 void score_spans(const ServedIndex& index, const std::vector<FrameSpan>& spans, const float* query,
                  Workspace& ws, ScoreRange& range) {
@@ -84,6 +80,27 @@ void score_spans(const ServedIndex& index, const std::vector<FrameSpan>& spans, 
   }
 }
 
+// As score_spans, from the 8-bit copy with `scorer`: frames whose copies lie side by side (within
+// one of the lists' runs) are scored as one piece.
+void score_spans_quantized(const ServedIndex& index, const std::vector<FrameSpan>& spans,
+                           const CodeScorer& scorer, Workspace& ws, ScoreRange& range) {
+  std::size_t total = 0;
+  for (const FrameSpan& span : spans) total += static_cast<std::size_t>(span.end - span.start);
+  ws.scored.resize(total);
+  Workspace::Scored* out = ws.scored.data();
+  const std::uint32_t* position = index.quantized_positions().data();
+  for (const FrameSpan& span : spans) {
+    for (std::int64_t f = span.start; f < span.end;) {
+      std::int64_t g = f + 1;
+      while (g < span.end && position[g] == position[g - 1] + 1) ++g;
+      const CodeRun piece{static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(g - f)};
+      scorer.run(piece, position[f], out, range);
+      out += g - f;
+      f = g;
+    }
+  }
+}
+
 // Scores every frame in the request's scope into ws.scored: over the library with `scorer`
 // where the index has lists, a region's or a list's frames exactly; with a filter, only its
 // allowed frames, every one of them.
@@ -92,10 +109,8 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
   const float* query = ws.query_code.data();
   switch (request.scope()) {
     case pr::Scope::Library:
-      if (ws.filtered && scorer.quantized) {  // many allowed frames: their copies, list by list
-        mark_allowed_frames(1, ws);
-        score_every_list(*index.view().code_lists(), scorer, ws, range, ws.frame_marks.data());
-        mark_allowed_frames(0, ws);
+      if (ws.filtered && scorer.quantized) {  // the allowed frames' copies
+        score_spans_quantized(index, ws.allowed, scorer, ws, range);
         return true;
       } else if (ws.filtered) {
         score_spans(index, ws.allowed, query, ws, range);
@@ -164,12 +179,9 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
   if (!resolve_filter(index, request.filter(), "knn", limits, ws, failure)) return failure;
   const std::int64_t apart_by = std::max(gap, 1);
   const CodeScorer exact{index.view().code(0), ws.query_code.data()};
-  // The 8-bit copy first over the library (it is laid out by KNN's lists), unless a filter
-  // leaves so few frames that their float codes cost less.
+  // The 8-bit copy first over the library (a filter's allowed frames too).
   const QuantizedCodesView* quantized = index.view().quantized_codes();
-  const bool approximate =
-      quantized != nullptr && request.scope() == pr::Scope::Library &&
-      (!ws.filtered || ws.allowed_frames * kQuantizedFilterShare >= index.frame_count());
+  const bool approximate = quantized != nullptr && request.scope() == pr::Scope::Library;
   CodeScorer scorer = exact;
   if (approximate) {
     for (int d = 0; d < kCodeDimension; ++d)

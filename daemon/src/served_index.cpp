@@ -208,6 +208,19 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::build(const std::string&
     std::fill_n(s->frame_clip_.begin() + clip.first_frame, clip.frame_count, c);
   }
 
+  // Where each frame's 8-bit copy lies (the copies follow the lists' runs), so that a filter's
+  // spans of frames are scored from the copy too.
+  if (const QuantizedCodesView* q = v.quantized_codes()) {
+    const CodeListsView& lists = *v.code_lists();
+    s->quantized_position_.resize(static_cast<std::size_t>(v.frame_count()));
+    for (std::uint32_t l = 0; l < lists.list_count; ++l) {
+      std::uint32_t position = q->positions[l];
+      for (std::uint32_t r = lists.list_start[l]; r < lists.list_start[l + 1]; ++r)
+        for (std::uint32_t i = 0; i < lists.runs[r].count; ++i)
+          s->quantized_position_[lists.runs[r].first + i] = position++;
+    }
+  }
+
   if (!v.encoder().empty()) {
     Result<encoder::EncoderModel<float>> model =
         encoder::deserialize_model(v.encoder(), path + ": encoder section");

@@ -386,6 +386,9 @@ TEST_CASE("a filter passes through: KNN and Region without the excluded frames, 
   posetree_region_result_init(&rr);
   rr.segments = segments.data();
   rr.segment_capacity = segments.size();
+  std::vector<int32_t> exemplars(info.exemplar_count);
+  rr.exemplars = exemplars.data();
+  rr.exemplar_capacity = exemplars.size();
   REQUIRE(posetree_region(h.index, &rq, &rr) == POSETREE_OK);
   CHECK(rr.total_frames == info.frame_count - 80);
 

@@ -75,7 +75,8 @@ python3 - "$work/stream.json" <<'PY' || fail "stream summary: $(cat "$work/strea
 import json, math, sys
 s = json.load(open(sys.argv[1]))
 assert s["frames"] > 300 and s["failed"] == 0, s
-assert s["asked"] + s["dropped"] == math.ceil(s["frames"] / 8), s
+assert s["warming"] == 120, s  # half the encoder's window: 1 s at 120 fps
+assert s["asked"] + s["dropped"] == math.ceil((s["frames"] - s["warming"]) / 8), s
 assert s["answered"] == s["asked"] and s["p50_ms"] > 0, s
 PY
 lines=$(q stream --file "${takes[0]}" --rate 120 --every 60 2>/dev/null | grep -c '^frame ' || true)

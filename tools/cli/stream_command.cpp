@@ -140,6 +140,7 @@ int run_stream(const Common& common, StreamArgs& args) {
     total.dropped += r.counters.dropped;
     total.failed += r.counters.failed;
     total.stalls += r.counters.stalls;
+    total.warming += r.counters.warming;
     latencies.insert(latencies.end(), r.latencies_ms.begin(), r.latencies_ms.end());
     own += r.own_best;
     firsts_own = firsts_own && r.first_best == name;
@@ -156,6 +157,7 @@ int run_stream(const Common& common, StreamArgs& args) {
                         {"dropped", total.dropped},
                         {"failed", total.failed},
                         {"stalls", total.stalls},
+                        {"warming", total.warming},
                         {"p50_ms", percentile(latencies, 0.50)},
                         {"p99_ms", percentile(latencies, 0.99)},
                         {"max_ms", percentile(latencies, 1.0)},

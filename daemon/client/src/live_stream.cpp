@@ -27,6 +27,10 @@ LiveStream::LiveStream(Client& client, const StreamOptions& options, int window_
   }
   span_ = step_ > 0 ? static_cast<std::size_t>((window_frames - 1) * step_ + 1)
                     : static_cast<std::size_t>(window_);
+  const int warm_window =
+      static_cast<int>(std::ceil(std::clamp(options_.warm_share, 0.0, 1.0) * (window_ - 1))) + 1;
+  warm_ =
+      static_cast<std::uint64_t>(warm_window - 1) * static_cast<std::uint64_t>(std::max(step_, 1));
   ring_.assign(span_ * kPoseFloats, 0.0f);
   window_floats_.assign(static_cast<std::size_t>(window_) * kPoseFloats, 0.0f);
 }
@@ -42,7 +46,11 @@ void LiveStream::push(const float* positions) {
   const std::uint64_t frame = pushed_++;
   std::memcpy(&ring_[(frame % span_) * kPoseFloats], positions, kPoseFloats * sizeof(float));
   ++counters_.frames;
-  if ((frame - since_) % static_cast<std::uint64_t>(options_.every) != 0) return;
+  if (frame - since_ < warm_) {
+    ++counters_.warming;
+    return;
+  }
+  if ((frame - since_ - warm_) % static_cast<std::uint64_t>(options_.every) != 0) return;
   if (!awaiting()) {
     send(frame, now);
     return;
@@ -54,19 +62,21 @@ void LiveStream::push(const float* positions) {
 }
 
 void LiveStream::send(std::uint64_t frame, Clock::time_point pushed) {
-  // The window ending at `frame`; before the stream's (re)start, its first frame repeated, as
-  // the CLI pads a take's ends.
+  // The window ending at `frame`, no further back than the stream's (re)start: the frames
+  // before it are other motion (the daemon codes the centre of what it is sent).
   const std::uint64_t stride = step_ > 0 ? static_cast<std::uint64_t>(step_) : 1;
-  for (int i = 0; i < window_; ++i) {
-    const std::uint64_t back = static_cast<std::uint64_t>(window_ - 1 - i) * stride;
-    const std::uint64_t at = frame - std::min(back, frame - since_);
+  const int count = static_cast<int>(
+      std::min<std::uint64_t>(static_cast<std::uint64_t>(window_), (frame - since_) / stride + 1));
+  for (int i = 0; i < count; ++i) {
+    const std::uint64_t at = frame - static_cast<std::uint64_t>(count - 1 - i) * stride;
     std::memcpy(&window_floats_[static_cast<std::size_t>(i) * kPoseFloats],
                 &ring_[(at % span_) * kPoseFloats], kPoseFloats * sizeof(float));
   }
   const double fps = step_ > 0 ? options_.rate / step_ : options_.rate;
   ++counters_.asked;
-  in_flight_id_ = client_.send_knn_window(window_floats_.data(), window_floats_.size(),
-                                          static_cast<float>(fps), options_.knn);
+  in_flight_id_ =
+      client_.send_knn_window(window_floats_.data(), static_cast<std::size_t>(count) * kPoseFloats,
+                              static_cast<float>(fps), options_.knn);
   in_flight_frame_ = frame;
   in_flight_pushed_ = pushed;
   in_flight_sent_ = Clock::now();

@@ -77,6 +77,8 @@ class ServedIndex {
   // The clip that holds library frame `frame` (a table, 4 bytes a frame: KNN asks per candidate).
   std::int32_t clip_of(std::int64_t frame) const { return frame_clip_[frame]; }
   std::int64_t first_frame(std::int32_t clip) const { return view_.clips()[clip].first_frame; }
+  // Frame f's place in the codes' 8-bit copy (empty when the index has no copy).
+  const std::vector<std::uint32_t>& quantized_positions() const { return quantized_position_; }
 
   // Levels: 0 holds the frames' exemplars, level_count() - 1 is the top.
   int level_count() const { return static_cast<int>(view_.levels().size()) + 1; }
@@ -152,6 +154,7 @@ class ServedIndex {
   std::vector<NodeSpans> node_spans_;  // levels 1..T
   std::optional<encoder::EncoderModel<float>> encoder_;
   std::vector<std::int32_t> frame_clip_;
+  std::vector<std::uint32_t> quantized_position_;
 };
 
 }  // namespace posetree::daemon

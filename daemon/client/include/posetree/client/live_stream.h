@@ -19,6 +19,9 @@ struct StreamOptions {
   KnnOptions knn;              // k, gap, scope, filter of each ask
   int timeout_ms = 1000;       // a reply later than this is given up (the connection replaced)
   double stall_seconds = 0.5;  // a gap between frames longer than this starts the window afresh
+  // The first ask after a (re)start waits until the window holds this share of its frames: a
+  // shorter one is mostly a standing pose, which matches other takes' standing poses.
+  double warm_share = 0.5;
 };
 
 // One answer: the stream frame whose arrival asked (its window ends there), and the matches.
@@ -35,6 +38,7 @@ struct StreamCounters {
   std::uint64_t dropped = 0;   // due frames never sent: a newer frame replaced them while waiting
   std::uint64_t failed = 0;    // asked but answered with an error, or not within the timeout
   std::uint64_t stalls = 0;    // windows started afresh after a gap
+  std::uint64_t warming = 0;   // frames before a (re)started window was warm enough to ask
 };
 
 class LiveStream {
@@ -43,8 +47,9 @@ class LiveStream {
   // index's rate); the stream keeps that many seconds of frames.
   LiveStream(Client& client, const StreamOptions& options, int window_frames, double index_fps);
 
-  // A frame of 16 x 3 joint positions (Y up) as it arrives. When one is due, its window is sent
-  // at once if no reply is awaited, or else waits, replacing (dropping) an older one waiting.
+  // A frame of 16 x 3 joint positions (Y up) as it arrives. When one is due, its window (the
+  // last window_frames frames at the index's rate, or all since the (re)start while fewer) is
+  // sent at once if no reply is awaited, or else waits, replacing (dropping) an older one waiting.
   void push(const float* positions);
   // Waits at most `wait_ms` for the awaited reply and reports it to `on_match` (errors too:
   // the callback's knn is then null and `error` says why); sends the waiting window after it.
@@ -62,6 +67,7 @@ class LiveStream {
   int step_ = 0;    // frames of the stream per frame of the index (0: sent at the stream's rate)
   int window_ = 0;  // frames each ask sends
   std::size_t span_ = 0;     // frames of the stream a window covers
+  std::uint64_t warm_ = 0;   // frames since a (re)start before the first ask
   std::vector<float> ring_;  // the last span_ frames, 48 floats each
   std::vector<float> window_floats_;
   std::uint64_t pushed_ = 0, since_ = 0;  // frames pushed; the first since the last stall
