@@ -179,4 +179,9 @@ bool frame_allowed(const Workspace& ws, std::int64_t frame) {
   return after != ws.allowed.begin() && frame < (after - 1)->end;
 }
 
+void mark_allowed_frames(std::uint8_t flag, Workspace& ws) {
+  for (const FrameSpan& s : ws.allowed)
+    std::fill(ws.frame_marks.begin() + s.start, ws.frame_marks.begin() + s.end, flag);
+}
+
 }  // namespace posetree::daemon::detail

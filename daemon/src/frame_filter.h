@@ -22,6 +22,10 @@ void restrict_spans(std::uint32_t min_length, Workspace& ws);
 // must then be at least `min_length` long.
 void collect_allowed_spans(const ServedIndex& index, std::uint32_t min_length, Workspace& ws);
 
+// Sets ws.frame_marks to `flag` on the allowed frames: 1 before a scan, 0 after (it costs the
+// allowed frames, not the library).
+void mark_allowed_frames(std::uint8_t flag, Workspace& ws);
+
 // Whether library frame `frame` is allowed (a binary search over ws.allowed).
 bool frame_allowed(const Workspace& ws, std::int64_t frame);
 

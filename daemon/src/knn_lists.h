@@ -12,8 +12,9 @@ namespace posetree::daemon::detail {
 void score_nearest_lists(const CodeListsView& lists, const CodeScorer& scorer, Workspace& ws,
                          ScoreRange& range);
 
-// Scores every frame with `scorer`, list by list (the runs tile the frames).
+// Scores every frame with `scorer`, list by list (the runs tile the frames); with `marked`, only
+// the frames f with marked[f] set.
 void score_every_list(const CodeListsView& lists, const CodeScorer& scorer, Workspace& ws,
-                      ScoreRange& range);
+                      ScoreRange& range, const std::uint8_t* marked = nullptr);
 
 }  // namespace posetree::daemon::detail

@@ -67,6 +67,12 @@ bool resolve_query(const ServedIndex& index, const pr::KnnRequest& request, cons
   }
 }
 
+// A filter that keeps at least 1 / kListOrderShare of the frames is scored from the 8-bit copy in
+// the copy's own order (a byte of marks read per frame of the library, but sequential copies);
+// fewer, span by span through each frame's place in the copy (bench-handlers --types knn-filter:
+// at 10^6 frames the spans cost 3-4 times as much per frame as the copy's order).
+constexpr std::int64_t kListOrderShare = 32;
+
 // Scores every frame of `spans` exactly, in order, into ws.scored.
 void score_spans(const ServedIndex& index, const std::vector<FrameSpan>& spans, const float* query,
                  Workspace& ws, ScoreRange& range) {
@@ -109,7 +115,14 @@ bool score_scope(const ServedIndex& index, const pr::KnnRequest& request, const 
   const float* query = ws.query_code.data();
   switch (request.scope()) {
     case pr::Scope::Library:
-      if (ws.filtered && scorer.quantized) {  // the allowed frames' copies
+      if (ws.filtered && scorer.quantized &&
+          ws.allowed_frames * kListOrderShare >= index.frame_count()) {
+        // Many frames: the copy in its own order, list by list, skipping frames not allowed.
+        mark_allowed_frames(1, ws);
+        score_every_list(*index.view().code_lists(), scorer, ws, range, ws.frame_marks.data());
+        mark_allowed_frames(0, ws);
+        return true;
+      } else if (ws.filtered && scorer.quantized) {  // few: their spans' copies
         score_spans_quantized(index, ws.allowed, scorer, ws, range);
         return true;
       } else if (ws.filtered) {

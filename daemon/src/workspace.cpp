@@ -28,6 +28,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   excluded.reserve(limits.max_list);
   const ClipTagsView* tags = index.view().clip_tags();
   tag_marks.assign(tags ? tags->names.size() : 0, 0);
+  frame_marks.assign(frames, 0);
   scored.reserve(std::max<std::size_t>(frames, limits.max_list));
   bucketed.reserve(scored.capacity());
   pending.reserve(scored.capacity());

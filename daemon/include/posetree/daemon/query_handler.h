@@ -47,6 +47,7 @@ struct Workspace {
   std::vector<FrameSpan> excluded;      // the request's excluded ranges, sorted
   std::vector<FrameSpan> clipped;       // a region's spans cut to the allowed frames
   std::vector<std::uint8_t> tag_marks;  // per clip tag: included, excluded (0 between requests)
+  std::vector<std::uint8_t> frame_marks;  // per frame: allowed, during a scan (0 between requests)
   // Knn
   struct Scored {
     // Left uninitialized, so that growing `scored` before a scan writes nothing twice.
