@@ -29,12 +29,9 @@ grep -q '"name": "clip_tags"' "$work/inspect.json" || fail "no clip_tags section
 grep -q '"name": "clip_mirrors"' "$work/inspect.json" || fail "no clip_mirrors section"
 grep -q '"frames": 236' "$work/inspect.json" || fail "the mirrors did not double the 118 frames"
 
-"$posetreed" --index "$work/lib.ptree" --bind 'tcp://127.0.0.1:*' --ready-file "$work/endpoint" \
-  > "$work/daemon.log" 2>&1 &
-daemon=$!
-for _ in $(seq 100); do [ -s "$work/endpoint" ] && break; sleep 0.1; done
-[ -s "$work/endpoint" ] || fail "posetreed did not start: $(cat "$work/daemon.log")"
-q() { "$posetree" --connect "$(cat "$work/endpoint")" --json "$@"; }
+source "$(dirname "$0")/serve_index.sh"
+serve_index "$posetreed" "$work/lib.ptree" "$work"
+q() { "$posetree" --connect "$ep" --json "$@"; }
 
 python3 - "$(q info)" <<'PY' || fail "info"
 import json, sys

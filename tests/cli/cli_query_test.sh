@@ -13,12 +13,8 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 grep -q '^Examples' "$work/help" || fail "--help lists no examples: $(cat "$work/help")"
 grep -q 'posetree knn --clip 01_01 --frame 40 -k 5 --json' "$work/help" || fail "--help lacks the knn example"
 
-"$posetreed" --index "$index" --bind 'tcp://127.0.0.1:*' --ready-file "$work/endpoint" \
-  > "$work/daemon.log" 2>&1 &
-daemon=$!
-for _ in $(seq 100); do [ -s "$work/endpoint" ] && break; sleep 0.1; done
-[ -s "$work/endpoint" ] || fail "posetreed did not start: $(cat "$work/daemon.log")"
-ep=$(cat "$work/endpoint")
+source "$(dirname "$0")/serve_index.sh"
+serve_index "$posetreed" "$index" "$work"
 
 before=$("$posetree" --connect "$ep" --json --timeout-ms 5000 knn --clip 2 --frame 40 -k 5) || fail "options before: $before"
 after=$("$posetree" knn --clip 2 --frame 40 -k 5 --json --connect "$ep" --timeout-ms 5000) || fail "options after: $after"

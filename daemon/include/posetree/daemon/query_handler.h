@@ -41,12 +41,12 @@ struct Workspace {
   std::vector<FrameSpan> spans;                      // merged segments
   std::pair<int, std::int32_t> single_node{-1, -1};  // {level >= 1, node} when one leaf is marked
   // Filters (frame_filter.h): the frames a request may use, as sorted spans of library frames
-  bool filtered = false;                // false: every frame
-  std::vector<FrameSpan> allowed;       // the allowed frames, sorted, disjoint
-  std::int64_t allowed_frames = 0;      // frames in them
-  std::vector<FrameSpan> excluded;      // the request's excluded ranges, sorted
-  std::vector<FrameSpan> clipped;       // a region's spans cut to the allowed frames
-  std::vector<std::uint8_t> tag_marks;  // per clip tag: included, excluded (0 between requests)
+  bool filtered = false;                  // false: every frame
+  std::vector<FrameSpan> allowed;         // the allowed frames, sorted, disjoint
+  std::int64_t allowed_frames = 0;        // frames in them
+  std::vector<FrameSpan> excluded;        // the request's excluded ranges, sorted
+  std::vector<FrameSpan> clipped;         // a region's spans cut to the allowed frames
+  std::vector<std::uint8_t> tag_marks;    // per clip tag: included, excluded (0 between requests)
   std::vector<std::uint8_t> frame_marks;  // per frame: allowed, during a scan (0 between requests)
   // Knn
   struct Scored {
