@@ -8,6 +8,7 @@ posetree_warnings(posetree_request_stats)
 
 add_library(posetree_service
   src/code_scan.cpp
+  src/frame_filter.cpp
   src/knn_lists.cpp
   src/knn_query.cpp
   src/knn_refine.cpp
@@ -57,7 +58,8 @@ target_link_libraries(posetree-broker PRIVATE posetree_broker CLI11::CLI11)
 posetree_warnings(posetree-broker)
 
 # The client library that applications link: the protocol and ZeroMQ, nothing of posetree's own.
-add_library(posetree_client client/src/client.cpp client/src/curve_keys.cpp)
+add_library(posetree_client client/src/client.cpp client/src/curve_keys.cpp
+            client/src/live_stream.cpp)
 target_include_directories(posetree_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/client/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -65,4 +67,5 @@ target_link_libraries(posetree_client PUBLIC posetree_protocol PRIVATE cppzmq)
 set_target_properties(posetree_client PROPERTIES EXPORT_NAME client)
 posetree_warnings(posetree_client)
 install(FILES client/include/posetree/client/client.h client/include/posetree/client/curve_keys.h
+              client/include/posetree/client/live_stream.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/posetree/client)

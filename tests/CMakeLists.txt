@@ -62,7 +62,9 @@ posetree_stage_tests(format
   SOURCES format/index_contents_test.cpp format/index_file_test.cpp format/index_golden_test.cpp
           format/hierarchy_section_test.cpp
   LINKS posetree_format posetree_import posetree_abstraction posetree_tree)
-posetree_stage_tests(build SOURCES build/build_index_test.cpp LINKS posetree_build)
+posetree_stage_tests(build SOURCES build/build_index_test.cpp build/clip_tags_test.cpp
+  build/clip_mirrors_test.cpp
+  LINKS posetree_build)
 posetree_stage_tests(eval SOURCES eval/abstraction_baselines_test.cpp eval/encoder_eval_test.cpp
   LINKS posetree_eval posetree_abstraction)
 
@@ -147,7 +149,8 @@ add_test(NAME daemon/levels-index
 set_tests_properties(daemon/levels-index PROPERTIES FIXTURES_SETUP daemon_index)
 add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp
                daemon_review_handler_test.cpp daemon_review_server_test.cpp
-               daemon_network_test.cpp daemon_broker_test.cpp daemon_replica_set_test.cpp)
+               daemon_network_test.cpp daemon_broker_test.cpp daemon_replica_set_test.cpp
+               daemon_live_stream_test.cpp)
 target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
                       posetree_broker
                       posetree_encoder posetree_abstraction cppzmq)
@@ -162,7 +165,8 @@ catch_discover_tests(posetree_daemon_tests TEST_PREFIX "daemon/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
 # posetree_service in process, no daemon: request costs and the KNN handler against brute force.
 add_executable(posetree_service_tests service/request_handling_test.cpp
-               service/knn_lists_test.cpp service/hierarchy_requests_test.cpp)
+               service/knn_lists_test.cpp service/hierarchy_requests_test.cpp
+               service/knn_filter_test.cpp service/served_contents.cpp)
 target_link_libraries(posetree_service_tests PRIVATE posetree_test_main posetree_client
                       posetree_service posetree_build)
 target_compile_definitions(posetree_service_tests PRIVATE
@@ -195,6 +199,11 @@ set_tests_properties(install/client-package PROPERTIES FIXTURES_REQUIRED daemon_
 # posetree-build hierarchy: its files, --json, the top tree as `tree` makes it, refusals.
 add_test(NAME cli/hierarchy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_hierarchy_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+# --clip-tags and --mirror through the builder, the daemon's filters from the CLI, and a replayed
+# stream (builds a two-take index, a few seconds).
+add_test(NAME cli/filters COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_filters_test.sh
+         $<TARGET_FILE:posetree-build> $<TARGET_FILE:posetreed> $<TARGET_FILE:posetree>
+         ${PROJECT_SOURCE_DIR})
 # posetree's global options before or after the command, and its --help examples.
 add_test(NAME cli/query-options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_query_test.sh
          $<TARGET_FILE:posetreed> $<TARGET_FILE:posetree> ${POSETREE_DAEMON_TEST_INDEX})

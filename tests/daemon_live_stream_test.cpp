@@ -1,0 +1,125 @@
+// Live streams against posetreed: a take of the index streamed frame by frame matches itself,
+// a slow consumer holds one window waiting (older ones dropped and counted), and a stall starts
+// the window afresh.
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "daemon_process.h"
+#include "posetree/client/live_stream.h"
+#include "test_support.h"
+
+namespace {
+
+namespace pr = posetree::protocol;
+using posetree::client::Client;
+using posetree::client::LiveStream;
+using posetree::client::StreamMatch;
+
+struct Take {
+  std::vector<float> positions;  // frames x 48
+  int window_frames = 61;
+  double fps = 30;
+};
+
+// Clip 2 of the tiny index (01_02, hundreds of frames) as the daemon holds it.
+Take take_of(Client& client) {
+  Take t;
+  const auto info = client.info();
+  REQUIRE(info.ok());
+  t.window_frames = static_cast<int>(info.body<pr::InfoResponse>()->window_frames());
+  t.fps = info.body<pr::InfoResponse>()->fps();
+  const auto clip = client.clip(2, 0, 200);
+  REQUIRE(clip.ok());
+  const auto* p = clip.body<pr::ClipResponse>()->positions();
+  t.positions.assign(p->begin(), p->end());
+  return t;
+}
+
+// A daemon on the tiny index, a client of it, and the take to stream at the index's own rate
+// (each window is then 61 consecutive frames).
+struct Stage {
+  posetree::test::DaemonProcess daemon;
+  Client client;
+  Take take;
+  posetree::client::StreamOptions options;
+  explicit Stage(const std::string& name)
+      : daemon(POSETREE_DAEMON_TEST_INDEX, posetree::test::make_temp_dir(name) + "/log", 2),
+        client(daemon.endpoint()) {
+    REQUIRE(daemon.running());
+    take = take_of(client);
+    options.rate = take.fps;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("a streamed take of the index matches itself, every window answered") {
+  Stage stage("stream");
+  const Take& take = stage.take;
+  stage.options.every = 5;
+  stage.options.knn.k = 3;
+  LiveStream stream(stage.client, stage.options, take.window_frames, take.fps);
+  int own = 0, answers = 0;
+  std::vector<std::uint64_t> frames;
+  const auto frame_count = static_cast<int>(take.positions.size() / 48);
+  for (int f = 0; f < frame_count; ++f) {
+    stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
+    while (stream.awaiting())  // a consumer as fast as the daemon: nothing waits, nothing drops
+      stream.poll(1000, [&](const StreamMatch& m, const std::string& error) {
+        REQUIRE(error.empty());
+        ++answers;
+        frames.push_back(m.frame);
+        CHECK(m.latency_ms > 0);
+        const auto* best = m.knn->matches()->Get(0);
+        // The window ends at m.frame (from the take's start while shorter than a window); its
+        // code is its centre's.
+        const int sent = std::min(take.window_frames, static_cast<int>(m.frame) + 1);
+        const int centre = static_cast<int>(m.frame) - (sent - 1) + sent / 2;
+        if (best->clip() == 2 && std::abs(static_cast<int>(best->frame()) - centre) <= 3) ++own;
+      });
+  }
+  CHECK(stream.counters().frames == static_cast<std::uint64_t>(frame_count));
+  // The first ask waits for half a window (frames 0..30), then every 5th frame asks.
+  const int warm = take.window_frames / 2;
+  CHECK(stream.counters().warming == static_cast<std::uint64_t>(warm));
+  CHECK(stream.counters().asked == static_cast<std::uint64_t>((frame_count - warm + 4) / 5));
+  CHECK(stream.counters().answered == stream.counters().asked);
+  CHECK(stream.counters().dropped == 0);
+  CHECK(frames.front() == static_cast<std::uint64_t>(warm));
+  CHECK(frames[1] == static_cast<std::uint64_t>(warm + 5));
+  CHECK(own >= answers * 8 / 10);
+}
+
+TEST_CASE("a stream that is not polled keeps one window waiting, and a stall restarts it") {
+  Stage stage("stream-slow");
+  const Take& take = stage.take;
+  stage.options.stall_seconds = 0.2;
+  LiveStream stream(stage.client, stage.options, take.window_frames, take.fps);
+  for (int f = 0; f < 50; ++f) stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
+  // Frames 0..29 warm the window, 30 went at once, 31..49 each replaced the one waiting before
+  // it: 18 dropped, 49 waits.
+  CHECK(stream.counters().warming == 30);
+  CHECK(stream.counters().asked == 1);
+  CHECK(stream.counters().dropped == 18);
+  std::vector<std::uint64_t> answered;
+  const auto collect = [&](const StreamMatch& m, const std::string& error) {
+    REQUIRE(error.empty());
+    answered.push_back(m.frame);
+  };
+  while (stream.awaiting()) stream.poll(1000, collect);
+  CHECK(answered == std::vector<std::uint64_t>{30, 49});
+  // After a gap the window starts again from the next frame (50): it warms until frame 80.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  for (int f = 100; f < 131; ++f) stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
+  CHECK(stream.counters().stalls == 1);
+  CHECK(stream.counters().warming == 60);
+  while (stream.awaiting()) stream.poll(1000, collect);
+  CHECK(answered == std::vector<std::uint64_t>{30, 49, 80});
+  CHECK(stream.counters().answered == 3);
+}
