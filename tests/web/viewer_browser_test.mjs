@@ -4,7 +4,8 @@
 // does, and daemon errors, gateway refusals and a daemon that is down (mid-session or when the page
 // opens) show as text.
 import assert from 'node:assert/strict';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { browserOrSkip, cli, launch, need, startDaemon, startGateway, stop } from './viewer_env.mjs';
 
@@ -141,6 +142,56 @@ try {
   assert.ok(Math.abs(exampleRows[0].frame - byFile.matches[0].frame) <= 3, `query by example: frame ${exampleRows[0].frame} vs the CLI's ${byFile.matches[0].frame}`);
   await shot(page, 'query-by-example');
 
+  // Query by example with AMC: the browser reads the ASF and the AMC by the importer's forward
+  // kinematics. An AMC alone is refused; its ASF chosen first is kept for it (the CLI finds the
+  // ASF beside the AMC); the nearest match agrees with `posetree knn --file X.amc` and is the take
+  // itself (01_02 is in the index).
+  const errorText = () => page.$eval('#errors', (e) => e.textContent);
+  const expectError = async (needle) => {
+    await page.waitForFunction((t) => document.querySelector('#errors').textContent.includes(t), { timeout: 20000 }, needle);
+  };
+  const choose = async (...files) => (await page.$('#example-file')).uploadFile(...files);
+  const amcDir = join(env.POSETREE_SOURCE_DIR, 'data', 'cmu', 'asf-amc', '01');
+  const amc = join(amcDir, '01_02.amc'), asf = join(amcDir, '01.asf');
+  await choose(amc);
+  await expectError('01_02.amc: an AMC take needs its ASF skeleton');
+  assert.ok(await page.$eval('#example', (e) => e.hidden), 'no query without the skeleton');
+  await choose(asf);
+  await page.waitForFunction(() => document.querySelector('#drop-note').textContent.includes('01.asf: 30 bones read'));
+  await choose(amc);
+  await page.waitForSelector('#example:not([hidden])');
+  assert.match(await page.$eval('#example-name', (e) => e.textContent), /^01_02\.amc: \d+ frames at 30 fps \(\d+ at 120\.0 in the file; over 01\.asf/);
+  await setInput('#example-frame', 300);
+  await page.click('#example-find');
+  await page.waitForFunction(() => document.querySelector('#motions-title').textContent.includes("nearest to the dropped file's frame 300"), { timeout: 30000 });
+  await idle();
+  const byAmc = ask(['knn', '--file', amc, '--frame', '300', '-k', '3']);
+  const amcRows = await listed();
+  assert.equal(amcRows[0].clip, byAmc.matches[0].clip, 'AMC query by example: the nearest clip');
+  assert.equal(amcRows[0].clip, '01_02', 'AMC query by example: its own take first');
+  assert.ok(Math.abs(amcRows[0].frame - byAmc.matches[0].frame) <= 3, `AMC query by example: frame ${amcRows[0].frame} vs the CLI's ${byAmc.matches[0].frame}`);
+  await shot(page, 'query-by-example-amc');
+  // Broken files name the file and the line; a skeleton without a joint the model needs, the bone.
+  const work = mkdtempSync(join(tmpdir(), 'posetree-amc-'));
+  const amcLines = readFileSync(amc, 'utf8').split('\n').slice(0, 40);
+  amcLines[20] = 'lradius 30.2 x';
+  writeFileSync(join(work, 'bad.amc'), amcLines.join('\n'));
+  await choose(join(work, 'bad.amc'));
+  await expectError("bad.amc:21: bone 'lradius' has 2 values, its dof list in the ASF has 1");
+  amcLines[20] = 'lradius x';
+  writeFileSync(join(work, 'bad.amc'), amcLines.join('\n'));
+  await choose(join(work, 'bad.amc'));
+  await expectError("bad.amc:21: 'x' is not a number");
+  const asfText = readFileSync(asf, 'utf8');
+  const lengthLine = asfText.split('\n').findIndex((l) => /^\s*length\s/.test(l)) + 1;
+  writeFileSync(join(work, 'bad.asf'), asfText.replace(/^(\s*length\s+)\S+/m, '$1oops'));
+  await choose(join(work, 'bad.asf'), amc);
+  await expectError(`bad.asf:${lengthLine}: 'oops' is not a number`);
+  writeFileSync(join(work, 'nowrist.asf'), asfText.replace(/\blwrist\b/g, 'lcarpus'));
+  await choose(join(work, 'nowrist.asf'), amc);
+  await expectError('nowrist.asf: the skeleton has no bone lwrist, which the 16-joint model needs');
+  assert.ok(await page.$eval('#example', (e) => e.hidden), 'no query from a broken file');
+
   // 5. The preference slider re-clusters the selected branch as Recluster does, and moving it
   //    changes the cluster count.
   const recluster = async (value) => {
@@ -160,10 +211,6 @@ try {
 
   // 6. Errors show as text: the daemon's (k = 0), the gateway's (k above max_k; a malformed frame;
   //    one above max_message_bytes; one above the WebSocket's cap), and a daemon that is down.
-  const errorText = () => page.$eval('#errors', (e) => e.textContent);
-  const expectError = async (needle) => {
-    await page.waitForFunction((t) => document.querySelector('#errors').textContent.includes(t), { timeout: 20000 }, needle);
-  };
   await setInput('#knn-k', 0);
   await page.click('#motions .motion[data-index="0"] button.knn');
   await expectError('InvalidArgument: knn: k = 0, must be 1..1000');

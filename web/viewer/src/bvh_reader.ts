@@ -2,8 +2,9 @@
 // WindowQuery takes (Y up, any unit; the daemon resamples and normalizes as the builder did).
 // Joints are found by the names of CMU's two BVH conversions and common rig names.
 
+import type { ExampleMotion } from './example_motion';
+
 interface BvhJoint { name: string; parent: number; offset: number[]; channels: string[]; }
-export interface BvhMotion { fps: number; frames: number; positions: Float32Array; }  // frames x 16 x 3
 
 // Candidate source names per 16-joint, first match wins (CMU Daz, CMU Motionbuilder, common).
 const kNames: string[][] = [
@@ -39,7 +40,7 @@ function rotate(axis: string, deg: number): Mat {
   return [c, s, 0, 0, -s, c, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
 }
 
-export function readBvh(text: string): BvhMotion {
+export function readBvh(text: string): ExampleMotion {
   const tokens = text.split(/\s+/).filter((t) => t.length);
   let at = 0;
   const next = () => { if (at >= tokens.length) throw new Error('BVH: the file ends early'); return tokens[at++]; };
@@ -103,17 +104,4 @@ export function readBvh(text: string): BvhMotion {
   }
   void channelCount;
   return { fps: 1 / frameTime, frames, positions };
-}
-
-// The window of `windowFrames` index frames centred on index frame `frame` (at `indexFps`), in the
-// file's own frames, the ends padded by repetition: as `posetree knn --file` takes it.
-export function windowAround(m: BvhMotion, frame: number, windowFrames: number, indexFps: number): Float32Array {
-  const half = Math.floor((Math.max(1, Math.round((windowFrames * m.fps) / indexFps))) / 2);
-  const centre = Math.round((frame * m.fps) / indexFps);
-  const out = new Float32Array((2 * half + 1) * 48);
-  for (let t = -half; t <= half; ++t) {
-    const f = Math.max(0, Math.min(m.frames - 1, centre + t));
-    out.set(m.positions.subarray(f * 48, (f + 1) * 48), (t + half) * 48);
-  }
-  return out;
 }

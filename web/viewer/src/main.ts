@@ -7,7 +7,8 @@ import { MotionPlayer, kMaxFigures } from './motion_player';
 import { ProtocolSocket } from './protocol_socket';
 import { StatusLine } from './status_line';
 import { TreeView } from './tree_view';
-import { BvhMotion, readBvh, windowAround } from './bvh_reader';
+import { ExampleFiles, DroppedFile } from './example_files';
+import { ExampleMotion, windowAround } from './example_motion';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
@@ -21,7 +22,8 @@ let tree: Tree | null = null;
 let treePoses = new Float32Array(0);
 const treeStack: (TreeLevel | null)[] = [];
 let selection: { nodes: number[]; label: string } | null = null;
-let dropped: BvhMotion | null = null;
+let dropped: ExampleMotion | null = null;
+const exampleFiles = new ExampleFiles();
 
 const viewer = {
   api, socket, status, firstTreeMs: -1, treeTimes: { tree_ms: 0, poses_ms: 0, draw_ms: 0 }, clusterCount: -1, reclusterFactor: NaN,
@@ -174,29 +176,31 @@ function setupDrop() {
   document.addEventListener('drop', async (e) => {
     e.preventDefault();
     zone.classList.remove('over');
-    const file = e.dataTransfer?.files[0];
-    if (file) await loadExample(file.name, await file.text());
+    await loadExample(Array.from(e.dataTransfer?.files ?? []));
   });
   $<HTMLInputElement>('example-file').onchange = async (e) => {
-    const file = (e.target as HTMLInputElement).files?.[0];
-    if (file) await loadExample(file.name, await file.text());
+    const input = e.target as HTMLInputElement;
+    await loadExample(Array.from(input.files ?? []));
+    input.value = '';  // the same file chosen again is read again
   };
   $<HTMLButtonElement>('example-find').onclick = () => findExample();
 }
 
-async function loadExample(name: string, text: string) {
+async function loadExample(files: DroppedFile[]) {
+  if (!files.length) return;
   dropped = null;
-  if (!/\.bvh$/i.test(name)) {
-    status.error(`${name}: the browser reads BVH files; for an AMC take use "posetree knn --file" (it needs the ASF too)`);
-    return;
-  }
-  try { dropped = readBvh(text); } catch (e) { status.error(`${name}: ${(e as Error).message}`); return; }
+  $('example').hidden = true;
+  let read;
+  try { read = await exampleFiles.read(files); } catch (e) { status.error(e); return; }
+  if ('skeleton' in read) { $('drop-note').textContent = read.skeleton; return; }
+  dropped = read.motion;
+  $('drop-note').textContent = '';
   // Frames are counted at the index's rate, as the CLI's --frame counts them.
   const indexFps = info?.fps ?? 30, frames = Math.floor((dropped.frames * indexFps) / dropped.fps);
   const frame = $<HTMLInputElement>('example-frame');
   frame.max = String(frames - 1);
   frame.value = String(Math.min(frames - 1, Math.round(indexFps)));
-  $('example-name').textContent = `${name}: ${frames} frames at ${indexFps} fps (${dropped.frames} at ${dropped.fps.toFixed(1)} in the file)`;
+  $('example-name').textContent = `${read.name}: ${frames} frames at ${indexFps} fps (${dropped.frames} at ${dropped.fps.toFixed(1)} in the file${read.source ? `; ${read.source}` : ''})`;
   $('example').hidden = false;
 }
 
