@@ -31,10 +31,33 @@ try {
   await idle();
   await shot(page, 'tree-view');
 
-  // 1. One glyph per leaf: the drawn geometry's count, and ink at every leaf's glyph on screen.
+  // 1. One glyph per leaf: a glyph where it has room at this zoom (the larger cluster first), a
+  //    dot where it has none yet, the drawn glyphs never overlapping; ink at every leaf's place on
+  //    screen; zooming in makes room for more glyphs, and from a zoom of 256 on every leaf has its own.
   const tree = ask(['tree']);
-  const glyphs = await page.evaluate(() => window.posetreeViewer.treeView.glyphCount());
-  assert.equal(glyphs, tree.leaves, 'glyphs drawn = the tree\'s leaves');
+  const drawn = () => page.evaluate(() => {
+    const t = window.posetreeViewer.treeView;
+    return { glyphs: t.glyphCount(), dots: t.dotCount(), attribute: Number(t.canvas.element.dataset.glyphs) };
+  });
+  const atStart = await drawn();
+  assert.equal(atStart.glyphs + atStart.dots, tree.leaves, 'a glyph or a dot per leaf of the tree');
+  assert.equal(atStart.attribute, atStart.glyphs, 'data-glyphs counts the glyphs drawn');
+  assert.ok(atStart.glyphs >= 20 && atStart.dots > 0, `glyphs where there is room: ${JSON.stringify(atStart)}`);
+  const overlaps = await page.evaluate(() => {
+    const g = window.posetreeViewer.treeView.glyphs.geometry.getAttribute('position'), boxes = [];
+    for (let v = 0; v < g.count; v += 30) {
+      const b = [Infinity, Infinity, -Infinity, -Infinity];
+      for (let k = v; k < v + 30; ++k) { b[0] = Math.min(b[0], g.getX(k)); b[1] = Math.min(b[1], g.getY(k)); b[2] = Math.max(b[2], g.getX(k)); b[3] = Math.max(b[3], g.getY(k)); }
+      boxes.push(b);
+    }
+    let n = 0;
+    for (let i = 0; i < boxes.length; ++i) for (let j = i + 1; j < boxes.length; ++j) {
+      const [a, b] = [boxes[i], boxes[j]];
+      if (a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]) ++n;
+    }
+    return n;
+  });
+  assert.equal(overlaps, 0, 'no two drawn glyphs overlap');
   const inked = await page.evaluate(() => {
     const v = window.posetreeViewer, gl = v.treeView.canvas.renderer.domElement;
     const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
@@ -48,22 +71,37 @@ try {
       let found = false;
       for (let dy = -4; dy <= 4 && !found; ++dy) for (let dx = -4; dx <= 4 && !found; ++dx) {
         const i = ((cy + dy) * c.width + (cx + dx)) * 4;
-        // A bone's colour (blue or red side) differs from the background's near-white.
+        // A bone's colour (blue or red side) or a dot's grey differs from the background's near-white.
         if (img[i] + img[i + 1] + img[i + 2] < 600) found = true;
       }
       if (found) ++inked;
     }
     return inked;
   });
-  assert.equal(inked, tree.leaves, 'every leaf has a glyph drawn at its place');
+  assert.equal(inked, tree.leaves, 'every leaf has a glyph or a dot drawn at its place');
+  const zoomTo = (factor) => page.evaluate((f) => {
+    const c = window.posetreeViewer.treeView.canvas;
+    c.camera.zoom = f; c.camera.updateProjectionMatrix(); c.invalidate();
+    return new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+  }, factor);
+  await zoomTo(8);
+  const zoomed = await drawn();
+  assert.equal(zoomed.glyphs + zoomed.dots, tree.leaves);
+  assert.ok(zoomed.glyphs > atStart.glyphs, `zooming in shows more glyphs (${zoomed.glyphs} > ${atStart.glyphs})`);
+  await shot(page, 'tree-view-zoom-8');
+  await zoomTo(4096);
+  assert.deepEqual(await drawn(), { glyphs: tree.leaves, dots: 0, attribute: tree.leaves }, 'one glyph per leaf, zoomed in');
+  await zoomTo(1);
+  assert.deepEqual(await drawn(), atStart, 'back at zoom 1, the same glyphs');
 
   // Hover names the exemplar.
-  const leaf = Math.min(7, tree.leaves - 1);
+  const leaf = await page.evaluate(() => { const t = window.posetreeViewer.treeView; let l = 7; while (!t.hasGlyph(l)) ++l; return l; });
   const [lx, ly] = await page.evaluate((l) => window.posetreeViewer.treeView.leafPage(l), leaf);
   await page.mouse.move(lx, ly);
   const tip = await page.$eval('#tooltip', (e) => e.textContent);
   const ex = tree.leaf_exemplars[leaf];
-  assert.ok(tip.includes(`${ex.clip} frame ${ex.frame}`) && tip.includes(`${tree.leaf_frames[leaf]} frames`), `tooltip: ${tip}`);
+  const frames = tree.leaf_frames[leaf];
+  assert.ok(tip.includes(`${ex.clip} frame ${ex.frame}`) && tip.includes(`cluster of ${frames} frame${frames === 1 ? '' : 's'}`), `tooltip: ${tip}`);
 
   // 2. A leaf click: the center view's rings equal CenterView's answer; clicking a pose re-centres.
   await page.mouse.click(lx, ly);
@@ -201,8 +239,10 @@ try {
     const { count, factor } = await page.evaluate(() => ({ count: window.posetreeViewer.clusterCount, factor: window.posetreeViewer.reclusterFactor }));
     const answer = ask(['recluster', '--region', String(branch), '--preference-factor', String(factor)]);
     assert.equal(count, answer.clusters.length, `clusters at factor ${factor}`);
-    const shown = (await listed()).map((r) => [r.clip, r.frame]);
-    assert.deepEqual(shown, answer.clusters.map((c) => [c.exemplar.clip, c.exemplar.frame]), 'each cluster\'s exemplar');
+    const exemplars = (await listed()).map((r) => [r.clip, r.frame]);
+    assert.deepEqual(exemplars, answer.clusters.map((c) => [c.exemplar.clip, c.exemplar.frame]), 'each cluster\'s exemplar');
+    // Each cluster's size in words: "1 member", "2 members".
+    assert.deepEqual((await listed()).map((r) => r.note), answer.clusters.map((c) => `${c.members.length} member${c.members.length === 1 ? '' : 's'}`));
     return count;
   };
   const few = await recluster(95), many = await recluster(20);
@@ -237,7 +277,7 @@ try {
   assert.match(await errorText(), /Internal: gateway: no daemon reachable/);
   await shot(page, 'opened-daemon-down');
   assert.deepEqual(consoleErrors, [], 'no uncaught errors in the page');
-  console.log(`viewer: ${tree.leaves} glyphs; rings of leaves ${leaf}, ${other}; branch ${branch} with ${region.segments.length} segments; ` +
+  console.log(`viewer: ${tree.leaves} leaves (${atStart.glyphs} glyphs at zoom 1, ${zoomed.glyphs} at 8); rings of leaves ${leaf}, ${other}; branch ${branch} with ${region.segments.length} segments; ` +
               `knn 5 in order; clusters ${few} -> ${many}; errors shown (${(await errorText()).length} chars)`);
 } catch (e) {
   failed = true;
@@ -260,7 +300,8 @@ if (!failed) {
     await page.waitForFunction(() => window.posetreeViewer.busy === 0);
     const top = cli(env.POSETREE_CLI, levels.endpoint, ['tree']);
     assert.ok(top.leaf_level >= 1, 'the levels index has a top level');
-    assert.equal(await page.evaluate(() => window.posetreeViewer.treeView.glyphCount()), top.leaves);
+    const marks = () => page.evaluate(() => window.posetreeViewer.treeView.glyphCount() + window.posetreeViewer.treeView.dotCount());
+    assert.equal(await marks(), top.leaves);
     const [x, y] = await page.evaluate(() => window.posetreeViewer.treeView.leafPage(0));
     await page.mouse.click(x, y);
     await page.waitForSelector('#open-tree:not([hidden])');
@@ -269,7 +310,7 @@ if (!failed) {
     await page.waitForFunction(() => window.posetreeViewer.tree()?.ref !== null, { timeout: 30000 });
     await page.waitForFunction(() => window.posetreeViewer.busy === 0);
     const sub = cli(env.POSETREE_CLI, levels.endpoint, ['tree', '--level', String(top.leaf_level), '--node', String(top.leaf_nodes[0])]);
-    assert.equal(await page.evaluate(() => window.posetreeViewer.treeView.glyphCount()), sub.leaves);
+    assert.equal(await marks(), sub.leaves);
     assert.equal(await page.evaluate(() => window.posetreeViewer.tree().leafCount), sub.leaves);
     await shot(page, 'hierarchy-subtree');
     console.log(`hierarchy: top ${top.leaves} leaves, leaf 0 opens a tree of ${sub.leaves}`);

@@ -1,6 +1,7 @@
 // The viewer page: connects to the gateway, draws the tree view, and wires selections to the center
 // view and the motion view (region, KNN, re-clustering, query by example).
 import { CenterView } from './center_view';
+import { counted } from './counted';
 import { DaemonApi, Info, Match, Segment, Tree, TreeLevel } from './daemon_api';
 import { MotionPanel, ListedMotion } from './motion_panel';
 import { MotionPlayer, kMaxFigures } from './motion_player';
@@ -56,8 +57,8 @@ const clipLength = (clip: number) => info?.clips[clip]?.frameCount ?? 0;
 
 function describeLeaf(leaf: number): string {
   const t = tree!;
-  let text = `leaf ${leaf}: ${clipName(t.leafClips[leaf])} frame ${t.leafFrames[leaf]} · cluster of ${t.leafFrameCounts[leaf]} frames`;
-  if (t.leafLevel > 0) text += ` · ${t.leafMembers[leaf]} exemplars on level ${t.leafLevel - 1} (click, then "open")`;
+  let text = `leaf ${leaf}: ${clipName(t.leafClips[leaf])} frame ${t.leafFrames[leaf]} · cluster of ${counted(t.leafFrameCounts[leaf], 'frame')}`;
+  if (t.leafLevel > 0) text += ` · ${counted(t.leafMembers[leaf], 'exemplar')} on level ${t.leafLevel - 1} (click, then "open")`;
   return text;
 }
 
@@ -81,8 +82,8 @@ async function loadTree(ref: TreeLevel | null) {
     tree = t;
     viewer.treeView.show(t, treePoses);
     $('tree-title').textContent = ref
-      ? `tree of level ${ref.level} exemplar ${ref.node}: ${t.leafCount} leaves (level ${t.leafLevel})`
-      : `tree: ${t.leafCount} leaves${t.leafLevel > 0 ? ` (level ${t.leafLevel} exemplars)` : ''}`;
+      ? `tree of level ${ref.level} exemplar ${ref.node}: ${counted(t.leafCount, 'leaf', 'leaves')} (level ${t.leafLevel})`
+      : `tree: ${counted(t.leafCount, 'leaf', 'leaves')}${t.leafLevel > 0 ? ` (level ${t.leafLevel} exemplars)` : ''}`;
     $<HTMLButtonElement>('tree-up').hidden = treeStack.length === 0;
     await new Promise((r) => requestAnimationFrame(r));
     viewer.treeTimes.draw_ms = performance.now() - d0;
@@ -112,7 +113,7 @@ async function play(motions: ListedMotion[]) {
 }
 
 function segmentMotion(s: Segment): ListedMotion {
-  return { clip: s.clip, name: clipName(s.clip), start: s.start, end: s.end, frame: s.centre, note: `${s.end - s.start} frames` };
+  return { clip: s.clip, name: clipName(s.clip), start: s.start, end: s.end, frame: s.centre, note: counted(s.end - s.start, 'frame') };
 }
 
 // A motion around one frame: the encoder's window, within the clip.
@@ -159,12 +160,12 @@ async function recluster() {
   await act('recluster', async () => {
     const r = (await api.recluster(sel.nodes, tree!.ref, factor)).value;
     const motion = (i: number) => windowMotion(r.motions[i].clip, r.motions[i].frame, '');
-    const clusters = r.clusters.map((c) => ({ exemplar: { ...motion(c.exemplar), note: `${c.members.length} members` },
+    const clusters = r.clusters.map((c) => ({ exemplar: { ...motion(c.exemplar), note: counted(c.members.length, 'member') },
                                               members: c.members.map(motion) }));
     viewer.clusterCount = r.clusters.length;
     viewer.reclusterFactor = factor;
-    $('cluster-count').textContent = `${r.clusters.length} clusters of ${r.motions.length} motions`;
-    viewer.panel.showClusters(`${sel.label}: ${r.clusters.length} clusters (preference ${r.preference.toFixed(3)}, factor ${factor.toPrecision(3)})`, clusters);
+    $('cluster-count').textContent = `${counted(r.clusters.length, 'cluster')} of ${counted(r.motions.length, 'motion')}`;
+    viewer.panel.showClusters(`${sel.label}: ${counted(r.clusters.length, 'cluster')} (preference ${r.preference.toFixed(3)}, factor ${factor.toPrecision(3)})`, clusters);
     await play(clusters.map((c) => c.exemplar));
   });
 }
@@ -253,7 +254,7 @@ async function start() {
     return;
   }
   info = i;
-  $('index-info').textContent = `${i.frames} frames at ${i.fps} fps, ${i.exemplars} exemplars, ${i.clips.length} clips` +
+  $('index-info').textContent = `${counted(i.frames, 'frame')} at ${i.fps} fps, ${counted(i.exemplars, 'exemplar')}, ${counted(i.clips.length, 'clip')}` +
     (i.levels.length > 1 ? `, levels ${i.levels.join(' / ')}` : '');
   await loadTree(null);
 }

@@ -1,5 +1,7 @@
 // The motion view's list: each motion's clip name and frame range (copyable) with a KNN button;
 // or, after re-clustering, each cluster's exemplar motion and its members.
+import { counted } from './counted';
+
 export interface ListedMotion { clip: number; name: string; start: number; end: number;
                                 frame: number; note: string; }
 
@@ -27,7 +29,7 @@ export class MotionPanel {
       row.classList.add('cluster');
       const members = document.createElement('div');
       members.className = 'members';
-      members.textContent = `${c.members.length} members: ` + c.members.map((m) => `${m.name}:${m.frame}`).join(' ');
+      members.textContent = `${counted(c.members.length, 'member')}: ` + c.members.map((m) => `${m.name}:${m.frame}`).join(' ');
       row.appendChild(members);
       return row;
     }));

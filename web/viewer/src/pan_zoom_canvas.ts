@@ -22,6 +22,7 @@ export class PanZoomCanvas {
   onClick: (wx: number, wy: number) => void = () => {};
   onHover: (wx: number, wy: number, px: number, py: number) => void = () => {};
   onFrame: () => void = () => {};  // called before each draw (animations)
+  onLayer: (zoom: number) => void = () => {};  // called before the layer is drawn again
   animating = false;
 
   constructor(readonly element: HTMLElement) {
@@ -80,6 +81,7 @@ export class PanZoomCanvas {
     if (!this.layerValid || this.animating || this.camera.zoom !== this.layerZoom ||
         Math.abs(p.x - this.layerX) > viewW / 2 || Math.abs(p.y - this.layerY) > viewH / 2 ||
         this.layer.width !== 2 * size.x || this.layer.height !== 2 * size.y) {
+      this.onLayer(this.camera.zoom);
       this.layer.setSize(2 * size.x, 2 * size.y);
       const c = new THREE.OrthographicCamera(-viewW, viewW, viewH, -viewH, -10, 10);
       c.position.set(p.x, p.y, 5);

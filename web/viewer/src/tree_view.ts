@@ -3,7 +3,12 @@
 import * as THREE from 'three';
 import type { Tree } from './daemon_api';
 import { PanZoomCanvas, lineSegments } from './pan_zoom_canvas';
+import { chooseGlyphs } from './glyph_selection';
 import { appendGlyph, kBones } from './skeleton';
+
+const kGlyphFill = 0.9;  // a glyph's height, of its size
+// From this zoom on every leaf has its glyph: those that still overlap lie practically on one spot.
+const kEveryGlyphZoom = 256;
 
 export interface TreeViewHooks {
   describeLeaf: (leaf: number) => string;
@@ -18,20 +23,28 @@ export class TreeView {
   private edges: THREE.LineSegments | null = null;
   private highlight: THREE.LineSegments | null = null;
   private centres = new Float32Array(0);  // each leaf's glyph centre
-  private glyphSize = 1;
+  private glyphSize = 1;  // at zoom 1 and below
+  private sizes = new Float32Array(0);  // each leaf's glyph size (its dot's, without one)
+  private dots: THREE.LineSegments | null = null;
+  private leafXY = new Float32Array(0);
+  private dirXY = new Float32Array(0);
+  private unitBoxes = new Float32Array(0);
+  private poses = new Float32Array(0);
+  private glyphZoom = NaN;
 
   constructor(element: HTMLElement, private tooltip: HTMLElement, private hooks: TreeViewHooks) {
     this.canvas = new PanZoomCanvas(element);
     this.canvas.onHover = (wx, wy, px, py) => this.hover(wx, wy, px, py);
     this.canvas.onClick = (wx, wy) => this.click(wx, wy);
+    this.canvas.onLayer = (zoom) => this.placeGlyphs(zoom);
     this.canvas.renderer.domElement.addEventListener('pointerleave', () => (this.tooltip.hidden = true));
   }
 
   // Draws `tree` with `poses` (16 x 3 floats per leaf, its exemplar's pose).
   show(tree: Tree, poses: Float32Array) {
     this.tree = tree;
-    for (const o of [this.glyphs, this.edges, this.highlight]) if (o) { this.canvas.scene.remove(o); o.geometry.dispose(); }
-    this.highlight = null;
+    for (const o of [this.glyphs, this.dots, this.edges, this.highlight]) if (o) { this.canvas.scene.remove(o); o.geometry.dispose(); }
+    this.glyphs = this.dots = this.highlight = null;
     const L = tree.layout;
     let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
     for (let n = 0; n < tree.nodeCount; ++n) {
@@ -49,27 +62,69 @@ export class TreeView {
     }
     this.edges = lineSegments(edgePositions, edgeColours);
     // Each glyph sits just outside its leaf, along its edge to the parent.
-    const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
-    this.centres = new Float32Array(tree.leafCount * 2);
-    const positions: number[] = [], colours: number[] = [];
-    for (let l = 0; l < tree.leafCount; ++l) {
+    const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, n = tree.leafCount;
+    this.leafXY = new Float32Array(2 * n); this.dirXY = new Float32Array(2 * n); this.unitBoxes = new Float32Array(4 * n);
+    for (let l = 0; l < n; ++l) {
       const p = tree.parent[l];
-      let dx = L[2 * l] - (p >= 0 ? L[2 * p] : cx), dy = L[2 * l + 1] - (p >= 0 ? L[2 * p + 1] : cy);
-      const norm = Math.hypot(dx, dy) || 1; dx /= norm; dy /= norm;
-      const gx = L[2 * l] + dx * this.glyphSize * 0.55, gy = L[2 * l + 1] + dy * this.glyphSize * 0.55;
-      this.centres[2 * l] = gx; this.centres[2 * l + 1] = gy;
-      appendGlyph(positions, colours, poses, l * 48, gx, gy, this.glyphSize * 0.9);
+      const dx = L[2 * l] - (p >= 0 ? L[2 * p] : cx), dy = L[2 * l + 1] - (p >= 0 ? L[2 * p + 1] : cy);
+      const norm = Math.hypot(dx, dy) || 1;
+      this.leafXY[2 * l] = L[2 * l]; this.leafXY[2 * l + 1] = L[2 * l + 1];
+      this.dirXY[2 * l] = dx / norm; this.dirXY[2 * l + 1] = dy / norm;
+      const unit: number[] = [];
+      appendGlyph(unit, [], poses, l * 48, 0, 0, kGlyphFill);
+      const xs = unit.filter((_, i) => i % 3 === 0), ys = unit.filter((_, i) => i % 3 === 1);
+      this.unitBoxes.set([Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)], 4 * l);
     }
-    this.glyphs = lineSegments(positions, colours);
-    this.canvas.scene.add(this.edges, this.glyphs);
+    this.poses = poses;
+    this.glyphZoom = NaN;
+    this.canvas.scene.add(this.edges);
     const pad = this.glyphSize;
     this.canvas.fit(x0 - pad, x1 + pad, y0 - pad, y1 + pad);
+  }
+
+  // The glyphs for the zoom, in steps of a factor sqrt(2): a glyph grows by the square root of the
+  // zoom, so each step makes room for more of them; the leaves without one get a dot.
+  private placeGlyphs(zoom: number) {
+    const step = Math.pow(2, Math.round(2 * Math.log2(Math.max(zoom, 1))) / 2);
+    if (!this.tree || step === this.glyphZoom) return;
+    this.glyphZoom = step;
+    for (const o of [this.glyphs, this.dots]) if (o) { this.canvas.scene.remove(o); o.geometry.dispose(); }
+    const size = this.glyphSize / Math.sqrt(step), n = this.tree.leafCount;
+    const choice = chooseGlyphs(this.leafXY, this.dirXY, this.unitBoxes, this.tree.leafFrameCounts, size, step >= kEveryGlyphZoom);
+    this.centres = choice.centres;
+    this.sizes = new Float32Array(n);
+    const positions: number[] = [], colours: number[] = [], dots: number[] = [], dotColours: number[] = [];
+    const dot = size * 0.05;
+    for (let l = 0; l < n; ++l) {
+      if (choice.shown[l]) {
+        appendGlyph(positions, colours, this.poses, l * 48, this.centres[2 * l], this.centres[2 * l + 1], size * kGlyphFill);
+        this.sizes[l] = size;
+        continue;
+      }
+      const x = this.leafXY[2 * l], y = this.leafXY[2 * l + 1];
+      this.centres[2 * l] = x; this.centres[2 * l + 1] = y;
+      this.sizes[l] = 4 * dot;
+      dots.push(x - dot, y, 0, x + dot, y, 0, x, y - dot, 0, x, y + dot, 0);
+      for (let k = 0; k < 4; ++k) dotColours.push(0.3, 0.3, 0.3);
+    }
+    this.glyphs = lineSegments(positions, colours);
+    this.dots = lineSegments(dots, dotColours);
+    this.canvas.scene.add(this.glyphs, this.dots);
+    this.canvas.element.dataset.glyphs = String(this.glyphCount());
   }
 
   // Glyphs drawn: counted from the geometry that is on screen (15 bones, 2 vertices each).
   glyphCount(): number {
     return this.glyphs ? this.glyphs.geometry.getAttribute('position').count / (2 * kBones.length) : 0;
   }
+
+  // Leaves drawn as a dot (a cross of 2 segments) at this zoom, their glyph waiting for room.
+  dotCount(): number {
+    return this.dots ? this.dots.geometry.getAttribute('position').count / 4 : 0;
+  }
+
+  // Whether `leaf` has its glyph at this zoom.
+  hasGlyph(leaf: number): boolean { return this.sizes[leaf] >= this.glyphSize / 8; }
 
   leafPage(leaf: number): [number, number] {
     return this.canvas.toPage(this.centres[2 * leaf], this.centres[2 * leaf + 1]);
@@ -91,10 +146,11 @@ export class TreeView {
   }
 
   private leafAt(wx: number, wy: number): number {
-    let best = -1, bestD = this.glyphSize * 0.5;
+    // The nearest glyph (or dot) centre within half its size.
+    let best = -1, bestD = Infinity;
     for (let l = 0; l < (this.tree?.leafCount ?? 0); ++l) {
       const d = Math.hypot(this.centres[2 * l] - wx, this.centres[2 * l + 1] - wy);
-      if (d < bestD) { bestD = d; best = l; }
+      if (d < this.sizes[l] * 0.5 && d < bestD) { bestD = d; best = l; }
     }
     return best;
   }
