@@ -1,14 +1,17 @@
 // The viewer's figures in headless Chromium (software WebGL, SwiftShader, without a GPU): time
 // from opening the page to a drawn tree view, and frame times from Chromium's performance timeline
 // while panning the tree and while playing 16 motions at once.
-//   node tools/bench/bench_viewer.mjs BUILD_DIR INDEX [--runs 3] [--seconds 4] [--json]
+//   node tools/bench/bench_viewer.mjs BUILD_DIR INDEX [--runs 3] [--seconds 4] [--baseline DIST] [--json]
+// --baseline: another build's viewer files (its dist/), whose first view is measured too, each run
+// of it right after one of this build's, on the same daemon and browser: a before/after pair.
 import { join, resolve } from 'node:path';
 import { browserOrSkip, launch, startDaemon, startGateway, stop } from '../../tests/web/viewer_env.mjs';
 
 const args = process.argv.slice(2);
 const opt = (name, def) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : def; };
 const [build, index] = args.slice(0, 2).map((p) => p && resolve(p));
-if (!build || !index) { console.error('usage: bench_viewer.mjs BUILD_DIR INDEX [--runs 3] [--seconds 4] [--json]'); process.exit(2); }
+if (!build || !index) { console.error('usage: bench_viewer.mjs BUILD_DIR INDEX [--runs 3] [--seconds 4] [--baseline DIST] [--json]'); process.exit(2); }
+const baselineDist = opt('--baseline', '') && resolve(opt('--baseline', ''));
 const runs = Number(opt('--runs', 3)), seconds = Number(opt('--seconds', 4));
 const viewerDir = join(build, 'web', 'viewer');
 const { chromium, puppeteer } = browserOrSkip(viewerDir);
@@ -30,8 +33,24 @@ function summary(intervals) {
 
 const daemon = await startDaemon(join(build, 'daemon', 'posetreed'), index);
 const gateway = await startGateway(join(build, 'web', 'posetree-web'), daemon.endpoint, join(viewerDir, 'dist'));
+const baseline = baselineDist && await startGateway(join(build, 'web', 'posetree-web'), daemon.endpoint, baselineDist);
 const browser = await launch(puppeteer, chromium, 1400, 900);
 const result = { index, chromium: (await browser.version()), renderer: '', first_view_ms: [], leaves: 0 };
+// One fresh page to its first drawn tree view: the time, and where it went (the page's own loading
+// until DOMContentLoaded; the script's marks: its start, the tree view's WebGL context, Info's
+// reply; then the Tree and Poses round trips and the first draw).
+async function firstView(url) {
+  const page = await browser.newPage();
+  await page.goto(url);
+  await page.waitForFunction(() => window.posetreeViewer?.firstTreeMs > 0, { timeout: 120000 });
+  const ms = +(await page.evaluate(() => window.posetreeViewer.firstTreeMs)).toFixed(1);
+  const parts = await page.evaluate(() => ({
+    loaded_ms: +performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd.toFixed(1),
+    ...Object.fromEntries(performance.getEntriesByType('mark').map((m) => [`${m.name}_at_ms`, +m.startTime.toFixed(1)])),
+    ...Object.fromEntries(Object.entries(window.posetreeViewer.treeTimes).map(([k, v]) => [k, +v.toFixed(1)])) }));
+  return { page, ms, parts };
+}
+if (baseline) Object.assign(result, { baseline: baselineDist, baseline_first_view_ms: [] });
 try {
   // The floor of this machine and browser: a bare page that only clears a WebGL canvas of the
   // same size every animation frame, measured the same way.
@@ -49,15 +68,15 @@ try {
     await page.close();
   }
   for (let r = 0; r < runs; ++r) {
-    const page = await browser.newPage();
-    await page.goto(gateway.url);
-    await page.waitForFunction(() => window.posetreeViewer?.firstTreeMs > 0, { timeout: 120000 });
-    result.first_view_ms.push(+(await page.evaluate(() => window.posetreeViewer.firstTreeMs)).toFixed(1));
-    // Where that time went: the page's own loading (HTML, script, WebGL context) until the
-    // script ran, then the Tree and Poses round trips and the first draw.
-    result.first_view_parts = await page.evaluate(() => ({
-      loaded_ms: +performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd.toFixed(1),
-      ...Object.fromEntries(Object.entries(window.posetreeViewer.treeTimes).map(([k, v]) => [k, +v.toFixed(1)])) }));
+    if (baseline) {
+      const before = await firstView(baseline.url);
+      result.baseline_first_view_ms.push(before.ms);
+      result.baseline_first_view_parts = before.parts;
+      await before.page.close();
+    }
+    const { page, ms, parts } = await firstView(gateway.url);
+    result.first_view_ms.push(ms);
+    result.first_view_parts = parts;
     if (r < runs - 1) await page.close();
     else {
       result.leaves = await page.evaluate(() => window.posetreeViewer.tree().leafCount);
@@ -106,15 +125,18 @@ try {
     }
   }
   result.first_view_median_ms = median(result.first_view_ms);
+  if (baseline) result.baseline_first_view_median_ms = median(result.baseline_first_view_ms);
 } finally {
   await browser.close();
   await stop(gateway);
+  if (baseline) await stop(baseline);
   await stop(daemon);
 }
 if (args.includes('--json')) console.log(JSON.stringify(result, null, 1));
 else {
   console.log(`${result.index}: ${result.leaves} leaves; ${result.chromium}, WebGL renderer ${result.renderer}`);
   console.log(`  first drawn tree view: median ${result.first_view_median_ms} ms of ${result.first_view_ms.join(', ')}; last: ${JSON.stringify(result.first_view_parts)}`);
+  if (baseline) console.log(`  baseline ${baselineDist}: median ${result.baseline_first_view_median_ms} ms of ${result.baseline_first_view_ms.join(', ')}; last: ${JSON.stringify(result.baseline_first_view_parts)}`);
   for (const k of ['bare_canvas', 'pan', 'play16'])
     console.log(`  ${k}: ${result[k].frames} frames, mean ${result[k].mean_ms} ms (${result[k].fps} fps), p50 ${result[k].p50_ms}, p95 ${result[k].p95_ms}`);
 }

@@ -11,6 +11,7 @@ import { TreeView } from './tree_view';
 import { ExampleFiles, DroppedFile } from './example_files';
 import { ExampleMotion, windowAround } from './example_motion';
 
+performance.mark('script');  // where the first view's time goes (tools/bench/bench_viewer.mjs)
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 const socket = new ProtocolSocket(`ws://${location.host}/ws`);
@@ -70,9 +71,10 @@ async function posesOf(motions: { clip: number; frame: number }[]): Promise<Floa
   return out;
 }
 
-async function loadTree(ref: TreeLevel | null) {
+// `asked`: the Tree request already sent for `ref`, if any.
+async function loadTree(ref: TreeLevel | null, asked?: ReturnType<DaemonApi['tree']>) {
   await act(ref ? `tree of level ${ref.level} node ${ref.node}` : 'tree', async () => {
-    const reply = await api.tree(ref);
+    const reply = await (asked ?? api.tree(ref));
     const t = reply.value;
     const leaves = Array.from({ length: t.leafCount }, (_, l) => ({ clip: t.leafClips[l], frame: t.leafFrames[l] }));
     const p0 = performance.now();
@@ -87,7 +89,7 @@ async function loadTree(ref: TreeLevel | null) {
     $<HTMLButtonElement>('tree-up').hidden = treeStack.length === 0;
     await new Promise((r) => requestAnimationFrame(r));
     viewer.treeTimes.draw_ms = performance.now() - d0;
-    if (viewer.firstTreeMs < 0) viewer.firstTreeMs = performance.now();
+    if (viewer.firstTreeMs < 0) { viewer.firstTreeMs = performance.now(); performance.mark('first-view'); }
     $('tree-times').textContent = `tree ${viewer.treeTimes.tree_ms.toFixed(1)} ms, poses ${viewer.treeTimes.poses_ms.toFixed(1)} ms, ` +
       `drawn in ${viewer.treeTimes.draw_ms.toFixed(0)} ms`;
   });
@@ -232,11 +234,17 @@ function player(): MotionPlayer {
 }
 
 async function start() {
+  // Info and the top tree are asked for before the tree view makes its WebGL context (hundreds of
+  // ms on software GL), so their round trips overlap it.
+  const askedInfo = act('info', async () => (await api.info()).value);
+  const askedTree = api.tree(null);
+  askedTree.catch(() => {});  // a daemon that is down is reported by Info's failure
   viewer.treeView = new TreeView($('tree'), $('tooltip'), {
     describeLeaf,
     onLeaf: (leaf) => { void centre(leaf); void selectRegion([leaf], `leaf ${leaf}`); },
     onBranch: (node) => void selectRegion([node], `branch below node ${node}`),
   });
+  performance.mark('webgl');
   viewer.panel = new MotionPanel($('motions'), $('motions-title'), { onKnn: (m) => void knnFrom(m) });
   let debounce = 0;
   const slider = $<HTMLInputElement>('preference');
@@ -247,16 +255,17 @@ async function start() {
   };
   $<HTMLButtonElement>('tree-up').onclick = () => void loadTree(treeStack.pop() ?? null);
   setupDrop();
-  const i = await act('info', async () => (await api.info()).value);
+  const i = await askedInfo;
   if (!i) {
     $('index-info').textContent = 'no index';
     $('tree-title').textContent = 'no index: see the error above';
     return;
   }
+  performance.mark('info');
   info = i;
   $('index-info').textContent = `${counted(i.frames, 'frame')} at ${i.fps} fps, ${counted(i.exemplars, 'exemplar')}, ${counted(i.clips.length, 'clip')}` +
     (i.levels.length > 1 ? `, levels ${i.levels.join(' / ')}` : '');
-  await loadTree(null);
+  await loadTree(null, askedTree);
 }
 
 // Whatever stops the page from starting (no WebGL, say) is said on the page.

@@ -1,8 +1,8 @@
 // A three.js canvas with an orthographic camera that the mouse pans (drag) and zooms (wheel),
 // drawing only when something changed; world <-> page coordinates for hit tests and tests.
-// The scene is drawn into a layer twice the view's size around it, and panning only moves that
-// layer, so a pan frame costs one textured quad however many glyphs the scene holds; the layer is
-// redrawn when the content or the zoom changes or the view leaves it.
+// Once the view moves, the scene is drawn into a layer twice the view's size around it, and panning
+// only moves that layer, so a pan frame costs one textured quad however many glyphs the scene
+// holds; the layer is redrawn when the content or the zoom changes or the view leaves it.
 import * as THREE from 'three';
 
 export class PanZoomCanvas {
@@ -17,7 +17,8 @@ export class PanZoomCanvas {
   private layerZoom = 0;
   private layerX = 0;
   private layerY = 0;
-  layerDraws = 0;  // how often the scene itself was drawn (the benchmark reports it)
+  layerDraws = 0;
+  private moved = false;  // whether the view was ever panned or zoomed (then the layer pays)  // how often the scene itself was drawn (the benchmark reports it)
   private drag: { x: number; y: number; moved: boolean } | null = null;
   onClick: (wx: number, wy: number) => void = () => {};
   onHover: (wx: number, wy: number, px: number, py: number) => void = () => {};
@@ -61,7 +62,7 @@ export class PanZoomCanvas {
       this.camera.updateProjectionMatrix();
       const [nx, ny] = this.toWorld(e.clientX, e.clientY);  // keep the point under the cursor
       this.camera.position.x += wx - nx; this.camera.position.y += wy - ny;
-      this.dirty = true;
+      this.dirty = this.moved = true;
     }, { passive: false });
     const loop = () => {
       if (this.dirty || this.animating) { this.onFrame(); this.draw(); this.dirty = false; }
@@ -74,6 +75,14 @@ export class PanZoomCanvas {
   invalidate() { this.layerValid = false; this.dirty = true; }
 
   private draw() {
+    // Drawn straight to the screen until the view first moves, and every frame while animating
+    // (the scene changes each frame, a layer would only add a pass four times the view's size):
+    // the first view needs no render target and no second shader program.
+    if (this.animating || !this.moved) {
+      this.onLayer(this.camera.zoom);
+      this.renderer.render(this.scene, this.camera);
+      return;
+    }
     const size = this.renderer.getDrawingBufferSize(new THREE.Vector2());
     const viewW = (this.camera.right - this.camera.left) / this.camera.zoom;
     const viewH = (this.camera.top - this.camera.bottom) / this.camera.zoom;
@@ -102,7 +111,7 @@ export class PanZoomCanvas {
     const sx = (this.camera.right - this.camera.left) / this.camera.zoom / r.width;
     const sy = (this.camera.top - this.camera.bottom) / this.camera.zoom / r.height;
     this.camera.position.x -= dx * sx; this.camera.position.y += dy * sy;
-    this.dirty = true;
+    this.dirty = this.moved = true;
   }
 
   // Fits the world box [x0, x1] x [y0, y1] into the canvas.
