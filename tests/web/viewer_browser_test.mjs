@@ -228,6 +228,12 @@ try {
   writeFileSync(join(work, 'nowrist.asf'), asfText.replace(/\blwrist\b/g, 'lcarpus'));
   await choose(join(work, 'nowrist.asf'), amc);
   await expectError('nowrist.asf: the skeleton has no bone lwrist, which the 16-joint model needs');
+  const bvhLines = readFileSync(bvh, 'utf8').split('\n');
+  const firstFrame = bvhLines.findIndex((l) => l.startsWith('Frame Time:')) + 1;
+  bvhLines[firstFrame] = bvhLines[firstFrame].replace(/^\s*\S+/, 'x');
+  writeFileSync(join(work, 'bad.bvh'), bvhLines.join('\n'));
+  await choose(join(work, 'bad.bvh'));
+  await expectError(`bad.bvh:${firstFrame + 1}: BVH: "x" is not a number`);
   assert.ok(await page.$eval('#example', (e) => e.hidden), 'no query from a broken file');
 
   // 5. The preference slider re-clusters the selected branch as Recluster does, and moving it

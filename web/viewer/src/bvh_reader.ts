@@ -40,12 +40,19 @@ function rotate(axis: string, deg: number): Mat {
   return [c, s, 0, 0, -s, c, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
 }
 
-export function readBvh(text: string): ExampleMotion {
-  const tokens = text.split(/\s+/).filter((t) => t.length);
+// Errors name the file and the line of the token they are about ("07_01.bvh:12: ...").
+export function readBvh(text: string, file: string): ExampleMotion {
+  const tokens: string[] = [], lines: number[] = [];
+  let line = 1;
+  for (const m of text.matchAll(/[^\s]+|\n/g)) {
+    if (m[0] === '\n') ++line;
+    else { tokens.push(m[0]); lines.push(line); }
+  }
   let at = 0;
-  const next = () => { if (at >= tokens.length) throw new Error('BVH: the file ends early'); return tokens[at++]; };
-  const number = () => { const t = next(), v = Number(t); if (!Number.isFinite(v)) throw new Error(`BVH: "${t}" is not a number`); return v; };
-  if (next() !== 'HIERARCHY') throw new Error('BVH: the file does not start with HIERARCHY');
+  const fail = (what: string) => new Error(`${file}:${lines[Math.max(0, Math.min(at, tokens.length) - 1)] ?? 1}: BVH: ${what}`);
+  const next = () => { if (at >= tokens.length) throw fail('the file ends early'); return tokens[at++]; };
+  const number = () => { const t = next(), v = Number(t); if (!Number.isFinite(v)) throw fail(`"${t}" is not a number`); return v; };
+  if (next() !== 'HIERARCHY') throw fail('the file does not start with HIERARCHY');
   const joints: BvhJoint[] = [];
   const stack: number[] = [];
   let channelCount = 0;
@@ -54,7 +61,7 @@ export function readBvh(text: string): ExampleMotion {
     if (t === 'ROOT' || t === 'JOINT' || t === 'End') {
       const name = t === 'End' ? `${joints[stack[stack.length - 1]]?.name}_end` : next();
       if (t === 'End') next();  // "Site"
-      if (next() !== '{') throw new Error(`BVH: expected { after ${name}`);
+      if (next() !== '{') throw fail(`expected { after ${name}`);
       joints.push({ name, parent: stack.length ? stack[stack.length - 1] : -1, offset: [0, 0, 0], channels: [] });
       stack.push(joints.length - 1);
     } else if (t === 'OFFSET') {
@@ -68,20 +75,20 @@ export function readBvh(text: string): ExampleMotion {
     } else if (t === 'MOTION') {
       break;
     } else {
-      throw new Error(`BVH: unexpected "${t}" in the hierarchy`);
+      throw fail(`unexpected "${t}" in the hierarchy`);
     }
   }
-  if (next() !== 'Frames:') throw new Error('BVH: expected Frames:');
+  if (next() !== 'Frames:') throw fail('expected Frames:');
   const frames = number();
-  if (next() !== 'Frame' || next() !== 'Time:') throw new Error('BVH: expected Frame Time:');
+  if (next() !== 'Frame' || next() !== 'Time:') throw fail('expected Frame Time:');
   const frameTime = number();
-  if (!(frames >= 1 && frames <= 1e6) || !(frameTime > 0)) throw new Error('BVH: bad frame count or frame time');
+  if (!(frames >= 1 && frames <= 1e6) || !(frameTime > 0)) throw fail('bad frame count or frame time');
   const map = kNames.map((names) => {
     for (const n of names) { const j = joints.findIndex((x) => x.name === n || x.name.endsWith(':' + n)); if (j >= 0) return j; }
     return -1;
   });
   const missing = map.map((j, i) => (j < 0 ? kNames[i][1] : '')).filter((x) => x);
-  if (missing.length) throw new Error(`BVH: no joint for ${missing.join(', ')} (joints: ${joints.map((j) => j.name).join(' ')})`);
+  if (missing.length) throw new Error(`${file}: BVH: no joint for ${missing.join(', ')} (joints: ${joints.map((j) => j.name).join(' ')})`);
   const positions = new Float32Array(frames * 48);
   const world: Mat[] = new Array(joints.length);
   for (let f = 0; f < frames; ++f) {

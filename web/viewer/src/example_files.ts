@@ -28,8 +28,7 @@ export class ExampleFiles {
     }
     const file = motions[0], text = await file.text();
     if (extension(file.name) === '.bvh') {
-      try { return { motion: readBvh(text), name: file.name, source: '' }; }
-      catch (e) { throw new Error(`${file.name}: ${(e as Error).message}`); }
+      return { motion: readBvh(text, file.name), name: file.name, source: '' };
     }
     if (!this.skeleton)
       throw new Error(`${file.name}: an AMC take needs its ASF skeleton: drop the .asf with it (both files at once), or the .asf first`);
