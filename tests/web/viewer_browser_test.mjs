@@ -4,7 +4,7 @@
 // does, and daemon errors, gateway refusals and a daemon that is down (mid-session or when the page
 // opens) show as text.
 import assert from 'node:assert/strict';
-import { mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { browserOrSkip, cli, launch, need, startDaemon, startGateway, stop } from './viewer_env.mjs';
@@ -167,17 +167,21 @@ try {
   const bvh = join(env.POSETREE_SOURCE_DIR, 'data', 'cmu', 'bvh-daz', '07_01.bvh');
   await setInput('#knn-k', 3);
   await setInput('#knn-gap', -1);
-  await (await page.$('#example-file')).uploadFile(bvh);
-  await page.waitForSelector('#example:not([hidden])');
-  await setInput('#example-frame', 40);
-  await page.click('#example-find');
-  await page.waitForFunction(() => document.querySelector('#motions-title').textContent.includes("nearest to the dropped file's frame 40"), { timeout: 30000 });
-  await idle();
-  const byFile = ask(['knn', '--file', bvh, '--frame', '40', '-k', '3']);
-  const exampleRows = await listed();
-  assert.equal(exampleRows.length, 3);
-  assert.equal(exampleRows[0].clip, byFile.matches[0].clip, 'query by example: the nearest clip');
-  assert.ok(Math.abs(exampleRows[0].frame - byFile.matches[0].frame) <= 3, `query by example: frame ${exampleRows[0].frame} vs the CLI's ${byFile.matches[0].frame}`);
+  const choose = async (...files) => (await page.$('#example-file')).uploadFile(...files);
+  // Finds the nearest motions to `frame` of the chosen file; its rows, and the CLI's answer.
+  const queryByExample = async (file, frame) => {
+    await page.waitForSelector('#example:not([hidden])');
+    await setInput('#example-frame', frame);
+    await page.click('#example-find');
+    await page.waitForFunction((t) => document.querySelector('#motions-title').textContent.includes(t), { timeout: 30000 }, `nearest to the dropped file's frame ${frame}`);
+    await idle();
+    return { rows: await listed(), cli: ask(['knn', '--file', file, '--frame', String(frame), '-k', '3']) };
+  };
+  await choose(bvh);
+  const byBvh = await queryByExample(bvh, 40);
+  assert.equal(byBvh.rows.length, 3);
+  assert.equal(byBvh.rows[0].clip, byBvh.cli.matches[0].clip, 'query by example: the nearest clip');
+  assert.ok(Math.abs(byBvh.rows[0].frame - byBvh.cli.matches[0].frame) <= 3, `query by example: frame ${byBvh.rows[0].frame} vs the CLI's ${byBvh.cli.matches[0].frame}`);
   await shot(page, 'query-by-example');
 
   // Query by example with AMC: the browser reads the ASF and the AMC by the importer's forward
@@ -188,7 +192,6 @@ try {
   const expectError = async (needle) => {
     await page.waitForFunction((t) => document.querySelector('#errors').textContent.includes(t), { timeout: 20000 }, needle);
   };
-  const choose = async (...files) => (await page.$('#example-file')).uploadFile(...files);
   const amcDir = join(env.POSETREE_SOURCE_DIR, 'data', 'cmu', 'asf-amc', '01');
   const amc = join(amcDir, '01_02.amc'), asf = join(amcDir, '01.asf');
   await choose(amc);
@@ -199,15 +202,10 @@ try {
   await choose(amc);
   await page.waitForSelector('#example:not([hidden])');
   assert.match(await page.$eval('#example-name', (e) => e.textContent), /^01_02\.amc: \d+ frames at 30 fps \(\d+ at 120\.0 in the file; over 01\.asf/);
-  await setInput('#example-frame', 300);
-  await page.click('#example-find');
-  await page.waitForFunction(() => document.querySelector('#motions-title').textContent.includes("nearest to the dropped file's frame 300"), { timeout: 30000 });
-  await idle();
-  const byAmc = ask(['knn', '--file', amc, '--frame', '300', '-k', '3']);
-  const amcRows = await listed();
-  assert.equal(amcRows[0].clip, byAmc.matches[0].clip, 'AMC query by example: the nearest clip');
-  assert.equal(amcRows[0].clip, '01_02', 'AMC query by example: its own take first');
-  assert.ok(Math.abs(amcRows[0].frame - byAmc.matches[0].frame) <= 3, `AMC query by example: frame ${amcRows[0].frame} vs the CLI's ${byAmc.matches[0].frame}`);
+  const byAmc = await queryByExample(amc, 300);
+  assert.equal(byAmc.rows[0].clip, byAmc.cli.matches[0].clip, 'AMC query by example: the nearest clip');
+  assert.equal(byAmc.rows[0].clip, '01_02', 'AMC query by example: its own take first');
+  assert.ok(Math.abs(byAmc.rows[0].frame - byAmc.cli.matches[0].frame) <= 3, `AMC query by example: frame ${byAmc.rows[0].frame} vs the CLI's ${byAmc.cli.matches[0].frame}`);
   await shot(page, 'query-by-example-amc');
   // Broken files name the file and the line; a skeleton without a joint the model needs, the bone.
   const work = mkdtempSync(join(tmpdir(), 'posetree-amc-'));
@@ -235,6 +233,7 @@ try {
   await choose(join(work, 'bad.bvh'));
   await expectError(`bad.bvh:${firstFrame + 1}: BVH: "x" is not a number`);
   assert.ok(await page.$eval('#example', (e) => e.hidden), 'no query from a broken file');
+  rmSync(work, { recursive: true });
 
   // 5. The preference slider re-clusters the selected branch as Recluster does, and moving it
   //    changes the cluster count.
