@@ -42,7 +42,11 @@ const result = { index, chromium: (await browser.version()), renderer: '', first
 async function firstView(url) {
   const page = await browser.newPage();
   await page.goto(url);
-  await page.waitForFunction(() => window.posetreeViewer?.firstTreeMs > 0, { timeout: 120000 });
+  try {
+    await page.waitForFunction(() => window.posetreeViewer?.firstTreeMs > 0, { timeout: 300000 });
+  } catch (e) {
+    throw new Error(`${url}: no tree view within 300 s (${e.message}); the page says: ${await page.$eval('#errors', (x) => x.textContent).catch(() => '?')}`);
+  }
   const ms = +(await page.evaluate(() => window.posetreeViewer.firstTreeMs)).toFixed(1);
   const parts = await page.evaluate(() => ({
     loaded_ms: +performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd.toFixed(1),

@@ -65,7 +65,10 @@ function describeLeaf(leaf: number): string {
 
 async function posesOf(motions: { clip: number; frame: number }[]): Promise<Float32Array> {
   const out = new Float32Array(motions.length * 48);
-  const chunk = Math.min(info?.limits.max_list ?? 100000, 20000);
+  // Each reply within half the daemon's per-client budget of unsent reply bytes (a larger one is
+  // refused as Busy): 192 bytes a pose.
+  const budget = info?.limits.max_queued_reply_bytes ?? (1 << 20);
+  const chunk = Math.max(1, Math.min(info?.limits.max_list ?? 100000, 20000, Math.floor(budget / 2 / 192)));
   for (let i = 0; i < motions.length; i += chunk)
     out.set((await api.poses(motions.slice(i, i + chunk))).value, i * 48);
   return out;
