@@ -15,11 +15,12 @@ export interface AsfSkeleton {
 const kMaxBones = 1024;
 export const kDegrees = Math.PI / 180;
 
-// Lines without comments, split into tokens, with their 1-based numbers.
+// Lines without comments, split into tokens at blanks and commas (as text_input.h splits them),
+// with their 1-based numbers.
 export function* tokenLines(text: string): Generator<[string[], number]> {
   const lines = text.split(/\r?\n|\r/);
   for (let i = 0; i < lines.length; ++i) {
-    const tokens = lines[i].replace(/#.*/, '').split(/[\s,()]+/).filter((t) => t.length);
+    const tokens = lines[i].replace(/#.*/, '').split(/[\s,]+/).filter((t) => t.length);
     if (tokens.length) yield [tokens, i + 1];
   }
 }
