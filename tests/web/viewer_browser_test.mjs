@@ -4,7 +4,8 @@
 // does, and daemon errors, gateway refusals and a daemon that is down (mid-session or when the page
 // opens) show as text.
 import assert from 'node:assert/strict';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { browserOrSkip, cli, launch, need, startDaemon, startGateway, stop } from './viewer_env.mjs';
 
@@ -30,10 +31,33 @@ try {
   await idle();
   await shot(page, 'tree-view');
 
-  // 1. One glyph per leaf: the drawn geometry's count, and ink at every leaf's glyph on screen.
+  // 1. One glyph per leaf: a glyph where it has room at this zoom (the larger cluster first), a
+  //    dot where it has none yet, the drawn glyphs never overlapping; ink at every leaf's place on
+  //    screen; zooming in makes room for more glyphs, and from a zoom of 256 on every leaf has its own.
   const tree = ask(['tree']);
-  const glyphs = await page.evaluate(() => window.posetreeViewer.treeView.glyphCount());
-  assert.equal(glyphs, tree.leaves, 'glyphs drawn = the tree\'s leaves');
+  const drawn = () => page.evaluate(() => {
+    const t = window.posetreeViewer.treeView;
+    return { glyphs: t.glyphCount(), dots: t.dotCount(), attribute: Number(t.canvas.element.dataset.glyphs) };
+  });
+  const atStart = await drawn();
+  assert.equal(atStart.glyphs + atStart.dots, tree.leaves, 'a glyph or a dot per leaf of the tree');
+  assert.equal(atStart.attribute, atStart.glyphs, 'data-glyphs counts the glyphs drawn');
+  assert.ok(atStart.glyphs >= 20 && atStart.dots > 0, `glyphs where there is room: ${JSON.stringify(atStart)}`);
+  const overlaps = await page.evaluate(() => {
+    const g = window.posetreeViewer.treeView.glyphs.geometry.getAttribute('position'), boxes = [];
+    for (let v = 0; v < g.count; v += 30) {
+      const b = [Infinity, Infinity, -Infinity, -Infinity];
+      for (let k = v; k < v + 30; ++k) { b[0] = Math.min(b[0], g.getX(k)); b[1] = Math.min(b[1], g.getY(k)); b[2] = Math.max(b[2], g.getX(k)); b[3] = Math.max(b[3], g.getY(k)); }
+      boxes.push(b);
+    }
+    let n = 0;
+    for (let i = 0; i < boxes.length; ++i) for (let j = i + 1; j < boxes.length; ++j) {
+      const [a, b] = [boxes[i], boxes[j]];
+      if (a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]) ++n;
+    }
+    return n;
+  });
+  assert.equal(overlaps, 0, 'no two drawn glyphs overlap');
   const inked = await page.evaluate(() => {
     const v = window.posetreeViewer, gl = v.treeView.canvas.renderer.domElement;
     const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
@@ -47,22 +71,37 @@ try {
       let found = false;
       for (let dy = -4; dy <= 4 && !found; ++dy) for (let dx = -4; dx <= 4 && !found; ++dx) {
         const i = ((cy + dy) * c.width + (cx + dx)) * 4;
-        // A bone's colour (blue or red side) differs from the background's near-white.
+        // A bone's colour (blue or red side) or a dot's grey differs from the background's near-white.
         if (img[i] + img[i + 1] + img[i + 2] < 600) found = true;
       }
       if (found) ++inked;
     }
     return inked;
   });
-  assert.equal(inked, tree.leaves, 'every leaf has a glyph drawn at its place');
+  assert.equal(inked, tree.leaves, 'every leaf has a glyph or a dot drawn at its place');
+  const zoomTo = (factor) => page.evaluate((f) => {
+    const c = window.posetreeViewer.treeView.canvas;
+    c.camera.zoom = f; c.camera.updateProjectionMatrix(); c.invalidate();
+    return new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+  }, factor);
+  await zoomTo(8);
+  const zoomed = await drawn();
+  assert.equal(zoomed.glyphs + zoomed.dots, tree.leaves);
+  assert.ok(zoomed.glyphs > atStart.glyphs, `zooming in shows more glyphs (${zoomed.glyphs} > ${atStart.glyphs})`);
+  await shot(page, 'tree-view-zoom-8');
+  await zoomTo(4096);
+  assert.deepEqual(await drawn(), { glyphs: tree.leaves, dots: 0, attribute: tree.leaves }, 'one glyph per leaf, zoomed in');
+  await zoomTo(1);
+  assert.deepEqual(await drawn(), atStart, 'back at zoom 1, the same glyphs');
 
   // Hover names the exemplar.
-  const leaf = Math.min(7, tree.leaves - 1);
+  const leaf = await page.evaluate(() => { const t = window.posetreeViewer.treeView; let l = 7; while (!t.hasGlyph(l)) ++l; return l; });
   const [lx, ly] = await page.evaluate((l) => window.posetreeViewer.treeView.leafPage(l), leaf);
   await page.mouse.move(lx, ly);
   const tip = await page.$eval('#tooltip', (e) => e.textContent);
   const ex = tree.leaf_exemplars[leaf];
-  assert.ok(tip.includes(`${ex.clip} frame ${ex.frame}`) && tip.includes(`${tree.leaf_frames[leaf]} frames`), `tooltip: ${tip}`);
+  const frames = tree.leaf_frames[leaf];
+  assert.ok(tip.includes(`${ex.clip} frame ${ex.frame}`) && tip.includes(`cluster of ${frames} frame${frames === 1 ? '' : 's'}`), `tooltip: ${tip}`);
 
   // 2. A leaf click: the center view's rings equal CenterView's answer; clicking a pose re-centres.
   await page.mouse.click(lx, ly);
@@ -128,18 +167,73 @@ try {
   const bvh = join(env.POSETREE_SOURCE_DIR, 'data', 'cmu', 'bvh-daz', '07_01.bvh');
   await setInput('#knn-k', 3);
   await setInput('#knn-gap', -1);
-  await (await page.$('#example-file')).uploadFile(bvh);
-  await page.waitForSelector('#example:not([hidden])');
-  await setInput('#example-frame', 40);
-  await page.click('#example-find');
-  await page.waitForFunction(() => document.querySelector('#motions-title').textContent.includes("nearest to the dropped file's frame 40"), { timeout: 30000 });
-  await idle();
-  const byFile = ask(['knn', '--file', bvh, '--frame', '40', '-k', '3']);
-  const exampleRows = await listed();
-  assert.equal(exampleRows.length, 3);
-  assert.equal(exampleRows[0].clip, byFile.matches[0].clip, 'query by example: the nearest clip');
-  assert.ok(Math.abs(exampleRows[0].frame - byFile.matches[0].frame) <= 3, `query by example: frame ${exampleRows[0].frame} vs the CLI's ${byFile.matches[0].frame}`);
+  const choose = async (...files) => (await page.$('#example-file')).uploadFile(...files);
+  // Finds the nearest motions to `frame` of the chosen file; its rows, and the CLI's answer.
+  const queryByExample = async (file, frame) => {
+    await page.waitForSelector('#example:not([hidden])');
+    await setInput('#example-frame', frame);
+    await page.click('#example-find');
+    await page.waitForFunction((t) => document.querySelector('#motions-title').textContent.includes(t), { timeout: 30000 }, `nearest to the dropped file's frame ${frame}`);
+    await idle();
+    return { rows: await listed(), cli: ask(['knn', '--file', file, '--frame', String(frame), '-k', '3']) };
+  };
+  await choose(bvh);
+  const byBvh = await queryByExample(bvh, 40);
+  assert.equal(byBvh.rows.length, 3);
+  assert.equal(byBvh.rows[0].clip, byBvh.cli.matches[0].clip, 'query by example: the nearest clip');
+  assert.ok(Math.abs(byBvh.rows[0].frame - byBvh.cli.matches[0].frame) <= 3, `query by example: frame ${byBvh.rows[0].frame} vs the CLI's ${byBvh.cli.matches[0].frame}`);
   await shot(page, 'query-by-example');
+
+  // Query by example with AMC: the browser reads the ASF and the AMC by the importer's forward
+  // kinematics. An AMC alone is refused; its ASF chosen first is kept for it (the CLI finds the
+  // ASF beside the AMC); the nearest match agrees with `posetree knn --file X.amc` and is the take
+  // itself (01_02 is in the index).
+  const errorText = () => page.$eval('#errors', (e) => e.textContent);
+  const expectError = async (needle) => {
+    await page.waitForFunction((t) => document.querySelector('#errors').textContent.includes(t), { timeout: 20000 }, needle);
+  };
+  const amcDir = join(env.POSETREE_SOURCE_DIR, 'data', 'cmu', 'asf-amc', '01');
+  const amc = join(amcDir, '01_02.amc'), asf = join(amcDir, '01.asf');
+  await choose(amc);
+  await expectError('01_02.amc: an AMC take needs its ASF skeleton');
+  assert.ok(await page.$eval('#example', (e) => e.hidden), 'no query without the skeleton');
+  await choose(asf);
+  await page.waitForFunction(() => document.querySelector('#drop-note').textContent.includes('01.asf: 30 bones read'));
+  await choose(amc);
+  await page.waitForSelector('#example:not([hidden])');
+  assert.match(await page.$eval('#example-name', (e) => e.textContent), /^01_02\.amc: \d+ frames at 30 fps \(\d+ at 120\.0 in the file; over 01\.asf/);
+  const byAmc = await queryByExample(amc, 300);
+  assert.equal(byAmc.rows[0].clip, byAmc.cli.matches[0].clip, 'AMC query by example: the nearest clip');
+  assert.equal(byAmc.rows[0].clip, '01_02', 'AMC query by example: its own take first');
+  assert.ok(Math.abs(byAmc.rows[0].frame - byAmc.cli.matches[0].frame) <= 3, `AMC query by example: frame ${byAmc.rows[0].frame} vs the CLI's ${byAmc.cli.matches[0].frame}`);
+  await shot(page, 'query-by-example-amc');
+  // Broken files name the file and the line; a skeleton without a joint the model needs, the bone.
+  const work = mkdtempSync(join(tmpdir(), 'posetree-amc-'));
+  const amcLines = readFileSync(amc, 'utf8').split('\n').slice(0, 40);
+  amcLines[20] = 'lradius 30.2 x';
+  writeFileSync(join(work, 'bad.amc'), amcLines.join('\n'));
+  await choose(join(work, 'bad.amc'));
+  await expectError("bad.amc:21: bone 'lradius' has 2 values, its dof list in the ASF has 1");
+  amcLines[20] = 'lradius x';
+  writeFileSync(join(work, 'bad.amc'), amcLines.join('\n'));
+  await choose(join(work, 'bad.amc'));
+  await expectError("bad.amc:21: 'x' is not a number");
+  const asfText = readFileSync(asf, 'utf8');
+  const lengthLine = asfText.split('\n').findIndex((l) => /^\s*length\s/.test(l)) + 1;
+  writeFileSync(join(work, 'bad.asf'), asfText.replace(/^(\s*length\s+)\S+/m, '$1oops'));
+  await choose(join(work, 'bad.asf'), amc);
+  await expectError(`bad.asf:${lengthLine}: 'oops' is not a number`);
+  writeFileSync(join(work, 'nowrist.asf'), asfText.replace(/\blwrist\b/g, 'lcarpus'));
+  await choose(join(work, 'nowrist.asf'), amc);
+  await expectError('nowrist.asf: the skeleton has no bone lwrist, which the 16-joint model needs');
+  const bvhLines = readFileSync(bvh, 'utf8').split('\n');
+  const firstFrame = bvhLines.findIndex((l) => l.startsWith('Frame Time:')) + 1;
+  bvhLines[firstFrame] = bvhLines[firstFrame].replace(/^\s*\S+/, 'x');
+  writeFileSync(join(work, 'bad.bvh'), bvhLines.join('\n'));
+  await choose(join(work, 'bad.bvh'));
+  await expectError(`bad.bvh:${firstFrame + 1}: BVH: "x" is not a number`);
+  assert.ok(await page.$eval('#example', (e) => e.hidden), 'no query from a broken file');
+  rmSync(work, { recursive: true });
 
   // 5. The preference slider re-clusters the selected branch as Recluster does, and moving it
   //    changes the cluster count.
@@ -150,8 +244,10 @@ try {
     const { count, factor } = await page.evaluate(() => ({ count: window.posetreeViewer.clusterCount, factor: window.posetreeViewer.reclusterFactor }));
     const answer = ask(['recluster', '--region', String(branch), '--preference-factor', String(factor)]);
     assert.equal(count, answer.clusters.length, `clusters at factor ${factor}`);
-    const shown = (await listed()).map((r) => [r.clip, r.frame]);
-    assert.deepEqual(shown, answer.clusters.map((c) => [c.exemplar.clip, c.exemplar.frame]), 'each cluster\'s exemplar');
+    const exemplars = (await listed()).map((r) => [r.clip, r.frame]);
+    assert.deepEqual(exemplars, answer.clusters.map((c) => [c.exemplar.clip, c.exemplar.frame]), 'each cluster\'s exemplar');
+    // Each cluster's size in words: "1 member", "2 members".
+    assert.deepEqual((await listed()).map((r) => r.note), answer.clusters.map((c) => `${c.members.length} member${c.members.length === 1 ? '' : 's'}`));
     return count;
   };
   const few = await recluster(95), many = await recluster(20);
@@ -160,10 +256,6 @@ try {
 
   // 6. Errors show as text: the daemon's (k = 0), the gateway's (k above max_k; a malformed frame;
   //    one above max_message_bytes; one above the WebSocket's cap), and a daemon that is down.
-  const errorText = () => page.$eval('#errors', (e) => e.textContent);
-  const expectError = async (needle) => {
-    await page.waitForFunction((t) => document.querySelector('#errors').textContent.includes(t), { timeout: 20000 }, needle);
-  };
   await setInput('#knn-k', 0);
   await page.click('#motions .motion[data-index="0"] button.knn');
   await expectError('InvalidArgument: knn: k = 0, must be 1..1000');
@@ -190,7 +282,7 @@ try {
   assert.match(await errorText(), /Internal: gateway: no daemon reachable/);
   await shot(page, 'opened-daemon-down');
   assert.deepEqual(consoleErrors, [], 'no uncaught errors in the page');
-  console.log(`viewer: ${tree.leaves} glyphs; rings of leaves ${leaf}, ${other}; branch ${branch} with ${region.segments.length} segments; ` +
+  console.log(`viewer: ${tree.leaves} leaves (${atStart.glyphs} glyphs at zoom 1, ${zoomed.glyphs} at 8); rings of leaves ${leaf}, ${other}; branch ${branch} with ${region.segments.length} segments; ` +
               `knn 5 in order; clusters ${few} -> ${many}; errors shown (${(await errorText()).length} chars)`);
 } catch (e) {
   failed = true;
@@ -213,7 +305,8 @@ if (!failed) {
     await page.waitForFunction(() => window.posetreeViewer.busy === 0);
     const top = cli(env.POSETREE_CLI, levels.endpoint, ['tree']);
     assert.ok(top.leaf_level >= 1, 'the levels index has a top level');
-    assert.equal(await page.evaluate(() => window.posetreeViewer.treeView.glyphCount()), top.leaves);
+    const marks = () => page.evaluate(() => window.posetreeViewer.treeView.glyphCount() + window.posetreeViewer.treeView.dotCount());
+    assert.equal(await marks(), top.leaves);
     const [x, y] = await page.evaluate(() => window.posetreeViewer.treeView.leafPage(0));
     await page.mouse.click(x, y);
     await page.waitForSelector('#open-tree:not([hidden])');
@@ -222,7 +315,7 @@ if (!failed) {
     await page.waitForFunction(() => window.posetreeViewer.tree()?.ref !== null, { timeout: 30000 });
     await page.waitForFunction(() => window.posetreeViewer.busy === 0);
     const sub = cli(env.POSETREE_CLI, levels.endpoint, ['tree', '--level', String(top.leaf_level), '--node', String(top.leaf_nodes[0])]);
-    assert.equal(await page.evaluate(() => window.posetreeViewer.treeView.glyphCount()), sub.leaves);
+    assert.equal(await marks(), sub.leaves);
     assert.equal(await page.evaluate(() => window.posetreeViewer.tree().leafCount), sub.leaves);
     await shot(page, 'hierarchy-subtree');
     console.log(`hierarchy: top ${top.leaves} leaves, leaf 0 opens a tree of ${sub.leaves}`);

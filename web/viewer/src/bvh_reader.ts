@@ -2,8 +2,9 @@
 // WindowQuery takes (Y up, any unit; the daemon resamples and normalizes as the builder did).
 // Joints are found by the names of CMU's two BVH conversions and common rig names.
 
+import type { ExampleMotion } from './example_motion';
+
 interface BvhJoint { name: string; parent: number; offset: number[]; channels: string[]; }
-export interface BvhMotion { fps: number; frames: number; positions: Float32Array; }  // frames x 16 x 3
 
 // Candidate source names per 16-joint, first match wins (CMU Daz, CMU Motionbuilder, common).
 const kNames: string[][] = [
@@ -39,12 +40,19 @@ function rotate(axis: string, deg: number): Mat {
   return [c, s, 0, 0, -s, c, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
 }
 
-export function readBvh(text: string): BvhMotion {
-  const tokens = text.split(/\s+/).filter((t) => t.length);
+// Errors name the file and the line of the token they are about ("07_01.bvh:12: ...").
+export function readBvh(text: string, file: string): ExampleMotion {
+  const tokens: string[] = [], lines: number[] = [];
+  let line = 1;
+  for (const m of text.matchAll(/[^\s]+|\n/g)) {
+    if (m[0] === '\n') ++line;
+    else { tokens.push(m[0]); lines.push(line); }
+  }
   let at = 0;
-  const next = () => { if (at >= tokens.length) throw new Error('BVH: the file ends early'); return tokens[at++]; };
-  const number = () => { const t = next(), v = Number(t); if (!Number.isFinite(v)) throw new Error(`BVH: "${t}" is not a number`); return v; };
-  if (next() !== 'HIERARCHY') throw new Error('BVH: the file does not start with HIERARCHY');
+  const fail = (what: string) => new Error(`${file}:${lines[Math.max(0, Math.min(at, tokens.length) - 1)] ?? 1}: BVH: ${what}`);
+  const next = () => { if (at >= tokens.length) throw fail('the file ends early'); return tokens[at++]; };
+  const number = () => { const t = next(), v = Number(t); if (!Number.isFinite(v)) throw fail(`"${t}" is not a number`); return v; };
+  if (next() !== 'HIERARCHY') throw fail('the file does not start with HIERARCHY');
   const joints: BvhJoint[] = [];
   const stack: number[] = [];
   let channelCount = 0;
@@ -53,7 +61,7 @@ export function readBvh(text: string): BvhMotion {
     if (t === 'ROOT' || t === 'JOINT' || t === 'End') {
       const name = t === 'End' ? `${joints[stack[stack.length - 1]]?.name}_end` : next();
       if (t === 'End') next();  // "Site"
-      if (next() !== '{') throw new Error(`BVH: expected { after ${name}`);
+      if (next() !== '{') throw fail(`expected { after ${name}`);
       joints.push({ name, parent: stack.length ? stack[stack.length - 1] : -1, offset: [0, 0, 0], channels: [] });
       stack.push(joints.length - 1);
     } else if (t === 'OFFSET') {
@@ -67,20 +75,20 @@ export function readBvh(text: string): BvhMotion {
     } else if (t === 'MOTION') {
       break;
     } else {
-      throw new Error(`BVH: unexpected "${t}" in the hierarchy`);
+      throw fail(`unexpected "${t}" in the hierarchy`);
     }
   }
-  if (next() !== 'Frames:') throw new Error('BVH: expected Frames:');
+  if (next() !== 'Frames:') throw fail('expected Frames:');
   const frames = number();
-  if (next() !== 'Frame' || next() !== 'Time:') throw new Error('BVH: expected Frame Time:');
+  if (next() !== 'Frame' || next() !== 'Time:') throw fail('expected Frame Time:');
   const frameTime = number();
-  if (!(frames >= 1 && frames <= 1e6) || !(frameTime > 0)) throw new Error('BVH: bad frame count or frame time');
+  if (!(frames >= 1 && frames <= 1e6) || !(frameTime > 0)) throw fail('bad frame count or frame time');
   const map = kNames.map((names) => {
     for (const n of names) { const j = joints.findIndex((x) => x.name === n || x.name.endsWith(':' + n)); if (j >= 0) return j; }
     return -1;
   });
   const missing = map.map((j, i) => (j < 0 ? kNames[i][1] : '')).filter((x) => x);
-  if (missing.length) throw new Error(`BVH: no joint for ${missing.join(', ')} (joints: ${joints.map((j) => j.name).join(' ')})`);
+  if (missing.length) throw new Error(`${file}: BVH: no joint for ${missing.join(', ')} (joints: ${joints.map((j) => j.name).join(' ')})`);
   const positions = new Float32Array(frames * 48);
   const world: Mat[] = new Array(joints.length);
   for (let f = 0; f < frames; ++f) {
@@ -103,17 +111,4 @@ export function readBvh(text: string): BvhMotion {
   }
   void channelCount;
   return { fps: 1 / frameTime, frames, positions };
-}
-
-// The window of `windowFrames` index frames centred on index frame `frame` (at `indexFps`), in the
-// file's own frames, the ends padded by repetition: as `posetree knn --file` takes it.
-export function windowAround(m: BvhMotion, frame: number, windowFrames: number, indexFps: number): Float32Array {
-  const half = Math.floor((Math.max(1, Math.round((windowFrames * m.fps) / indexFps))) / 2);
-  const centre = Math.round((frame * m.fps) / indexFps);
-  const out = new Float32Array((2 * half + 1) * 48);
-  for (let t = -half; t <= half; ++t) {
-    const f = Math.max(0, Math.min(m.frames - 1, centre + t));
-    out.set(m.positions.subarray(f * 48, (f + 1) * 48), (t + half) * 48);
-  }
-  return out;
 }

@@ -1,14 +1,17 @@
 // The viewer page: connects to the gateway, draws the tree view, and wires selections to the center
 // view and the motion view (region, KNN, re-clustering, query by example).
 import { CenterView } from './center_view';
+import { counted } from './counted';
 import { DaemonApi, Info, Match, Segment, Tree, TreeLevel } from './daemon_api';
 import { MotionPanel, ListedMotion } from './motion_panel';
 import { MotionPlayer, kMaxFigures } from './motion_player';
 import { ProtocolSocket } from './protocol_socket';
 import { StatusLine } from './status_line';
 import { TreeView } from './tree_view';
-import { BvhMotion, readBvh, windowAround } from './bvh_reader';
+import { ExampleFiles, DroppedFile } from './example_files';
+import { ExampleMotion, windowAround } from './example_motion';
 
+performance.mark('script');  // where the first view's time goes (tools/bench/bench_viewer.mjs)
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 const socket = new ProtocolSocket(`ws://${location.host}/ws`);
@@ -21,7 +24,8 @@ let tree: Tree | null = null;
 let treePoses = new Float32Array(0);
 const treeStack: (TreeLevel | null)[] = [];
 let selection: { nodes: number[]; label: string } | null = null;
-let dropped: BvhMotion | null = null;
+let dropped: ExampleMotion | null = null;
+const exampleFiles = new ExampleFiles();
 
 const viewer = {
   api, socket, status, firstTreeMs: -1, treeTimes: { tree_ms: 0, poses_ms: 0, draw_ms: 0 }, clusterCount: -1, reclusterFactor: NaN,
@@ -54,22 +58,26 @@ const clipLength = (clip: number) => info?.clips[clip]?.frameCount ?? 0;
 
 function describeLeaf(leaf: number): string {
   const t = tree!;
-  let text = `leaf ${leaf}: ${clipName(t.leafClips[leaf])} frame ${t.leafFrames[leaf]} · cluster of ${t.leafFrameCounts[leaf]} frames`;
-  if (t.leafLevel > 0) text += ` · ${t.leafMembers[leaf]} exemplars on level ${t.leafLevel - 1} (click, then "open")`;
+  let text = `leaf ${leaf}: ${clipName(t.leafClips[leaf])} frame ${t.leafFrames[leaf]} · cluster of ${counted(t.leafFrameCounts[leaf], 'frame')}`;
+  if (t.leafLevel > 0) text += ` · ${counted(t.leafMembers[leaf], 'exemplar')} on level ${t.leafLevel - 1} (click, then "open")`;
   return text;
 }
 
 async function posesOf(motions: { clip: number; frame: number }[]): Promise<Float32Array> {
   const out = new Float32Array(motions.length * 48);
-  const chunk = Math.min(info?.limits.max_list ?? 100000, 20000);
+  // Each reply within half the daemon's per-client budget of unsent reply bytes (a larger one is
+  // refused as Busy): 192 bytes a pose.
+  const budget = info?.limits.max_queued_reply_bytes ?? (1 << 20);
+  const chunk = Math.max(1, Math.min(info?.limits.max_list ?? 100000, 20000, Math.floor(budget / 2 / 192)));
   for (let i = 0; i < motions.length; i += chunk)
     out.set((await api.poses(motions.slice(i, i + chunk))).value, i * 48);
   return out;
 }
 
-async function loadTree(ref: TreeLevel | null) {
+// `asked`: the Tree request already sent for `ref`, if any.
+async function loadTree(ref: TreeLevel | null, asked?: ReturnType<DaemonApi['tree']>) {
   await act(ref ? `tree of level ${ref.level} node ${ref.node}` : 'tree', async () => {
-    const reply = await api.tree(ref);
+    const reply = await (asked ?? api.tree(ref));
     const t = reply.value;
     const leaves = Array.from({ length: t.leafCount }, (_, l) => ({ clip: t.leafClips[l], frame: t.leafFrames[l] }));
     const p0 = performance.now();
@@ -79,12 +87,12 @@ async function loadTree(ref: TreeLevel | null) {
     tree = t;
     viewer.treeView.show(t, treePoses);
     $('tree-title').textContent = ref
-      ? `tree of level ${ref.level} exemplar ${ref.node}: ${t.leafCount} leaves (level ${t.leafLevel})`
-      : `tree: ${t.leafCount} leaves${t.leafLevel > 0 ? ` (level ${t.leafLevel} exemplars)` : ''}`;
+      ? `tree of level ${ref.level} exemplar ${ref.node}: ${counted(t.leafCount, 'leaf', 'leaves')} (level ${t.leafLevel})`
+      : `tree: ${counted(t.leafCount, 'leaf', 'leaves')}${t.leafLevel > 0 ? ` (level ${t.leafLevel} exemplars)` : ''}`;
     $<HTMLButtonElement>('tree-up').hidden = treeStack.length === 0;
     await new Promise((r) => requestAnimationFrame(r));
     viewer.treeTimes.draw_ms = performance.now() - d0;
-    if (viewer.firstTreeMs < 0) viewer.firstTreeMs = performance.now();
+    if (viewer.firstTreeMs < 0) { viewer.firstTreeMs = performance.now(); performance.mark('first-view'); }
     $('tree-times').textContent = `tree ${viewer.treeTimes.tree_ms.toFixed(1)} ms, poses ${viewer.treeTimes.poses_ms.toFixed(1)} ms, ` +
       `drawn in ${viewer.treeTimes.draw_ms.toFixed(0)} ms`;
   });
@@ -110,7 +118,7 @@ async function play(motions: ListedMotion[]) {
 }
 
 function segmentMotion(s: Segment): ListedMotion {
-  return { clip: s.clip, name: clipName(s.clip), start: s.start, end: s.end, frame: s.centre, note: `${s.end - s.start} frames` };
+  return { clip: s.clip, name: clipName(s.clip), start: s.start, end: s.end, frame: s.centre, note: counted(s.end - s.start, 'frame') };
 }
 
 // A motion around one frame: the encoder's window, within the clip.
@@ -157,12 +165,12 @@ async function recluster() {
   await act('recluster', async () => {
     const r = (await api.recluster(sel.nodes, tree!.ref, factor)).value;
     const motion = (i: number) => windowMotion(r.motions[i].clip, r.motions[i].frame, '');
-    const clusters = r.clusters.map((c) => ({ exemplar: { ...motion(c.exemplar), note: `${c.members.length} members` },
+    const clusters = r.clusters.map((c) => ({ exemplar: { ...motion(c.exemplar), note: counted(c.members.length, 'member') },
                                               members: c.members.map(motion) }));
     viewer.clusterCount = r.clusters.length;
     viewer.reclusterFactor = factor;
-    $('cluster-count').textContent = `${r.clusters.length} clusters of ${r.motions.length} motions`;
-    viewer.panel.showClusters(`${sel.label}: ${r.clusters.length} clusters (preference ${r.preference.toFixed(3)}, factor ${factor.toPrecision(3)})`, clusters);
+    $('cluster-count').textContent = `${counted(r.clusters.length, 'cluster')} of ${counted(r.motions.length, 'motion')}`;
+    viewer.panel.showClusters(`${sel.label}: ${counted(r.clusters.length, 'cluster')} (preference ${r.preference.toFixed(3)}, factor ${factor.toPrecision(3)})`, clusters);
     await play(clusters.map((c) => c.exemplar));
   });
 }
@@ -174,29 +182,31 @@ function setupDrop() {
   document.addEventListener('drop', async (e) => {
     e.preventDefault();
     zone.classList.remove('over');
-    const file = e.dataTransfer?.files[0];
-    if (file) await loadExample(file.name, await file.text());
+    await loadExample(Array.from(e.dataTransfer?.files ?? []));
   });
   $<HTMLInputElement>('example-file').onchange = async (e) => {
-    const file = (e.target as HTMLInputElement).files?.[0];
-    if (file) await loadExample(file.name, await file.text());
+    const input = e.target as HTMLInputElement;
+    await loadExample(Array.from(input.files ?? []));
+    input.value = '';  // the same file chosen again is read again
   };
   $<HTMLButtonElement>('example-find').onclick = () => findExample();
 }
 
-async function loadExample(name: string, text: string) {
+async function loadExample(files: DroppedFile[]) {
+  if (!files.length) return;
   dropped = null;
-  if (!/\.bvh$/i.test(name)) {
-    status.error(`${name}: the browser reads BVH files; for an AMC take use "posetree knn --file" (it needs the ASF too)`);
-    return;
-  }
-  try { dropped = readBvh(text); } catch (e) { status.error(`${name}: ${(e as Error).message}`); return; }
+  $('example').hidden = true;
+  let read;
+  try { read = await exampleFiles.read(files); } catch (e) { status.error(e); return; }
+  if ('skeleton' in read) { $('drop-note').textContent = read.skeleton; return; }
+  dropped = read.motion;
+  $('drop-note').textContent = '';
   // Frames are counted at the index's rate, as the CLI's --frame counts them.
   const indexFps = info?.fps ?? 30, frames = Math.floor((dropped.frames * indexFps) / dropped.fps);
   const frame = $<HTMLInputElement>('example-frame');
   frame.max = String(frames - 1);
   frame.value = String(Math.min(frames - 1, Math.round(indexFps)));
-  $('example-name').textContent = `${name}: ${frames} frames at ${indexFps} fps (${dropped.frames} at ${dropped.fps.toFixed(1)} in the file)`;
+  $('example-name').textContent = `${read.name}: ${frames} frames at ${indexFps} fps (${dropped.frames} at ${dropped.fps.toFixed(1)} in the file${read.source ? `; ${read.source}` : ''})`;
   $('example').hidden = false;
 }
 
@@ -227,11 +237,17 @@ function player(): MotionPlayer {
 }
 
 async function start() {
+  // Info and the top tree are asked for before the tree view makes its WebGL context (hundreds of
+  // ms on software GL), so their round trips overlap it.
+  const askedInfo = act('info', async () => (await api.info()).value);
+  const askedTree = api.tree(null);
+  askedTree.catch(() => {});  // a daemon that is down is reported by Info's failure
   viewer.treeView = new TreeView($('tree'), $('tooltip'), {
     describeLeaf,
     onLeaf: (leaf) => { void centre(leaf); void selectRegion([leaf], `leaf ${leaf}`); },
     onBranch: (node) => void selectRegion([node], `branch below node ${node}`),
   });
+  performance.mark('webgl');
   viewer.panel = new MotionPanel($('motions'), $('motions-title'), { onKnn: (m) => void knnFrom(m) });
   let debounce = 0;
   const slider = $<HTMLInputElement>('preference');
@@ -242,16 +258,17 @@ async function start() {
   };
   $<HTMLButtonElement>('tree-up').onclick = () => void loadTree(treeStack.pop() ?? null);
   setupDrop();
-  const i = await act('info', async () => (await api.info()).value);
+  const i = await askedInfo;
   if (!i) {
     $('index-info').textContent = 'no index';
     $('tree-title').textContent = 'no index: see the error above';
     return;
   }
+  performance.mark('info');
   info = i;
-  $('index-info').textContent = `${i.frames} frames at ${i.fps} fps, ${i.exemplars} exemplars, ${i.clips.length} clips` +
+  $('index-info').textContent = `${counted(i.frames, 'frame')} at ${i.fps} fps, ${counted(i.exemplars, 'exemplar')}, ${counted(i.clips.length, 'clip')}` +
     (i.levels.length > 1 ? `, levels ${i.levels.join(' / ')}` : '');
-  await loadTree(null);
+  await loadTree(null, askedTree);
 }
 
 // Whatever stops the page from starting (no WebGL, say) is said on the page.
