@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 
@@ -170,5 +171,99 @@ TEST_CASE("models trained on each instruction set agree within float tolerance",
   CHECK(params[0] != params[1]);
   for (std::size_t e = 0; e < losses[0].size(); ++e) {
     CHECK(losses[1][e] == Approx(losses[0][e]).epsilon(1e-4));
+  }
+}
+
+namespace {
+
+// `count` floats starting `offset` floats past a 64-byte boundary inside `storage`.
+float* placed(std::vector<float>& storage, std::size_t count, int offset) {
+  storage.assign(count + 32, 0.0f);
+  auto address = reinterpret_cast<std::uintptr_t>(storage.data());
+  address = (address + 63) / 64 * 64;
+  return reinterpret_cast<float*>(address) + offset;
+}
+
+// Copies of `model` until their weights have started at each 16-byte step of a 64-byte line
+// (small allocations between them move the heap along).
+std::vector<EncoderModel<float>> placed_copies(const EncoderModel<float>& model) {
+  std::vector<EncoderModel<float>> copies;
+  std::vector<std::vector<char>> spacers;
+  bool seen[4] = {false, false, false, false};
+  for (int tries = 0; tries < 256 && !(seen[0] && seen[1] && seen[2] && seen[3]); ++tries) {
+    spacers.emplace_back(16 * (tries % 5 + 1));
+    EncoderModel<float> copy = model;
+    const auto line = reinterpret_cast<std::uintptr_t>(copy.params.data()) % 64 / 16;
+    if (!seen[line]) copies.push_back(std::move(copy));
+    seen[line] = true;
+  }
+  return copies;
+}
+
+}  // namespace
+
+TEST_CASE("a step's gradient does not depend on where the buffers lie", "[encoder][isa]") {
+  EncoderConfig c;
+  c.hidden = 32;
+  c.decoder_width = 64;
+  c.segment = 40;
+  const EncoderModel<float> model = test::jittered_model<float>(c, 8);
+  const std::vector<float> poses = test::synthetic_motion(300, 48, 6);
+  const std::vector<ClipSpan> clips = {{0, 180}, {180, 120}};
+  const std::vector<Segment> segs = cut_segments(clips, c.segment, c.context);
+  const int n = static_cast<int>(segs.size());
+  const StepCounts counts = count_step(segs.data(), n, c.output_dim());
+  const std::size_t p = model.params.size();
+  for (Isa isa : kAllIsas) {
+    if (!isa_available(isa)) continue;
+    GradientWorkspace ws(isa);
+    const TrainKernels& k = train_kernels(isa);
+    std::vector<float> first;
+    for (const EncoderModel<float>& m : placed_copies(model)) {
+      for (int offset = 0; offset < 16; ++offset) {
+        INFO(isa_name(isa) << ": weights at "
+                           << reinterpret_cast<std::uintptr_t>(m.params.data()) % 64
+                           << " mod 64, gradient " << offset << " floats past a line");
+        std::vector<float> storage;
+        float* g = placed(storage, p, offset);
+        k.gradient_float(ws.state(), m, poses.data(), clips.data(), segs.data(), n, counts, 0.5, g);
+        std::vector<float> got(g, g + p);
+        if (first.empty()) first = got;
+        REQUIRE(std::memcmp(got.data(), first.data(), p * 4) == 0);
+      }
+    }
+  }
+}
+
+TEST_CASE("a window's codes do not depend on where the buffers lie", "[encoder][isa]") {
+  EncoderConfig c;
+  c.hidden = 32;
+  const EncoderModel<float> model = test::jittered_model<float>(c, 3);
+  const std::vector<float> poses = test::synthetic_motion(61, 48, 7);
+  const auto segment = stretch_segment(model, 61, 30);
+  REQUIRE(segment.ok());
+  for (Isa isa : kAllIsas) {
+    if (!isa_available(isa)) continue;
+    EncodeWorkspace ws(isa);
+    std::vector<float> first_all, first_one;
+    for (const EncoderModel<float>& m : placed_copies(model)) {
+      for (int offset = 0; offset < 16; ++offset) {
+        INFO(isa_name(isa) << ": weights at "
+                           << reinterpret_cast<std::uintptr_t>(m.params.data()) % 64
+                           << " mod 64, codes " << offset << " floats past a line");
+        std::vector<float> all_storage, one_storage;
+        float* all = placed(all_storage, 61 * 128, offset);
+        float* one = placed(one_storage, 128, offset);
+        REQUIRE(encode_stretch(m, poses.data(), 61, all, ws).ok());
+        REQUIRE(encode_segment_frame(m, poses.data(), segment.value(), 30, one, ws).ok());
+        std::vector<float> got_all(all, all + 61 * 128), got_one(one, one + 128);
+        if (first_all.empty()) {
+          first_all = got_all;
+          first_one = got_one;
+        }
+        REQUIRE(std::memcmp(got_all.data(), first_all.data(), got_all.size() * 4) == 0);
+        REQUIRE(std::memcmp(got_one.data(), first_one.data(), got_one.size() * 4) == 0);
+      }
+    }
   }
 }

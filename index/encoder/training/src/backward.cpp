@@ -4,6 +4,16 @@ namespace posetree::encoder {
 inline namespace POSETREE_ENCODER_ISA {
 namespace {
 
+// Adds the row sums of `m` to a bias gradient in the caller's buffer. Summed into an aligned
+// vector first: assigned straight into that buffer, Eigen would sum the rows its alignment peels
+// off one at a time and the rest a packet of rows at a time, in another order, so the bits
+// would depend on where the buffer lies (README, "Instruction sets").
+template <class S, class M>
+void add_row_sums(const M& m, Eigen::Map<Mat<S>> bias_grad, Vec<S>& sums) {
+  sums.noalias() = m.rowwise().sum();
+  bias_grad.col(0) += sums;
+}
+
 // BPTT through one LSTM direction; d_h holds dLoss/dh_t from above for every column.
 template <class S>
 void lstm_backward(const EncoderModel<S>& model, BlockId wx_id, const Mat<S>& x,
@@ -45,7 +55,8 @@ void lstm_backward(const EncoderModel<S>& model, BlockId wx_id, const Mat<S>& x,
     block_view(model.layout, grad, static_cast<BlockId>(wx_id + 1)).noalias() +=
         w.d_gates.rightCols((T - 1) * B) * tape.hidden.leftCols((T - 1) * B).transpose();
   }
-  block_view(model.layout, grad, static_cast<BlockId>(wx_id + 2)) += w.d_gates.rowwise().sum();
+  add_row_sums<S>(w.d_gates, block_view(model.layout, grad, static_cast<BlockId>(wx_id + 2)),
+                  w.row_sums);
 }
 
 // Back through the decoder; leaves dLoss/dz of the decoded columns in w.d_z.
@@ -59,16 +70,16 @@ double decoder_backward(const EncoderModel<S>& model, const ForwardTape<S>& tape
   const double sum = static_cast<double>(w.d_out.squaredNorm());
   w.d_out *= static_cast<S>(2.0 / targets.window_values);
   block_view(L, grad, kOutW).noalias() += w.d_out * tape.cat3.transpose();
-  block_view(L, grad, kOutB) += w.d_out.rowwise().sum();
+  add_row_sums<S>(w.d_out, block_view(L, grad, kOutB), w.row_sums);
   w.d_cat3.noalias() = block_view(L, model.params, kOutW).transpose() * w.d_out;
   // ReLU passes gradient where its output is positive.
   w.d_cat3.topRows(W) = (tape.cat3.topRows(W).array() > S(0)).select(w.d_cat3.topRows(W), S(0));
   block_view(L, grad, kDec2W).noalias() += w.d_cat3.topRows(W) * tape.cat2.transpose();
-  block_view(L, grad, kDec2B) += w.d_cat3.topRows(W).rowwise().sum();
+  add_row_sums<S>(w.d_cat3.topRows(W), block_view(L, grad, kDec2B), w.row_sums);
   w.d_cat2.noalias() = block_view(L, model.params, kDec2W).transpose() * w.d_cat3.topRows(W);
   w.d_p1 = (tape.cat2.topRows(W).array() > S(0)).select(w.d_cat2.topRows(W), S(0));
   block_view(L, grad, kDec1W).noalias() += w.d_p1 * tape.cat1.transpose();
-  block_view(L, grad, kDec1B) += w.d_p1.rowwise().sum();
+  add_row_sums<S>(w.d_p1, block_view(L, grad, kDec1B), w.row_sums);
   Mat<S> d_zsel = w.d_cat3.bottomRows(C) + w.d_cat2.bottomRows(C);
   d_zsel.noalias() += block_view(L, model.params, kDec1W).transpose() * w.d_p1;
   w.d_z.setZero(C, tape.z.cols());
@@ -99,7 +110,7 @@ LossValue accumulate_gradient(const EncoderModel<S>& model, const ForwardTape<S>
   // z = tanh(p): dp = dz * (1 - z^2).
   w.d_z.array() *= S(1) - tape.z.array().square();
   block_view(model.layout, grad, kCodeW).noalias() += w.d_z * tape.hcat.transpose();
-  block_view(model.layout, grad, kCodeB) += w.d_z.rowwise().sum();
+  add_row_sums<S>(w.d_z, block_view(model.layout, grad, kCodeB), w.row_sums);
   w.d_hcat.noalias() = block_view(model.layout, model.params, kCodeW).transpose() * w.d_z;
   w.d_h_fwd = w.d_hcat.topRows(H);
   w.d_h_bwd.setZero(H, tape.z.cols());

@@ -27,6 +27,7 @@ template <class S>
 struct BackwardScratch {
   Mat<S> d_out, d_cat3, d_cat2, d_p1, d_z, d_hcat, d_h_fwd, d_h_bwd, d_gates;
   Mat<S> dh, dc, dh_next;
+  Vec<S> row_sums;  // a bias gradient before it is added to the caller's buffer
 };
 
 // Adds the gradient of the loss over `tape` (after run_encoder and run_decoder) to `grad`
