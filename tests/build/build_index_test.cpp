@@ -1,9 +1,6 @@
 // build_index as a library call: limits known when a stage ends are checked there.
 #include <catch2/catch.hpp>
 
-#include <algorithm>
-#include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -56,22 +53,6 @@ BuildOptions quick(const std::string& dir, std::int64_t max_leaves) {
   return o;
 }
 
-// The two indexes' largest code difference. On the AVX2/AVX-512 kernels a second training in one
-// process differs from the first by float rounding (below 1e-7 here; across processes runs are
-// bit-identical): a known issue of the fast paths, noted in the README's encoder section.
-float largest_code_difference(const MappedIndex& a, const MappedIndex& b) {
-  const std::string_view x = a.section(SectionType::kCodes), y = b.section(SectionType::kCodes);
-  REQUIRE(x.size() == y.size());
-  float largest = 0;
-  for (std::size_t i = 0; i + 4 <= x.size(); i += 4) {
-    float u = 0, v = 0;
-    std::memcpy(&u, x.data() + i, 4);
-    std::memcpy(&v, y.data() + i, 4);
-    largest = std::max(largest, std::fabs(u - v));
-  }
-  return largest;
-}
-
 std::string bytes_of(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -93,11 +74,13 @@ TEST_CASE("a library under --max-leaves builds one level, as with no hierarchy",
   REQUIRE(mb.ok());
   CHECK(ma.value().version() == 2);
   CHECK_FALSE(ma.value().has(SectionType::kHierarchy));
-  for (SectionType t : {SectionType::kExemplars, SectionType::kFrameCluster, SectionType::kTree}) {
+  // The second training in this process gives the first one's codes bit for bit, on every
+  // instruction set (they once differed by rounding on the fast ones: README, "Instruction sets").
+  for (SectionType t : {SectionType::kExemplars, SectionType::kFrameCluster, SectionType::kTree,
+                        SectionType::kEncoder, SectionType::kCodes}) {
     INFO("section " << section_name(static_cast<std::uint32_t>(t)));
     CHECK((ma.value().section(t) == mb.value().section(t)));
   }
-  CHECK(largest_code_difference(ma.value(), mb.value()) < 1e-5f);
 }
 
 TEST_CASE("more exemplars than --max-leaves get levels, cached for the next run", "[build]") {
@@ -143,10 +126,8 @@ TEST_CASE("an import's poses.npy and clips.csv build the index the motion files 
   REQUIRE(ma.value().sections().size() == mb.value().sections().size());
   for (const SectionEntry& s : ma.value().sections()) {
     const auto t = static_cast<SectionType>(s.type);
-    if (t == SectionType::kCodes || t == SectionType::kEncoder) continue;
     INFO("section " << section_name(s.type));
     CHECK((ma.value().section(t) == mb.value().section(t)));
   }
-  CHECK(largest_code_difference(ma.value(), mb.value()) < 1e-5f);
   CHECK_THAT(build_index(sample_clips(), from_poses).error().message, Contains("not both"));
 }

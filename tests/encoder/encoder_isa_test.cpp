@@ -35,6 +35,31 @@ double relative_difference(const std::vector<float>& a, const std::vector<float>
   return std::sqrt(diff / norm);
 }
 
+// One step over two clips at H 32, decoder 64, segments of 40: the gradient comparisons' case.
+struct StepCase {
+  EncoderModel<float> model;
+  std::vector<float> poses;
+  std::vector<ClipSpan> clips;
+  std::vector<Segment> segs;
+  int n = 0;
+  StepCounts counts;
+};
+
+StepCase step_case() {
+  EncoderConfig c;
+  c.hidden = 32;
+  c.decoder_width = 64;
+  c.segment = 40;
+  StepCase s;
+  s.model = test::jittered_model<float>(c, 8);
+  s.poses = test::synthetic_motion(300, 48, 6);
+  s.clips = {{0, 180}, {180, 120}};
+  s.segs = cut_segments(s.clips, c.segment, c.context);
+  s.n = static_cast<int>(s.segs.size());
+  s.counts = count_step(s.segs.data(), s.n, c.output_dim());
+  return s;
+}
+
 }  // namespace
 
 TEST_CASE("POSETREE_ISA picks the default instruction set", "[encoder][isa]") {
@@ -113,22 +138,13 @@ TEST_CASE("both instruction sets give the same step gradient within float tolera
   const Isa fast_isa = GENERATE(Isa::kAvx2, Isa::kAvx512);
   if (!isa_available(fast_isa)) return;
   INFO(isa_name(fast_isa));
-  EncoderConfig c;
-  c.hidden = 32;
-  c.decoder_width = 64;
-  c.segment = 40;
-  const EncoderModel<float> model = test::jittered_model<float>(c, 8);
-  const std::vector<float> poses = test::synthetic_motion(300, 48, 6);
-  const std::vector<ClipSpan> clips = {{0, 180}, {180, 120}};
-  const std::vector<Segment> segs = cut_segments(clips, c.segment, c.context);
-  const int n = static_cast<int>(segs.size());
-  const StepCounts counts = count_step(segs.data(), n, c.output_dim());
-  std::vector<float> base(model.params.size()), fast(model.params.size());
+  const StepCase s = step_case();
+  std::vector<float> base(s.model.params.size()), fast(s.model.params.size());
   GradientWorkspace base_ws(Isa::kBaseline), fast_ws(fast_isa);
-  const LossValue lb =
-      step_gradient(model, poses.data(), clips, segs.data(), n, counts, 0.5, base, base_ws);
-  const LossValue lf =
-      step_gradient(model, poses.data(), clips, segs.data(), n, counts, 0.5, fast, fast_ws);
+  const LossValue lb = step_gradient(s.model, s.poses.data(), s.clips, s.segs.data(), s.n, s.counts,
+                                     0.5, base, base_ws);
+  const LossValue lf = step_gradient(s.model, s.poses.data(), s.clips, s.segs.data(), s.n, s.counts,
+                                     0.5, fast, fast_ws);
   // The loss is a float sum of ~10^5 squares, added 4 or 8 lanes at a time: ~1e-5 apart.
   CHECK(lf.reconstruction == Approx(lb.reconstruction).epsilon(1e-4));
   CHECK(lf.smoothness == Approx(lb.smoothness).epsilon(1e-4));
@@ -203,30 +219,22 @@ std::vector<EncoderModel<float>> placed_copies(const EncoderModel<float>& model)
 }  // namespace
 
 TEST_CASE("a step's gradient does not depend on where the buffers lie", "[encoder][isa]") {
-  EncoderConfig c;
-  c.hidden = 32;
-  c.decoder_width = 64;
-  c.segment = 40;
-  const EncoderModel<float> model = test::jittered_model<float>(c, 8);
-  const std::vector<float> poses = test::synthetic_motion(300, 48, 6);
-  const std::vector<ClipSpan> clips = {{0, 180}, {180, 120}};
-  const std::vector<Segment> segs = cut_segments(clips, c.segment, c.context);
-  const int n = static_cast<int>(segs.size());
-  const StepCounts counts = count_step(segs.data(), n, c.output_dim());
-  const std::size_t p = model.params.size();
+  const StepCase s = step_case();
+  const std::size_t p = s.model.params.size();
   for (Isa isa : kAllIsas) {
     if (!isa_available(isa)) continue;
     GradientWorkspace ws(isa);
     const TrainKernels& k = train_kernels(isa);
     std::vector<float> first;
-    for (const EncoderModel<float>& m : placed_copies(model)) {
+    for (const EncoderModel<float>& m : placed_copies(s.model)) {
       for (int offset = 0; offset < 16; ++offset) {
         INFO(isa_name(isa) << ": weights at "
                            << reinterpret_cast<std::uintptr_t>(m.params.data()) % 64
                            << " mod 64, gradient " << offset << " floats past a line");
         std::vector<float> storage;
         float* g = placed(storage, p, offset);
-        k.gradient_float(ws.state(), m, poses.data(), clips.data(), segs.data(), n, counts, 0.5, g);
+        k.gradient_float(ws.state(), m, s.poses.data(), s.clips.data(), s.segs.data(), s.n,
+                         s.counts, 0.5, g);
         std::vector<float> got(g, g + p);
         if (first.empty()) first = got;
         REQUIRE(std::memcmp(got.data(), first.data(), p * 4) == 0);

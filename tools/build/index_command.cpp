@@ -91,7 +91,7 @@ void add_index_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--epochs", a->epochs, "Encoder epochs (default: the preset's)");
   cmd->add_option("--budget-segments", a->budget_segments,
                   "Encoder segment-steps drawn across the library instead of epochs (default: "
-                  "epochs, capped at 16384 quick / 32768 default)")
+                  "epochs, capped at 4096 quick / 32768 default)")
       ->check(CLI::Range(1LL, 1LL << 40));
   cmd->add_option("--hidden", a->hidden, "Encoder LSTM units (default: the preset's)");
   cmd->add_option("--max-leaves", a->max_leaves,

@@ -7,11 +7,13 @@
 #include "import_command.h"
 #include "index_command.h"
 #include "inspect_command.h"
+#include "posetree/core/process_stats.h"
 #include "render_tree_command.h"
 #include "train_command.h"
 #include "tree_command.h"
 
 int main(int argc, char** argv) {
+  posetree::keep_freed_memory();  // training reallocates its tapes every step
   CLI::App app{"posetree-build: turns motion-capture clips into a posetree index"};
   app.require_subcommand(1);
   int exit_code = 0;

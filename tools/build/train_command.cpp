@@ -106,7 +106,7 @@ void add_train_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--budget-segments", args->budget_segments,
                   "Segment-steps drawn across the library instead of epochs (default: epochs, "
-                  "capped at 16384 quick / 32768 default)")
+                  "capped at 4096 quick / 32768 default)")
       ->check(CLI::Range(1LL, 1LL << 40));
   cmd->add_option("--batch", args->batch, "Segments per Adam step (preset: 4 quick, 16)")
       ->check(CLI::Range(1, 100000));

@@ -5,8 +5,10 @@
 #include "eval_agreement_command.h"
 #include "eval_encoder_command.h"
 #include "eval_tree_command.h"
+#include "posetree/core/process_stats.h"
 
 int main(int argc, char** argv) {
+  posetree::keep_freed_memory();  // training reallocates its tapes every step
   CLI::App app{"posetree-eval: measures each posetree stage as the seed paper does"};
   app.require_subcommand(1);
   int exit_code = 0;

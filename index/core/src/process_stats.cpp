@@ -2,6 +2,10 @@
 
 #include <sys/resource.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <cstdio>
 #include <cstring>
 
@@ -30,6 +34,14 @@ double peak_rss_since_reset_mib() {
   }
   std::fclose(f);
   return kib < 0 ? -1 : static_cast<double>(kib) / 1024.0;
+}
+
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  // Setting both fixes them (glibc otherwise adapts them to the blocks freed so far).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
 }
 
 }  // namespace posetree

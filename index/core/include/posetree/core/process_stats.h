@@ -15,6 +15,13 @@ double peak_rss_mib();
 bool reset_peak_rss();
 double peak_rss_since_reset_mib();
 
+// Asks glibc to keep freed heap memory for reuse: blocks up to 64 MiB come from the heap and up
+// to 256 MiB of free memory stays there. Training reallocates its tapes every step (their sizes
+// follow the step's segments); by default glibc gave those pages back and faulted them in again,
+// a sixth of training's CPU time. Process-wide, so the tools call it, not the libraries; a no-op
+// off glibc.
+void keep_freed_memory();
+
 // Seconds since construction.
 class Stopwatch {
  public:

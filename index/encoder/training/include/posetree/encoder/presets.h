@@ -28,10 +28,12 @@ inline encoder::TrainOptions encoder_preset(const std::string& preset) {
 }
 
 // The most segment-steps a preset's training costs on any library, once its epochs would cost
-// more (the sample and the shared CMU data stay below: they train by epochs, as before; 10^6
-// frames would take 1.25 M segment-steps by the default preset's 200 epochs).
+// more (the sample stays below and trains by epochs; all of ../shared/data would take 13,900 by
+// the quick preset's 60 epochs and trains on 4,096, which ranks held-out windows as well:
+// README, "A budget instead of epochs"; 10^6 frames would take 1.25 M segment-steps by the
+// default preset's 200 epochs).
 inline std::int64_t training_cap(const std::string& preset) {
-  return preset == "quick" ? 16384 : 32768;
+  return preset == "quick" ? 4096 : 32768;
 }
 
 // An explicit budget (> 0) wins; otherwise the preset's cap applies unless epochs were given.
