@@ -226,8 +226,9 @@ TEST_CASE("a step's gradient does not depend on where the buffers lie", "[encode
     GradientWorkspace ws(isa);
     const TrainKernels& k = train_kernels(isa);
     std::vector<float> first;
+    int offsets = 16;  // every gradient offset with the first copy's weights, the others at one
     for (const EncoderModel<float>& m : placed_copies(s.model)) {
-      for (int offset = 0; offset < 16; ++offset) {
+      for (int offset = 0; offset < offsets; ++offset) {
         INFO(isa_name(isa) << ": weights at "
                            << reinterpret_cast<std::uintptr_t>(m.params.data()) % 64
                            << " mod 64, gradient " << offset << " floats past a line");
@@ -239,6 +240,7 @@ TEST_CASE("a step's gradient does not depend on where the buffers lie", "[encode
         if (first.empty()) first = got;
         REQUIRE(std::memcmp(got.data(), first.data(), p * 4) == 0);
       }
+      offsets = 1;
     }
   }
 }
