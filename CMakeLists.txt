@@ -21,6 +21,7 @@ option(POSETREE_ENCODER_AVX2 "Also build the encoder's kernels for AVX2 + FMA"
        ${posetree_avx2_default})
 option(POSETREE_ENCODER_AVX512 "Also build the encoder's kernels for AVX-512"
        ${posetree_avx2_default})
+option(POSETREE_MPI "posetree-build over MPI ranks (mpirun); off or MPI absent: one process only" ON)
 set(POSETREE_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the larger shared CMU data; tests over it are skipped when absent")
 
@@ -41,6 +42,17 @@ find_package(cppzmq REQUIRED)
 find_package(spdlog REQUIRED)
 # FBX, glTF and COLLADA import (posetree_import only; the daemon never links it).
 find_package(assimp 5 REQUIRED)
+# The builder across ranks (posetree_distributed, posetree-build only), where MPI is installed.
+if(POSETREE_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(POSETREE_MPI AND MPI_CXX_FOUND)
+  message(STATUS "posetree: posetree-build runs over MPI ranks (MPI ${MPI_CXX_VERSION})")
+  set(POSETREE_WITH_MPI ON)
+else()
+  message(STATUS "posetree: no MPI (or POSETREE_MPI=OFF): posetree-build runs as one process")
+  set(POSETREE_WITH_MPI OFF)
+endif()
 
 add_subdirectory(index)
 add_subdirectory(protocol)
@@ -55,6 +67,9 @@ include(PosetreeInstall)
 include(PosetreeLinkCheck)
 set(POSETREE_DAEMON_FORBIDDEN posetree_import posetree_tree posetree_hierarchy
     posetree_encoder_train posetree_eval posetree_build posetree_web_gateway assimp::assimp)
+if(POSETREE_WITH_MPI)
+  list(APPEND POSETREE_DAEMON_FORBIDDEN posetree_distributed MPI::MPI_CXX)
+endif()
 posetree_check_links(posetreed FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_service FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})
 posetree_check_links(posetree_capi FORBIDDEN ${POSETREE_DAEMON_FORBIDDEN})

@@ -7,6 +7,7 @@ packages=(
   catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev libassimp-dev
   python3 python3-numpy python3-sklearn python3-zmq python3-flatbuffers python3-pytest
   libboost-dev nodejs chromium
+  libopenmpi-dev openmpi-bin
 )
 # The viewer's build (npm ci, esbuild) needs npm; a nodejs that bundles its own npm (NodeSource's)
 # already has it, and Debian's npm package would conflict with that one.

@@ -12,3 +12,6 @@ add_subdirectory(encoder)
 add_subdirectory(format)
 add_subdirectory(eval)
 add_subdirectory(build)
+if(POSETREE_WITH_MPI)
+  add_subdirectory(distributed)  # abstraction's collectives over MPI: posetree-build only
+endif()

@@ -33,7 +33,7 @@ posetree_stage_tests(abstraction
   SOURCES abstraction/affinity_propagation_test.cpp abstraction/ap_float_pass_test.cpp
           abstraction/ap_implicit_pass_test.cpp abstraction/ap_invariants_test.cpp
           abstraction/pose_similarity_test.cpp abstraction/sklearn_noise_test.cpp
-          abstraction/sparse_ap_test.cpp
+          abstraction/sparse_ap_test.cpp abstraction/sharded_sparse_ap_test.cpp
   LINKS posetree_abstraction_internals posetree_import posetree_eval)
 posetree_stage_tests(tree SOURCES tree/tree_stage_test.cpp tree/tree_progress_test.cpp
   LINKS posetree_tree posetree_eval)
@@ -77,6 +77,11 @@ catch_discover_tests(posetree_shared_tests TEST_PREFIX "shared/" PROPERTIES SKIP
 # The command line: exit codes, --json, and that a failed run leaves earlier outputs whole.
 add_test(NAME cli/import COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_import_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
+# The builder over MPI ranks (mpirun on localhost), where MPI was found at configure time.
+if(POSETREE_WITH_MPI)
+  add_test(NAME cli/mpi-builder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_mpi_test.sh
+           $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+endif()
 add_test(NAME cli/abstract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_abstract_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
 

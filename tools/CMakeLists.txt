@@ -3,6 +3,8 @@
 # daemon's client library (one file per command family); bench/: benchmarks and posetree-bench.
 add_executable(posetree-build
   build/posetree_build.cpp
+  build/builder_ranks.cpp
+  build/shards_summary.cpp
   build/abstract_command.cpp
   build/encode_command.cpp
   build/hierarchy_command.cpp
@@ -17,6 +19,10 @@ target_link_libraries(posetree-build PRIVATE posetree_build posetree_abstraction
                       posetree_hierarchy
                       posetree_format posetree_eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(posetree-build PRIVATE posetree_encoder_train)
+if(POSETREE_WITH_MPI)
+  target_link_libraries(posetree-build PRIVATE posetree_distributed)
+  target_compile_definitions(posetree-build PRIVATE POSETREE_WITH_MPI=1)
+endif()
 posetree_warnings(posetree-build)
 
 if(POSETREE_BUILD_BENCHMARKS)

@@ -1,7 +1,9 @@
 #include "abstract_command.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -9,13 +11,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "builder_ranks.h"
 #include "posetree/abstraction/affinity_propagation.h"
 #include "posetree/abstraction/pose_similarity.h"
 #include "posetree/abstraction/sparse_affinity_propagation.h"
 #include "posetree/core/atomic_file.h"
 #include "posetree/core/npy.h"
+#include "posetree/core/pose_set.h"
 #include "posetree/core/process_stats.h"
 #include "posetree/core/skeleton16.h"
+#include "shards_summary.h"
 
 namespace posetree {
 namespace {
@@ -34,6 +39,9 @@ struct AbstractArgs {
   int sparse = 0;  // k of the nearest-neighbour graph; 0: dense when it fits
   bool float_messages = false;
   bool json = false;
+  std::string clips;       // sparse over ranks: rank boundaries at these clips' first frames
+  std::string checkpoint;  // sparse: R and A saved here, and resumed from
+  int checkpoint_every = 10;
 };
 
 double gib(std::uint64_t bytes) {
@@ -56,6 +64,10 @@ struct Method {
 
 Result<Method> choose_method(std::int64_t n, const AbstractArgs& a) {
   if (a.sparse > 0) return Method{a.sparse, ApMessages::kDouble};
+  if (builder_ranks().ranks() > 1 && a.dense)
+    return Error{"--dense runs on one process; over " + std::to_string(builder_ranks().ranks()) +
+                 " ranks use --sparse K"};
+  if (builder_ranks().ranks() > 1) return Method{kDefaultSparseK, ApMessages::kDouble};
   const std::uint64_t room = physical_memory_bytes() / 10 * 9;
   const ApMessages messages = a.float_messages ? ApMessages::kFloat : ApMessages::kDouble;
   // Double messages keep S alone (implicit responsibilities); float ones keep R and A as well.
@@ -107,6 +119,16 @@ nlohmann::json summary_json(const ApResult& r, const AbstractArgs& a, std::int64
           {"exemplars", a.exemplars}};
 }
 
+// A fault for the checkpoint test: POSETREE_TEST_KILL_RANK_AT="R:I" makes rank R kill itself
+// (SIGKILL, as a lost node) after iteration I.
+void kill_rank_if_asked(int iteration) {
+  static const char* spec = std::getenv("POSETREE_TEST_KILL_RANK_AT");
+  int rank = -1, at = -1;
+  if (spec && std::sscanf(spec, "%d:%d", &rank, &at) == 2 && rank == builder_ranks().rank() &&
+      iteration == at)
+    ::raise(SIGKILL);
+}
+
 // Labels and exemplars are replaced as one pair (write_files_atomically): a failed run leaves
 // both earlier files as they were, never a new labels.npy beside an old exemplars.npy.
 Status write_outputs(const ApResult& r, const AbstractArgs& a) {
@@ -121,7 +143,10 @@ Status write_outputs(const ApResult& r, const AbstractArgs& a) {
 }
 
 int fail(const std::string& message) {
-  std::fprintf(stderr, "error: %s\n", message.c_str());
+  if (builder_ranks().ranks() > 1)
+    std::fprintf(stderr, "error (rank %d): %s\n", builder_ranks().rank(), message.c_str());
+  else
+    std::fprintf(stderr, "error: %s\n", message.c_str());
   return 1;
 }
 
@@ -134,6 +159,10 @@ int run_abstract(const AbstractArgs& a) {
   options.max_iter = a.max_iter;
   options.convergence_iter = a.convergence_iter;
   options.threads = a.threads;
+  options.exchange = &builder_ranks();
+  options.checkpoint_dir = a.checkpoint;
+  options.checkpoint_every = a.checkpoint_every;
+  const bool lead = is_lead_rank();
   if (Status ok = validate_ap_options(options); !ok) return fail(ok.error().message);
   if (!a.labels.empty() && a.labels == a.exemplars) {
     return fail("--labels and --exemplars name the same file: " + a.labels);
@@ -141,22 +170,38 @@ int run_abstract(const AbstractArgs& a) {
   Result<NpyArray<float>> poses = read_poses(a.poses);
   if (!poses) return fail(poses.error().message);
   const std::int64_t n = poses.value().shape[0];
+  if (!a.clips.empty()) {
+    Result<std::vector<ClipRecord>> clips = read_clips_csv(a.clips);
+    if (!clips) return fail(clips.error().message);
+    for (const ClipRecord& c : clips.value()) {
+      if (c.first_frame < 0 || c.first_frame >= n)
+        return fail(a.clips + ": clip " + c.name + " starts at frame " +
+                    std::to_string(c.first_frame) + ", outside the " + std::to_string(n) +
+                    " poses");
+      options.clip_starts.push_back(c.first_frame);
+    }
+    std::sort(options.clip_starts.begin(), options.clip_starts.end());
+  }
   Result<Method> method = choose_method(n, a);
   if (!method) return fail(method.error().message);
   const Method& m = method.value();
   options.messages = m.messages;
   if (m.sparse_k > 0) {
-    std::fprintf(stderr, "sparse AP on %lld poses, %d nearest neighbours each\n",
-                 static_cast<long long>(n), m.sparse_k);
+    if (lead)
+      std::fprintf(stderr, "sparse AP on %lld poses, %d nearest neighbours each, %d rank(s)\n",
+                   static_cast<long long>(n), m.sparse_k, builder_ranks().ranks());
   } else {
     std::fprintf(stderr, "dense AP on %lld poses (%.2f GiB, %s messages)\n",
                  static_cast<long long>(n),
                  gib(dense_ap_bytes(n, m.messages, ApResponsibilities::kImplicit, a.max_iter)),
                  m.messages == ApMessages::kDouble ? "double" : "float");
   }
-  options.stage = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  options.progress = [](const ApProgress& p) {
-    if (p.iteration % 10 == 0) {
+  options.stage = [lead](const std::string& line) {
+    if (lead) std::fprintf(stderr, "%s\n", line.c_str());
+  };
+  options.progress = [lead](const ApProgress& p) {
+    kill_rank_if_asked(p.iteration);
+    if (lead && p.iteration % 10 == 0) {
       std::fprintf(stderr, "iteration %d: %lld exemplars, %lld changes\n", p.iteration,
                    static_cast<long long>(p.exemplars), static_cast<long long>(p.changes));
     }
@@ -172,6 +217,8 @@ int run_abstract(const AbstractArgs& a) {
     return fail("AP found no exemplars in " + std::to_string(r.iterations) +
                 " iterations; try a larger --max-iter or --damping");
   }
+  const nlohmann::json shards = shards_json(r.shards, clock.seconds());
+  if (!lead) return 0;
   if (Status ok = write_outputs(r, a); !ok) return fail(ok.error().message);
   if (m.sparse_k > 0 && std::isnan(a.preference) && !median.exact) {
     std::fprintf(stderr,
@@ -184,6 +231,7 @@ int run_abstract(const AbstractArgs& a) {
   }
   if (a.json) {
     nlohmann::json j = summary_json(r, a, n, m, clock.seconds());
+    if (m.sparse_k > 0) j.update(shards);
     if (m.sparse_k > 0 && std::isnan(a.preference)) {
       j["median"] = {{"value", median.median},
                      {"exact", median.exact},
@@ -227,7 +275,16 @@ void add_abstract_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--float-messages", args->float_messages,
                 "float32 R and A matrices (12 bytes a pair, the default keeps 4); may differ from "
                 "scikit-learn");
-  cmd->add_flag("--json", args->json, "Print the summary as JSON");
+  cmd->add_option("--clips", args->clips,
+                  "Sparse over several ranks: the clip table (clips.csv), so that each rank "
+                  "holds whole clips");
+  cmd->add_option("--checkpoint", args->checkpoint,
+                  "Sparse: save R and A in this folder every --checkpoint-every iterations, and "
+                  "resume from a matching checkpoint there");
+  cmd->add_option("--checkpoint-every", args->checkpoint_every, "Iterations between checkpoints")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "Print the summary as JSON (with ranks and edge_share)");
   cmd->callback([args, &exit_code]() { exit_code = run_abstract(*args); });
 }
 

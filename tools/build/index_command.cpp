@@ -6,8 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "builder_ranks.h"
 #include "normalization_options.h"
 #include "posetree/build/build_index.h"
+#include "shards_summary.h"
 
 namespace posetree {
 namespace {
@@ -39,12 +41,25 @@ nlohmann::json summary_json(const BuildReport& r) {
 }
 
 int run(IndexArgs& a) {
-  a.options.progress = [](const std::string& line) { std::fputs(line.c_str(), stderr); };
+  const bool lead = is_lead_rank();
+  if (lead) a.options.progress = [](const std::string& line) { std::fputs(line.c_str(), stderr); };
+  a.options.exchange = &builder_ranks();
   Result<BuildReport> built = build_index(a.inputs, a.options);
-  if (!built) return std::fprintf(stderr, "error: %s\n", built.error().message.c_str()), 1;
+  if (!built) {
+    if (builder_ranks().ranks() > 1)
+      std::fprintf(stderr, "error (rank %d): %s\n", builder_ranks().rank(),
+                   built.error().message.c_str());
+    else
+      std::fprintf(stderr, "error: %s\n", built.error().message.c_str());
+    return 1;
+  }
   const BuildReport& r = built.value();
+  const nlohmann::json shards = shards_json(r.shards, r.total_seconds);
+  if (!lead) return 0;
   if (a.json) {
-    std::cout << summary_json(r).dump(2) << "\n";
+    nlohmann::json j = summary_json(r);
+    if (r.ap.rfind("sparse", 0) == 0) j.update(shards);
+    std::cout << j.dump(2) << "\n";
   } else {
     std::string levels;
     for (std::size_t k = 1; k < r.levels.size(); ++k)

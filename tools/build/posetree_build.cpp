@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "abstract_command.h"
+#include "builder_ranks.h"
 #include "encode_command.h"
 #include "hierarchy_command.h"
 #include "import_command.h"
@@ -12,6 +13,7 @@
 #include "tree_command.h"
 
 int main(int argc, char** argv) {
+  if (!posetree::start_builder_ranks(&argc, &argv)) return 1;
   CLI::App app{"posetree-build: turns motion-capture clips into a posetree index"};
   app.require_subcommand(1);
   int exit_code = 0;
@@ -24,6 +26,13 @@ int main(int argc, char** argv) {
   posetree::add_encode_command(app, exit_code);
   posetree::add_index_command(app, exit_code);
   posetree::add_inspect_commands(app, exit_code);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = posetree::is_lead_rank() ? app.exit(e) : (e.get_exit_code());
+    posetree::finish_builder_ranks();
+    return code;
+  }
+  posetree::finish_builder_ranks();
   return exit_code;
 }

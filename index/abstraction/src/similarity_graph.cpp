@@ -15,32 +15,45 @@
 namespace posetree {
 namespace {
 
-SimilarityGraph union_graph(const float* poses, std::int64_t n, std::int64_t kk,
-                            const std::vector<std::int64_t>& nearest) {
-  // Union of both directions, so that the graph is symmetric: counted, filled, sorted per row.
-  std::vector<std::int64_t> begin(static_cast<std::size_t>(n + 1), 0);
-  for (std::int64_t i = 0; i < n; ++i) {
+// Rows [lo, hi) of the union of both directions, so that the graph is symmetric: `nearest`
+// holds rows lo..hi's kk nearest; each pair's reverse goes to its row's owner, then each row is
+// sorted and made unique.
+SimilarityGraph union_rows(const float* poses, std::int64_t n, std::int64_t kk,
+                           const std::vector<std::int64_t>& nearest, const RowShards& shards,
+                           RankExchange& exchange) {
+  const std::int64_t lo = shards.begin(exchange.rank()), hi = shards.end(exchange.rank());
+  std::vector<std::vector<std::int64_t>> reverse(static_cast<std::size_t>(exchange.ranks()));
+  for (std::int64_t i = lo; i < hi; ++i) {
     for (std::int64_t q = 0; q < kk; ++q) {
-      ++begin[i + 1];
-      ++begin[nearest[i * kk + q] + 1];
+      const std::int64_t j = nearest[(i - lo) * kk + q];
+      std::vector<std::int64_t>& to = reverse[shards.owner(j)];
+      to.push_back(j);
+      to.push_back(i);
     }
   }
-  for (std::int64_t i = 0; i < n; ++i) begin[i + 1] += begin[i];
+  std::int64_t sent = 0;
+  for (int q = 0; q < exchange.ranks(); ++q)
+    if (q != exchange.rank()) sent += static_cast<std::int64_t>(reverse[q].size() / 2);
+  const std::vector<std::int64_t> got = exchange_lists(exchange, reverse);
+  std::vector<std::int64_t> begin(static_cast<std::size_t>(hi - lo + 1), 0);
+  for (std::int64_t i = lo; i < hi; ++i) begin[i - lo + 1] += kk;
+  for (std::size_t p = 0; p < got.size(); p += 2) ++begin[got[p] - lo + 1];
+  for (std::int64_t r = 0; r < hi - lo; ++r) begin[r + 1] += begin[r];
   std::vector<std::int64_t> fill(begin.begin(), begin.end() - 1);
-  std::vector<std::int64_t> both(static_cast<std::size_t>(begin[n]));
-  for (std::int64_t i = 0; i < n; ++i) {
-    for (std::int64_t q = 0; q < kk; ++q) {
-      const std::int64_t j = nearest[i * kk + q];
-      both[fill[i]++] = j;
-      both[fill[j]++] = i;
-    }
+  std::vector<std::int64_t> both(static_cast<std::size_t>(begin[hi - lo]));
+  for (std::int64_t r = 0; r < hi - lo; ++r) {
+    for (std::int64_t q = 0; q < kk; ++q) both[fill[r]++] = nearest[r * kk + q];
   }
+  for (std::size_t p = 0; p < got.size(); p += 2) both[fill[got[p] - lo]++] = got[p + 1];
   SimilarityGraph g;
   g.n = n;
-  g.row_begin.reserve(static_cast<std::size_t>(n + 1));
+  g.first_row = lo;
+  g.shards = shards;
+  g.pairs_sent = sent;
+  g.row_begin.reserve(static_cast<std::size_t>(hi - lo + 1));
   g.row_begin.push_back(0);
-  for (std::int64_t i = 0; i < n; ++i) {
-    const auto b = both.begin() + begin[i], e = both.begin() + begin[i + 1];
+  for (std::int64_t i = lo; i < hi; ++i) {
+    const auto b = both.begin() + begin[i - lo], e = both.begin() + begin[i - lo + 1];
     std::sort(b, e);
     const auto last = std::unique(b, e);
     for (auto it = b; it != last; ++it) {
@@ -50,6 +63,12 @@ SimilarityGraph union_graph(const float* poses, std::int64_t n, std::int64_t kk,
     g.row_begin.push_back(static_cast<std::int64_t>(g.column.size()));
   }
   return g;
+}
+
+SimilarityGraph union_graph(const float* poses, std::int64_t n, std::int64_t kk,
+                            const std::vector<std::int64_t>& nearest) {
+  LocalExchange one;
+  return union_rows(poses, n, kk, nearest, row_shards(n, 1), one);
 }
 
 std::uint64_t mix(std::uint64_t z) {  // splitmix64's finalizer
@@ -93,25 +112,34 @@ SimilarityGraph knn_similarity_graph_brute_force(const float* poses, std::int64_
 SimilarityGraph knn_similarity_graph(
     const float* poses, std::int64_t n, int k, int threads,
     const std::function<void(std::int64_t, std::int64_t)>& progress) {
+  LocalExchange one;
+  return knn_similarity_graph_shard(poses, n, k, threads, row_shards(n, 1), one, progress);
+}
+
+SimilarityGraph knn_similarity_graph_shard(
+    const float* poses, std::int64_t n, int k, int threads, const RowShards& shards,
+    RankExchange& exchange, const std::function<void(std::int64_t, std::int64_t)>& progress) {
   const std::int64_t kk = std::min<std::int64_t>(k, std::max<std::int64_t>(n - 1, 0));
-  std::vector<std::int64_t> nearest(static_cast<std::size_t>(n * kk));
-  if (kk > 0) {
+  const std::int64_t lo = shards.begin(exchange.rank()), rows = shards.end(exchange.rank()) - lo;
+  std::vector<std::int64_t> nearest(static_cast<std::size_t>(rows * kk));
+  if (kk > 0 && rows > 0) {
     const PoseVpTree tree(poses, n);
     std::atomic<std::int64_t> done{0};
-    parallel_blocks(n, threads, [&](std::int64_t begin, std::int64_t end) {
-      for (std::int64_t i = begin; i < end; ++i) {
+    parallel_blocks(rows, threads, [&](std::int64_t begin, std::int64_t end) {
+      for (std::int64_t r = begin; r < end; ++r) {
+        const std::int64_t i = lo + r;
         const std::vector<std::pair<float, std::int64_t>> row = tree.nearest(
             poses + i * kPoseFloats, static_cast<int>(kk), i, i - kk / 2 - 1, i + kk / 2 + 2);
-        for (std::int64_t q = 0; q < kk; ++q) nearest[i * kk + q] = row[q].second;
-        if ((i - begin) % 4096 == 4095) {
+        for (std::int64_t q = 0; q < kk; ++q) nearest[r * kk + q] = row[q].second;
+        if ((r - begin) % 4096 == 4095) {
           const std::int64_t all = done.fetch_add(4096) + 4096;
-          if (begin == 0 && progress) progress(all, n);  // block 0 runs on the calling thread
+          if (begin == 0 && progress) progress(all, rows);  // block 0 runs on the calling thread
         }
       }
     });
-    if (progress) progress(n, n);
+    if (progress) progress(rows, rows);
   }
-  return union_graph(poses, n, kk, nearest);
+  return union_rows(poses, n, kk, nearest, shards, exchange);
 }
 
 double exact_median_similarity(const float* poses, std::int64_t n, int threads) {

@@ -51,9 +51,35 @@ auto timed(const char* stage, const BuildOptions& a, BuildReport& log, F&& f) {
   return result;
 }
 
+LocalExchange alone;
+
+RankExchange& ranks_of(const BuildOptions& a) {
+  return a.exchange ? *a.exchange : alone;
+}
+
+// Whether every rank is fine: the ranks that wait here (while rank 0 alone runs a stage) wait
+// in a barrier that sleeps, then all learn whether any failed, so none waits for a failed one.
+bool all_ok(RankExchange& ex, bool ok) {
+  ex.barrier();
+  std::int64_t failed = ok ? 0 : 1;
+  ex.sum(&failed, 1);
+  return failed == 0;
+}
+
+// The first frame of every clip: where rank boundaries may fall.
+std::vector<std::int64_t> clip_starts(const PoseSet& set) {
+  std::vector<std::int64_t> starts;
+  for (const ClipRecord& c : set.clips) starts.push_back(c.first_frame);
+  return starts;
+}
+
 // How AP runs: 0 for dense, else the K of sparse AP.
 Result<int> ap_method(std::int64_t n, const BuildOptions& a) {
   if (a.sparse > 0) return a.sparse;
+  if (ranks_of(a).ranks() > 1)
+    return Error{"over " + std::to_string(ranks_of(a).ranks()) +
+                 " ranks AP runs sparse: give --sparse K (64 is what one process chooses for "
+                 "large libraries), and the same K to a one-process build for the same file"};
   if (a.dense) {
     if (dense_ap_fits(n)) return 0;
     char text[160];
@@ -74,6 +100,8 @@ std::string ap_method_name(int sparse_k) {
 Result<ApResult> abstraction(const PoseSet& set, const BuildOptions& a, int sparse_k) {
   ApOptions options;
   options.delta = a.delta;
+  options.exchange = a.exchange;
+  options.clip_starts = clip_starts(set);
   const std::int64_t n = set.frame_count();
   // Progress: the sparse graph's rows, then AP's iterations (at most every 3 s), stage lines.
   TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
@@ -111,8 +139,10 @@ Result<ApResult> cached_abstraction(const PoseSet& set, const BuildOptions& a, i
                                     std::map<std::string, std::string>& cache_log) {
   // The poses' bytes already differ between normalizations; the mode is named too, so that no
   // cached stage of one is ever read for the other.
+  // Sparse labels made before its noise became a hash of each edge (for ranks) are not reused.
+  const std::string noise = sparse_k > 0 ? " noise=edge-hash" : "";
   const std::string k = key("ap delta=" + std::to_string(a.delta) + " " + ap_method_name(sparse_k) +
-                                " " + normalization_key(a),
+                                noise + " " + normalization_key(a),
                             set.poses.data(), set.poses.size() * 4);
   const std::string path = dir + "/ap-" + k + ".npy";
   Result<NpyArray<std::int64_t>> hit = build_detail::cache_entry_intact(path)
@@ -124,7 +154,9 @@ Result<ApResult> cached_abstraction(const PoseSet& set, const BuildOptions& a, i
     return std::all_of(labels.begin(), labels.end(),
                        [&](std::int64_t l) { return l >= 0 && l < n && labels[l] == l; });
   };
-  if (hit && hit.value().data.size() == set.poses.size() / kPoseFloats && valid(hit.value().data)) {
+  const bool usable =
+      hit && hit.value().data.size() == set.poses.size() / kPoseFloats && valid(hit.value().data);
+  if (all_ok(ranks_of(a), usable)) {
     cache_log["abstraction"] = "cached";
     ApResult r;
     r.labels = hit.value().data;
@@ -135,10 +167,11 @@ Result<ApResult> cached_abstraction(const PoseSet& set, const BuildOptions& a, i
   }
   Result<ApResult> r = abstraction(set, a, sparse_k);
   if (!r) return r;
+  cache_log["abstraction"] = "computed";
+  if (ranks_of(a).rank() != 0) return r;  // rank 0 keeps the cache
   const std::int64_t n = static_cast<std::int64_t>(r.value().labels.size());
   if (Status s = write_npy_i64(path, {n}, r.value().labels.data()); !s) return s.error();
   if (Status s = build_detail::seal_cache_entry(path); !s) return s.error();
-  cache_log["abstraction"] = "computed";
   return r;
 }
 
@@ -228,6 +261,51 @@ std::vector<std::size_t> level_sizes(const IndexContents& c) {
   return sizes;
 }
 
+// The tree over the exemplars, or the levels above them when there are more than max_leaves.
+Status tree_stages(IndexContents& c, bool levels, std::int64_t k, const BuildOptions& a,
+                   const std::string& dir, BuildReport& built) {
+  if (levels) {
+    say(a, "%lld exemplars, more than --max-leaves %lld: levels above them\n",
+        static_cast<long long>(k), static_cast<long long>(a.max_leaves));
+    return timed("hierarchy", a, built,
+                 [&] { return build_detail::hierarchy_stage(c, a, dir, built.cache); });
+  }
+  Result<UnrootedTree> tree =
+      timed("tree", a, built, [&] { return cached_tree(c, a, dir, built.cache); });
+  if (!tree) return tree.error();
+  c.tree = std::move(tree.value());
+  return Ok{};
+}
+
+// Rank 0's model on every rank (its serialized bytes, gathered: the others send none).
+Result<encoder::EncoderModel<float>> shared_model(RankExchange& ex,
+                                                  const encoder::EncoderModel<float>* mine) {
+  const std::string bytes = mine ? encoder::serialize_model(*mine) : std::string();
+  const std::vector<char> all = gather_all(ex, std::vector<char>(bytes.begin(), bytes.end()));
+  return encoder::deserialize_model(std::string_view(all.data(), all.size()), "rank 0's encoder");
+}
+
+// Every frame's code: each rank codes whole clips (its share of the frames), all gathered in
+// frame order; a clip's codes depend on its frames alone, so they are one process's bits.
+Result<std::vector<float>> codes_over_ranks(
+    const encoder::EncoderModel<float>& model, const PoseSet& set, RankExchange& ex,
+    const std::function<void(std::int64_t, std::int64_t)>& coded) {
+  const RowShards shards = row_shards(set.frame_count(), ex.ranks(), clip_starts(set));
+  const std::int64_t lo = shards.begin(ex.rank()), hi = shards.end(ex.rank());
+  std::vector<encoder::ClipSpan> spans;
+  for (const encoder::ClipSpan& s : clip_spans(set.clips)) {
+    if (s.first >= lo && s.first < hi) spans.push_back({s.first - lo, s.count});
+  }
+  Result<std::vector<float>> mine =
+      hi > lo ? encoder::encode_frames(model, set.poses.data() + lo * kPoseFloats, hi - lo,
+                                       kPoseFloats, spans, 2, coded)
+              : Result<std::vector<float>>(std::vector<float>{});
+  if (!all_ok(ex, mine.ok()))
+    return Error{mine ? "another rank failed to code its frames" : mine.error().message};
+  if (ex.ranks() == 1) return mine;
+  return gather_all(ex, mine.value());
+}
+
 }  // namespace
 
 Result<BuildReport> build_index(const std::vector<std::string>& inputs, const BuildOptions& a) {
@@ -288,20 +366,23 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
     c.frame_cluster.push_back(static_cast<std::int32_t>(
         std::lower_bound(c.exemplars.begin(), c.exemplars.end(), label) - c.exemplars.begin()));
   }
-  if (levels) {
-    say(a, "%lld exemplars, more than --max-leaves %lld: levels above them\n",
-        static_cast<long long>(k), static_cast<long long>(a.max_leaves));
-    const Status h = timed("hierarchy", a, built,
-                           [&] { return build_detail::hierarchy_stage(c, a, dir, cache_log); });
-    if (!h) return fail(h.error().message);
-  } else {
-    Result<UnrootedTree> tree =
-        timed("tree", a, built, [&] { return cached_tree(c, a, dir, cache_log); });
-    if (!tree) return fail(tree.error().message);
-    c.tree = std::move(tree.value());
+  // The tree (or levels) and the encoder's training on rank 0; the other ranks wait for it.
+  RankExchange& ex = ranks_of(a);
+  const bool lead = ex.rank() == 0;
+  std::string failure;
+  Result<encoder::EncoderModel<float>> model = Error{"trained on rank 0"};
+  if (lead) {
+    if (Status s = tree_stages(c, levels, k, a, dir, built); !s) failure = s.error().message;
+    if (failure.empty()) {
+      model = timed("encoder", a, built, [&] { return cached_encoder(set, a, dir, cache_log); });
+      if (model && model.value().config.code_dim != kCodeDimension)
+        model = Error{"the encoder's codes are not 128-d"};
+      if (!model) failure = model.error().message;
+    }
   }
-  Result<encoder::EncoderModel<float>> model =
-      timed("encoder", a, built, [&] { return cached_encoder(set, a, dir, cache_log); });
+  if (!all_ok(ex, failure.empty()))
+    return fail(lead ? failure : "rank 0 failed in the tree or encoder stage");
+  if (ex.ranks() > 1) model = shared_model(ex, lead ? &model.value() : nullptr);
   if (!model) return fail(model.error().message);
   Result<std::vector<float>> codes = timed("codes", a, built, [&] {
     TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
@@ -310,12 +391,17 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
       coded = [&](std::int64_t done, std::int64_t total) {
         printer({"codes: frames", done, total});
       };
-    return encoder::encode_frames(model.value(), set.poses.data(), set.frame_count(), kPoseFloats,
-                                  clip_spans(set.clips), 2, coded);
+    return codes_over_ranks(model.value(), set, ex, coded);
   });
   if (!codes) return fail(codes.error().message);
-  if (model.value().config.code_dim != kCodeDimension)
-    return fail("the encoder's codes are not 128-d");
+  if (!lead) {  // rank 0 writes the file
+    built.wrote = false;
+    built.frames = set.frame_count();
+    built.shards = ap.value().shards;
+    built.peak_mib = std::max(built.peak_mib, peak_rss_mib());
+    built.total_seconds = clock.seconds();
+    return built;
+  }
   c.codes = std::move(codes.value());
   c.encoder = encoder::serialize_model(model.value());
   if (set.frame_count() >= a.code_lists.min_frames) {
@@ -370,6 +456,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   built.exemplars = c.exemplars.size();
   built.levels = level_sizes(c);
   built.ap = ap_method_name(sparse_k);
+  built.shards = ap.value().shards;
   built.total_seconds = clock.seconds();
   built.peak_mib = std::max(built.peak_mib, peak_rss_mib());
   return built;

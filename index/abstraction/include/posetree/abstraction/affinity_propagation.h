@@ -11,6 +11,8 @@
 
 namespace posetree {
 
+class RankExchange;
+
 // One iteration's state, for progress reports on long runs.
 struct ApProgress {
   int iteration = 0;           // 1-based
@@ -53,6 +55,24 @@ struct ApOptions {
   std::function<void(const std::string&)> stage;
   // Sparse AP: (rows done, n) while the neighbour graph is built, when set (calling thread).
   std::function<void(std::int64_t, std::int64_t)> graph_progress;
+  // Sparse AP over several ranks (MPI, posetree_distributed), each holding a range of rows;
+  // null: this process alone. The labels are the same bits for any number of ranks.
+  RankExchange* exchange = nullptr;
+  std::vector<std::int64_t> clip_starts;  // sparse: rank boundaries snap to these first frames
+  // Sparse: R and A saved every checkpoint_every iterations into this folder (atomic, CRC-32);
+  // a run that finds a matching checkpoint there resumes from it. Empty: none.
+  std::string checkpoint_dir;
+  int checkpoint_every = 10;
+};
+
+// How sharded sparse AP split the work (one entry per rank), and what it exchanged.
+struct ApShards {
+  int ranks = 1;
+  std::vector<std::int64_t> rows, edges;  // per rank
+  std::vector<std::int64_t> r_sent;       // per rank: responsibilities sent an iteration
+  std::vector<std::int64_t> totals_sent;  // per rank: column totals sent an iteration
+  std::int64_t graph_pairs_sent = 0;      // reverse kNN pairs sent while building the graph
+  int resumed_from = 0;                   // iterations restored from a checkpoint (0: none)
 };
 
 // The clustering: every point's exemplar, itself a point.
@@ -62,6 +82,7 @@ struct ApResult {
   int iterations = 0;
   bool converged = false;
   double preference = 0;  // the preference used
+  ApShards shards;        // sparse AP: the split over ranks
 };
 
 // Checks the options; errors name the field ("damping must be in [0.5, 1), got 1").

@@ -6,14 +6,21 @@
 #include <functional>
 #include <vector>
 
+#include "posetree/abstraction/rank_exchange.h"
+
 namespace posetree {
 
 // A symmetric graph of similarities in CSR form: row i's neighbours sorted by index, no self edge.
+// Sharded over ranks, a rank holds the rows [first_row, first_row + rows()) of all n.
 struct SimilarityGraph {
   std::int64_t n = 0;
-  std::vector<std::int64_t> row_begin;  // n + 1 offsets into column / similarity
-  std::vector<std::int64_t> column;
-  std::vector<float> similarity;  // pose_similarity(i, column[e])
+  std::int64_t first_row = 0;
+  std::vector<std::int64_t> row_begin;  // rows() + 1 offsets into column / similarity
+  std::vector<std::int64_t> column;     // global pose indices
+  std::vector<float> similarity;        // pose_similarity(i, column[e])
+  RowShards shards;                     // every rank's rows ({0, n} on one process)
+  std::int64_t pairs_sent = 0;          // reverse kNN pairs this rank sent to others to build it
+  std::int64_t rows() const { return static_cast<std::int64_t>(row_begin.size()) - 1; }
 };
 
 // Edge (i, j) when j is among i's k most similar poses or i among j's (ties: lower index first).
@@ -22,6 +29,14 @@ struct SimilarityGraph {
 // `progress`, when set, gets (rows done, n) from the calling thread every 4096 of its rows.
 SimilarityGraph knn_similarity_graph(
     const float* poses, std::int64_t n, int k, int threads,
+    const std::function<void(std::int64_t, std::int64_t)>& progress = nullptr);
+
+// This rank's rows of the same graph, the other ranks' built by them at the same time: each
+// queries its own rows against a tree over all poses (every rank holds them), and the reverse
+// edges go to their rows' owners in one exchange. Equal, row for row, to the graph above.
+SimilarityGraph knn_similarity_graph_shard(
+    const float* poses, std::int64_t n, int k, int threads, const RowShards& shards,
+    RankExchange& exchange,
     const std::function<void(std::int64_t, std::int64_t)>& progress = nullptr);
 
 // The same graph by a scan of all pairs, O(n^2): the reference the tree is tested against.

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "posetree/abstraction/affinity_propagation.h"
+#include "posetree/abstraction/rank_exchange.h"
 #include "posetree/build/code_lists_builder.h"
 #include "posetree/core/result.h"
 #include "posetree/import/motion_importer.h"
@@ -25,11 +27,11 @@ struct BuildOptions {
   std::string cache;               // stage cache folder; empty: OUT.cache
   std::string preset = "default";  // "quick" (sample, tests) or "default"
   double fps = 30;
-  double delta = 0.2;                                      // AP preference factor
-  std::size_t skip_frames = 0;                             // leading frames dropped from each clip
-  bool skip_bad = false;                                   // index the other files when one is bad
+  double delta = 0.2;           // AP preference factor
+  std::size_t skip_frames = 0;  // leading frames dropped from each clip
+  bool skip_bad = false;        // index the other files when one is bad
   Normalization normalization = Normalization::kDirections;  // or through the rest pose
-  RestPose rest = RestPose::kBind;                         // retargeting's rest pose
+  RestPose rest = RestPose::kBind;                           // retargeting's rest pose
   bool dense = false;   // dense AP even above the automatic limit (if memory allows)
   int sparse = 0;       // K of sparse AP's nearest-neighbour graph; 0: chosen by the pose count
   int neighbours = 30;  // quartet neighbours K
@@ -50,6 +52,10 @@ struct BuildOptions {
   // Progress lines (stage starts and ends, AP method, the tree stage's steps at most every 3 s,
   // encoder epochs, skipped files), each ending in a newline; empty: silent.
   std::function<void(const std::string&)> progress;
+  // Several ranks (MPI) building one index together: sparse AP and the codes split by clips,
+  // the tree, the encoder's training and the file on rank 0; the file is byte for byte the one
+  // process's. Null: this process alone.
+  RankExchange* exchange = nullptr;
 };
 
 // One stage's wall time and peak resident memory.
@@ -73,6 +79,8 @@ struct BuildReport {
       cache;  // abstraction, tree, hierarchy: cached|computed; encoder: given|cached|trained
   double total_seconds = 0;
   double peak_mib = 0;  // the process's peak over all stages
+  ApShards shards;      // how sparse AP split over ranks (one rank when not sharded)
+  bool wrote = true;    // false on ranks other than 0, which leave the file to rank 0
 };
 
 // Runs every stage (reusing cached AP labels and encoders whose inputs and parameters are

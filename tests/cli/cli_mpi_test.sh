@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# posetree-build over MPI ranks on localhost (the bundled sample): sparse AP's labels at 1, 2 and
+# 3 ranks, a run whose rank was killed resumed from its checkpoint, and an index built by 2 ranks,
+# each equal byte for byte to one process's output.
+set -euo pipefail
+build=$1
+src=$2
+mpirun=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+# Containers run us as root, which OpenMPI refuses unless told; more ranks than cores is fine.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_rmaps_base_oversubscribe=1
+ranks() { local np=$1; shift; "$mpirun" -np "$np" "$build" "$@"; }
+# json FILE EXPR: evaluates EXPR over the parsed summary j; fails the test when false.
+json() { python3 -c "import json,sys; j=json.load(open('$1')); sys.exit(0 if ($2) else 1)" ||
+  fail "$1: not ($2): $(cat "$1")"; }
+
+"$build" import "$src/data" --out "$tmp/poses.npy" --clips "$tmp/clips.csv" > /dev/null
+abstract=(abstract --poses "$tmp/poses.npy" --sparse 16 --json)
+"$build" "${abstract[@]}" --labels "$tmp/plain.npy" --exemplars "$tmp/plain-ex.npy" \
+  > "$tmp/plain.json" 2> /dev/null
+json "$tmp/plain.json" "j['ranks'] == 1 and j['edge_share'] == [1.0] and j['k'] > 100"
+
+for np in 1 2 3; do
+  ranks "$np" "${abstract[@]}" --labels "$tmp/l$np.npy" --exemplars "$tmp/e$np.npy" \
+    > "$tmp/s$np.json" 2> "$tmp/s$np.err" || fail "np $np: $(cat "$tmp/s$np.err")"
+  cmp -s "$tmp/l$np.npy" "$tmp/plain.npy" || fail "np $np: labels differ from one process's"
+  cmp -s "$tmp/e$np.npy" "$tmp/plain-ex.npy" || fail "np $np: exemplars differ"
+  # Every rank held a part of the edges, not all of them; the parts add up to the whole graph.
+  json "$tmp/s$np.json" "j['ranks'] == $np and len(j['edge_share']) == $np and \
+    abs(sum(j['edge_share']) - 1) < 1e-9 and ($np == 1 or max(j['edge_share']) < 0.7) and \
+    sum(j['edges']) == sum(json.load(open('$tmp/plain.json'))['edges']) and \
+    j['iterations'] == json.load(open('$tmp/plain.json'))['iterations']"
+done
+json "$tmp/s3.json" "j['traffic_bytes_per_iteration'] > 0 and j['graph_bytes_sent'] > 0"
+
+# Rank 1 of 2 dies (SIGKILL) after iteration 12; checkpoints every 5 iterations: 10 is the last.
+ckpt=(--checkpoint "$tmp/ckpt" --checkpoint-every 5)
+if POSETREE_TEST_KILL_RANK_AT=1:12 ranks 2 "${abstract[@]}" "${ckpt[@]}" \
+  --labels "$tmp/killed.npy" > /dev/null 2>&1; then
+  fail "the job with a killed rank succeeded"
+fi
+[ ! -e "$tmp/killed.npy" ] || fail "the killed job wrote labels"
+grep -q "^10 2$" "$tmp/ckpt/ap-latest" || fail "manifest: $(cat "$tmp/ckpt/ap-latest")"
+ranks 2 "${abstract[@]}" "${ckpt[@]}" --labels "$tmp/resumed.npy" > "$tmp/resumed.json" \
+  2> "$tmp/resumed.err" || fail "resume: $(cat "$tmp/resumed.err")"
+grep -q "resumed from the checkpoint after iteration 10" "$tmp/resumed.err" ||
+  fail "resume: $(cat "$tmp/resumed.err")"
+json "$tmp/resumed.json" "j['resumed_from_iteration'] == 10"
+cmp -s "$tmp/resumed.npy" "$tmp/plain.npy" || fail "resumed labels differ from one process's"
+# A checkpoint with a flipped byte is refused by its CRC, and the run starts over, same labels.
+file=$(ls "$tmp"/ckpt/ap-*-rank0of2.ckpt)
+printf '\x55' | dd of="$file" bs=1 seek=100 conv=notrunc status=none
+ranks 2 "${abstract[@]}" "${ckpt[@]}" --labels "$tmp/fresh.npy" > "$tmp/fresh.json" \
+  2> "$tmp/fresh.err" || fail "after corruption: $(cat "$tmp/fresh.err")"
+grep -q "no checkpoint to resume (.*CRC-32 does not match)" "$tmp/fresh.err" ||
+  fail "corruption: $(cat "$tmp/fresh.err")"
+json "$tmp/fresh.json" "j['resumed_from_iteration'] == 0"
+cmp -s "$tmp/fresh.npy" "$tmp/plain.npy" || fail "labels after a refused checkpoint differ"
+# Dense AP does not shard: said so, not run on every rank.
+if ranks 2 abstract --poses "$tmp/poses.npy" --dense --labels "$tmp/d.npy" 2> "$tmp/dense.err" \
+  > /dev/null; then fail "--dense over 2 ranks was accepted"; fi
+grep -q "dense runs on one process" "$tmp/dense.err" || fail "dense: $(cat "$tmp/dense.err")"
+
+# The index: three clips, a one-epoch encoder; 2 ranks against one process, byte for byte.
+clips=("$src/data/cmu/bvh-daz/07_01.bvh" "$src/data/cmu/bvh-daz/08_01.bvh"
+  "$src/data/cmu/bvh-daz/09_01.bvh")
+index=(index "${clips[@]}" --preset quick --epochs 1 --sparse 16)
+"$build" "${index[@]}" --out "$tmp/one.ptree" --cache "$tmp/one.cache" > /dev/null 2>&1 ||
+  fail "one-process index"
+ranks 2 "${index[@]}" --out "$tmp/two.ptree" --cache "$tmp/two.cache" --json > "$tmp/two.json" \
+  2> "$tmp/two.err" || fail "2-rank index: $(cat "$tmp/two.err")"
+cmp -s "$tmp/one.ptree" "$tmp/two.ptree" || fail "the 2-rank index differs from one process's"
+json "$tmp/two.json" "j['ranks'] == 2 and len(j['edge_share']) == 2"
+if ranks 2 index "${clips[@]}" --out "$tmp/x.ptree" 2> "$tmp/x.err" > /dev/null; then
+  fail "index over 2 ranks without --sparse was accepted"
+fi
+grep -q "give --sparse K" "$tmp/x.err" || fail "index without --sparse: $(cat "$tmp/x.err")"
+echo "ok"
