@@ -63,6 +63,9 @@ cmp -s "$tmp/fresh.npy" "$tmp/plain.npy" || fail "labels after a refused checkpo
 if ranks 2 abstract --poses "$tmp/poses.npy" --dense --labels "$tmp/d.npy" 2> "$tmp/dense.err" \
   > /dev/null; then fail "--dense over 2 ranks was accepted"; fi
 grep -q "dense runs on one process" "$tmp/dense.err" || fail "dense: $(cat "$tmp/dense.err")"
+if ranks 2 abstract --poses "$tmp/poses.npy" --labels "$tmp/d.npy" 2> "$tmp/auto.err" \
+  > /dev/null; then fail "abstract over 2 ranks without --sparse was accepted"; fi
+grep -q "give --sparse K" "$tmp/auto.err" || fail "no --sparse: $(cat "$tmp/auto.err")"
 
 # The index: three clips, a one-epoch encoder; 2 ranks against one process, byte for byte.
 clips=("$src/data/cmu/bvh-daz/07_01.bvh" "$src/data/cmu/bvh-daz/08_01.bvh"

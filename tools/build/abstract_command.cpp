@@ -67,7 +67,10 @@ Result<Method> choose_method(std::int64_t n, const AbstractArgs& a) {
   if (builder_ranks().ranks() > 1 && a.dense)
     return Error{"--dense runs on one process; over " + std::to_string(builder_ranks().ranks()) +
                  " ranks use --sparse K"};
-  if (builder_ranks().ranks() > 1) return Method{kDefaultSparseK, ApMessages::kDouble};
+  if (builder_ranks().ranks() > 1)
+    return Error{"over " + std::to_string(builder_ranks().ranks()) +
+                 " ranks AP runs sparse: give --sparse K (and the same K to a one-process run "
+                 "for the same labels)"};
   const std::uint64_t room = physical_memory_bytes() / 10 * 9;
   const ApMessages messages = a.float_messages ? ApMessages::kFloat : ApMessages::kDouble;
   // Double messages keep S alone (implicit responsibilities); float ones keep R and A as well.

@@ -16,6 +16,7 @@ LocalExchange alone;
 std::unique_ptr<MpiSession> session;
 #endif
 
+#ifndef POSETREE_WITH_MPI
 // The world size a launcher announced (OpenMPI, MPICH), or 1.
 long launched_size() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
@@ -23,6 +24,7 @@ long launched_size() {
   }
   return 1;
 }
+#endif
 
 }  // namespace
 

@@ -139,6 +139,8 @@ std::optional<ApCheckpoint> read_ap_checkpoint(const std::string& dir, std::uint
                 std::to_string(exchange.ranks())};
     else
       c = read_rank_file(rank_file(dir, iterations, exchange), fingerprint, edges, rows);
+    if (c && c.value().iterations != iterations)
+      c = Error{rank_file(dir, iterations, exchange) + ": holds another iteration"};
   }
   std::int64_t bad = c ? 0 : 1;
   exchange.sum(&bad, 1);  // all ranks resume, or none
