@@ -67,16 +67,22 @@ if ranks 2 abstract --poses "$tmp/poses.npy" --labels "$tmp/d.npy" 2> "$tmp/auto
   > /dev/null; then fail "abstract over 2 ranks without --sparse was accepted"; fi
 grep -q "give --sparse K" "$tmp/auto.err" || fail "no --sparse: $(cat "$tmp/auto.err")"
 
-# The index: three clips, a one-epoch encoder; 2 ranks against one process, byte for byte.
+# The index: three clips, a one-epoch encoder given to both (so this compares the sharded stages:
+# AP, the codes coded by clip over the ranks, the file from rank 0); 2 ranks against one process.
 clips=("$src/data/cmu/bvh-daz/07_01.bvh" "$src/data/cmu/bvh-daz/08_01.bvh"
   "$src/data/cmu/bvh-daz/09_01.bvh")
-index=(index "${clips[@]}" --preset quick --epochs 1 --sparse 16)
+"$build" import "${clips[@]}" --out "$tmp/p3.npy" --clips "$tmp/c3.csv" > /dev/null
+"$build" train --poses "$tmp/p3.npy" --clips "$tmp/c3.csv" --model "$tmp/model.bin" --preset quick \
+  --epochs 1 --hidden 8 > /dev/null 2>&1 || fail "train"
+index=(index "${clips[@]}" --model "$tmp/model.bin" --sparse 16)
 "$build" "${index[@]}" --out "$tmp/one.ptree" --cache "$tmp/one.cache" > /dev/null 2>&1 ||
   fail "one-process index"
-ranks 2 "${index[@]}" --out "$tmp/two.ptree" --cache "$tmp/two.cache" --json > "$tmp/two.json" \
-  2> "$tmp/two.err" || fail "2-rank index: $(cat "$tmp/two.err")"
-cmp -s "$tmp/one.ptree" "$tmp/two.ptree" || fail "the 2-rank index differs from one process's"
-json "$tmp/two.json" "j['ranks'] == 2 and len(j['edge_share']) == 2"
+for np in 2 3; do
+  ranks "$np" "${index[@]}" --out "$tmp/n$np.ptree" --cache "$tmp/n$np.cache" --json \
+    > "$tmp/n$np.json" 2> "$tmp/n$np.err" || fail "$np-rank index: $(cat "$tmp/n$np.err")"
+  cmp -s "$tmp/one.ptree" "$tmp/n$np.ptree" || fail "the $np-rank index differs from one process's"
+  json "$tmp/n$np.json" "j['ranks'] == $np and len(j['edge_share']) == $np"
+done
 if ranks 2 index "${clips[@]}" --out "$tmp/x.ptree" 2> "$tmp/x.err" > /dev/null; then
   fail "index over 2 ranks without --sparse was accepted"
 fi
