@@ -5,8 +5,9 @@ add_library(posetree_build src/build_index.cpp src/code_lists_builder.cpp src/co
             src/stage_cache.cpp)
 target_include_directories(posetree_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(posetree_build
-  PUBLIC posetree_import posetree_encoder_train posetree_format
-  PRIVATE posetree_abstraction posetree_tree posetree_hierarchy nlohmann_json::nlohmann_json)
+  # abstraction is public: BuildOptions names its RankExchange, BuildReport its ApShards.
+  PUBLIC posetree_import posetree_encoder_train posetree_format posetree_abstraction
+  PRIVATE posetree_tree posetree_hierarchy nlohmann_json::nlohmann_json)
 # The version in every index's metadata is the project's (CMakeLists.txt's project()).
 target_compile_definitions(posetree_build PRIVATE POSETREE_VERSION="${PROJECT_VERSION}")
 posetree_warnings(posetree_build)

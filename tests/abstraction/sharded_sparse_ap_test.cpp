@@ -130,4 +130,7 @@ TEST_CASE("a checkpointed run resumed from its last checkpoint ends with the sam
   CHECK(two[0].shards.resumed_from == 0);
   CHECK(two[0].labels == one.labels);
   std::filesystem::remove_all(dir);
+  o.checkpoint_every = 0;
+  CHECK_THAT(abstract_poses_sparse(poses.data(), n, 16, o).error().message,
+             Catch::Matchers::Contains("checkpoint_every must be at least 1"));
 }

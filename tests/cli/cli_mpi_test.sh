@@ -44,21 +44,20 @@ if POSETREE_TEST_KILL_RANK_AT=1:12 ranks 2 "${abstract[@]}" "${ckpt[@]}" \
 fi
 [ ! -e "$tmp/killed.npy" ] || fail "the killed job wrote labels"
 grep -q "^10 2$" "$tmp/ckpt/ap-latest" || fail "manifest: $(cat "$tmp/ckpt/ap-latest")"
-ranks 2 "${abstract[@]}" "${ckpt[@]}" --labels "$tmp/resumed.npy" > "$tmp/resumed.json" \
-  2> "$tmp/resumed.err" || fail "resume: $(cat "$tmp/resumed.err")"
-grep -q "resumed from the checkpoint after iteration 10" "$tmp/resumed.err" ||
-  fail "resume: $(cat "$tmp/resumed.err")"
-json "$tmp/resumed.json" "j['resumed_from_iteration'] == 10"
-cmp -s "$tmp/resumed.npy" "$tmp/plain.npy" || fail "resumed labels differ from one process's"
+# rerun NAME MESSAGE RESUMED_FROM: 2 ranks again over the checkpoint folder; stderr says MESSAGE,
+# --json the iteration it resumed from, and the labels are one process's.
+rerun() {
+  ranks 2 "${abstract[@]}" "${ckpt[@]}" --labels "$tmp/$1.npy" > "$tmp/$1.json" \
+    2> "$tmp/$1.err" || fail "$1: $(cat "$tmp/$1.err")"
+  grep -q "$2" "$tmp/$1.err" || fail "$1: $(cat "$tmp/$1.err")"
+  json "$tmp/$1.json" "j['resumed_from_iteration'] == $3"
+  cmp -s "$tmp/$1.npy" "$tmp/plain.npy" || fail "$1: labels differ from one process's"
+}
+rerun resumed "resumed from the checkpoint after iteration 10" 10
 # A checkpoint with a flipped byte is refused by its CRC, and the run starts over, same labels.
 file=$(ls "$tmp"/ckpt/ap-*-rank0of2.ckpt)
 printf '\x55' | dd of="$file" bs=1 seek=100 conv=notrunc status=none
-ranks 2 "${abstract[@]}" "${ckpt[@]}" --labels "$tmp/fresh.npy" > "$tmp/fresh.json" \
-  2> "$tmp/fresh.err" || fail "after corruption: $(cat "$tmp/fresh.err")"
-grep -q "no checkpoint to resume (.*CRC-32 does not match)" "$tmp/fresh.err" ||
-  fail "corruption: $(cat "$tmp/fresh.err")"
-json "$tmp/fresh.json" "j['resumed_from_iteration'] == 0"
-cmp -s "$tmp/fresh.npy" "$tmp/plain.npy" || fail "labels after a refused checkpoint differ"
+rerun fresh "no checkpoint to resume (.*CRC-32 does not match)" 0
 # Dense AP does not shard: said so, not run on every rank.
 if ranks 2 abstract --poses "$tmp/poses.npy" --dense --labels "$tmp/d.npy" 2> "$tmp/dense.err" \
   > /dev/null; then fail "--dense over 2 ranks was accepted"; fi

@@ -163,6 +163,8 @@ Status validate_ap_options(const ApOptions& o) {
   }
   if (o.max_iter < 1) return bad_option("max_iter", "at least 1", o.max_iter);
   if (o.threads < 1) return bad_option("threads", "at least 1", o.threads);
+  if (o.checkpoint_every < 1)
+    return bad_option("checkpoint_every", "at least 1", o.checkpoint_every);
   if (o.preference) {
     if (!std::isfinite(*o.preference)) return bad_option("preference", "finite", *o.preference);
   } else if (!(std::isfinite(o.delta) && o.delta > 0)) {
