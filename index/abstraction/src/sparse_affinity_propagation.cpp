@@ -120,14 +120,16 @@ double with_noise(double s, std::uint32_t seed, std::int64_t i, std::int64_t j) 
              normal;
 }
 
-void add_noise(SparseState& st, std::uint32_t seed) {
+void add_noise(SparseState& st, std::uint32_t seed, int threads) {
   const SimilarityGraph& g = *st.g;
-  for (std::int64_t row = 0; row < g.rows(); ++row) {
-    const std::int64_t i = g.first_row + row;
-    for (std::int64_t e = g.row_begin[row]; e < g.row_begin[row + 1]; ++e)
-      st.s[e] = with_noise(st.s[e], seed, i, g.column[e]);
-    st.s_self[row] = with_noise(st.s_self[row], seed, i, i);
-  }
+  parallel_blocks(g.rows(), threads, [&](std::int64_t b, std::int64_t end) {
+    for (std::int64_t row = b; row < end; ++row) {
+      const std::int64_t i = g.first_row + row;
+      for (std::int64_t e = g.row_begin[row]; e < g.row_begin[row + 1]; ++e)
+        st.s[e] = with_noise(st.s[e], seed, i, g.column[e]);
+      st.s_self[row] = with_noise(st.s_self[row], seed, i, i);
+    }
+  });
 }
 
 // What a checkpoint must match: this rank's shard of the graph and every parameter that
@@ -176,7 +178,7 @@ Result<ApResult> sparse_affinity_propagation(const float* poses, const Similarit
   st.totals.assign(static_cast<std::size_t>(rows + st.plan.total_in_at[ranks]), 0.0);
   st.r_send.resize(st.plan.r_out.size());
   st.total_send.resize(st.plan.total_out.size());
-  if (options.sklearn_noise) add_noise(st, options.noise_seed);
+  if (options.sklearn_noise) add_noise(st, options.noise_seed, options.threads);
   out.shards.ranks = ex.ranks();
   out.shards.rows = per_rank(ex, rows);
   out.shards.edges = per_rank(ex, edges);
