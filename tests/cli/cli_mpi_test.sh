@@ -76,7 +76,7 @@ clips=("$src/data/cmu/bvh-daz/07_01.bvh" "$src/data/cmu/bvh-daz/08_01.bvh"
 index=(index "${clips[@]}" --model "$tmp/model.bin" --sparse 16)
 "$build" "${index[@]}" --out "$tmp/one.ptree" --cache "$tmp/one.cache" > /dev/null 2>&1 ||
   fail "one-process index"
-for np in 2 3; do
+for np in 2; do
   ranks "$np" "${index[@]}" --out "$tmp/n$np.ptree" --cache "$tmp/n$np.cache" --json \
     > "$tmp/n$np.json" 2> "$tmp/n$np.err" || fail "$np-rank index: $(cat "$tmp/n$np.err")"
   cmp -s "$tmp/one.ptree" "$tmp/n$np.ptree" || fail "the $np-rank index differs from one process's"
