@@ -52,6 +52,14 @@ Result<IndexView> view_of(const IndexContents& contents, std::string& bytes) {
   return IndexView::from(m.value());
 }
 
+// Why the reader refuses `bad` (written into `bytes`), which must be a corrupt section.
+std::string refusal(const IndexContents& bad, std::string& bytes) {
+  Result<IndexView> r = view_of(bad, bytes);
+  REQUIRE_FALSE(r.ok());
+  CHECK(r.error().code == kIndexCorrupt);
+  return r.error().message;
+}
+
 }  // namespace
 
 TEST_CASE("index contents survive the file and are checked on the way in", "[index]") {
@@ -87,31 +95,19 @@ TEST_CASE("index contents survive the file and are checked on the way in", "[ind
 
 TEST_CASE("index contents that disagree are refused, naming the section", "[index]") {
   const IndexContents good = small_contents();
-  const auto refused = [](const IndexContents& c) {
-    Result<std::vector<IndexSection>> sections = encode_contents(c);
-    REQUIRE(sections.ok());
-    Result<std::string> bytes = encode_index(sections.value());
-    REQUIRE(bytes.ok());
-    Result<MappedIndex> m =
-        MappedIndex::view(bytes.value().data(), bytes.value().size(), "x.ptree", true);
-    REQUIRE(m.ok());  // checksums are fine: the contents themselves are wrong
-    Result<IndexView> v = IndexView::from(m.value());
-    REQUIRE_FALSE(v.ok());
-    CHECK(v.error().code == kIndexCorrupt);
-    return v.error().message;
-  };
+  std::string bytes;  // the checksums are fine: the contents themselves are wrong
   IndexContents c = good;
   c.frame_cluster[3] = static_cast<std::int32_t>(c.exemplars.size());
-  CHECK_THAT(refused(c), Contains("corrupt section frame_cluster: frame 3"));
+  CHECK_THAT(refusal(c, bytes), Contains("corrupt section frame_cluster: frame 3"));
   c = good;
   c.clips[0].frame_count -= 1;
-  CHECK_THAT(refused(c), Contains("corrupt section clips"));
+  CHECK_THAT(refusal(c, bytes), Contains("corrupt section clips"));
   c = good;
   c.poses[7] = std::nanf("");
-  CHECK_THAT(refused(c), Contains("corrupt section poses: NaN"));
+  CHECK_THAT(refusal(c, bytes), Contains("corrupt section poses: NaN"));
   c = good;
   std::swap(c.exemplars.front(), c.exemplars.back());
-  CHECK_THAT(refused(c), Contains("corrupt section exemplars"));
+  CHECK_THAT(refusal(c, bytes), Contains("corrupt section exemplars"));
   c = good;
   c.codes.resize(c.codes.size() - kCodeDimension);
   CHECK_THAT(encode_contents(c).error().message, Contains("codes size"));
@@ -262,30 +258,24 @@ TEST_CASE("KNN's lists survive the file; lists that do not tile the frames are r
   CHECK(v->runs[2].count == 15);
   CHECK(v->centroids[200] == 0.5f);
   CHECK((reinterpret_cast<const char*>(v->centroids) - bytes.data()) % 64 == 0);  // in the file
-  const auto refused = [&](const IndexContents& bad) {
-    Result<IndexView> r = view_of(bad, bytes);
-    REQUIRE_FALSE(r.ok());
-    CHECK(r.error().code == kIndexCorrupt);
-    return r.error().message;
-  };
   IndexContents bad = c;
   bad.code_lists.runs[1].count = 14;  // past the last frame
-  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: run 1"));
+  CHECK_THAT(refusal(bad, bytes), Contains("corrupt section code_lists: run 1"));
   bad = c;
   bad.code_lists.runs[2].first = 5;  // frames 5..9 twice
-  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: frame 5 is in two runs"));
+  CHECK_THAT(refusal(bad, bytes), Contains("corrupt section code_lists: frame 5 is in two runs"));
   bad = c;
   bad.code_lists.runs[2].count = 14;  // frame 24 in no run
-  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: runs cover 37"));
+  CHECK_THAT(refusal(bad, bytes), Contains("corrupt section code_lists: runs cover 37"));
   bad = c;
   bad.code_lists.centroids[7] = std::nanf("");
-  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: a centroid"));
+  CHECK_THAT(refusal(bad, bytes), Contains("corrupt section code_lists: a centroid"));
   bad = c;
   bad.code_lists.list_start = {0, 3, 2};
-  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: list starts"));
+  CHECK_THAT(refusal(bad, bytes), Contains("corrupt section code_lists: list starts"));
   bad = c;
   bad.code_lists.nprobe = 3;
-  CHECK_THAT(refused(bad), Contains("corrupt section code_lists: nprobe"));
+  CHECK_THAT(refusal(bad, bytes), Contains("corrupt section code_lists: nprobe"));
   bad = c;
   bad.code_lists.frames = 37;
   CHECK_THAT(encode_contents(bad).error().message, Contains("code lists"));
@@ -320,31 +310,26 @@ TEST_CASE("the codes' 8-bit copy survives the file; a bound that does not hold i
   CHECK(v->positions[1] == 23);
   // Position 12 is the third frame of the second run: frame 27.
   CHECK(v->codes[12 * kCodeDimension + 7] == std::lround(c.codes[27 * kCodeDimension + 7] * 255));
-  const auto refused = [&](const IndexContents& bad) {
-    Result<IndexView> r = view_of(bad, bytes);
-    REQUIRE_FALSE(r.ok());
-    CHECK(r.error().code == kIndexCorrupt);
-    return r.error().message;
-  };
   IndexContents bad = c;
   bad.quantized_codes.codes[12 * kCodeDimension + 3] ^= 0x40;  // frame 27 moves by 0.25
-  CHECK_THAT(refused(bad),
+  CHECK_THAT(refusal(bad, bytes),
              Contains("corrupt section quantized_codes: frame 27 is further from its code"));
   bad = c;
   bad.quantized_codes.positions = {0, 22, 38};
-  CHECK_THAT(refused(bad), Contains("corrupt section quantized_codes: list 1 does not start"));
+  CHECK_THAT(refusal(bad, bytes),
+             Contains("corrupt section quantized_codes: list 1 does not start"));
   bad = c;
   bad.code_lists = CodeLists{};  // the copy is laid out by the lists
   CHECK_THAT(encode_contents(bad).error().message, Contains("quantized codes"));
   bad = c;
   bad.quantized_codes.step[9] = 0.0f;
-  CHECK_THAT(refused(bad), Contains("corrupt section quantized_codes: offset or step 9"));
+  CHECK_THAT(refusal(bad, bytes), Contains("corrupt section quantized_codes: offset or step 9"));
   bad = c;
   bad.quantized_codes.offset[2] = std::nanf("");
-  CHECK_THAT(refused(bad), Contains("corrupt section quantized_codes: offset or step 2"));
+  CHECK_THAT(refusal(bad, bytes), Contains("corrupt section quantized_codes: offset or step 2"));
   bad = c;
   bad.quantized_codes.error_bound = -1.0f;
-  CHECK_THAT(refused(bad), Contains("corrupt section quantized_codes: bad error bound"));
+  CHECK_THAT(refusal(bad, bytes), Contains("corrupt section quantized_codes: bad error bound"));
   bad = c;
   bad.quantized_codes.frames = 37;
   CHECK_THAT(encode_contents(bad).error().message, Contains("quantized codes"));
