@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "import_support.h"
 #include "posetree/core/posed_skeleton.h"
 #include "posetree/core/text_input.h"
 #include "posetree/import/bvh_reader.h"
@@ -19,10 +20,7 @@ ImportedClip import_with(const std::string& path, Normalization n, double fps = 
   ImportOptions o;
   o.normalization = n;
   o.target_fps = fps;
-  Result<ImportedClip> clip = import_clip(path, o);
-  INFO(path);
-  REQUIRE(clip.ok());
-  return std::move(clip.value());
+  return test::imported(path, o);
 }
 
 Eigen::Vector3d bone(const float* pose, int j) {

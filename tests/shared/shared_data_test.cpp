@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "import_support.h"
 #include "posetree/core/text_input.h"
 #include "posetree/import/bvh_reader.h"
 #include "posetree/import/motion_importer.h"
@@ -16,10 +17,7 @@ ImportedClip import_at(const std::string& path, double fps, std::size_t skip) {
   ImportOptions options;
   options.target_fps = fps;
   options.skip_frames = skip;
-  Result<ImportedClip> clip = import_clip(path, options);
-  INFO(path);
-  REQUIRE(clip.ok());
-  return std::move(clip.value());
+  return test::imported(path, options);
 }
 
 float joint_distance(const float* a, const float* b, int j) {

@@ -2,6 +2,7 @@
 // agrees after normalization (README, "Cross-format agreement"); skipped when the data is absent.
 #include <catch2/catch.hpp>
 
+#include "import_support.h"
 #include "posetree/eval/format_agreement.h"
 #include "posetree/import/motion_importer.h"
 #include "test_support.h"
@@ -16,10 +17,7 @@ ImportedClip import_as(const std::string& path, std::size_t skip,
   options.skip_frames = skip;
   options.normalization = n;
   options.target_fps = fps;
-  Result<ImportedClip> clip = import_clip(path, options);
-  INFO(path);
-  REQUIRE(clip.ok());
-  return std::move(clip.value());
+  return test::imported(path, options);
 }
 
 FormatAgreement agree(const ImportedClip& a, const ImportedClip& b) {
