@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "knn_selection.h"
 #include "posetree/daemon/query_handler.h"
 
 namespace posetree::daemon {
@@ -34,7 +35,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   pending.reserve(scored.capacity());
   const CodeListsView* lists = index.view().code_lists();
   list_scored.reserve(lists ? lists->list_count : 0);
-  histogram.reserve(4096);
+  histogram.reserve(detail::CandidateOrder::kBuckets);
   blocked.assign(frames, 0);
   matches.reserve(limits.max_k);
   match_frames.reserve(limits.max_k);
