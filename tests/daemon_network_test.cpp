@@ -298,3 +298,54 @@ TEST_CASE(
   CHECK(late == 3);
   CHECK(daemon.stop() == 0);
 }
+
+TEST_CASE(
+    "a client whose kernel holds --max-unacked-reply-bytes of its unread replies gets no more "
+    "answered, though ZeroMQ's queue for it has room") {
+  const std::string dir = temp_dir();
+  // ZeroMQ's queue and the byte budgets far too big to bound it: only the kernel's count can.
+  const std::vector<std::string> roomy = {"--max-queued-replies",     "100000",
+                                          "--max-queued-reply-bytes", "1000000000",
+                                          "--max-total-reply-bytes",  "1000000000"};
+  const auto info_served_of_flood = [&](const std::string& unacked) {
+    std::vector<std::string> args = roomy;
+    args.insert(args.end(), {"--max-unacked-reply-bytes", unacked});
+    DaemonProcess daemon(kTinyIndex, dir + "/unacked" + unacked + ".log", 1, args);
+    REQUIRE(daemon.running());
+    Client client(daemon.endpoint(), 5000);
+    const Reply info = client.info();
+    REQUIRE(info.ok());
+    const std::size_t reply_bytes = info.bytes().size();
+    std::uint64_t served = 0, dropped = 0;
+    {
+      RawPeer hostile(daemon.endpoint(), /*rcvhwm=*/1);
+      // Slowly enough that ZeroMQ hands each reply to the kernel before the next request comes:
+      // its own queue for the peer stays short, and only the kernel's count grows.
+      constexpr int kSent = 2000;
+      for (int i = 0; i < kSent; ++i) {
+        hostile.send(info_request(100 + i));
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+      }
+      // Until the daemon has read every request (each is answered or dropped).
+      for (int wait = 0; wait < 100 && served + dropped < kSent; ++wait) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        const Reply stats = client.stats();
+        const pr::StatsResponse* s = stats_of(stats);
+        dropped = s->dropped_replies();
+        for (const pr::RequestStats* r : *s->requests())
+          if (r->type()->str() == "info") served = r->served() - 1;  // less the client's own
+      }
+      INFO("Info reply " << reply_bytes << " bytes; served " << served << ", dropped " << dropped);
+      CHECK(served + dropped == kSent);
+    }
+    CHECK(daemon.stop() == 0);
+    return std::make_pair(served, reply_bytes);
+  };
+  // Without the check every request is answered: ZeroMQ queues what the kernel cannot take.
+  CHECK(info_served_of_flood("0").first == 2000);
+  // With it, answers stop once 64 KiB sit unacknowledged: what the peer's 4 KiB receive buffer
+  // (doubled by the kernel), the daemon's send buffer and ZeroMQ hold in between, no more.
+  const auto [served, reply_bytes] = info_served_of_flood("65536");
+  CHECK(served < 2000 / 2);
+  CHECK(served * reply_bytes < 4u << 20);
+}

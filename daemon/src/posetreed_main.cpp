@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
                  "Kernel send buffer per connection (SO_SNDBUF), bytes")
       ->capture_default_str()
       ->check(CLI::Range(4096, 1 << 30));
+  app.add_option("--max-unacked-reply-bytes", options.limits.max_unacked_reply_bytes,
+                 "Reply bytes a client's kernel may leave unacknowledged; beyond, it is not "
+                 "reading and its requests are dropped (0: no check)")
+      ->capture_default_str();
   app.add_option("--curve-server-key", options.curve_server_key,
                  "CURVE key-pair file of the daemon (posetree keygen): encrypts and "
                  "authenticates; required for a bind beyond loopback unless --insecure");

@@ -22,6 +22,7 @@
 #include "front_end_security.h"
 #include "index_lease.h"
 #include "message_frames.h"
+#include "peer_socket.h"
 #include "peer_table.h"
 #include "posetree/core/atomic_file.h"
 #include "posetree/daemon/query_handler.h"
@@ -133,14 +134,21 @@ void take_request(FrontEnd& front) {
   // A client with as many replies unread as ZeroMQ queues for it (SNDHWM) gets no more work done:
   // its reply could not be queued, and a peer that floods without reading then costs a receive
   // per request, not a query.
+  const Limits& limits = front.shared.limits;
   const bool unread = front.peers.queued(peer)->replies.load(std::memory_order_relaxed) >=
-                      static_cast<std::int32_t>(front.shared.limits.max_queued_replies);
+                      static_cast<std::int32_t>(limits.max_queued_replies);
   if (unread || front.peers.stalled(peer, arrival)) {
     front.shared.stats.count(Event::kDroppedReply);  // its reply could not be queued either
     return;
   }
+  // Its replies fill the kernel's buffers, not ZeroMQ's queue: a flood of small requests would
+  // otherwise be answered until megabytes of replies sit there.
+  if (limits.max_unacked_reply_bytes > 0 &&
+      unacknowledged_bytes(front.frames[count - 1]) >= limits.max_unacked_reply_bytes) {
+    drop_reply(front, peer);
+    return;
+  }
   const zmq::message_t& request = front.frames[count - 1];
-  const Limits& limits = front.shared.limits;
   const RequestTraits traits = classify_request(request.data(), request.size(), limits);
   const bool others_wait = (front.socket.get(zmq::sockopt::events) & ZMQ_POLLIN) != 0;
   const bool knn_here = traits.cost == RequestCost::kMilliseconds &&
@@ -166,6 +174,18 @@ void take_request(FrontEnd& front) {
     refuse_busy(front, count, traits.id,
                 "busy: every worker is busy and the queue is full; "
                 "retry later");
+  }
+}
+
+// Takes the requests waiting, a batch at most, before polling again (a poll for every message
+// would add system calls to each request of a flood dropped unread), and stops early for a
+// worker's reply.
+void take_requests(FrontEnd& front) {
+  constexpr int kBatch = 64;
+  for (int i = 0; i < kBatch; ++i) {
+    take_request(front);
+    if ((front.socket.get(zmq::sockopt::events) & ZMQ_POLLIN) == 0) return;
+    if ((front.pool.backend().get(zmq::sockopt::events) & ZMQ_POLLIN) != 0) return;
   }
 }
 
@@ -415,7 +435,7 @@ int run_server(const ServerOptions& options) {
     try {
       zmq::poll(items.data(), items.size(),
                 link ? link->wait(Clock::now()) : std::chrono::milliseconds(1000));
-      if (items[0].revents & ZMQ_POLLIN) take_request(front);
+      if (items[0].revents & ZMQ_POLLIN) take_requests(front);
       if (items[1].revents & ZMQ_POLLIN) take_worker_message(front);
       if (link) link->tick(Clock::now());
     } catch (const zmq::error_t& e) {

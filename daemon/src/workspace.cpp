@@ -67,7 +67,8 @@ std::string limits_json(const Limits& limits) {
                         {"max_total_reply_bytes", limits.max_total_reply_bytes},
                         {"max_unread_requests", limits.max_unread_requests},
                         {"max_connections", limits.max_connections},
-                        {"tcp_send_buffer_bytes", limits.tcp_send_buffer_bytes}}
+                        {"tcp_send_buffer_bytes", limits.tcp_send_buffer_bytes},
+                        {"max_unacked_reply_bytes", limits.max_unacked_reply_bytes}}
       .dump();
 }
 

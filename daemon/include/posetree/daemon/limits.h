@@ -33,6 +33,10 @@ struct Limits {
   // The kernel's send buffer per connection (SO_SNDBUF; Linux doubles it): without it, loopback
   // autotuning lets each never-reading peer hold megabytes of kernel memory.
   std::uint32_t tcp_send_buffer_bytes = 128u << 10;
+  // A client with this many bytes of replies sent and unacknowledged by its kernel has stopped
+  // reading (its receive window is shut): its requests are dropped unread while it stays so, as
+  // when ZeroMQ's queue for it is full. 0: no such check.
+  std::uint32_t max_unacked_reply_bytes = 64u << 10;
 };
 
 // The limits as JSON, for Info replies and logs.
