@@ -131,3 +131,32 @@ TEST_CASE("an import's poses.npy and clips.csv build the index the motion files 
   }
   CHECK_THAT(build_index(sample_clips(), from_poses).error().message, Contains("not both"));
 }
+
+TEST_CASE(
+    "the build id follows the contents: the same inputs keep it, tags or parameters change it",
+    "[build]") {
+  const std::string dir = test::make_temp_dir("build-id");
+  const auto id_of = [](const BuildOptions& o) {
+    REQUIRE(build_index(sample_clips(), o).ok());
+    auto mapped = MappedIndex::open(o.out, true);
+    REQUIRE(mapped.ok());
+    Result<IndexView> view = IndexView::from(mapped.value());
+    REQUIRE(view.ok());
+    const std::string metadata(view.value().metadata_json());
+    const std::size_t at = metadata.find("\"build_id\":\"");
+    REQUIRE(at != std::string::npos);
+    return metadata.substr(at + 12, metadata.find('"', at + 12) - at - 12);
+  };
+  BuildOptions plain = quick(dir, 2000);
+  const std::string first = id_of(plain);
+  CHECK(first.size() == 48);
+  CHECK(id_of(plain) == first);  // rebuilt from the stage cache: the same file, the same id
+  BuildOptions tagged = plain;
+  tagged.out = dir + "/tagged.ptree";
+  tagged.clip_tags = dir + "/tags.csv";
+  std::ofstream(tagged.clip_tags) << "09_01,walk\n07_01,run\n";
+  CHECK(id_of(tagged) != first);  // same poses, codes and tree; other tags
+  BuildOptions fewer_leaves = quick(dir, 8);
+  fewer_leaves.out = dir + "/levels.ptree";
+  CHECK(id_of(fewer_leaves) != first);
+}

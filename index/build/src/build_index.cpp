@@ -430,10 +430,20 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
       return quantize_codes(c.codes.data(), set.frame_count(), c.code_lists);
     });
   }
+  const nlohmann::json parameters = {{"delta", a.delta},
+                                     {"normalization", normalization_key(a)},
+                                     {"ap", ap_method_name(sparse_k)},
+                                     {"K", a.neighbours},
+                                     {"ratio", a.ratio},
+                                     {"decay", a.decay},
+                                     {"max_quartets", a.max_quartets},
+                                     {"preset", a.preset},
+                                     {"max_leaves", a.max_leaves},
+                                     {"seed", a.seed}};
   c.metadata_json = nlohmann::json{
       {"tool", "posetree-build"},
       {"tool_version", posetree_version()},
-      {"build_id", key(std::to_string(a.seed), c.poses.data(), c.poses.size() * 4)},
+      {"build_id", build_detail::build_identity(c, parameters.dump())},
       {"fps", a.fps},
       {"skeleton", "posetree 16-joint model, standard bone lengths (README)"},
       {"frames", set.frame_count()},
@@ -442,17 +452,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
       {"mirrored", a.mirror},
       {"levels", level_sizes(c)},
       {"parameters",
-       {{"delta", a.delta},
-        {"normalization", normalization_key(a)},
-        {"ap", ap_method_name(sparse_k)},
-        {"K", a.neighbours},
-        {"ratio", a.ratio},
-        {"decay", a.decay},
-        {"max_quartets", a.max_quartets},
-        {"preset", a.preset},
-        {"max_leaves", a.max_leaves},
-        {"seed",
-         a.seed}}}}.dump();
+       parameters}}.dump();
   const Status written = timed("write", a, built, [&]() -> Status {
     Result<std::vector<IndexSection>> sections = encode_contents(c);
     if (!sections) return sections.error();

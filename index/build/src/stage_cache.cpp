@@ -31,6 +31,19 @@ Status seal_cache_entry(const std::string& path) {
   return write_file_atomically(path + ".crc32", checksum_text(bytes.value()));
 }
 
+std::string build_identity(const IndexContents& c, const std::string& parameters) {
+  const auto crc_of = [](const auto& values) {
+    return crc32(values.data(), values.size() * sizeof(values[0]));
+  };
+  const std::string tags = c.clip_tags.empty() ? std::string() : encode_clip_tags(c.clip_tags);
+  const std::string mirrors =
+      c.clip_mirrors.empty() ? std::string() : encode_clip_mirrors(c.clip_mirrors);
+  char text[64];
+  std::snprintf(text, sizeof text, "%08x%08x%08x%08x%08x%08x", crc_of(c.poses), crc_of(c.codes),
+                crc_of(c.exemplars), crc_of(tags), crc_of(mirrors), crc_of(parameters));
+  return text;
+}
+
 std::vector<float> exemplar_poses(const IndexContents& c) {
   std::vector<float> poses;
   poses.reserve(c.exemplars.size() * kPoseFloats);

@@ -31,6 +31,11 @@ inline std::string key(const std::string& parameters, const void* data, std::siz
   return text;
 }
 
+// What tells one index's contents from another's, for replicas and clients to compare: CRC-32s
+// of the poses, the codes (the encoder's output), the exemplars, the tags and the mirrors, and of
+// the parameters' text (the tree's and the hierarchy's), in hex.
+std::string build_identity(const IndexContents& c, const std::string& parameters);
+
 // The exemplars' poses, one after another: what the tree and hierarchy stages' keys cover.
 std::vector<float> exemplar_poses(const IndexContents& c);
 
