@@ -63,6 +63,10 @@ int main(int argc, char** argv) {
                  "Reply bytes a client's kernel may leave unacknowledged; beyond, it is not "
                  "reading and its requests are dropped (0: no check)")
       ->capture_default_str();
+  app.add_option("--front-end-cpu", options.front_end_cpu,
+                 "Run the main loop and ZeroMQ's I/O thread on this CPU (the workers on any): "
+                 "their hand-offs then never wake another core")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--curve-server-key", options.curve_server_key,
                  "CURVE key-pair file of the daemon (posetree keygen): encrypts and "
                  "authenticates; required for a bind beyond loopback unless --insecure");

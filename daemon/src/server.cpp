@@ -223,6 +223,11 @@ class Reloader {
       if (write(fd, &one, sizeof one) != sizeof one) spdlog::error("reload: eventfd write failed");
       close(fd);
     });
+    // Started from a main loop pinned with --front-end-cpu: the deep check runs on any CPU.
+    cpu_set_t every;
+    CPU_ZERO(&every);
+    for (long c = 0; c < sysconf(_SC_NPROCESSORS_ONLN) && c < CPU_SETSIZE; ++c) CPU_SET(c, &every);
+    pthread_setaffinity_np(thread_.native_handle(), sizeof every, &every);
   }
   Result<std::shared_ptr<const ServedIndex>> finish() {
     std::uint64_t value = 0;
@@ -329,6 +334,23 @@ void configure_front_end(zmq::socket_t& frontend, const Limits& limits,
   }
 }
 
+// The front end on one CPU: ZeroMQ's I/O thread (set before the context starts it) and the
+// calling thread, the main loop (after the workers have started, so that they keep every CPU).
+bool check_cpu(int cpu) {
+  const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  if (cpu < cpus) return true;
+  spdlog::error("--front-end-cpu {}: this machine has CPUs 0 to {}", cpu, cpus - 1);
+  return false;
+}
+
+void pin_this_thread(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  if (pthread_setaffinity_np(pthread_self(), sizeof set, &set) != 0)
+    spdlog::warn("--front-end-cpu {}: the main loop could not be pinned", cpu);
+}
+
 }  // namespace
 
 int run_server(const ServerOptions& options) {
@@ -372,6 +394,14 @@ int run_server(const ServerOptions& options) {
                shared.index->clip_count(), shared.index->build_id());
 
   zmq::context_t context(1);
+  if (options.front_end_cpu >= 0) {
+    if (!check_cpu(options.front_end_cpu)) {
+      close(signal_fd);
+      close(reload_fd);
+      return 2;
+    }
+    context.set(zmq::ctxopt::thread_affinity_cpu_add, options.front_end_cpu);
+  }
   // Both answer before the front end binds: no handshake goes unchecked or uncounted.
   ZapHandler zap(context, shared.stats, options.limits.max_connections);
   zap.authorize(authorized.value());
@@ -402,6 +432,7 @@ int run_server(const ServerOptions& options) {
   // The main loop answers what takes microseconds; the workers (at least one, so a long request
   // never delays a signal) take the rest.
   WorkerPool pool(context, shared, options.threads);
+  if (options.front_end_cpu >= 0) pin_this_thread(options.front_end_cpu);
   spdlog::info("{} {} with {} workers{}", replica ? "replica of the broker at" : "serving on",
                endpoint, options.threads,
                keys.value().secret_key.empty() ? ""

@@ -9,8 +9,11 @@ namespace posetree::daemon {
 
 struct ServerOptions {
   std::string index_path;
-  std::string bind;        // a ZeroMQ endpoint; "tcp://127.0.0.1:*" picks a free port
-  int threads = 2;         // workers
+  std::string bind;  // a ZeroMQ endpoint; "tcp://127.0.0.1:*" picks a free port
+  int threads = 2;   // workers
+  // When >= 0, the front end (the main loop and ZeroMQ's I/O thread) runs on this CPU, so that
+  // handing a message between the two never wakes another core; the workers run on any.
+  int front_end_cpu = -1;
   std::string ready_file;  // when set, the bound endpoint is written here once serving
   // CURVE: the server's key-pair file and the clients' public keys (reloaded on SIGHUP); a bind
   // beyond loopback without a key refuses to start unless `insecure`.
