@@ -21,6 +21,7 @@
 #include "connection_monitor.h"
 #include "front_end_security.h"
 #include "index_lease.h"
+#include "index_reloader.h"
 #include "message_frames.h"
 #include "peer_socket.h"
 #include "peer_table.h"
@@ -202,92 +203,6 @@ void take_worker_message(FrontEnd& front) {
   front.peers.finished(answer[0].to_string());
   const zmq::message_t& response = answer.back();
   reply(front, answer.data(), answer.size() - 1, response.data(), response.size());
-}
-
-// Loads the index on a thread of its own (the deep check reads the whole file), so the main
-// loop keeps answering; the main loop swaps the result in when the eventfd says it is there.
-class Reloader {
- public:
-  explicit Reloader(int event_fd) : event_fd_(event_fd) {}
-  // A load that never ends (a FIFO, a hung NFS server) must not keep the daemon from stopping:
-  // the thread owns what it touches and is left behind.
-  ~Reloader() {
-    if (thread_.joinable()) thread_.detach();
-  }
-  bool busy() const { return thread_.joinable(); }
-  void start(const std::string& path) {
-    slot_ = std::make_shared<Slot>();
-    thread_ = std::thread([slot = slot_, path, fd = dup(event_fd_)] {
-      slot->result.emplace(ServedIndex::load(path));
-      const std::uint64_t one = 1;
-      if (write(fd, &one, sizeof one) != sizeof one) spdlog::error("reload: eventfd write failed");
-      close(fd);
-    });
-    // Started from a main loop pinned with --front-end-cpu: the deep check runs on any CPU.
-    cpu_set_t every;
-    CPU_ZERO(&every);
-    for (long c = 0; c < sysconf(_SC_NPROCESSORS_ONLN) && c < CPU_SETSIZE; ++c) CPU_SET(c, &every);
-    pthread_setaffinity_np(thread_.native_handle(), sizeof every, &every);
-  }
-  Result<std::shared_ptr<const ServedIndex>> finish() {
-    std::uint64_t value = 0;
-    if (read(event_fd_, &value, sizeof value) != sizeof value)
-      spdlog::error("reload: eventfd read failed");
-    thread_.join();
-    Result<std::shared_ptr<const ServedIndex>> loaded = std::move(*slot_->result);
-    slot_.reset();
-    return loaded;
-  }
-
- private:
-  struct Slot {
-    std::optional<Result<std::shared_ptr<const ServedIndex>>> result;
-  };
-  int event_fd_;
-  std::shared_ptr<Slot> slot_;
-  std::thread thread_;
-};
-
-// Serves `next` from now on; requests in flight finish on the index they started with.
-void swap_in(Shared& shared, std::shared_ptr<const ServedIndex> next) {
-  if (next->file_descriptor() >= 0) {
-    if (const Status leased = take_read_lease(*next); !leased)
-      spdlog::warn("{}", leased.error().message);
-  }
-  std::atomic_store(&shared.index, std::move(next));
-}
-
-void finish_reload(const std::string& path, Shared& shared, Reloader& reloader) {
-  Result<std::shared_ptr<const ServedIndex>> next = reloader.finish();
-  if (!next) {
-    shared.stats.count(Event::kReloadRefused);
-    spdlog::error("reload refused, still serving the previous index: {}", next.error().message);
-    return;
-  }
-  const std::shared_ptr<const ServedIndex> loaded = next.value();
-  swap_in(shared, loaded);
-  shared.stats.record_reload();
-  spdlog::info("reloaded {}: {} frames, {} exemplars, {} clips", path, loaded->frame_count(),
-               loaded->exemplar_count(), loaded->clip_count());
-}
-
-// A writer opened the mapped file: serve a private copy, and let the writer go once no request
-// reads the mapping any more (the old index's last owner closes the leased descriptor).
-void detach_from_file(Shared& shared, int fd) {
-  const std::shared_ptr<const ServedIndex> current = std::atomic_load(&shared.index);
-  if (current->file_descriptor() != fd) return;  // an older index, released as requests finish
-  Result<std::shared_ptr<const ServedIndex>> copy = current->private_copy();
-  if (!copy) {
-    spdlog::error("{} is being overwritten in place and no private copy could be made: {}",
-                  current->path(), copy.error().message);
-    return;
-  }
-  std::atomic_store(&shared.index, copy.value());
-  shared.stats.count(Event::kDetachedCopy);
-  spdlog::warn(
-      "{} is being overwritten in place: serving a private copy of it until SIGHUP "
-      "(replace index files by rename, then SIGHUP)",
-      current->path());
 }
 
 // SIGHUP: the authorized keys are read again; a file that does not read keeps the previous ones.
