@@ -267,6 +267,9 @@ typedef struct posetree_knn_result {
   size_t query_code_capacity;
   size_t query_code_count; /* out */
   uint64_t candidates;     /* out: frames ranked */
+  /* May be NULL; else match_capacity flags, out: 1 where match i is of a left/right mirror
+   * (posetree-build --mirror), 0 where not (every 0 in an index without mirrors). */
+  uint8_t* mirrored;
 } posetree_knn_result;
 POSETREE_API void posetree_knn_request_init(posetree_knn_request* request);
 POSETREE_API void posetree_knn_result_init(posetree_knn_result* result);

@@ -30,6 +30,15 @@ bool knn_query(fb::FlatBufferBuilder& b, const posetree_knn_request& q, pr::KnnQ
   return false;
 }
 
+// Each match's mirrored flag into the caller's array, where it gave one (as many as the matches
+// that fit); the reply has the flags only where the index has mirrors.
+void copy_mirrored_flags(const fb::Vector<std::uint8_t>* flags, const posetree_knn_result& r) {
+  if (r.mirrored == nullptr) return;
+  const std::size_t n = std::min(r.match_count, r.match_capacity);
+  for (std::size_t i = 0; i < n; ++i)
+    r.mirrored[i] = flags != nullptr && i < flags->size() && flags->Get(i) != 0 ? 1 : 0;
+}
+
 }  // namespace
 
 extern "C" {
@@ -93,6 +102,7 @@ posetree_status posetree_knn(posetree_index* index, const posetree_knn_request* 
           r.candidates = knn->candidates();
           const bool matches_fit =
               fill(r.matches, r.match_capacity, matches->data(), matches->size(), r.match_count);
+          copy_mirrored_flags(knn->mirrored(), r);
           // The query's code is optional: no buffer is no error.
           const bool code_fits =
               fill(r.query_code, r.query_code_capacity, code ? code->data() : nullptr,

@@ -44,6 +44,7 @@ bool collect_excluded(const ServedIndex& index, const fb::Vector<const pr::Frame
                       const char* what, Workspace& ws, Outcome& failure) {
   ws.excluded.clear();
   if (ranges == nullptr) return true;
+  bool sorted = true;  // callers usually send them in order: then no sort is needed
   for (std::uint32_t i = 0; i < ranges->size(); ++i) {
     const pr::FrameRange& r = *ranges->Get(i);
     if (r.clip() >= static_cast<std::uint32_t>(index.clip_count())) {
@@ -61,11 +62,14 @@ bool collect_excluded(const ServedIndex& index, const fb::Vector<const pr::Frame
                what, i, r.start(), r.end(), r.clip(), static_cast<long long>(clip.frame_count));
       return false;
     }
-    ws.excluded.push_back(FrameSpan{clip.first_frame + r.start(), clip.first_frame + r.end(),
-                                    static_cast<std::int32_t>(r.clip())});
+    const std::int64_t start = clip.first_frame + r.start();
+    sorted = sorted && (ws.excluded.empty() || ws.excluded.back().start <= start);
+    ws.excluded.push_back(
+        FrameSpan{start, clip.first_frame + r.end(), static_cast<std::int32_t>(r.clip())});
   }
-  std::sort(ws.excluded.begin(), ws.excluded.end(),
-            [](const FrameSpan& a, const FrameSpan& b) { return a.start < b.start; });
+  if (!sorted)
+    std::sort(ws.excluded.begin(), ws.excluded.end(),
+              [](const FrameSpan& a, const FrameSpan& b) { return a.start < b.start; });
   return true;
 }
 

@@ -2,7 +2,8 @@
 # the daemon's handler, its failures, many threads on one handle, no allocation per query, the
 # example program, and the installed package from a separate build.
 add_executable(posetree_capi_tests capi_support.cpp capi_answers_test.cpp capi_errors_test.cpp
-               capi_threads_test.cpp)
+               capi_threads_test.cpp ../service/served_contents.cpp)
+target_include_directories(posetree_capi_tests PRIVATE ../service)
 target_link_libraries(posetree_capi_tests PRIVATE posetree_test_main posetree_capi posetree_service
                       Threads::Threads)
 target_compile_definitions(posetree_capi_tests PRIVATE

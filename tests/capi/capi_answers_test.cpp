@@ -1,10 +1,16 @@
 // Every C API call answers what the daemon's handler answers for the same request, on the tiny
 // index (the daemon/tiny-index fixture builds it).
+#include <algorithm>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "capi_support.h"
+#include "posetree/format/index_contents.h"
+#include "posetree/format/index_file.h"
+#include "served_contents.h"
+#include "test_support.h"
 
 using namespace posetree::capi_test;
 
@@ -400,4 +406,59 @@ TEST_CASE("a filter passes through: KNN and Region without the excluded frames, 
   CHECK(std::string(posetree_last_message()) ==
         "knn: filter.include_tags[0] = 'walk' is not a tag of this index (0 tags)");
   CHECK(info.tag_count == 0);
+}
+
+TEST_CASE("KNN flags each match that is a mirror, as Clip info does") {
+  // Four takes of random-walk codes, the last two flagged as the first two's mirrors.
+  posetree::IndexContents c;
+  std::mt19937 rng(17);
+  std::normal_distribution<float> step(0.0f, 0.05f);
+  std::vector<float> z(posetree::kCodeDimension, 0.0f);
+  for (int t = 0; t < 4; ++t) {
+    c.clips.push_back({"take" + std::to_string(t), "seeded", 200 * t, 200, 30.0});
+    c.clip_mirrors.counterpart.push_back((t + 2) % 4);
+    c.clip_mirrors.mirrored.push_back(t >= 2 ? 1 : 0);
+    for (int f = 0; f < 200; ++f) {
+      for (float& v : z) v += step(rng);
+      c.codes.insert(c.codes.end(), z.begin(), z.end());
+    }
+  }
+  posetree::test::add_four_exemplars(c);
+  const std::string path = posetree::test::write_temp_file("capi-mirrors.ptree", "");
+  auto sections = posetree::encode_contents(c);
+  REQUIRE(sections.ok());
+  REQUIRE(posetree::write_index_file(path, sections.value()).ok());
+
+  Handle h(path.c_str());
+  std::vector<posetree_match> matches(12);
+  std::vector<std::uint8_t> mirrored(12, 7);  // 7: never written
+  posetree_knn_result r = knn_result_into(matches);
+  r.mirrored = mirrored.data();
+  posetree_knn_request q;
+  posetree_knn_request_init(&q);
+  q.frame = {1, 199};  // the walk goes on into take 2, the first mirror: both sides match
+  q.k = 12;
+  q.min_gap = 10;
+  REQUIRE(posetree_knn(h.index, &q, &r) == POSETREE_OK);
+  REQUIRE(r.match_count == 12);
+  int mirrors = 0;
+  for (std::size_t i = 0; i < r.match_count; ++i) {
+    posetree_clip_info clip;
+    posetree_clip_info_init(&clip);
+    REQUIRE(posetree_get_clip_info(h.index, matches[i].clip, &clip) == POSETREE_OK);
+    CHECK(mirrored[i] == clip.mirrored);
+    CHECK(mirrored[i] == (matches[i].clip >= 2 ? 1 : 0));
+    mirrors += mirrored[i];
+  }
+  CHECK(mirrors > 0);
+  CHECK(mirrors < 12);
+
+  // Without mirrors in the index every flag is 0; without an array nothing is written.
+  Handle tiny(kTinyIndex);
+  std::fill(mirrored.begin(), mirrored.end(), 7);
+  r = knn_result_into(matches);
+  r.mirrored = mirrored.data();
+  q.frame = {2, 40};
+  REQUIRE(posetree_knn(tiny.index, &q, &r) == POSETREE_OK);
+  for (std::size_t i = 0; i < 12; ++i) CHECK(mirrored[i] == (i < r.match_count ? 0 : 7));
 }
