@@ -19,17 +19,20 @@ add_library(posetree_service
   src/region_query.cpp
   src/served_index.cpp
   src/served_tree.cpp
+  src/skeleton_window.cpp
   src/window_encoding.cpp
   src/workspace.cpp
 )
 target_include_directories(posetree_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # What serving needs and nothing more: the index reader (format), the encoder's inference, dense AP
-# for Recluster (abstraction) and core (16-joint frame normalization and resampling for raw
-# windows, the tree layout). Never import, tree (quartets, wQMC), training or eval: see
-# posetree_check_links() at the end of the top-level CMakeLists.txt.
+# for Recluster (abstraction), core (16-joint frame normalization and resampling for raw
+# windows, the tree layout) and the joint maps (a raw skeleton's joints to the 16). Never import
+# (its readers, assimp), tree (quartets, wQMC), training or eval: see posetree_check_links() at
+# the end of the top-level CMakeLists.txt.
 target_link_libraries(posetree_service PUBLIC posetree_format posetree_encoder posetree_protocol
                       posetree_request_stats
-                      PRIVATE posetree_abstraction posetree_core nlohmann_json::nlohmann_json)
+                      PRIVATE posetree_abstraction posetree_core posetree_joint_maps
+                      nlohmann_json::nlohmann_json)
 posetree_warnings(posetree_service)
 
 # What a ZeroMQ front end needs, posetreed's and posetree-broker's alike: message frames, the ZAP

@@ -158,7 +158,7 @@ add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.
                daemon_live_stream_test.cpp)
 target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
                       posetree_broker
-                      posetree_encoder posetree_abstraction cppzmq)
+                      posetree_encoder posetree_abstraction posetree_import cppzmq)
 target_compile_definitions(posetree_daemon_tests PRIVATE
   POSETREED_PATH="$<TARGET_FILE:posetreed>"
   POSETREE_BROKER_PATH="$<TARGET_FILE:posetree-broker>"

@@ -1,8 +1,9 @@
-// Live streams against posetreed: a take of the index streamed frame by frame matches itself,
-// a slow consumer holds one window waiting (older ones dropped and counted), and a stall starts
-// the window afresh.
+// Live streams against posetreed: a take of the index streamed frame by frame matches itself (as
+// 16-joint frames, or as its skeleton's raw joints, which the daemon maps), a slow consumer holds
+// one window waiting (older ones dropped and counted), and a stall starts the window afresh.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <string>
 #include <thread>
@@ -12,6 +13,7 @@
 
 #include "daemon_process.h"
 #include "posetree/client/live_stream.h"
+#include "posetree/import/motion_importer.h"
 #include "test_support.h"
 
 namespace {
@@ -122,4 +124,95 @@ TEST_CASE("a stream that is not polled keeps one window waiting, and a stall res
   while (stream.awaiting()) stream.poll(1000, collect);
   CHECK(answered == std::vector<std::uint64_t>{30, 49, 80});
   CHECK(stream.counters().answered == 3);
+}
+
+namespace {
+
+// Clip 2 of the tiny index read as the reader gives it: the ASF skeleton's 31 joints at 120 fps.
+posetree::RawClip raw_take() {
+  auto raw = posetree::read_raw_clip(
+      std::string(POSETREE_SOURCE_DIR) + "/data/cmu/asf-amc/01/01_02.amc", {});
+  INFO((raw.ok() ? std::string() : raw.error().message));
+  REQUIRE(raw.ok());
+  return std::move(raw.value());
+}
+
+posetree::client::SourceSkeleton skeleton_of(const posetree::RawClip& clip) {
+  posetree::client::SourceSkeleton s;
+  s.joint_names = clip.joint_names;
+  s.joint_parents.assign(clip.parents.begin(), clip.parents.end());
+  for (const auto& p : clip.rest)
+    s.rest.insert(s.rest.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                 static_cast<float>(p.z())});
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a take streamed as its skeleton's raw joints is mapped by the daemon and finds itself") {
+  Stage stage("stream-raw");
+  const posetree::RawClip clip = raw_take();
+  REQUIRE(clip.fps == 120);
+  REQUIRE(clip.joint_count() == 31);
+  const int step = static_cast<int>(clip.fps / stage.take.fps);  // 4 stream frames an index frame
+  stage.options.rate = clip.fps;
+  stage.options.every = 40;
+  stage.options.knn.k = 3;
+  stage.options.skeleton = skeleton_of(clip);
+  LiveStream stream(stage.client, stage.options, stage.take.window_frames, stage.take.fps);
+  const std::size_t floats = 3 * clip.joint_count();
+  std::vector<float> frame(floats);
+  int own = 0, answers = 0;
+  const auto frames = static_cast<int>(clip.frame_count());
+  for (int f = 0; f < frames; ++f) {
+    for (std::size_t i = 0; i < floats; ++i)
+      frame[i] = static_cast<float>(clip.positions[static_cast<std::size_t>(f) * floats + i]);
+    stream.push(frame.data());
+    while (stream.awaiting())
+      stream.poll(1000, [&](const StreamMatch& m, const std::string& error) {
+        REQUIRE(error.empty());
+        ++answers;
+        const auto* best = m.knn->matches()->Get(0);
+        // The window's frames at the index's rate end at m.frame / step; its code is its centre's.
+        const int last = static_cast<int>(m.frame) / step;
+        const int sent = std::min(stage.take.window_frames, last + 1);
+        const int centre = last - (sent - 1) + sent / 2;
+        if (best->clip() == 2 && std::abs(static_cast<int>(best->frame()) - centre) <= 3) ++own;
+      });
+  }
+  CHECK(answers > 30);
+  CHECK(stream.counters().answered == stream.counters().asked);
+  CHECK(own >= answers * 8 / 10);
+}
+
+TEST_CASE("a raw skeleton window the joint maps cannot read is refused, naming the field") {
+  Stage stage("stream-raw-refused");
+  const posetree::RawClip clip = raw_take();
+  const posetree::client::SourceSkeleton good = skeleton_of(clip);
+  const std::size_t floats = 3 * clip.joint_count();
+  std::vector<float> window(clip.positions.begin(), clip.positions.begin() + 61 * floats);
+  posetree::client::KnnOptions options;
+  const auto refusal = [&](const posetree::client::SourceSkeleton& s, const std::vector<float>& w) {
+    const auto reply = stage.client.knn_window(w, 120, options, s);
+    REQUIRE_FALSE(reply.ok());
+    return reply.error();
+  };
+  REQUIRE(stage.client.knn_window(window, 120, options, good).ok());
+  auto s = good;
+  s.joint_parents.pop_back();
+  CHECK_THAT(refusal(s, window), Catch::Contains("window.joint_parents has 30 entries"));
+  s = good;
+  s.joint_parents[5] = 7;  // a parent after its child: a cycle would hang the maps' walks
+  CHECK_THAT(refusal(s, window), Catch::Contains("window.joint_parents[5] = 7"));
+  s = good;
+  s.rest.resize(9);
+  CHECK_THAT(refusal(s, window), Catch::Contains("window.rest has 9 floats"));
+  std::vector<float> ragged(window.begin(), window.end() - 1);
+  CHECK_THAT(refusal(good, ragged), Catch::Contains("not a positive multiple of 93"));
+  std::vector<float> nan = window;
+  nan[floats + 3 * 4 + 1] = std::nanf("");
+  CHECK_THAT(refusal(good, nan), Catch::Contains("window.positions frame 1 joint 4 is not finite"));
+  s = good;
+  for (std::string& name : s.joint_names) name = "bone" + name;  // no map places these
+  CHECK_THAT(refusal(s, window), Catch::Contains("knn: window.joint_names: cannot place joints"));
 }

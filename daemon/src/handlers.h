@@ -44,6 +44,11 @@ void clear_marks(Workspace& ws);
 // are marked), in frame order, at least `min_length` frames long, into ws.spans.
 void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace& ws);
 
+// A window sent as a source skeleton's joints (WindowQuery.joint_names): mapped to the 16 joints
+// and turned Y up as the importer does, into ws.window_xyz; `frames` is its frame count.
+bool map_skeleton_window(const pr::WindowQuery& query, const Limits& limits, Workspace& ws,
+                         std::uint32_t& frames, Outcome& failure);
+
 // Normalizes and encodes a client's raw window into ws.query_code (its centre frame's code).
 bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const Limits& limits,
                    Workspace& ws, Outcome& failure);

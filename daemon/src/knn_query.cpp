@@ -86,6 +86,40 @@ void score_spans(const ServedIndex& index, const std::vector<FrameSpan>& spans, 
   }
 }
 
+// Walks the allowed frames a fixed distance ahead of the scoring and prefetches their copies: a
+// selective filter's pieces lie apart in the copy (a few frames each), so each would otherwise
+// wait for its own cache misses (bench-handlers --types knn-filter --keep 0.01).
+class CopyPrefetcher {
+ public:
+  static constexpr int kAhead = 32;  // frames: about 64 cache lines in flight
+  CopyPrefetcher(const std::vector<FrameSpan>& spans, const std::uint32_t* position,
+                 const std::uint8_t* codes)
+      : spans_(spans), position_(position), codes_(codes) {
+    frame_ = spans.empty() ? 0 : spans[0].start;
+    advance(kAhead);
+  }
+  // Prefetches the copies of the next `frames` allowed frames.
+  void advance(std::int64_t frames) {
+    for (; frames > 0 && span_ < spans_.size(); --frames) {
+      while (frame_ >= spans_[span_].end) {
+        if (++span_ == spans_.size()) return;
+        frame_ = spans_[span_].start;
+      }
+      const std::uint8_t* code = codes_ + std::size_t{position_[frame_++]} * kCodeDimension;
+      static_assert(kCodeDimension == 128, "a copy is two cache lines");
+      __builtin_prefetch(code);
+      __builtin_prefetch(code + 64);
+    }
+  }
+
+ private:
+  const std::vector<FrameSpan>& spans_;
+  const std::uint32_t* position_;
+  const std::uint8_t* codes_;
+  std::size_t span_ = 0;
+  std::int64_t frame_ = 0;
+};
+
 // As score_spans, from the 8-bit copy with `scorer`: frames whose copies lie side by side (within
 // one of the lists' runs) are scored as one piece.
 void score_spans_quantized(const ServedIndex& index, const std::vector<FrameSpan>& spans,
@@ -95,10 +129,12 @@ void score_spans_quantized(const ServedIndex& index, const std::vector<FrameSpan
   ws.scored.resize(total);
   Workspace::Scored* out = ws.scored.data();
   const std::uint32_t* position = index.quantized_positions().data();
+  CopyPrefetcher ahead(spans, position, scorer.quantized->codes);
   for (const FrameSpan& span : spans) {
     for (std::int64_t f = span.start; f < span.end;) {
       std::int64_t g = f + 1;
       while (g < span.end && position[g] == position[g - 1] + 1) ++g;
+      ahead.advance(g - f);
       const CodeRun piece{static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(g - f)};
       scorer.run(piece, position[f], out, range);
       out += g - f;
@@ -193,7 +229,7 @@ Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, cons
   const std::int64_t apart_by = std::max(gap, 1);
   const CodeScorer exact{index.view().code(0), ws.query_code.data()};
   // The 8-bit copy first over the library (a filter's allowed frames too).
-  const QuantizedCodesView* quantized = index.view().quantized_codes();
+  const QuantizedCodesView* quantized = index.quantized_codes();
   const bool approximate = quantized != nullptr && request.scope() == pr::Scope::Library;
   CodeScorer scorer = exact;
   if (approximate) {

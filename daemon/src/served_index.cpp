@@ -1,6 +1,7 @@
 #include "posetree/daemon/served_index.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -96,6 +97,10 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::load(const std::string& 
       now.st_dev != opened.st_dev || now.st_size != opened.st_size)
     return Error{path + ": the file was replaced while it was being loaded; reload again"};
   return build(path, std::move(mapped.value()), std::move(fd), {});
+}
+
+void ServedIndex::PageRelease::operator()(void* pages) const {
+  ::munmap(pages, bytes);
 }
 
 Result<std::shared_ptr<const ServedIndex>> ServedIndex::private_copy() const {
@@ -218,6 +223,22 @@ Result<std::shared_ptr<const ServedIndex>> ServedIndex::build(const std::string&
       for (std::uint32_t r = lists.list_start[l]; r < lists.list_start[l + 1]; ++r)
         for (std::uint32_t i = 0; i < lists.runs[r].count; ++i)
           s->quantized_position_[lists.runs[r].first + i] = position++;
+    }
+    s->quantized_ = *q;
+    const std::size_t bytes = static_cast<std::size_t>(v.frame_count()) * kCodeDimension;
+    constexpr std::size_t kHugePage = std::size_t{2} << 20;
+    const std::size_t reserved = (bytes + 2 * kHugePage - 1) / kHugePage * kHugePage;
+    void* pages =
+        ::mmap(nullptr, reserved, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (pages != MAP_FAILED) {
+      s->quantized_pages_ = std::unique_ptr<void, PageRelease>(pages, PageRelease{reserved});
+      // From the first huge-page boundary: the kernel backs only aligned 2 MiB with one page.
+      auto* aligned = reinterpret_cast<std::uint8_t*>(
+          (reinterpret_cast<std::uintptr_t>(pages) + kHugePage - 1) / kHugePage * kHugePage);
+      ::madvise(aligned, bytes, MADV_HUGEPAGE);  // a hint: small pages where it is refused
+      std::memcpy(aligned, q->codes, bytes);
+      ::mprotect(pages, reserved, PROT_READ);
+      s->quantized_.codes = aligned;
     }
   }
 

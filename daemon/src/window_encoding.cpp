@@ -39,15 +39,10 @@ std::array<double, kPoseFloats> standard_rest_pose() {
   return pose;
 }
 
-}  // namespace
-
-bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const Limits& limits,
-                   Workspace& ws, Outcome& failure) {
-  const encoder::EncoderModel<float>* model = index.encoder();
-  if (model == nullptr) {
-    failure = fail(ws, pr::StatusCode::Unavailable, "knn: this index has no encoder for windows");
-    return false;
-  }
+// The window's 16-joint positions into ws.window_xyz and their frame count, or false naming the
+// field at fault.
+bool read_joint_window(const pr::WindowQuery& query, const Limits& limits, Workspace& ws,
+                       std::uint32_t& frames, Outcome& failure) {
   const fb::Vector<float>* positions = query.positions();
   const std::uint32_t values = positions ? positions->size() : 0;
   if (values == 0 || values % kPoseFloats != 0) {
@@ -56,16 +51,10 @@ bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const
                    values, kPoseFloats);
     return false;
   }
-  const std::uint32_t frames = values / kPoseFloats;
+  frames = values / kPoseFloats;
   if (frames > limits.max_window_frames) {
     failure = fail(ws, pr::StatusCode::Oversized, "knn: a window of %u frames, more than %u",
                    frames, limits.max_window_frames);
-    return false;
-  }
-  const double fps = query.fps();
-  if (!(fps >= 1 && fps <= 1000)) {
-    failure =
-        fail(ws, pr::StatusCode::InvalidArgument, "knn: window.fps = %g, not in 1..1000", fps);
     return false;
   }
   ws.window_xyz.resize(values);
@@ -79,6 +68,29 @@ bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const
     }
     ws.window_xyz[i] = v;
   }
+  return true;
+}
+
+}  // namespace
+
+bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const Limits& limits,
+                   Workspace& ws, Outcome& failure) {
+  const encoder::EncoderModel<float>* model = index.encoder();
+  if (model == nullptr) {
+    failure = fail(ws, pr::StatusCode::Unavailable, "knn: this index has no encoder for windows");
+    return false;
+  }
+  const double fps = query.fps();
+  if (!(fps >= 1 && fps <= 1000)) {
+    failure =
+        fail(ws, pr::StatusCode::InvalidArgument, "knn: window.fps = %g, not in 1..1000", fps);
+    return false;
+  }
+  std::uint32_t frames = 0;
+  const bool skeleton = query.joint_names() != nullptr && query.joint_names()->size() > 0;
+  if (!(skeleton ? map_skeleton_window(query, limits, ws, frames, failure)
+                 : read_joint_window(query, limits, ws, frames, failure)))
+    return false;
   const double* xyz = ws.window_xyz.data();
   std::size_t count = frames;
   JointTrack resampled;

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "posetree/core/skeleton16.h"
 #include "posetree/daemon/query_handler.h"
 
 namespace {
@@ -71,8 +72,9 @@ void build_request(const std::string& type, const ServedIndex& index, std::uint3
         pr::CreateKnnRequest(b, pr::KnnQuery::FrameQuery, pr::CreateFrameQuery(b, &ref).Union(), k,
                              pr::Scope::Library, 0, 0, -1, type == "knn-exact", nullptr, filter)
             .Union();
-  } else if (type == "window") {
-    // A raw 61-frame window of a random clip (its poses, at the index's rate): encoded, then KNN.
+  } else if (type == "window" || type == "window-joints") {
+    // A raw 61-frame window of a random clip (its poses, at the index's rate): encoded, then KNN;
+    // window-joints sends it as a source skeleton's joints (Mixamo-like names the daemon maps).
     kind = pr::RequestBody::KnnRequest;
     std::int64_t frame = uniform(index.frame_count());
     const std::int32_t clip = index.clip_of(frame);
@@ -83,7 +85,17 @@ void build_request(const std::string& type, const ServedIndex& index, std::uint3
       const float* pose = index.view().pose(std::clamp(f, first, last));
       window.insert(window.end(), pose, pose + 48);
     }
-    const auto q = pr::CreateWindowQuery(b, b.CreateVector(window), index.fps()).Union();
+    static const std::vector<std::string> kNames = {
+        "Hips",     "Spine",      "Neck",         "Head",      "LeftArm",   "LeftForeArm",
+        "LeftHand", "RightArm",   "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg",
+        "LeftFoot", "RightUpLeg", "RightLeg",     "RightFoot"};
+    const auto positions = b.CreateVector(window);
+    const auto names = type == "window" ? 0 : b.CreateVectorOfStrings(kNames);
+    const auto parents =
+        type == "window" ? 0 : b.CreateVector(posetree::kJointParent.data(), kNames.size());
+    const auto q =
+        pr::CreateWindowQuery(b, positions, static_cast<float>(index.fps()), names, parents)
+            .Union();
     body = pr::CreateKnnRequest(b, pr::KnnQuery::WindowQuery, q, k).Union();
   } else {
     body = pr::CreateInfoRequest(b).Union();
@@ -111,7 +123,7 @@ int main(int argc, char** argv) {
   std::vector<double> keeps = {1.0, 0.1, 0.01};
   app.add_option("--types", types,
                  "info, tree, center, region, knn, knn-exact, knn-filter (once per --keep), "
-                 "window (a raw window)")
+                 "window (a raw window), window-joints (one as a skeleton's joints)")
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--requests", requests, "Requests per type")->check(CLI::Range(1, 10000000));

@@ -3,6 +3,7 @@
 // at once, each on its own connection, and sums up latencies and drops.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
@@ -22,6 +23,8 @@ struct StreamArgs {
   int every = 1;
   int streams = 1;
   bool quiet = false;
+  bool raw_joints = false;  // send the file's own skeleton, for the daemon to map
+  bool rate_given = false;
   posetree::client::KnnOptions knn;
   FilterArgs filter;
 };
@@ -41,16 +44,23 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
 }
 
-// Streams `frames` (48 floats each) at args.rate in real time on a connection of its own.
-void replay(const Common& common, const StreamArgs& args, const ClipTable& clips,
-            const std::vector<float>& frames, const std::string& take, int stream_id,
-            std::mutex& print_lock, Replay& out) {
+// The take as the stream sends it: 16-joint frames, or the source skeleton's own joints.
+struct Take {
+  std::vector<float> frames;  // frame_floats each
+  std::size_t frame_floats = kPoseFloats;
+  posetree::client::SourceSkeleton skeleton;  // empty: 16-joint frames
+};
+
+// Streams `take` at args.rate in real time on a connection of its own.
+void replay(const Common& common, const StreamArgs& args, const ClipTable& clips, const Take& take,
+            const std::string& name, int stream_id, std::mutex& print_lock, Replay& out) {
   std::unique_ptr<Client> client = connect(common);
   posetree::client::StreamOptions options;
   options.rate = args.rate;
   options.every = args.every;
   options.knn = args.knn;
   options.timeout_ms = common.timeout_ms;
+  options.skeleton = take.skeleton;
   posetree::client::LiveStream stream(*client, options, clips.window, clips.fps);
   const auto report = [&](const posetree::client::StreamMatch& m, const std::string& error) {
     if (!error.empty()) {
@@ -61,7 +71,7 @@ void replay(const Common& common, const StreamArgs& args, const ClipTable& clips
     const auto* matches = m.knn->matches();
     if (matches->size() > 0) {
       const std::string best = clips.name(matches->Get(0)->clip());
-      out.own_best += best == take;
+      out.own_best += best == name;
       if (out.first_best.empty()) out.first_best = best;
     }
     if (args.quiet) return;
@@ -80,9 +90,11 @@ void replay(const Common& common, const StreamArgs& args, const ClipTable& clips
   using Clock = std::chrono::steady_clock;
   const auto period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / args.rate));
-  const std::size_t count = frames.size() / kPoseFloats;
-  // Streams start a little apart, as performers' streams do, not in lockstep.
-  const Clock::time_point start = Clock::now() + period * stream_id / std::max(args.streams, 1);
+  const std::size_t count = take.frames.size() / take.frame_floats;
+  // Streams start apart, as performers' streams do, not in lockstep: their asks (every
+  // args.every frames) spread evenly over the time between two asks of one stream.
+  const Clock::time_point start =
+      Clock::now() + period * args.every * stream_id / std::max(args.streams, 1);
   for (std::size_t f = 0; f < count; ++f) {
     const Clock::time_point due = start + period * static_cast<long>(f);
     // Replies are taken while waiting for the frame's time; then the frame goes in.
@@ -96,10 +108,49 @@ void replay(const Common& common, const StreamArgs& args, const ClipTable& clips
         std::this_thread::sleep_until(due);
       }
     }
-    stream.push(&frames[f * kPoseFloats]);
+    stream.push(&take.frames[f * take.frame_floats]);
   }
   while (stream.awaiting()) stream.poll(common.timeout_ms, report);
   out.counters = stream.counters();
+}
+
+// The take imported at --rate (16 joints, as the library was), or with --raw-joints read as it
+// is: its skeleton and frames at the file's own rate, which --rate must then match.
+bool read_take(StreamArgs& args, Take& take) {
+  ImportOptions io;
+  if (!args.raw_joints) {
+    io.target_fps = args.rate;  // the take as a stage would send it, frame by frame
+    Result<ImportedClip> imported = import_clip(args.file, io);
+    if (!imported) {
+      std::fprintf(stderr, "posetree: %s\n", imported.error().message.c_str());
+      return false;
+    }
+    take.frames = std::move(imported.value().poses);
+    return true;
+  }
+  Result<RawClip> raw = read_raw_clip(args.file, io);
+  if (!raw) {
+    std::fprintf(stderr, "posetree: %s\n", raw.error().message.c_str());
+    return false;
+  }
+  const RawClip& clip = raw.value();
+  if (args.rate_given && std::abs(args.rate - clip.fps) > 1e-6 * clip.fps) {
+    std::fprintf(stderr,
+                 "posetree: stream --raw-joints sends %s's frames as they are, at its %g fps; "
+                 "leave out --rate or give --rate %g\n",
+                 args.file.c_str(), clip.fps, clip.fps);
+    return false;
+  }
+  args.rate = clip.fps;
+  take.frames.assign(clip.positions.begin(), clip.positions.end());
+  take.frame_floats = 3 * clip.joint_count();
+  take.skeleton.joint_names = clip.joint_names;
+  take.skeleton.joint_parents.assign(clip.parents.begin(), clip.parents.end());
+  for (const Eigen::Vector3d& p : clip.rest)
+    take.skeleton.rest.insert(
+        take.skeleton.rest.end(),
+        {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+  return true;
 }
 
 int run_stream(const Common& common, StreamArgs& args) {
@@ -112,21 +163,15 @@ int run_stream(const Common& common, StreamArgs& args) {
   int code = 0;
   if (!load_clips(*connect(common), clips, code)) return code;
   if (!parse_filter(args.filter, clips, args.knn.filter)) return 1;
-  ImportOptions io;
-  io.target_fps = args.rate;  // the take as a stage would send it, frame by frame
-  Result<ImportedClip> take = import_clip(args.file, io);
-  if (!take) {
-    std::fprintf(stderr, "posetree: %s\n", take.error().message.c_str());
-    return 1;
-  }
+  Take take;
+  if (!read_take(args, take)) return 1;
   const std::string name = std::filesystem::path(args.file).stem().string();
   std::vector<Replay> replays(static_cast<std::size_t>(args.streams));
   std::mutex print_lock;
   std::vector<std::thread> threads;
   for (int s = 0; s < args.streams; ++s)
-    threads.emplace_back([&, s] {
-      replay(common, args, clips, take.value().poses, name, s, print_lock, replays[s]);
-    });
+    threads.emplace_back(
+        [&, s] { replay(common, args, clips, take, name, s, print_lock, replays[s]); });
   for (std::thread& t : threads) t.join();
   posetree::client::StreamCounters total;
   std::vector<double> latencies;
@@ -192,7 +237,11 @@ void add_stream_command(CLI::App& app, const Common& common, int& exit_code) {
   static StreamArgs args;
   args.knn.k = 3;  // a line per answer: the best few
   stream->add_option("--file", args.file, "The take (BVH, AMC, ...)")->required();
-  stream->add_option("--rate", args.rate, "Frames per second sent")->capture_default_str();
+  stream->add_option("--rate", args.rate, "Frames per second sent")
+      ->capture_default_str()
+      ->each([](const std::string&) { args.rate_given = true; });
+  stream->add_flag("--raw-joints", args.raw_joints,
+                   "Send the file's own skeleton and frames (its rate), mapped by the daemon");
   stream->add_option("--every", args.every, "Ask every N frames")->capture_default_str();
   stream->add_option("-k", args.knn.k, "Matches per answer")->capture_default_str();
   stream->add_option("--min-gap", args.knn.min_gap, "Frames between matches of one clip");

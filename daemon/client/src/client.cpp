@@ -282,22 +282,37 @@ Reply Client::knn_code(const std::vector<float>& code, const KnnOptions& options
               knn_request(b, pr::KnnQuery::CodeQuery, query, options).Union());
 }
 
+namespace {
+
+// A WindowQuery of `floats` positions, with the source skeleton's joints where it has them.
+fb::Offset<void> window_query(fb::FlatBufferBuilder& b, const float* positions, std::size_t floats,
+                              float fps, const SourceSkeleton& skeleton) {
+  const auto values = b.CreateVector(positions, floats);
+  if (skeleton.empty()) return pr::CreateWindowQuery(b, values, fps).Union();
+  const auto names = b.CreateVectorOfStrings(skeleton.joint_names);
+  const auto parents = b.CreateVector(skeleton.joint_parents);
+  const auto rest = skeleton.rest.empty() ? 0 : b.CreateVector(skeleton.rest);
+  return pr::CreateWindowQuery(b, values, fps, names, parents, rest).Union();
+}
+
+}  // namespace
+
 std::uint64_t Client::send_knn_window(const float* positions, std::size_t floats, float fps,
-                                      const KnnOptions& options) {
+                                      const KnnOptions& options, const SourceSkeleton& skeleton) {
   fb::FlatBufferBuilder& b = *builder_;
   b.Clear();
-  const auto query = pr::CreateWindowQuery(b, b.CreateVector(positions, floats), fps).Union();
+  const auto query = window_query(b, positions, floats, fps, skeleton);
   const std::uint64_t id =
       finish(pr::RequestBody::KnnRequest,
              knn_request(b, pr::KnnQuery::WindowQuery, query, options).Union());
   return send_built() ? id : 0;
 }
 
-Reply Client::knn_window(const std::vector<float>& positions, float fps,
-                         const KnnOptions& options) {
+Reply Client::knn_window(const std::vector<float>& positions, float fps, const KnnOptions& options,
+                         const SourceSkeleton& skeleton) {
   fb::FlatBufferBuilder& b = *builder_;
   b.Clear();
-  const auto query = pr::CreateWindowQuery(b, b.CreateVector(positions), fps).Union();
+  const auto query = window_query(b, positions.data(), positions.size(), fps, skeleton);
   return call(pr::RequestBody::KnnRequest,
               knn_request(b, pr::KnnQuery::WindowQuery, query, options).Union());
 }

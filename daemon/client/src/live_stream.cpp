@@ -5,12 +5,6 @@
 #include <cstring>
 
 namespace posetree::client {
-namespace {
-
-constexpr int kPoseFloats = 48;  // 16 joints x 3
-
-}  // namespace
-
 LiveStream::LiveStream(Client& client, const StreamOptions& options, int window_frames,
                        double index_fps)
     : client_(client), options_(options) {
@@ -31,8 +25,9 @@ LiveStream::LiveStream(Client& client, const StreamOptions& options, int window_
       static_cast<int>(std::ceil(std::clamp(options_.warm_share, 0.0, 1.0) * (window_ - 1))) + 1;
   warm_ =
       static_cast<std::uint64_t>(warm_window - 1) * static_cast<std::uint64_t>(std::max(step_, 1));
-  ring_.assign(span_ * kPoseFloats, 0.0f);
-  window_floats_.assign(static_cast<std::size_t>(window_) * kPoseFloats, 0.0f);
+  frame_floats_ = options_.skeleton.empty() ? 48 : 3 * options_.skeleton.joint_names.size();
+  ring_.assign(span_ * frame_floats_, 0.0f);
+  window_floats_.assign(static_cast<std::size_t>(window_) * frame_floats_, 0.0f);
 }
 
 void LiveStream::push(const float* positions) {
@@ -44,7 +39,7 @@ void LiveStream::push(const float* positions) {
   }
   last_push_ = now;
   const std::uint64_t frame = pushed_++;
-  std::memcpy(&ring_[(frame % span_) * kPoseFloats], positions, kPoseFloats * sizeof(float));
+  std::memcpy(&ring_[(frame % span_) * frame_floats_], positions, frame_floats_ * sizeof(float));
   ++counters_.frames;
   if (frame - since_ < warm_) {
     ++counters_.warming;
@@ -69,14 +64,14 @@ void LiveStream::send(std::uint64_t frame, Clock::time_point pushed) {
       std::min<std::uint64_t>(static_cast<std::uint64_t>(window_), (frame - since_) / stride + 1));
   for (int i = 0; i < count; ++i) {
     const std::uint64_t at = frame - static_cast<std::uint64_t>(count - 1 - i) * stride;
-    std::memcpy(&window_floats_[static_cast<std::size_t>(i) * kPoseFloats],
-                &ring_[(at % span_) * kPoseFloats], kPoseFloats * sizeof(float));
+    std::memcpy(&window_floats_[static_cast<std::size_t>(i) * frame_floats_],
+                &ring_[(at % span_) * frame_floats_], frame_floats_ * sizeof(float));
   }
   const double fps = step_ > 0 ? options_.rate / step_ : options_.rate;
   ++counters_.asked;
-  in_flight_id_ =
-      client_.send_knn_window(window_floats_.data(), static_cast<std::size_t>(count) * kPoseFloats,
-                              static_cast<float>(fps), options_.knn);
+  in_flight_id_ = client_.send_knn_window(window_floats_.data(),
+                                          static_cast<std::size_t>(count) * frame_floats_,
+                                          static_cast<float>(fps), options_.knn, options_.skeleton);
   in_flight_frame_ = frame;
   in_flight_pushed_ = pushed;
   in_flight_sent_ = Clock::now();

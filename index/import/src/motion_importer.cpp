@@ -24,8 +24,6 @@ bool is_motion_file(const fs::path& p) {
   return has_extension(p, ".bvh") || has_extension(p, ".amc") || is_scene_file(p.string());
 }
 
-Result<RawClip> read_raw_clip(const std::string& path, const ImportOptions& options);
-
 // A read clip and how many of its frames are still to be skipped.
 struct SourceClip {
   RawClip clip;
@@ -50,7 +48,13 @@ Result<SourceClip> read_source_clip(const std::string& path, const ImportOptions
   return SourceClip{std::move(raw.value()), options.skip_frames, frames, fps};
 }
 
+}  // namespace
+
 Result<RawClip> read_raw_clip(const std::string& path, const ImportOptions& options) {
+  if (is_scene_file(path))
+    return Error{path +
+                 ": a scene's joints are sampled through assimp, not read as they are; "
+                 "give a BVH or AMC file"};
   if (has_extension(path, ".bvh")) return read_bvh(path);
   std::string asf_path = options.asf_path;
   if (asf_path.empty()) {
@@ -62,8 +66,6 @@ Result<RawClip> read_raw_clip(const std::string& path, const ImportOptions& opti
   if (!asf) return asf.error();
   return read_amc(path, asf.value(), options.amc_fps);
 }
-
-}  // namespace
 
 Result<std::vector<std::string>> find_motion_files(const std::vector<std::string>& inputs) {
   std::vector<std::string> files;

@@ -81,6 +81,12 @@ class ServedIndex {
   std::int64_t first_frame(std::int32_t clip) const { return view_.clips()[clip].first_frame; }
   // Frame f's place in the codes' 8-bit copy (empty when the index has no copy).
   const std::vector<std::uint32_t>& quantized_positions() const { return quantized_position_; }
+  // The 8-bit copy as KNN reads it (null when the index has none): copied at load onto huge
+  // pages where the kernel grants them, since a filter's scattered pieces would otherwise miss
+  // the TLB at nearly every piece; the file's own mapping where it does not.
+  const QuantizedCodesView* quantized_codes() const {
+    return quantized_.codes != nullptr ? &quantized_ : nullptr;
+  }
 
   // Levels: 0 holds the frames' exemplars, level_count() - 1 is the top.
   int level_count() const { return static_cast<int>(view_.levels().size()) + 1; }
@@ -157,6 +163,12 @@ class ServedIndex {
   std::optional<encoder::EncoderModel<float>> encoder_;
   std::vector<std::int32_t> frame_clip_;
   std::vector<std::uint32_t> quantized_position_;
+  struct PageRelease {
+    std::size_t bytes = 0;
+    void operator()(void* pages) const;
+  };
+  std::unique_ptr<void, PageRelease> quantized_pages_;  // the copy's huge pages, if granted
+  QuantizedCodesView quantized_{};
 };
 
 }  // namespace posetree::daemon

@@ -59,6 +59,16 @@ struct FrameFilter {
   }
 };
 
+// A source skeleton whose own joints a raw window carries instead of the 16 (the daemon maps them
+// with the importer's joint maps: built-in, else detected by name): names, parents (-1: the root;
+// parents before children) and the rest pose (joints x 3; empty: the window's first frame).
+struct SourceSkeleton {
+  std::vector<std::string> joint_names;
+  std::vector<std::int32_t> joint_parents;
+  std::vector<float> rest;
+  bool empty() const { return joint_names.empty(); }
+};
+
 struct KnnOptions {
   std::uint32_t k = 10;
   int min_gap = -1;    // frames between two results of one clip; -1: the daemon's window
@@ -104,8 +114,10 @@ class Client {
                const FrameFilter& filter = {});
   Reply knn_frame(protocol::FrameRef frame, const KnnOptions& options);
   Reply knn_code(const std::vector<float>& code, const KnnOptions& options);
-  // positions: frames x 16 x 3 joint positions (Y up), as the daemon's Knn WindowQuery.
-  Reply knn_window(const std::vector<float>& positions, float fps, const KnnOptions& options);
+  // positions: frames x 16 x 3 joint positions (Y up), as the daemon's Knn WindowQuery; with a
+  // `skeleton`, frames x its joints x 3 global positions (any up axis).
+  Reply knn_window(const std::vector<float>& positions, float fps, const KnnOptions& options,
+                   const SourceSkeleton& skeleton = {});
   Reply recluster_motions(const std::vector<protocol::FrameRef>& motions,
                           const ReclusterOptions& options);
   Reply recluster_region(const std::vector<std::int32_t>& nodes, const ReclusterOptions& options);
@@ -128,7 +140,7 @@ class Client {
   // connection is then replaced); take_reply waits at most `wait_ms` for that id's reply
   // (nullopt: none yet); abandon replaces the connection, so a late reply never arrives.
   std::uint64_t send_knn_window(const float* positions, std::size_t floats, float fps,
-                                const KnnOptions& options);
+                                const KnnOptions& options, const SourceSkeleton& skeleton = {});
   std::optional<Reply> take_reply(std::uint64_t id, int wait_ms);
   void abandon() { reconnect(); }
 

@@ -22,6 +22,9 @@ struct StreamOptions {
   // The first ask after a (re)start waits until the window holds this share of its frames: a
   // shorter one is mostly a standing pose, which matches other takes' standing poses.
   double warm_share = 0.5;
+  // Set: each frame is this skeleton's own joints (joints x 3 floats, global positions), which
+  // the daemon maps to the 16 joints as the importer does; empty: each frame is 16 x 3, Y up.
+  SourceSkeleton skeleton;
 };
 
 // One answer: the stream frame whose arrival asked (its window ends there), and the matches.
@@ -47,9 +50,10 @@ class LiveStream {
   // index's rate); the stream keeps that many seconds of frames.
   LiveStream(Client& client, const StreamOptions& options, int window_frames, double index_fps);
 
-  // A frame of 16 x 3 joint positions (Y up) as it arrives. When one is due, its window (the
-  // last window_frames frames at the index's rate, or all since the (re)start while fewer) is
-  // sent at once if no reply is awaited, or else waits, replacing (dropping) an older one waiting.
+  // A frame of 16 x 3 joint positions (Y up), or of the skeleton's joints, as it arrives. When one
+  // is due, its window (the last window_frames frames at the index's rate, or all since the
+  // (re)start while fewer) is sent at once if no reply is awaited, or else waits, replacing
+  // (dropping) an older one waiting.
   void push(const float* positions);
   // Waits at most `wait_ms` for the awaited reply and reports it to `on_match` (errors too:
   // the callback's knn is then null and `error` says why); sends the waiting window after it.
@@ -66,9 +70,10 @@ class LiveStream {
   StreamOptions options_;
   int step_ = 0;    // frames of the stream per frame of the index (0: sent at the stream's rate)
   int window_ = 0;  // frames each ask sends
-  std::size_t span_ = 0;     // frames of the stream a window covers
-  std::uint64_t warm_ = 0;   // frames since a (re)start before the first ask
-  std::vector<float> ring_;  // the last span_ frames, 48 floats each
+  std::size_t frame_floats_ = 0;  // floats a frame: 48, or 3 per joint of the skeleton
+  std::size_t span_ = 0;          // frames of the stream a window covers
+  std::uint64_t warm_ = 0;        // frames since a (re)start before the first ask
+  std::vector<float> ring_;       // the last span_ frames, frame_floats_ each
   std::vector<float> window_floats_;
   std::uint64_t pushed_ = 0, since_ = 0;  // frames pushed; the first since the last stall
   Clock::time_point last_push_;

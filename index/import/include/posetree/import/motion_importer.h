@@ -56,6 +56,10 @@ Result<std::vector<std::string>> find_motion_files(const std::vector<std::string
 // The ASF an AMC file belongs to: "01.asf" for "01_05.amc", "<stem>.asf", or the folder's only ASF.
 Result<std::string> find_asf_beside(const std::string& amc_path);
 
+// A BVH or AMC file's skeleton and frames as the reader gives them (source joints, rate, axes):
+// what a stream of a rig's raw joints sends (posetree stream --raw-joints).
+Result<RawClip> read_raw_clip(const std::string& path, const ImportOptions& options);
+
 // Reads and normalizes one file.
 Result<ImportedClip> import_clip(const std::string& path, const ImportOptions& options);
 
