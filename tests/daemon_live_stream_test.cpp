@@ -128,7 +128,7 @@ TEST_CASE("a stream that is not polled keeps one window waiting, and a stall res
 
 namespace {
 
-// Clip 2 of the tiny index read as the reader gives it: the ASF skeleton's 31 joints at 120 fps.
+// Clip 2 of the tiny index read as the reader gives it: the ASF skeleton's 38 joints at 120 fps.
 posetree::RawClip raw_take() {
   auto raw = posetree::read_raw_clip(
       std::string(POSETREE_SOURCE_DIR) + "/data/cmu/asf-amc/01/01_02.amc", {});
@@ -153,7 +153,7 @@ TEST_CASE("a take streamed as its skeleton's raw joints is mapped by the daemon 
   Stage stage("stream-raw");
   const posetree::RawClip clip = raw_take();
   REQUIRE(clip.fps == 120);
-  REQUIRE(clip.joint_count() == 31);
+  REQUIRE(clip.joint_count() == 38);
   const int step = static_cast<int>(clip.fps / stage.take.fps);  // 4 stream frames an index frame
   stage.options.rate = clip.fps;
   stage.options.every = 40;
@@ -200,7 +200,7 @@ TEST_CASE("a raw skeleton window the joint maps cannot read is refused, naming t
   REQUIRE(stage.client.knn_window(window, 120, options, good).ok());
   auto s = good;
   s.joint_parents.pop_back();
-  CHECK_THAT(refusal(s, window), Catch::Contains("window.joint_parents has 30 entries"));
+  CHECK_THAT(refusal(s, window), Catch::Contains("window.joint_parents has 37 entries"));
   s = good;
   s.joint_parents[5] = 7;  // a parent after its child: a cycle would hang the maps' walks
   CHECK_THAT(refusal(s, window), Catch::Contains("window.joint_parents[5] = 7"));
@@ -208,7 +208,7 @@ TEST_CASE("a raw skeleton window the joint maps cannot read is refused, naming t
   s.rest.resize(9);
   CHECK_THAT(refusal(s, window), Catch::Contains("window.rest has 9 floats"));
   std::vector<float> ragged(window.begin(), window.end() - 1);
-  CHECK_THAT(refusal(good, ragged), Catch::Contains("not a positive multiple of 93"));
+  CHECK_THAT(refusal(good, ragged), Catch::Contains("not a positive multiple of 114"));
   std::vector<float> nan = window;
   nan[floats + 3 * 4 + 1] = std::nanf("");
   CHECK_THAT(refusal(good, nan), Catch::Contains("window.positions frame 1 joint 4 is not finite"));

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # posetree-build index --clip-tags --mirror, then posetree's filters and a live stream against it:
 # tags and mirrors in inspect and Info, KNN kept to a tag, to mirrored or unmirrored clips and
-# out of excluded frames, a bad tags file refused naming its line, and a take replayed as a stream.
+# out of excluded frames, a bad tags file refused naming its line, and a take replayed as a stream
+# (imported, and as its skeleton's raw joints).
 # usage: cli_filters_test.sh POSETREE_BUILD POSETREED POSETREE SOURCE_DIR
 set -euo pipefail
 build=$1 posetreed=$2 posetree=$3 src=$4
@@ -76,6 +77,22 @@ assert s["warming"] == 120, s  # half the encoder's window: 1 s at 120 fps
 assert s["asked"] + s["dropped"] == math.ceil((s["frames"] - s["warming"]) / 8), s
 assert s["answered"] == s["asked"] and s["p50_ms"] > 0, s
 PY
+# The same take as its skeleton's own joints (the Daz BVH's, at the file's 120 fps), mapped to
+# the 16 by the daemon: the same frames, every ask answered, and the take found as often as the
+# imported frames find it.
+q stream --file "${takes[0]}" --raw-joints --every 8 --quiet > "$work/raw.json" 2> "$work/raw.err" ||
+  fail "raw stream: $(cat "$work/raw.err")"
+python3 - "$work/stream.json" "$work/raw.json" <<'PY' || fail "raw stream summary: $(cat "$work/raw.json")"
+import json, sys
+s, r = (json.load(open(p)) for p in sys.argv[1:3])
+assert r["rate"] == 120 and r["frames"] == s["frames"] and r["failed"] == 0, r
+assert r["answered"] == r["asked"] > 0, r
+assert r["best_is_the_take"] >= s["best_is_the_take"] - 0.1, (r, s)
+PY
+if q stream --file "${takes[0]}" --raw-joints --rate 60 > "$work/out" 2>&1; then
+  fail "--raw-joints at another rate than the file's was accepted"
+fi
+grep -q "leave out --rate or give --rate 120" "$work/out" || fail "raw rate: $(cat "$work/out")"
 lines=$(q stream --file "${takes[0]}" --rate 120 --every 60 2>/dev/null | grep -c '^frame ' || true)
 [ "$lines" -ge 4 ] || fail "posetree stream printed $lines match lines"
 echo "ok"

@@ -164,7 +164,7 @@ class ServedIndex {
   std::vector<std::int32_t> frame_clip_;
   std::vector<std::uint32_t> quantized_position_;
   struct PageRelease {
-    std::size_t bytes = 0;
+    std::size_t bytes;  // no initializer: one would keep the deleter from being defaulted here
     void operator()(void* pages) const;
   };
   std::unique_ptr<void, PageRelease> quantized_pages_;  // the copy's huge pages, if granted
