@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "posetree/daemon/query_handler.h"
@@ -93,9 +94,31 @@ fb::Offset<void> body(fb::FlatBufferBuilder& b, Bytes& in, pr::RequestBody type,
         const auto code = floats(in.next<std::uint8_t>() % 2 ? 128 : in.small(200));
         query = pr::CreateCodeQuery(b, empty_query ? 0 : code).Union();
       } else if (kind == pr::KnnQuery::WindowQuery) {
-        const auto positions = floats(48 * in.small(70) + in.small(2));
-        query = pr::CreateWindowQuery(b, empty_query ? 0 : positions,
-                                      in.next<std::uint8_t>() % 2 ? 30.0f : in.next<float>())
+        // Half the windows are a source skeleton's joints: names the maps know or not, parents
+        // often out of order (a cycle must be refused, not walked), a rest pose or none.
+        static const std::vector<std::string> kWords = {
+            "Hips",         "Spine",       "Neck",      "Head",
+            "LeftArm",      "LeftForeArm", "LeftHand",  "RightArm",
+            "RightForeArm", "RightHand",   "LeftUpLeg", "LeftLeg",
+            "LeftFoot",     "RightUpLeg",  "RightLeg",  "RightFoot",
+            "lfemur",       "thorax",      "x",         ""};
+        const std::uint32_t joints = in.next<std::uint8_t>() % 2 ? 0 : in.small(24);
+        const std::uint32_t per_frame = joints ? 3 * joints : 48;
+        const auto positions = floats(per_frame * in.small(70) + in.small(2));
+        std::vector<std::string> names;
+        std::vector<std::int32_t> parents;
+        for (std::uint32_t j = 0; j < joints; ++j) {
+          names.push_back(kWords[in.small(static_cast<std::uint32_t>(kWords.size()))]);
+          parents.push_back(in.next<std::uint8_t>() % 4 ? static_cast<std::int32_t>(j) - 1
+                                                        : in.next<std::int8_t>());
+        }
+        if (joints && in.next<std::uint8_t>() % 4 == 0) parents.pop_back();
+        const auto name_vector = joints ? b.CreateVectorOfStrings(names) : 0;
+        const auto parent_vector = joints ? b.CreateVector(parents) : 0;
+        const auto rest = joints && in.next<std::uint8_t>() % 2 ? floats(3 * joints) : 0;
+        const float fps = in.next<std::uint8_t>() % 2 ? 30.0f : in.next<float>();
+        query = pr::CreateWindowQuery(b, empty_query ? 0 : positions, fps, name_vector,
+                                      parent_vector, rest)
                     .Union();
       }
       if (omit & kOmitQuery) query = 0;  // query_type set, query absent
