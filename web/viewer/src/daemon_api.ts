@@ -155,8 +155,13 @@ export class DaemonApi {
 
   // positions: frames x 16 x 3, Y up, at `fps` (the daemon resamples and normalizes them).
   knnWindow(positions: Float32Array, fps: number, k: number, minGap: number) {
-    return this.knn('knn by example', k, minGap, KnnQuery.WindowQuery, (b) =>
-      WindowQuery.createWindowQuery(b, WindowQuery.createPositionsVector(b, positions), fps));
+    return this.knn('knn by example', k, minGap, KnnQuery.WindowQuery, (b) => {
+      const list = WindowQuery.createPositionsVector(b, positions);
+      WindowQuery.startWindowQuery(b);
+      WindowQuery.addPositions(b, list);
+      WindowQuery.addFps(b, fps);
+      return WindowQuery.endWindowQuery(b);
+    });
   }
 
   async recluster(nodes: number[], ref: TreeLevel | null, factor: number): Promise<Timed<Recluster>> {
