@@ -44,12 +44,7 @@ try {
   assert.equal(atStart.attribute, atStart.glyphs, 'data-glyphs counts the glyphs drawn');
   assert.ok(atStart.glyphs >= 20 && atStart.dots > 0, `glyphs where there is room: ${JSON.stringify(atStart)}`);
   const overlaps = await page.evaluate(() => {
-    const g = window.posetreeViewer.treeView.glyphs.geometry.getAttribute('position'), boxes = [];
-    for (let v = 0; v < g.count; v += 30) {
-      const b = [Infinity, Infinity, -Infinity, -Infinity];
-      for (let k = v; k < v + 30; ++k) { b[0] = Math.min(b[0], g.getX(k)); b[1] = Math.min(b[1], g.getY(k)); b[2] = Math.max(b[2], g.getX(k)); b[3] = Math.max(b[3], g.getY(k)); }
-      boxes.push(b);
-    }
+    const boxes = window.posetreeViewer.treeView.glyphBoxes();
     let n = 0;
     for (let i = 0; i < boxes.length; ++i) for (let j = i + 1; j < boxes.length; ++j) {
       const [a, b] = [boxes[i], boxes[j]];
@@ -59,11 +54,9 @@ try {
   });
   assert.equal(overlaps, 0, 'no two drawn glyphs overlap');
   const inked = await page.evaluate(() => {
-    const v = window.posetreeViewer, gl = v.treeView.canvas.renderer.domElement;
-    const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
-    const g = c.getContext('2d'); g.drawImage(gl, 0, 0);
-    const img = g.getImageData(0, 0, c.width, c.height).data, rect = gl.getBoundingClientRect();
-    const scale = gl.width / rect.width;
+    const v = window.posetreeViewer, c = v.treeView.canvas.domElement;
+    const img = c.getContext('2d').getImageData(0, 0, c.width, c.height).data, rect = c.getBoundingClientRect();
+    const scale = c.width / rect.width;
     let inked = 0;
     for (let l = 0; l < v.tree().leafCount; ++l) {
       const [px, py] = v.treeView.leafPage(l);
@@ -80,8 +73,7 @@ try {
   });
   assert.equal(inked, tree.leaves, 'every leaf has a glyph or a dot drawn at its place');
   const zoomTo = (factor) => page.evaluate((f) => {
-    const c = window.posetreeViewer.treeView.canvas;
-    c.camera.zoom = f; c.camera.updateProjectionMatrix(); c.invalidate();
+    window.posetreeViewer.treeView.canvas.setZoom(f);
     return new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
   }, factor);
   await zoomTo(8);
@@ -93,6 +85,38 @@ try {
   assert.deepEqual(await drawn(), { glyphs: tree.leaves, dots: 0, attribute: tree.leaves }, 'one glyph per leaf, zoomed in');
   await zoomTo(1);
   assert.deepEqual(await drawn(), atStart, 'back at zoom 1, the same glyphs');
+  // A drag moves the bitmap drawn around the view by the drag (a CSS transform): its pixels
+  // unchanged, the strokes not drawn again, and the leaves' places moved with it.
+  await page.waitForFunction(() => !window.posetreeViewer.treeView.canvas.partial);  // its margins drawn too
+  const panned = await page.evaluate(() => {
+    const v = window.posetreeViewer, c = v.treeView.canvas, e = c.domElement, g = e.getContext('2d');
+    const pixels = () => g.getImageData(0, 0, e.width, e.height).data;
+    const before = pixels(), rect0 = e.getBoundingClientRect(), leaf0 = v.treeView.leafPage(0), draws = c.layerDraws;
+    c.panPixels(20, 10);
+    return new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => {
+      const after = pixels(), rect1 = e.getBoundingClientRect(), leaf1 = v.treeView.leafPage(0);
+      let changed = 0;
+      for (let i = 0; i < after.length; ++i) changed += after[i] !== before[i];
+      r({ changed, redrawn: c.layerDraws - draws, moved: [rect1.left - rect0.left, rect1.top - rect0.top],
+          leafMoved: [leaf1[0] - leaf0[0], leaf1[1] - leaf0[1]].map((d) => +d.toFixed(3)) });
+    })));
+  });
+  assert.deepEqual(panned, { changed: 0, redrawn: 0, moved: [20, 10], leafMoved: [20, 10] }, 'a drag moves the drawn tree');
+  await page.evaluate(() => window.posetreeViewer.treeView.canvas.panPixels(-20, -10));
+  // The wheel scales that bitmap while it turns, then draws at full detail: zoom 8's glyphs.
+  const box = await (await page.$('#tree')).boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.wheel({ deltaY: -Math.log(8) / 0.0015 });
+  await page.waitForFunction((n) => window.posetreeViewer.treeView.glyphCount() === n, { timeout: 10000 }, zoomed.glyphs);
+  await page.mouse.wheel({ deltaY: Math.log(8) / 0.0015 });
+  await page.waitForFunction((n) => window.posetreeViewer.treeView.glyphCount() === n, { timeout: 10000 }, atStart.glyphs);
+  await zoomTo(1);
+  // The tree view needs no three.js: its chunk is fetched only after the first view was drawn.
+  const threeFetched = () => page.evaluate(() => performance.getEntriesByType('resource')
+    .filter((e) => /motion_player-\w+\.js$/.test(e.name)).map((e) => e.startTime - performance.getEntriesByName('first-view')[0].startTime));
+  await page.waitForFunction(() => performance.getEntriesByType('resource').some((e) => /motion_player-\w+\.js$/.test(e.name)));
+  const after = await threeFetched();
+  assert.ok(after.length === 1 && after[0] > 0, `three.js's chunk fetched after the first view (ms after it: ${after})`);
 
   // Hover names the exemplar.
   const leaf = await page.evaluate(() => { const t = window.posetreeViewer.treeView; let l = 7; while (!t.hasGlyph(l)) ++l; return l; });

@@ -1,6 +1,7 @@
-// The viewer's figures in headless Chromium (software WebGL, SwiftShader, without a GPU): time
-// from opening the page to a drawn tree view, and frame times from Chromium's performance timeline
-// while panning the tree and while playing 16 motions at once.
+// The viewer's figures in headless Chromium (without a GPU: software WebGL, SwiftShader, for the
+// motion view; the tree view is Canvas 2-D): time from opening the page to a drawn tree view, and
+// frame times from Chromium's performance timeline while panning the tree and while playing 16
+// motions at once.
 //   node tools/bench/bench_viewer.mjs BUILD_DIR INDEX [--runs 3] [--seconds 4] [--baseline DIST] [--json]
 // --baseline: another build's viewer files (its dist/), whose first view is measured too, each run
 // of it right after one of this build's, on the same daemon and browser: a before/after pair.
@@ -37,8 +38,8 @@ const baseline = baselineDist && await startGateway(join(build, 'web', 'posetree
 const browser = await launch(puppeteer, chromium, 1400, 900);
 const result = { index, chromium: (await browser.version()), renderer: '', first_view_ms: [], leaves: 0 };
 // One fresh page to its first drawn tree view: the time, and where it went (the page's own loading
-// until DOMContentLoaded; the script's marks: its start, the tree view's WebGL context, Info's
-// reply; then the Tree and Poses round trips and the first draw).
+// until DOMContentLoaded; the script's marks: its start, the views made, Info's reply; then the
+// Tree and Poses round trips and the first draw).
 async function firstView(url) {
   const page = await browser.newPage();
   await page.goto(url);
@@ -56,19 +57,35 @@ async function firstView(url) {
 }
 if (baseline) Object.assign(result, { baseline: baselineDist, baseline_first_view_ms: [] });
 try {
-  // The floor of this machine and browser: a bare page that only clears a WebGL canvas of the
-  // same size every animation frame, measured the same way.
-  {
+  // The floor of this machine and browser: a bare page that changes one thing every animation
+  // frame, measured the same way: a WebGL canvas of the page's size cleared (the motion view's
+  // kind of frame), and a 2-D bitmap twice the tree pane's size moved by a CSS transform beside a
+  // still pane (a pan frame of the tree view, without the viewer's own work).
+  for (const kind of ['webgl2', 'css']) {
     const page = await browser.newPage();
-    await page.setContent('<canvas id=c width=1400 height=900></canvas>');
+    // The CSS page: the bitmap in a pane where the tree's is, beside a still pane filling the rest.
+    await page.setContent(kind === 'css' ? '<body style="margin:0;display:flex;background:#eeebe4"><div style="position:relative;width:770px;height:900px;overflow:hidden">' +
+                                           '<canvas id=c></canvas></div><div style="flex:1;font:13px sans-serif">' + 'a still pane '.repeat(600) + '</div></body>'
+                                         : '<canvas id=c width=1400 height=900></canvas>');
     await page.tracing.start({ categories: ['devtools.timeline', 'disabled-by-default-devtools.timeline.frame'] });
-    await page.evaluate((s) => new Promise((done) => {
-      const gl = document.getElementById('c').getContext('webgl2'), t0 = performance.now();
-      const step = (now) => { gl.clearColor((now % 1000) / 1000, 0.5, 0.5, 1); gl.clear(gl.COLOR_BUFFER_BIT);
-                              if (now - t0 < s * 1000) requestAnimationFrame(step); else done(); };
+    await page.evaluate((s, kind) => new Promise((done) => {
+      const c = document.getElementById('c'), t0 = performance.now();
+      const gl = kind === 'webgl2' ? c.getContext('webgl2') : null;
+      if (!gl) {
+        c.width = 1540; c.height = 1800;
+        c.style.cssText = 'position:absolute;left:-385px;top:-450px;will-change:transform';
+        const g = c.getContext('2d', { alpha: false, willReadFrequently: true });
+        g.fillStyle = '#fbfaf7'; g.fillRect(0, 0, c.width, c.height);
+      }
+      const step = (now) => {
+        const t = (now - t0) / 1000;
+        if (gl) { gl.clearColor((now % 1000) / 1000, 0.5, 0.5, 1); gl.clear(gl.COLOR_BUFFER_BIT); }
+        else c.style.transform = `translate(${Math.round(100 * Math.cos(t * 2))}px, ${Math.round(80 * Math.sin(t * 3))}px)`;
+        if (now - t0 < s * 1000) requestAnimationFrame(step); else done();
+      };
       requestAnimationFrame(step);
-    }), seconds);
-    result.bare_canvas = summary(frameIntervals(Buffer.from(await page.tracing.stop()).toString('utf8')));
+    }), seconds, kind);
+    result[kind === 'css' ? 'bare_css_bitmap' : 'bare_canvas'] = summary(frameIntervals(Buffer.from(await page.tracing.stop()).toString('utf8')));
     await page.close();
   }
   for (let r = 0; r < runs; ++r) {
@@ -84,11 +101,6 @@ try {
     if (r < runs - 1) await page.close();
     else {
       result.leaves = await page.evaluate(() => window.posetreeViewer.tree().leafCount);
-      result.renderer = await page.evaluate(() => {
-        const gl = window.posetreeViewer.treeView.canvas.renderer.getContext();
-        const ext = gl.getExtension('WEBGL_debug_renderer_info');
-        return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
-      });
       await page.waitForFunction(() => window.posetreeViewer.busy === 0);
       // Panning: every animation frame moves the view as a drag does (the drag handler's own
       // panPixels), for `seconds`, while the timeline records. Driven inside the page: input sent
@@ -124,6 +136,11 @@ try {
       await new Promise((res) => setTimeout(res, seconds * 1000));
       const drawn1 = await page.evaluate(() => window.posetreeViewer.player.framesDrawn);
       result.play16 = summary(frameIntervals(Buffer.from(await page.tracing.stop()).toString("utf8")));
+      result.renderer = await page.evaluate(() => {
+        const gl = window.posetreeViewer.player.renderer.getContext();
+        const ext = gl.getExtension('WEBGL_debug_renderer_info');
+        return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+      });
       result.play16.player_frames_per_s = +((drawn1 - drawn0) / seconds).toFixed(1);
       await page.screenshot({ path: join(build, 'web-bench-play16.png') });
     }
@@ -138,9 +155,9 @@ try {
 }
 if (args.includes('--json')) console.log(JSON.stringify(result, null, 1));
 else {
-  console.log(`${result.index}: ${result.leaves} leaves; ${result.chromium}, WebGL renderer ${result.renderer}`);
+  console.log(`${result.index}: ${result.leaves} leaves; ${result.chromium}, the motion view's WebGL renderer ${result.renderer}`);
   console.log(`  first drawn tree view: median ${result.first_view_median_ms} ms of ${result.first_view_ms.join(', ')}; last: ${JSON.stringify(result.first_view_parts)}`);
   if (baseline) console.log(`  baseline ${baselineDist}: median ${result.baseline_first_view_median_ms} ms of ${result.baseline_first_view_ms.join(', ')}; last: ${JSON.stringify(result.baseline_first_view_parts)}`);
-  for (const k of ['bare_canvas', 'pan', 'play16'])
-    console.log(`  ${k}: ${result[k].frames} frames, mean ${result[k].mean_ms} ms (${result[k].fps} fps), p50 ${result[k].p50_ms}, p95 ${result[k].p95_ms}`);
+  for (const k of ['bare_canvas', 'bare_css_bitmap', 'pan', 'play16'])
+    console.log(`  ${k}: ${result[k].frames} frames, mean ${result[k].mean_ms} ms (${result[k].fps} fps), p50 ${result[k].p50_ms}, p95 ${result[k].p95_ms}${k === "pan" ? `, layer redrawn ${result.pan.layer_redraws} times` : ""}`);
 }

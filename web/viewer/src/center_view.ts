@@ -1,12 +1,13 @@
 // The seed's center view (§5, Figure 28 middle): the selected exemplar in the middle, every other
 // on a ring by its edge count from it; clicking a pose re-centres on it.
-import * as THREE from 'three';
-import { PanZoomCanvas, lineSegments } from './pan_zoom_canvas';
-import { appendGlyph } from './skeleton';
+import { PanZoomCanvas } from './pan_zoom_canvas';
+import { glyphSegments, glyphStrokes, kGlyphFloats } from './skeleton';
+import { css } from './strokes';
+
+const kRing = { colour: css([0.85, 0.84, 0.8]), width: 1 };
 
 export class CenterView {
   readonly canvas: PanZoomCanvas;
-  private objects: THREE.Object3D[] = [];
   private centres = new Float32Array(0);
   private sizes = new Float32Array(0);
   private rings = new Map<number, number>();  // edge count -> poses drawn on that ring
@@ -14,7 +15,7 @@ export class CenterView {
   centre = -1;
 
   constructor(element: HTMLElement, private legend: HTMLElement) {
-    this.canvas = new PanZoomCanvas(element);
+    this.canvas = new PanZoomCanvas(element, '#fbfaf7');
     this.canvas.onClick = (wx, wy) => {
       const leaf = this.leafAt(wx, wy);
       if (leaf >= 0 && leaf !== this.centre) this.onPick(leaf);
@@ -23,7 +24,6 @@ export class CenterView {
 
   // edgeCounts: CenterView's answer, per leaf; poses: 16 x 3 floats per leaf.
   show(centre: number, edgeCounts: Uint16Array, poses: Float32Array) {
-    for (const o of this.objects) this.canvas.scene.remove(o);
     this.centre = centre;
     const n = edgeCounts.length;
     const byCount = new Map<number, number[]>();
@@ -37,8 +37,9 @@ export class CenterView {
     this.centres = new Float32Array(2 * n);
     this.sizes = new Float32Array(n);
     this.rings.clear();
-    const positions: number[] = [], colours: number[] = [], ringLines: number[] = [], ringColours: number[] = [];
-    appendGlyph(positions, colours, poses, centre * 48, 0, 0, 0.9);
+    const glyphs = new Float32Array(n * kGlyphFloats), ringLines: number[] = [];
+    glyphSegments(glyphs, 0, poses, centre * 48, 0, 0, 0.9);
+    let drawn = 1;
     this.sizes[centre] = 0.9;
     counts.forEach((count, i) => {
       const leaves = byCount.get(count)!, r = i + 1;
@@ -48,16 +49,14 @@ export class CenterView {
         const a = (2 * Math.PI * j) / leaves.length + i * 0.37;
         const x = r * Math.cos(a), y = r * Math.sin(a);
         this.centres[2 * leaf] = x; this.centres[2 * leaf + 1] = y; this.sizes[leaf] = size;
-        appendGlyph(positions, colours, poses, leaf * 48, x, y, size);
+        glyphSegments(glyphs, kGlyphFloats * drawn++, poses, leaf * 48, x, y, size);
       });
       for (let s = 0; s < 96; ++s) {
         const a0 = (2 * Math.PI * s) / 96, a1 = (2 * Math.PI * (s + 1)) / 96;
-        ringLines.push(r * Math.cos(a0), r * Math.sin(a0), -0.5, r * Math.cos(a1), r * Math.sin(a1), -0.5);
-        ringColours.push(0.85, 0.84, 0.8, 0.85, 0.84, 0.8);
+        ringLines.push(r * Math.cos(a0), r * Math.sin(a0), r * Math.cos(a1), r * Math.sin(a1));
       }
     });
-    this.objects = [lineSegments(ringLines, ringColours), lineSegments(positions, colours)];
-    this.canvas.scene.add(...this.objects);
+    this.canvas.strokes = [{ segments: ringLines, ...kRing }, ...glyphStrokes(glyphs.subarray(0, drawn * kGlyphFloats), 1.25)];
     // The nearest rings first (the seed's focus); zoom out for the rest.
     const R = Math.min(counts.length, 4) + 0.6;
     this.canvas.fit(-R, R, -R, R);

@@ -3,8 +3,8 @@
 import { CenterView } from './center_view';
 import { counted } from './counted';
 import { DaemonApi, Info, Match, Segment, Tree, TreeLevel } from './daemon_api';
-import { MotionPanel, ListedMotion } from './motion_panel';
-import { MotionPlayer, kMaxFigures } from './motion_player';
+import { MotionPanel, ListedMotion, kMaxFigures } from './motion_panel';
+import type { MotionPlayer } from './motion_player';
 import { ProtocolSocket } from './protocol_socket';
 import { StatusLine } from './status_line';
 import { TreeView } from './tree_view';
@@ -28,7 +28,7 @@ let dropped: ExampleMotion | null = null;
 const exampleFiles = new ExampleFiles();
 
 const viewer = {
-  api, socket, status, firstTreeMs: -1, treeTimes: { tree_ms: 0, poses_ms: 0, draw_ms: 0 }, clusterCount: -1, reclusterFactor: NaN,
+  api, socket, status, firstTreeMs: -1, treeTimes: { tree_ms: 0, poses_ms: 0, draw_ms: 0, layout_ms: 0, stroke_ms: 0 }, clusterCount: -1, reclusterFactor: NaN,
   tree: () => tree, selection: () => selection, busy: 0,
   treeView: null as unknown as TreeView, centerView: null as CenterView | null,
   player: null as MotionPlayer | null, panel: null as unknown as MotionPanel,
@@ -69,8 +69,10 @@ async function posesOf(motions: { clip: number; frame: number }[]): Promise<Floa
   // refused as Busy): 192 bytes a pose.
   const budget = info?.limits.max_queued_reply_bytes ?? (1 << 20);
   const chunk = Math.max(1, Math.min(info?.limits.max_list ?? 100000, 20000, Math.floor(budget / 2 / 192)));
-  for (let i = 0; i < motions.length; i += chunk)
-    out.set((await api.poses(motions.slice(i, i + chunk))).value, i * 48);
+  // All chunks asked at once: the gateway answers them in order without a round trip between.
+  const asked = [];
+  for (let i = 0; i < motions.length; i += chunk) asked.push(api.poses(motions.slice(i, i + chunk)).then((r) => out.set(r.value, i * 48)));
+  await Promise.all(asked);
   return out;
 }
 
@@ -78,21 +80,29 @@ async function posesOf(motions: { clip: number; frame: number }[]): Promise<Floa
 async function loadTree(ref: TreeLevel | null, asked?: ReturnType<DaemonApi['tree']>) {
   await act(ref ? `tree of level ${ref.level} node ${ref.node}` : 'tree', async () => {
     const reply = await (asked ?? api.tree(ref));
+    performance.mark('tree');
     const t = reply.value;
     const leaves = Array.from({ length: t.leafCount }, (_, l) => ({ clip: t.leafClips[l], frame: t.leafFrames[l] }));
     const p0 = performance.now();
     treePoses = await posesOf(leaves);
-    viewer.treeTimes = { tree_ms: reply.ms, poses_ms: performance.now() - p0, draw_ms: 0 };
+    performance.mark('poses');
+    viewer.treeTimes = { tree_ms: reply.ms, poses_ms: performance.now() - p0, draw_ms: 0, layout_ms: 0, stroke_ms: 0 };
     const d0 = performance.now();
     tree = t;
     viewer.treeView.show(t, treePoses);
+    viewer.treeTimes.layout_ms = performance.now() - d0;
     $('tree-title').textContent = ref
       ? `tree of level ${ref.level} exemplar ${ref.node}: ${counted(t.leafCount, 'leaf', 'leaves')} (level ${t.leafLevel})`
       : `tree: ${counted(t.leafCount, 'leaf', 'leaves')}${t.leafLevel > 0 ? ` (level ${t.leafLevel} exemplars)` : ''}`;
     $<HTMLButtonElement>('tree-up').hidden = treeStack.length === 0;
     await new Promise((r) => requestAnimationFrame(r));
     viewer.treeTimes.draw_ms = performance.now() - d0;
-    if (viewer.firstTreeMs < 0) { viewer.firstTreeMs = performance.now(); performance.mark('first-view'); }
+    viewer.treeTimes.stroke_ms = viewer.treeView.canvas.strokeMs;
+    if (viewer.firstTreeMs < 0) {
+      viewer.firstTreeMs = performance.now();
+      performance.mark('first-view');
+      setTimeout(() => void loadPlayer().catch(() => {}), 0);  // three.js fetched and parsed after the first view
+    }
     $('tree-times').textContent = `tree ${viewer.treeTimes.tree_ms.toFixed(1)} ms, poses ${viewer.treeTimes.poses_ms.toFixed(1)} ms, ` +
       `drawn in ${viewer.treeTimes.draw_ms.toFixed(0)} ms`;
   });
@@ -114,7 +124,7 @@ async function play(motions: ListedMotion[]) {
   const fps = info?.fps ?? 30;
   const clips = await Promise.all(shown.map((m) =>
     api.clip(m.clip, m.start, Math.max(1, Math.min(m.end - m.start, Math.round(fps * 10))))));
-  player().show(shown.map((m, i) => ({ label: `${m.name} ${m.start}`, frames: clips[i].value.positions })), fps);
+  (await player()).show(shown.map((m, i) => ({ label: `${m.name} ${m.start}`, frames: clips[i].value.positions })), fps);
 }
 
 function segmentMotion(s: Segment): ListedMotion {
@@ -221,8 +231,8 @@ async function findExample() {
   });
 }
 
-// The center and motion views make their WebGL contexts on first use, so the first tree view
-// pays for one context only (each costs hundreds of ms on software GL).
+// The center view is made on first use; the motion view's figures, the one view in 3-D, load
+// three.js (a separate chunk, 480 KB) and make their WebGL context only when first shown.
 function centerView(): CenterView {
   if (!viewer.centerView) {
     viewer.centerView = new CenterView($('center'), $('center-legend'));
@@ -231,14 +241,17 @@ function centerView(): CenterView {
   return viewer.centerView;
 }
 
-function player(): MotionPlayer {
-  if (!viewer.player) viewer.player = new MotionPlayer($('figures'), $<HTMLInputElement>('scrubber'), $<HTMLButtonElement>('play'));
+let playerModule: Promise<typeof import('./motion_player')> | null = null;
+const loadPlayer = () => (playerModule ??= import('./motion_player'));
+
+async function player(): Promise<MotionPlayer> {
+  const { MotionPlayer } = await loadPlayer();
+  viewer.player ??= new MotionPlayer($('figures'), $<HTMLInputElement>('scrubber'), $<HTMLButtonElement>('play'));
   return viewer.player;
 }
 
 async function start() {
-  // Info and the top tree are asked for before the tree view makes its WebGL context (hundreds of
-  // ms on software GL), so their round trips overlap it.
+  // Info and the top tree are asked for first, so their round trips overlap the page's setting up.
   const askedInfo = act('info', async () => (await api.info()).value);
   const askedTree = api.tree(null);
   askedTree.catch(() => {});  // a daemon that is down is reported by Info's failure
@@ -247,7 +260,7 @@ async function start() {
     onLeaf: (leaf) => { void centre(leaf); void selectRegion([leaf], `leaf ${leaf}`); },
     onBranch: (node) => void selectRegion([node], `branch below node ${node}`),
   });
-  performance.mark('webgl');
+  performance.mark('views');
   viewer.panel = new MotionPanel($('motions'), $('motions-title'), { onKnn: (m) => void knnFrom(m) });
   let debounce = 0;
   const slider = $<HTMLInputElement>('preference');
@@ -271,5 +284,5 @@ async function start() {
   await loadTree(null, askedTree);
 }
 
-// Whatever stops the page from starting (no WebGL, say) is said on the page.
+// Whatever stops the page from starting is said on the page (no WebGL is said when a motion plays).
 start().catch((e) => status.error(`the viewer could not start: ${e instanceof Error ? e.message : String(e)}`));

@@ -5,6 +5,8 @@ import { counted } from './counted';
 export interface ListedMotion { clip: number; name: string; start: number; end: number;
                                 frame: number; note: string; }
 
+export const kMaxFigures = 16;  // the first motions of a list played as figures
+
 export interface MotionPanelHooks { onKnn: (m: ListedMotion) => void; }
 
 export function motionText(m: ListedMotion): string {

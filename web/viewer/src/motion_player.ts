@@ -1,11 +1,10 @@
 // The motion view's figures: up to 16 motions as animated 3-D stick figures side by side, played at
 // the index's fps with play/pause and a frame scrubber.
 import * as THREE from 'three';
+import { kMaxFigures } from './motion_panel';
 import { kBoneColours, kBones } from './skeleton';
 
 export interface PlayedMotion { label: string; frames: Float32Array; }  // frames x 16 x 3
-
-export const kMaxFigures = 16;
 
 export class MotionPlayer {
   readonly renderer: THREE.WebGLRenderer;

@@ -1,41 +1,45 @@
-// A three.js canvas with an orthographic camera that the mouse pans (drag) and zooms (wheel),
+// A 2-D canvas of line strokes in world coordinates that the mouse pans (drag) and zooms (wheel),
 // drawing only when something changed; world <-> page coordinates for hit tests and tests.
-// Once the view moves, the scene is drawn into a layer twice the view's size around it, and panning
-// only moves that layer, so a pan frame costs one textured quad however many glyphs the scene
-// holds; the layer is redrawn when the content or the zoom changes or the view leaves it.
-import * as THREE from 'three';
+// Plain Canvas 2-D, no WebGL: the tree and center views are flat line art, and a 2-D context costs
+// nothing to make, so the first view waits for no graphics stack.
+// The canvas is a bitmap twice the view's size around it, and a gesture only moves it (a wheel zoom
+// scales it) by a CSS transform, which the compositor applies without drawing anything, however
+// many glyphs the view holds; the bitmap is drawn again at full detail when the content changes,
+// the view leaves it, or the wheel has been still for kSettleMs. The first draw fills only the
+// visible middle of it, the rest follows when the page is idle.
+import { Stroke, strokeAll, WorldToPixels } from './strokes';
+
+const kSettleMs = 150;  // a wheel gesture ends when no wheel event came for this long
 
 export class PanZoomCanvas {
-  readonly renderer: THREE.WebGLRenderer;
-  readonly scene = new THREE.Scene();
-  readonly camera = new THREE.OrthographicCamera(-1, 1, 1, -1, -10, 10);
+  readonly domElement = document.createElement('canvas');
+  strokes: Stroke[] = [];
+  zoom = 1;
+  x = 0;  // the world point at the view's centre
+  y = 0;
+  private halfHeight = 1;  // world units from the centre to the top edge at zoom 1
+  private width = 1;  // the view's size in canvas pixels (the element's times the pixel ratio)
+  private height = 1;
+  // The browser's default (GPU-backed) 2-D canvas: on SwiftShader it drew the first view 2-5 times
+  // faster than a CPU-backed one (willReadFrequently), which must be uploaded whole to be shown.
+  private g = this.domElement.getContext('2d', { alpha: false })!;
+  private drawn: WorldToPixels | null = null;  // where the bitmap was drawn; null: invalid
+  partial = false;  // only the visible middle drawn so far (the margins wait for an idle moment)
   private dirty = true;
-  private layer = new THREE.WebGLRenderTarget(1, 1, { minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter });
-  private layerScene = new THREE.Scene();
-  private layerQuad: THREE.Mesh;
-  private layerValid = false;
-  private layerZoom = 0;
-  private layerX = 0;
-  private layerY = 0;
-  layerDraws = 0;
-  private moved = false;  // whether the view was ever panned or zoomed (then the layer pays)  // how often the scene itself was drawn (the benchmark reports it)
+  private settle = 0;  // the wheel's timer: full detail once it fires
   private drag: { x: number; y: number; moved: boolean } | null = null;
+  layerDraws = 0;  // how often the strokes were drawn (the benchmark reports it)
+  strokeMs = 0;  // the last draw's time: glyphs placed for the zoom and strokes drawn
   onClick: (wx: number, wy: number) => void = () => {};
   onHover: (wx: number, wy: number, px: number, py: number) => void = () => {};
-  onFrame: () => void = () => {};  // called before each draw (animations)
-  onLayer: (zoom: number) => void = () => {};  // called before the layer is drawn again
-  animating = false;
+  onZoom: (zoom: number) => void = () => {};  // called before the strokes are drawn at a zoom
 
-  constructor(readonly element: HTMLElement) {
-    // No MSAA: thin lines read well without it, and software GL (SwiftShader) pays for every sample.
-    this.renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(window.devicePixelRatio);
-    this.renderer.setClearColor(0xfbfaf7);
-    element.appendChild(this.renderer.domElement);
-    this.layerQuad = new THREE.Mesh(new THREE.PlaneGeometry(1, 1), new THREE.MeshBasicMaterial({ map: this.layer.texture }));
-    this.layerScene.add(this.layerQuad);
+  constructor(readonly element: HTMLElement, private background: string) {
+    Object.assign(this.domElement.style, { position: 'absolute', transformOrigin: '50% 50%', willChange: 'transform' });
+    element.appendChild(this.domElement);
     new ResizeObserver(() => this.resize()).observe(element);
-    const c = this.renderer.domElement;
+    this.resize();
+    const c = element;
     c.addEventListener('pointerdown', (e) => { this.drag = { x: e.clientX, y: e.clientY, moved: false }; c.setPointerCapture(e.pointerId); });
     c.addEventListener('pointermove', (e) => {
       if (this.drag) {
@@ -58,60 +62,69 @@ export class PanZoomCanvas {
     c.addEventListener('wheel', (e) => {
       e.preventDefault();
       const [wx, wy] = this.toWorld(e.clientX, e.clientY);
-      this.camera.zoom *= Math.exp(-e.deltaY * 0.0015);
-      this.camera.updateProjectionMatrix();
+      this.zoom *= Math.exp(-e.deltaY * 0.0015);
       const [nx, ny] = this.toWorld(e.clientX, e.clientY);  // keep the point under the cursor
-      this.camera.position.x += wx - nx; this.camera.position.y += wy - ny;
-      this.dirty = this.moved = true;
+      this.x += wx - nx; this.y += wy - ny;
+      this.dirty = true;
+      clearTimeout(this.settle);
+      this.settle = window.setTimeout(() => { this.settle = 0; this.dirty = true; }, kSettleMs);
     }, { passive: false });
     const loop = () => {
-      if (this.dirty || this.animating) { this.onFrame(); this.draw(); this.dirty = false; }
+      if (this.dirty) { this.dirty = false; this.draw(); }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
   }
 
-  // The content changed: the layer is drawn again.
-  invalidate() { this.layerValid = false; this.dirty = true; }
+  // The content changed: drawn again in full on the next frame.
+  invalidate() { this.drawn = null; this.dirty = true; }
 
-  private draw() {
-    // Drawn straight to the screen until the view first moves, and every frame while animating
-    // (the scene changes each frame, a layer would only add a pass four times the view's size):
-    // the first view needs no render target and no second shader program.
-    if (this.animating || !this.moved) {
-      this.onLayer(this.camera.zoom);
-      this.renderer.render(this.scene, this.camera);
-      return;
-    }
-    const size = this.renderer.getDrawingBufferSize(new THREE.Vector2());
-    const viewW = (this.camera.right - this.camera.left) / this.camera.zoom;
-    const viewH = (this.camera.top - this.camera.bottom) / this.camera.zoom;
-    const p = this.camera.position;
-    if (!this.layerValid || this.animating || this.camera.zoom !== this.layerZoom ||
-        Math.abs(p.x - this.layerX) > viewW / 2 || Math.abs(p.y - this.layerY) > viewH / 2 ||
-        this.layer.width !== 2 * size.x || this.layer.height !== 2 * size.y) {
-      this.onLayer(this.camera.zoom);
-      this.layer.setSize(2 * size.x, 2 * size.y);
-      const c = new THREE.OrthographicCamera(-viewW, viewW, viewH, -viewH, -10, 10);
-      c.position.set(p.x, p.y, 5);
-      c.updateProjectionMatrix();
-      this.renderer.setRenderTarget(this.layer);
-      this.renderer.render(this.scene, c);
-      this.renderer.setRenderTarget(null);
-      this.layerQuad.position.set(p.x, p.y, 0);
-      this.layerQuad.scale.set(2 * viewW, 2 * viewH, 1);
-      this.layerValid = true; this.layerZoom = this.camera.zoom; this.layerX = p.x; this.layerY = p.y;
-      ++this.layerDraws;
-    }
-    this.renderer.render(this.layerScene, this.camera);
+  // Zooms about the view's centre, drawn in full on the next frame (as a settled wheel is).
+  setZoom(zoom: number) { this.zoom = zoom; this.invalidate(); }
+
+  // World to pixels of the view (the element's size times the pixel ratio).
+  view(): WorldToPixels {
+    const w = this.width, h = this.height;
+    return { x: this.x, y: this.y, scale: (h / 2) * this.zoom / this.halfHeight, width: w, height: h };
+  }
+
+  draw() {
+    const v = this.view(), d = this.drawn;
+    const wheeling = this.settle !== 0;
+    const stale = !d || (d.scale !== v.scale && !wheeling) ||
+      Math.abs(v.x - d.x) * d.scale > v.width / 2 || Math.abs(v.y - d.y) * d.scale > v.height / 2;
+    if (stale) this.drawBitmap(v, d === null);
+    else if (this.partial) this.drawBitmap(v, false);
+    this.place(v);
+  }
+
+  // Draws the strokes into the bitmap centred on the view: all of it, or (new content) only the
+  // middle the view shows, the rest when the page is next idle or the view first moves.
+  private drawBitmap(v: WorldToPixels, middleOnly: boolean) {
+    const t0 = performance.now();
+    this.onZoom(this.zoom);
+    const full = { ...v, width: 2 * v.width, height: 2 * v.height };
+    const clip = middleOnly ? [v.width / 2, v.height / 2, v.width, v.height] : [0, 0, full.width, full.height];
+    strokeAll(this.g, this.strokes, full, this.background, window.devicePixelRatio, clip);
+    this.drawn = full;
+    this.partial = middleOnly;
+    if (middleOnly) requestIdleCallback(() => { if (this.partial) this.dirty = true; }, { timeout: 300 });
+    ++this.layerDraws;
+    this.strokeMs = performance.now() - t0;
+  }
+
+  // The bitmap where it lies in the current view: moved, and scaled while the wheel turns.
+  private place(v: WorldToPixels) {
+    const d = this.drawn!, k = v.scale / d.scale, dpr = window.devicePixelRatio;
+    // Whole pixels while only panning, so the moved bitmap stays sharp.
+    const tx = Math.round((d.x - v.x) * v.scale) / dpr, ty = Math.round((v.y - d.y) * v.scale) / dpr;
+    this.domElement.style.transform = k === 1 ? `translate(${tx}px, ${ty}px)` : `translate(${tx}px, ${ty}px) scale(${k})`;
   }
 
   panPixels(dx: number, dy: number) {
-    const r = this.renderer.domElement.getBoundingClientRect();
-    const sx = (this.camera.right - this.camera.left) / this.camera.zoom / r.width;
-    const sy = (this.camera.top - this.camera.bottom) / this.camera.zoom / r.height;
-    this.camera.position.x -= dx * sx; this.camera.position.y += dy * sy;
-    this.dirty = this.moved = true;
+    const s = window.devicePixelRatio / this.view().scale;
+    this.x -= dx * s; this.y += dy * s;
+    this.dirty = true;
   }
 
   // Fits the world box [x0, x1] x [y0, y1] into the canvas.
@@ -119,52 +132,33 @@ export class PanZoomCanvas {
     const r = this.element.getBoundingClientRect();
     const aspect = Math.max(r.width, 1) / Math.max(r.height, 1);
     const w = Math.max(x1 - x0, 1e-6), h = Math.max(y1 - y0, 1e-6);
-    const half = Math.max(h / 2, w / 2 / aspect) * 1.05;
-    this.camera.left = -half * aspect; this.camera.right = half * aspect;
-    this.camera.top = half; this.camera.bottom = -half;
-    this.camera.zoom = 1;
-    this.camera.position.set((x0 + x1) / 2, (y0 + y1) / 2, 5);
-    this.camera.updateProjectionMatrix();
+    this.halfHeight = Math.max(h / 2, w / 2 / aspect) * 1.05;
+    this.zoom = 1;
+    this.x = (x0 + x1) / 2; this.y = (y0 + y1) / 2;
     this.invalidate();
   }
 
   private resize() {
     const r = this.element.getBoundingClientRect();
     if (r.width < 1 || r.height < 1) return;
-    const oldAspect = (this.camera.right - this.camera.left) / (this.camera.top - this.camera.bottom);
-    this.renderer.setSize(r.width, r.height, false);
-    this.renderer.domElement.style.width = `${r.width}px`;
-    this.renderer.domElement.style.height = `${r.height}px`;
-    const aspect = r.width / r.height;
-    this.camera.left *= aspect / oldAspect; this.camera.right *= aspect / oldAspect;
-    this.camera.updateProjectionMatrix();
+    const dpr = window.devicePixelRatio;
+    this.width = Math.round(r.width * dpr); this.height = Math.round(r.height * dpr);
+    this.domElement.width = 2 * this.width; this.domElement.height = 2 * this.height;
+    Object.assign(this.domElement.style, { width: `${(2 * this.width) / dpr}px`, height: `${(2 * this.height) / dpr}px`,
+                                           left: `${-this.width / 2 / dpr}px`, top: `${-this.height / 2 / dpr}px` });
     this.invalidate();
   }
 
   toWorld(px: number, py: number): [number, number] {
-    const r = this.renderer.domElement.getBoundingClientRect();
-    const v = new THREE.Vector3(((px - r.left) / r.width) * 2 - 1, -((py - r.top) / r.height) * 2 + 1, 0);
-    v.unproject(this.camera);
-    return [v.x, v.y];
+    const r = this.element.getBoundingClientRect(), v = this.view(), dpr = window.devicePixelRatio;
+    return [v.x + ((px - r.left) * dpr - v.width / 2) / v.scale, v.y - ((py - r.top) * dpr - v.height / 2) / v.scale];
   }
 
   toPage(wx: number, wy: number): [number, number] {
-    const r = this.renderer.domElement.getBoundingClientRect();
-    const v = new THREE.Vector3(wx, wy, 0).project(this.camera);
-    return [r.left + ((v.x + 1) / 2) * r.width, r.top + ((1 - v.y) / 2) * r.height];
+    const r = this.element.getBoundingClientRect(), v = this.view(), dpr = window.devicePixelRatio;
+    return [r.left + ((wx - v.x) * v.scale + v.width / 2) / dpr, r.top + ((v.y - wy) * v.scale + v.height / 2) / dpr];
   }
 
   // World units per page pixel at the current zoom.
-  worldPerPixel(): number {
-    const r = this.renderer.domElement.getBoundingClientRect();
-    return (this.camera.top - this.camera.bottom) / this.camera.zoom / Math.max(r.height, 1);
-  }
-}
-
-// Line segments (x, y, z per vertex) with vertex colours as one draw call.
-export function lineSegments(positions: number[], colours: number[]): THREE.LineSegments {
-  const g = new THREE.BufferGeometry();
-  g.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
-  g.setAttribute('color', new THREE.Float32BufferAttribute(colours, 3));
-  return new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true }));
+  worldPerPixel(): number { return window.devicePixelRatio / this.view().scale; }
 }

@@ -1,14 +1,16 @@
 // The tree view: the unrooted tree in the daemon's equal-angle layout with a three-quarter pose
 // glyph at every leaf; hover names the exemplar, a click on a leaf or a branch selects it.
-import * as THREE from 'three';
 import type { Tree } from './daemon_api';
-import { PanZoomCanvas, lineSegments } from './pan_zoom_canvas';
+import { PanZoomCanvas } from './pan_zoom_canvas';
 import { chooseGlyphs } from './glyph_selection';
-import { appendGlyph, kBones } from './skeleton';
+import { glyphSegments, glyphStrokes, kGlyphFloats } from './skeleton';
+import { css, Stroke } from './strokes';
 
 const kGlyphFill = 0.9;  // a glyph's height, of its size
 // From this zoom on every leaf has its glyph: those that still overlap lie practically on one spot.
 const kEveryGlyphZoom = 256;
+const kEdge = { colour: css([0.62, 0.62, 0.6]), width: 1 }, kDot = { colour: css([0.3, 0.3, 0.3]), width: 1.5 };
+const kSelected = { colour: css([0.95, 0.55, 0.05]), width: 1.5 };
 
 export interface TreeViewHooks {
   describeLeaf: (leaf: number) => string;
@@ -19,13 +21,14 @@ export interface TreeViewHooks {
 export class TreeView {
   readonly canvas: PanZoomCanvas;
   private tree: Tree | null = null;
-  private glyphs: THREE.LineSegments | null = null;
-  private edges: THREE.LineSegments | null = null;
-  private highlight: THREE.LineSegments | null = null;
+  private glyphs = new Float32Array(0);  // the glyphs drawn at this zoom, kGlyphFloats each
+  private glyphLines: Stroke[] = [];
+  private edges: Stroke | null = null;
+  private highlight: Stroke | null = null;
   private centres = new Float32Array(0);  // each leaf's glyph centre
   private glyphSize = 1;  // at zoom 1 and below
   private sizes = new Float32Array(0);  // each leaf's glyph size (its dot's, without one)
-  private dots: THREE.LineSegments | null = null;
+  private dots: Stroke | null = null;  // a cross (2 segments) per leaf without its glyph
   private leafXY = new Float32Array(0);
   private dirXY = new Float32Array(0);
   private unitBoxes = new Float32Array(0);
@@ -33,18 +36,19 @@ export class TreeView {
   private glyphZoom = NaN;
 
   constructor(element: HTMLElement, private tooltip: HTMLElement, private hooks: TreeViewHooks) {
-    this.canvas = new PanZoomCanvas(element);
+    this.canvas = new PanZoomCanvas(element, '#fbfaf7');
     this.canvas.onHover = (wx, wy, px, py) => this.hover(wx, wy, px, py);
     this.canvas.onClick = (wx, wy) => this.click(wx, wy);
-    this.canvas.onLayer = (zoom) => this.placeGlyphs(zoom);
-    this.canvas.renderer.domElement.addEventListener('pointerleave', () => (this.tooltip.hidden = true));
+    this.canvas.onZoom = (zoom) => this.placeGlyphs(zoom);
+    this.canvas.element.addEventListener('pointerleave', () => (this.tooltip.hidden = true));
   }
 
   // Draws `tree` with `poses` (16 x 3 floats per leaf, its exemplar's pose).
   show(tree: Tree, poses: Float32Array) {
     this.tree = tree;
-    for (const o of [this.glyphs, this.dots, this.edges, this.highlight]) if (o) { this.canvas.scene.remove(o); o.geometry.dispose(); }
-    this.glyphs = this.dots = this.highlight = null;
+    this.glyphs = new Float32Array(0);
+    this.glyphLines = [];
+    this.dots = this.highlight = null;
     const L = tree.layout;
     let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
     for (let n = 0; n < tree.nodeCount; ++n) {
@@ -54,15 +58,14 @@ export class TreeView {
     // A glyph per leaf's share of the drawing's area, so neighbours rarely overlap.
     const extent = Math.max(x1 - x0, y1 - y0, 1e-6);
     this.glyphSize = Math.min(extent / 8, 1.6 * Math.sqrt(((x1 - x0) * (y1 - y0) || extent * extent) / tree.leafCount));
-    const edgePositions: number[] = [], edgeColours: number[] = [];
+    const edges = new Float32Array(2 * tree.edges.length);
     for (let e = 0; e < tree.edges.length; e += 2) {
       const a = tree.edges[e], b = tree.edges[e + 1];
-      edgePositions.push(L[2 * a], L[2 * a + 1], -0.5, L[2 * b], L[2 * b + 1], -0.5);
-      edgeColours.push(0.62, 0.62, 0.6, 0.62, 0.62, 0.6);
+      edges.set([L[2 * a], L[2 * a + 1], L[2 * b], L[2 * b + 1]], 2 * e);
     }
-    this.edges = lineSegments(edgePositions, edgeColours);
+    this.edges = { segments: edges, ...kEdge };
     // Each glyph sits just outside its leaf, along its edge to the parent.
-    const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, n = tree.leafCount;
+    const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, n = tree.leafCount, unit = new Float32Array(kGlyphFloats);
     this.leafXY = new Float32Array(2 * n); this.dirXY = new Float32Array(2 * n); this.unitBoxes = new Float32Array(4 * n);
     for (let l = 0; l < n; ++l) {
       const p = tree.parent[l];
@@ -70,14 +73,11 @@ export class TreeView {
       const norm = Math.hypot(dx, dy) || 1;
       this.leafXY[2 * l] = L[2 * l]; this.leafXY[2 * l + 1] = L[2 * l + 1];
       this.dirXY[2 * l] = dx / norm; this.dirXY[2 * l + 1] = dy / norm;
-      const unit: number[] = [];
-      appendGlyph(unit, [], poses, l * 48, 0, 0, kGlyphFill);
-      const xs = unit.filter((_, i) => i % 3 === 0), ys = unit.filter((_, i) => i % 3 === 1);
-      this.unitBoxes.set([Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)], 4 * l);
+      glyphSegments(unit, 0, poses, l * 48, 0, 0, kGlyphFill);
+      this.unitBoxes.set(boxOf(unit, 0), 4 * l);
     }
     this.poses = poses;
     this.glyphZoom = NaN;
-    this.canvas.scene.add(this.edges);
     const pad = this.glyphSize;
     this.canvas.fit(x0 - pad, x1 + pad, y0 - pad, y1 + pad);
   }
@@ -88,39 +88,47 @@ export class TreeView {
     const step = Math.pow(2, Math.round(2 * Math.log2(Math.max(zoom, 1))) / 2);
     if (!this.tree || step === this.glyphZoom) return;
     this.glyphZoom = step;
-    for (const o of [this.glyphs, this.dots]) if (o) { this.canvas.scene.remove(o); o.geometry.dispose(); }
     const size = this.glyphSize / Math.sqrt(step), n = this.tree.leafCount;
     const choice = chooseGlyphs(this.leafXY, this.dirXY, this.unitBoxes, this.tree.leafFrameCounts, size, step >= kEveryGlyphZoom);
     this.centres = choice.centres;
     this.sizes = new Float32Array(n);
-    const positions: number[] = [], colours: number[] = [], dots: number[] = [], dotColours: number[] = [];
-    const dot = size * 0.05;
-    for (let l = 0; l < n; ++l) {
+    let shown = 0;
+    for (let l = 0; l < n; ++l) shown += choice.shown[l];
+    this.glyphs = new Float32Array(shown * kGlyphFloats);
+    const dots = new Float32Array((n - shown) * 8), dot = size * 0.05;
+    for (let l = 0, g = 0, d = 0; l < n; ++l) {
       if (choice.shown[l]) {
-        appendGlyph(positions, colours, this.poses, l * 48, this.centres[2 * l], this.centres[2 * l + 1], size * kGlyphFill);
+        glyphSegments(this.glyphs, kGlyphFloats * g++, this.poses, l * 48, this.centres[2 * l], this.centres[2 * l + 1], size * kGlyphFill);
         this.sizes[l] = size;
         continue;
       }
       const x = this.leafXY[2 * l], y = this.leafXY[2 * l + 1];
       this.centres[2 * l] = x; this.centres[2 * l + 1] = y;
       this.sizes[l] = 4 * dot;
-      dots.push(x - dot, y, 0, x + dot, y, 0, x, y - dot, 0, x, y + dot, 0);
-      for (let k = 0; k < 4; ++k) dotColours.push(0.3, 0.3, 0.3);
+      dots.set([x - dot, y, x + dot, y, x, y - dot, x, y + dot], 8 * d++);
     }
-    this.glyphs = lineSegments(positions, colours);
-    this.dots = lineSegments(dots, dotColours);
-    this.canvas.scene.add(this.glyphs, this.dots);
+    this.glyphLines = glyphStrokes(this.glyphs, 1.25);
+    this.dots = { segments: dots, ...kDot };
+    this.restroke();
     this.canvas.element.dataset.glyphs = String(this.glyphCount());
   }
 
-  // Glyphs drawn: counted from the geometry that is on screen (15 bones, 2 vertices each).
-  glyphCount(): number {
-    return this.glyphs ? this.glyphs.geometry.getAttribute('position').count / (2 * kBones.length) : 0;
+  // What the canvas draws, back to front: edges, the selection, dots, glyphs.
+  private restroke() {
+    this.canvas.strokes = [this.edges, this.highlight, this.dots, ...this.glyphLines].filter((s): s is Stroke => s !== null);
   }
 
+  // Glyphs drawn: counted from the segments the canvas strokes.
+  glyphCount(): number { return this.glyphs.length / kGlyphFloats; }
+
   // Leaves drawn as a dot (a cross of 2 segments) at this zoom, their glyph waiting for room.
-  dotCount(): number {
-    return this.dots ? this.dots.geometry.getAttribute('position').count / 4 : 0;
+  dotCount(): number { return this.dots ? this.dots.segments.length / 8 : 0; }
+
+  // Each drawn glyph's box (x0, y0, x1, y1 in world units), from its segments.
+  glyphBoxes(): number[][] {
+    const boxes: number[][] = [];
+    for (let g = 0; g < this.glyphs.length; g += kGlyphFloats) boxes.push(boxOf(this.glyphs, g));
+    return boxes;
   }
 
   // Whether `leaf` has its glyph at this zoom.
@@ -191,7 +199,6 @@ export class TreeView {
   // Draws the edges below `node` (hung from the root) in the selection colour.
   markSubtree(node: number) {
     const t = this.tree!;
-    if (this.highlight) { this.canvas.scene.remove(this.highlight); this.highlight.geometry.dispose(); }
     const inside = new Uint8Array(t.nodeCount);
     inside[node] = 1;
     // Parents before children is not guaranteed: walk each node up until it meets `node` or the root.
@@ -200,15 +207,23 @@ export class TreeView {
       while (m >= 0 && m !== node) m = t.parent[m];
       if (m === node) inside[n] = 1;
     }
-    const pos: number[] = [], col: number[] = [], L = t.layout;
+    const segments: number[] = [], L = t.layout;
     for (let n = 0; n < t.nodeCount; ++n) {
       const p = t.parent[n];
-      if (!inside[n] || p < 0) continue;
-      pos.push(L[2 * n], L[2 * n + 1], -0.4, L[2 * p], L[2 * p + 1], -0.4);
-      col.push(0.95, 0.55, 0.05, 0.95, 0.55, 0.05);
+      if (inside[n] && p >= 0) segments.push(L[2 * n], L[2 * n + 1], L[2 * p], L[2 * p + 1]);
     }
-    this.highlight = lineSegments(pos, col);
-    this.canvas.scene.add(this.highlight);
+    this.highlight = { segments, ...kSelected };
+    this.restroke();
     this.canvas.invalidate();
   }
+}
+
+// The box (x0, y0, x1, y1) of the glyph's segments at `at`.
+function boxOf(glyphs: Float32Array, at: number): number[] {
+  const b = [Infinity, Infinity, -Infinity, -Infinity];
+  for (let k = at; k < at + kGlyphFloats; k += 2) {
+    b[0] = Math.min(b[0], glyphs[k]); b[1] = Math.min(b[1], glyphs[k + 1]);
+    b[2] = Math.max(b[2], glyphs[k]); b[3] = Math.max(b[3], glyphs[k + 1]);
+  }
+  return b;
 }
