@@ -24,6 +24,15 @@ interface Pending {
   what: string;
 }
 
+// The socket index.html opened before this script loaded (the handshake overlaps the loading),
+// once, while it is still connecting or open.
+function adoptEarly(url: string): WebSocket | null {
+  const w = window as unknown as { posetreeEarlySocket?: WebSocket };
+  const ws = w.posetreeEarlySocket;
+  delete w.posetreeEarlySocket;
+  return ws && ws.url === url && ws.readyState <= WebSocket.OPEN ? ws : null;
+}
+
 // The longest a request waits before the page says so (the gateway's own wait is 30 s).
 const kTimeoutMs = 35000;
 
@@ -40,8 +49,9 @@ export class ProtocolSocket {
   private open(): Promise<void> {
     if (this.opened) return this.opened;
     this.opened = new Promise((resolve, reject) => {
-      const ws = new WebSocket(this.url);
+      const ws = adoptEarly(this.url) ?? new WebSocket(this.url);
       ws.binaryType = 'arraybuffer';
+      if (ws.readyState === WebSocket.OPEN) resolve();
       ws.onopen = () => resolve();
       ws.onerror = () => reject(new Error(`cannot reach the gateway at ${this.url}`));
       ws.onmessage = (e) => this.receive(new Uint8Array(e.data as ArrayBuffer));
