@@ -101,7 +101,9 @@ try {
     if (r < runs - 1) await page.close();
     else {
       result.leaves = await page.evaluate(() => window.posetreeViewer.tree().leafCount);
-      await page.waitForFunction(() => window.posetreeViewer.busy === 0);
+      // Once the tree's bitmap has its margins too (drawn when the page is first idle after the
+      // first view): a drag that starts before pays for that one draw.
+      await page.waitForFunction(() => window.posetreeViewer.busy === 0 && !window.posetreeViewer.treeView.canvas.partial);
       // Panning: every animation frame moves the view as a drag does (the drag handler's own
       // panPixels), for `seconds`, while the timeline records. Driven inside the page: input sent
       // over the DevTools protocol arrives too slowly here to ask for a frame every 16 ms.

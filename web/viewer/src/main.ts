@@ -101,7 +101,8 @@ async function loadTree(ref: TreeLevel | null, asked?: ReturnType<DaemonApi['tre
     if (viewer.firstTreeMs < 0) {
       viewer.firstTreeMs = performance.now();
       performance.mark('first-view');
-      setTimeout(() => void loadPlayer().catch(() => {}), 0);  // three.js fetched and parsed after the first view
+      // three.js fetched and parsed after the first view, once idle: after the tree's bitmap margins.
+      requestIdleCallback(() => void loadPlayer().catch(() => {}), { timeout: 1000 });
     }
     $('tree-times').textContent = `tree ${viewer.treeTimes.tree_ms.toFixed(1)} ms, poses ${viewer.treeTimes.poses_ms.toFixed(1)} ms, ` +
       `drawn in ${viewer.treeTimes.draw_ms.toFixed(0)} ms`;
