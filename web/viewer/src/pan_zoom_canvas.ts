@@ -20,8 +20,8 @@ export class PanZoomCanvas {
   private halfHeight = 1;  // world units from the centre to the top edge at zoom 1
   private width = 1;  // the view's size in canvas pixels (the element's times the pixel ratio)
   private height = 1;
-  // The browser's default (GPU-backed) 2-D canvas: on SwiftShader it drew the first view 2-5 times
-  // faster than a CPU-backed one (willReadFrequently), which must be uploaded whole to be shown.
+  // The browser's default (GPU-backed) 2-D canvas: on SwiftShader it stroked the first view 2-12
+  // times faster than a CPU-backed one (willReadFrequently), which must be uploaded whole to be shown.
   private g = this.domElement.getContext('2d', { alpha: false })!;
   private drawn: WorldToPixels | null = null;  // where the bitmap was drawn; null: invalid
   partial = false;  // only the visible middle drawn so far (the margins wait for an idle moment)
