@@ -44,6 +44,7 @@ posetree_stage_tests(encoder
   SOURCES encoder/encoder_codes_test.cpp encoder/encoder_dtw_test.cpp
           encoder/encoder_gradient_test.cpp encoder/encoder_isa_test.cpp
           encoder/encoder_model_file_test.cpp encoder/encoder_training_test.cpp
+          encoder/encoder_rig_augmentation_test.cpp
   LINKS posetree_encoder_train)
 # The default kernels follow POSETREE_ISA; and the AVX2 objects keep their Eigen code to
 # themselves (the build checks it too, cmake/check_isa_object.sh).

@@ -24,6 +24,7 @@ add_library(posetree_encoder_train
   training/src/adam.cpp
   training/src/backward.cpp
   training/src/checkpoint.cpp
+  training/src/rig_augmentation.cpp
   training/src/segment_gradient.cpp
   training/src/step_gradient.cpp
   training/src/train_kernels.cpp

@@ -73,24 +73,126 @@ TEST_CASE("retargeting forgets a rest layout that directions keep", "[retarget]"
   // Every bone through the rest pose: the two rigs give the same poses.
   CHECK(max_difference(import_with(tpose, Normalization::kRest, 24).poses,
                        import_with(apose, Normalization::kRest, 24).poses) < 1e-5);
-  // The default places the hand through the rest pose and keeps the upper arm's direction.
+  // The default keeps the arm's direction, and puts the hand on the forearm's axis: where the
+  // rest pose's straight arm points, turned by the forearm. Here that is where directions put it.
   const ImportedClip t = import_with(tpose, Normalization::kRetarget, 24);
   const ImportedClip a = import_with(apose, Normalization::kRetarget, 24);
-  const ImportedClip td = import_with(tpose, Normalization::kDirections, 24);
   const ImportedClip ad = import_with(apose, Normalization::kDirections, 24);
   for (std::size_t f = 0; f < t.poses.size() / kPoseFloats; ++f) {
     const float* pt = &t.poses[f * kPoseFloats];
     const float* pa = &a.poses[f * kPoseFloats];
-    INFO("frame " << f);
-    for (int j : {kLWrist, kRWrist}) CHECK(angle_between(bone(pt, j), bone(pa, j)) < 1e-4);
-    for (int j : {kLElbow, kRElbow}) {
-      CHECK(angle_between(bone(pt, j), bone(pa, j)) == Approx(kQuarterPi).margin(1e-4));
-    }
-    // Keeping directions, both arm bones hang 45 degrees lower.
-    const float* pdt = &td.poses[f * kPoseFloats];
     const float* pda = &ad.poses[f * kPoseFloats];
-    CHECK(angle_between(bone(pdt, kLWrist), bone(pda, kLWrist)) == Approx(kQuarterPi).margin(1e-4));
+    INFO("frame " << f);
+    for (int j : {kLElbow, kRElbow, kLWrist, kRWrist}) {
+      CHECK(angle_between(bone(pt, j), bone(pa, j)) == Approx(kQuarterPi).margin(1e-4));
+      CHECK(angle_between(bone(pa, j), bone(pda, j)) < 1e-4);
+    }
+    // The hips are placed through the rest pose, the same in both rigs.
+    for (int j : {kLHip, kRHip}) CHECK(angle_between(bone(pt, j), bone(pa, j)) < 1e-4);
   }
+}
+
+TEST_CASE("a hand joint off the forearm's axis is placed on the axis", "[retarget]") {
+  // The Daz rigs put the hand joint 17 degrees off the forearm's line. Here the A-pose rig's left
+  // hand offset turns 20 degrees forward: directions follow it, retargeting keeps the hand on the
+  // line of the rest pose's straight arm, whatever the forearm's twist (frame 2 twists it).
+  std::string s = read_text_file(apose_bvh()).value();
+  const double c = std::cos(3.14159265358979 / 4), r = 25 * std::cos(0.349066);
+  const std::string on = "OFFSET " + std::to_string(25 * c) + " " + std::to_string(-25 * c) + " 0";
+  const std::string off = "OFFSET " + std::to_string(r * c) + " " + std::to_string(-r * c) + " " +
+                          std::to_string(25 * std::sin(0.349066));
+  REQUIRE(s.find(on) != std::string::npos);
+  s.replace(s.find(on), on.size(), off);
+  const std::string path = test::write_temp_file("apose_offaxis_tiny.bvh", s);
+  const ImportedClip a = import_with(apose_bvh(), Normalization::kRetarget, 24);
+  const ImportedClip o = import_with(path, Normalization::kRetarget, 24);
+  const ImportedClip od = import_with(path, Normalization::kDirections, 24);
+  for (std::size_t f = 0; f < a.poses.size() / kPoseFloats; ++f) {
+    INFO("frame " << f);
+    const float* pa = &a.poses[f * kPoseFloats];
+    const float* po = &o.poses[f * kPoseFloats];
+    CHECK(angle_between(bone(pa, kLWrist), bone(po, kLWrist)) < 1e-4);
+    CHECK(angle_between(bone(pa, kLWrist), bone(&od.poses[f * kPoseFloats], kLWrist)) > 0.3);
+  }
+}
+
+namespace {
+
+// mixamo_tiny.bvh with legs divided otherwise (thigh 30, shin 53 for 42 and 41) and frames that
+// bend the knees, hips and back, so that keeping each bone's angle would move the foot.
+std::string long_shin_bvh() {
+  std::string s = read_text_file(test::source_path("tests/fixtures/mixamo_tiny.bvh")).value();
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"OFFSET 0 -42 0", "OFFSET 0 -30 0"},
+        {"OFFSET 0 -41 0", "OFFSET 0 -53 0"}}) {
+    for (int side = 0; side < 2; ++side) {
+      const std::size_t at = s.find(from);
+      REQUIRE(at != std::string::npos);
+      s.replace(at, from.size(), to);
+    }
+  }
+  s = s.substr(0, s.find("MOTION"));
+  std::string motion = "MOTION\nFrames: 3\nFrame Time: 0.0416667\n";
+  // Channels: Spine1 X at 10; LeftUpLeg X 52, LeftLeg X 55; RightUpLeg X 64, RightLeg X 67.
+  const std::vector<std::vector<std::pair<int, double>>> bends = {
+      {}, {{10, 25}, {52, -40}, {55, 70}, {64, -20}, {67, 30}}, {{10, -10}, {52, 30}, {55, 100}}};
+  for (const auto& bend : bends) {
+    std::vector<double> v(75, 0.0);
+    v[1] = 100;
+    v[21] = 5, v[22] = 12, v[36] = -5, v[37] = 12;  // the shoulders' position channels
+    for (const auto& [k, value] : bend) v[k] = value;
+    for (double x : v) motion += std::to_string(x) + " ";
+    motion += "\n";
+  }
+  return test::write_temp_file("long_shin_tiny.bvh", s + motion);
+}
+
+// Reach over the sum of the bones, for a chain start -> middle -> end.
+double extension(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  return (c - a).norm() / ((b - a).norm() + (c - b).norm());
+}
+
+Eigen::Vector3d joint(const float* pose, int j) {
+  return Eigen::Vector3d(pose[3 * j], pose[3 * j + 1], pose[3 * j + 2]);
+}
+
+}  // namespace
+
+TEST_CASE("legs and trunk keep their reach when the rig divides them otherwise", "[retarget]") {
+  const std::string path = long_shin_bvh();
+  Result<RawClip> raw = read_bvh(path);
+  REQUIRE(raw.ok());
+  const RawClip& src = raw.value();
+  const auto at = [&](std::size_t f, const char* name) {
+    return src.position(f, src.find_joint(name));
+  };
+  const ImportedClip placed = import_with(path, Normalization::kRetarget, 24);
+  const ImportedClip kept = import_with(path, Normalization::kDirections, 24);
+  REQUIRE(placed.poses.size() == 3 * kPoseFloats);
+  double kept_worst = 0;
+  for (std::size_t f = 0; f < 3; ++f) {
+    INFO("frame " << f);
+    const float* p = &placed.poses[f * kPoseFloats];
+    const float* d = &kept.poses[f * kPoseFloats];
+    const Eigen::Vector3d leg = at(f, "LeftFoot") - at(f, "LeftUpLeg");
+    const Eigen::Vector3d back = at(f, "Neck") - at(f, "Hips");
+    const double leg_source = extension(at(f, "LeftUpLeg"), at(f, "LeftLeg"), at(f, "LeftFoot"));
+    CHECK(extension(joint(p, kLHip), joint(p, kLKnee), joint(p, kLAnkle)) ==
+          Approx(leg_source).epsilon(1e-5));
+    CHECK(extension(joint(p, kRHip), joint(p, kRKnee), joint(p, kRAnkle)) ==
+          Approx(extension(at(f, "RightUpLeg"), at(f, "RightLeg"), at(f, "RightFoot")))
+              .epsilon(1e-5));
+    CHECK(extension(joint(p, kRoot), joint(p, kSpine), joint(p, kNeck)) ==
+          Approx(extension(at(f, "Hips"), at(f, "Spine2"), at(f, "Neck"))).epsilon(1e-5));
+    // The reaches point as the source's: the angle between leg and back is kept.
+    CHECK(angle_between(joint(p, kLAnkle) - joint(p, kLHip), joint(p, kNeck) - joint(p, kRoot)) ==
+          Approx(angle_between(leg, back)).margin(1e-5));
+    kept_worst = std::max(
+        kept_worst,
+        std::abs(extension(joint(d, kLHip), joint(d, kLKnee), joint(d, kLAnkle)) - leg_source));
+  }
+  // Keeping each bone's direction, the bent leg reaches otherwise.
+  CHECK(kept_worst > 0.02);
 }
 
 TEST_CASE("an A-pose bind pose in glTF maps onto the T-pose; motion stays", "[retarget]") {
@@ -111,11 +213,13 @@ TEST_CASE("an A-pose bind pose in glTF maps onto the T-pose; motion stays", "[re
   for (int k = 0; k < kPoseFloats; ++k)
     CHECK(rest.poses[2 * kPoseFloats + k] == Approx(tpose[k]).margin(1e-5));
 
-  // The default: the hand is placed as the T-pose's (+x at rest, +y bent), the upper arm hangs
-  // where the A-pose has it.
+  // The default: the upper arm hangs where the A-pose has it, the hand on the line of the rest
+  // pose's straight arm, turned as the forearm turns (90 degrees about z at key 1).
   const ImportedClip placed = import_with(path, Normalization::kRetarget);
-  CHECK(bone(&placed.poses[0], kLWrist).x() == Approx(1).margin(1e-5));
-  CHECK(bone(&placed.poses[kPoseFloats], kLWrist).y() == Approx(1).margin(1e-5));
+  CHECK(bone(&placed.poses[0], kLWrist).x() == Approx(std::sqrt(0.5)).margin(1e-5));
+  CHECK(bone(&placed.poses[0], kLWrist).y() == Approx(-std::sqrt(0.5)).margin(1e-5));
+  CHECK(bone(&placed.poses[kPoseFloats], kLWrist).x() == Approx(std::sqrt(0.5)).margin(1e-5));
+  CHECK(bone(&placed.poses[kPoseFloats], kLWrist).y() == Approx(std::sqrt(0.5)).margin(1e-5));
   CHECK(bone(&placed.poses[0], kLElbow).y() == Approx(-std::sqrt(0.5)).margin(1e-5));
   CHECK(bone(&placed.poses[0], kLHip).y() == Approx(-0.8).margin(1e-5));
   // Keeping directions, the hand goes on along the A-pose's forearm.
@@ -141,17 +245,21 @@ TEST_CASE("a first-frame rest pose: the first frame becomes the T-pose", "[retar
   for (int k = 0; k < kPoseFloats; ++k)
     off = std::max(off, double(std::abs(bind.value().poses[k] - tpose[k])));
   CHECK(off > 0.02);
-  // The default places hips, shoulders, head and hands as the T-pose does in that frame.
+  // The default places hips, shoulders and head as the T-pose does in that frame.
   o.normalization = Normalization::kRetarget;
   o.rest = RestPose::kFirstFrame;
   Result<ImportedClip> placed = import_clip(path, o);
   REQUIRE(placed.ok());
+  const float* first = &placed.value().poses[0];
   for (int j = 1; j < kJointCount; ++j) {
-    if (!is_placed_bone(j)) continue;
+    if (!is_placed_bone(j) || j == kLWrist || j == kRWrist) continue;
     const Eigen::Vector3d t(kTPoseDirection[j][0], kTPoseDirection[j][1], kTPoseDirection[j][2]);
     INFO(kJointNames[j]);
-    CHECK(angle_between(bone(&placed.value().poses[0], j), t) < 1e-4);
+    CHECK(angle_between(bone(first, j), t) < 1e-4);
   }
+  // The hands lie on the line of the rest pose's straight arms.
+  CHECK(angle_between(bone(first, kLWrist), bone(first, kLElbow)) < 1e-4);
+  CHECK(angle_between(bone(first, kRWrist), bone(first, kRElbow)) < 1e-4);
 }
 
 TEST_CASE("a bone's carrier skips joints that sit on their parent at rest", "[retarget]") {

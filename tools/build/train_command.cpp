@@ -29,6 +29,7 @@ struct TrainArgs {
   int threads = 2;
   int checkpoint_every = 10;
   bool resume = false;
+  encoder::RigAugmentation augmentation;
 };
 
 int run_train(const TrainArgs& a) {
@@ -44,6 +45,7 @@ int run_train(const TrainArgs& a) {
   o.checkpoint_path = a.checkpoint.empty() ? a.model + ".ckpt" : a.checkpoint;
   o.checkpoint_every = a.checkpoint_every;
   o.resume = a.resume;
+  o.augmentation = a.augmentation;
   Result<PoseSet> set = read_pose_set(a.poses, a.clips);
   if (!set) {
     std::fprintf(stderr, "error: %s\n", set.error().message.c_str());
@@ -110,6 +112,12 @@ void add_train_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1LL, 1LL << 40));
   cmd->add_option("--batch", args->batch, "Segments per Adam step (preset: 4 quick, 16)")
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--augment-rest", args->augmentation.rest_degrees,
+                  "Rig noise: each round turns each clip's bones, SD in degrees (0: off)")
+      ->check(CLI::Range(0.0, 45.0));
+  cmd->add_option("--augment-length", args->augmentation.bone_length,
+                  "Rig noise: each round scales each clip's bones, relative SD (0: off)")
+      ->check(CLI::Range(0.0, 0.5));
   cmd->add_option("--seed", args->seed, "Seed of weights, segment phases and order")
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "Threads")

@@ -38,6 +38,9 @@ struct EvalEncoderArgs {
   std::string training_poses, training_clips;
   bool same_clip = false;
   std::string train_rig = "all", eval_rig = "all";
+  std::int64_t train_frames = 0;  // > 0: an evenly spread subset of the training takes
+  std::string normalize = "directions";
+  encoder::RigAugmentation augmentation;
   int timing_queries = 3;
   bool json = false;
 };
@@ -69,6 +72,7 @@ Result<ModelInfo> obtain_model(const EvalEncoderArgs& a, const PoseSet& train, d
   o.beta = beta;
   o.seed = a.seed;
   o.threads = a.threads;
+  o.augmentation = a.augmentation;
   apply_training_budget(clip_spans(train.clips), a.preset, a.budget_segments, a.epochs.has_value(),
                         o);
   std::fprintf(stderr,
@@ -93,6 +97,8 @@ Result<ModelInfo> obtain_model(const EvalEncoderArgs& a, const PoseSet& train, d
             {"beta", beta},
             {"seed", o.seed},
             {"threads", o.threads},
+            {"augment_rest_degrees", o.augmentation.rest_degrees},
+            {"augment_bone_length", o.augmentation.bone_length},
             {"train_seconds", clock.seconds()}};
   if (!save.empty()) {
     Status written = encoder::write_model(save, m.model);
@@ -196,11 +202,23 @@ int run(const EvalEncoderArgs& a) {
       encoder_eval::read_description_categories(a.cmu + "/descriptions.csv");
   if (!descriptions) return fail(descriptions.error().message);
 
-  std::fprintf(stderr, "importing %zu training and %zu held-out takes\n", split.train.size(),
-               split.held_out.size());
-  Result<PoseSet> train = encoder_eval::import_takes(split.train);
+  std::fprintf(stderr, "importing %zu training and %zu held-out takes (%s)\n", split.train.size(),
+               split.held_out.size(), a.normalize.c_str());
+  Result<PoseSet> train = encoder_eval::import_takes(split.train, 30, a.normalize);
   if (!train) return fail(train.error().message);
-  Result<PoseSet> held = encoder_eval::import_takes(split.held_out);
+  if (a.train_frames > 0) {
+    train = encoder_eval::spread_subset(train.value(), a.train_frames);
+    std::vector<encoder_eval::Take> kept;
+    for (const ClipRecord& c : train.value().clips) {
+      for (const encoder_eval::Take& t : split.train) {
+        if (t.name == c.name) kept.push_back(t);
+      }
+    }
+    split.train = kept;
+    std::fprintf(stderr, "training subset: %zu takes, %lld frames\n", train.value().clips.size(),
+                 static_cast<long long>(train.value().frame_count()));
+  }
+  Result<PoseSet> held = encoder_eval::import_takes(split.held_out, 30, a.normalize);
   if (!held) return fail(held.error().message);
   if (!a.training_poses.empty() || !a.training_clips.empty()) {
     Status w = write_pose_set(train.value(), a.training_poses, a.training_clips);
@@ -272,6 +290,7 @@ int run(const EvalEncoderArgs& a) {
                      std::to_string(a.every) + " == " + std::to_string(a.every - 1)},
         {"train_rig", a.train_rig},
         {"eval_rig", a.eval_rig},
+        {"normalize", a.normalize},
         {"train_takes", names_of(split.train)},
         {"held_out_takes", names_of(split.held_out)},
         {"train_frames", train.value().frame_count()},
@@ -391,6 +410,22 @@ void add_eval_encoder_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--eval-rig", args->eval_rig,
                   "Evaluate only on the held-out takes of this rig: all, asf, daz, mb")
       ->check(CLI::IsMember(rigs))
+      ->capture_default_str();
+  cmd->add_option("--train-frames", args->train_frames,
+                  "Train on takes spread evenly over the training split, about this many frames "
+                  "(to compare rigs at one data size)")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
+  cmd->add_option("--normalize", args->normalize,
+                  "Import normalization: retarget, rest or directions (README, Rest pose)")
+      ->check(CLI::IsMember({"retarget", "rest", "directions"}))
+      ->capture_default_str();
+  cmd->add_option("--augment-rest", args->augmentation.rest_degrees,
+                  "Training-time rig noise: per-clip bone turns, SD in degrees (0: off)")
+      ->check(CLI::Range(0.0, 45.0))
+      ->capture_default_str();
+  cmd->add_option("--augment-length", args->augmentation.bone_length,
+                  "Training-time rig noise: per-clip relative bone-length SD (0: off)")
+      ->check(CLI::Range(0.0, 0.5))
       ->capture_default_str();
   cmd->add_flag("--same-clip", args->same_clip,
                 "Rank windows of the query's own take too (default: only other takes)");

@@ -148,11 +148,15 @@ TakeSplit split_takes(const std::vector<Take>& takes, int every) {
   return split;
 }
 
-Result<PoseSet> import_takes(const std::vector<Take>& takes, double fps) {
+Result<PoseSet> import_takes(const std::vector<Take>& takes, double fps,
+                             std::string_view normalization) {
+  Result<Normalization> mode = parse_normalization(normalization);
+  if (!mode) return mode.error();
   PoseSet set;
   for (const Take& t : takes) {
     ImportOptions options;
     options.target_fps = fps;
+    options.normalization = mode.value();
     options.skip_frames = t.skip_frames;
     Result<ImportedClip> clip = import_clip(t.path, options);
     if (!clip) return clip.error();
@@ -166,6 +170,24 @@ Result<PoseSet> import_takes(const std::vector<Take>& takes, double fps) {
     set.clips.push_back(rec);
   }
   return set;
+}
+
+PoseSet spread_subset(const PoseSet& set, std::int64_t frames) {
+  const double share =
+      std::min(1.0, static_cast<double>(frames) / std::max<std::int64_t>(1, set.frame_count()));
+  PoseSet out;
+  std::int64_t seen = 0;
+  for (const ClipRecord& c : set.clips) {
+    seen += c.frame_count;
+    // Kept while the kept frames lag the share of the frames seen so far (by half this clip).
+    if (static_cast<double>(out.frame_count()) + 0.5 * c.frame_count > share * seen) continue;
+    ClipRecord kept = c;
+    kept.first_frame = out.frame_count();
+    const auto begin = set.poses.begin() + c.first_frame * kPoseFloats;
+    out.poses.insert(out.poses.end(), begin, begin + c.frame_count * kPoseFloats);
+    out.clips.push_back(kept);
+  }
+  return out;
 }
 
 ActionRange convert_24fps_range(std::int64_t a, std::int64_t b, double fps) {

@@ -1,5 +1,6 @@
 #include "posetree/import/rest_retarget.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -35,6 +36,44 @@ constexpr std::array<bool, kJointCount> kPlacedBone = {
 Eigen::Matrix3d swing_from_tpose(int j, const Eigen::Vector3d& d) {
   const Eigen::Vector3d t(kTPoseDirection[j][0], kTPoseDirection[j][1], kTPoseDirection[j][2]);
   return Eigen::Quaterniond::FromTwoVectors(t, d).toRotationMatrix();
+}
+
+// The two-bone chains posed by their reach (their middle and end joints; the start is the
+// middle's parent): legs, arms and the trunk (root, chest, neck).
+constexpr std::array<std::array<int, 2>, 5> kReachChains = {{{kLKnee, kLAnkle},
+                                                             {kRKnee, kRAnkle},
+                                                             {kLElbow, kLWrist},
+                                                             {kRElbow, kRWrist},
+                                                             {kSpine, kNeck}}};
+
+// A two-bone chain of the standard skeleton posed so that its reach (start to end) keeps the
+// source's direction and extension (reach over the sum of its two bones), bent in the source's
+// plane: rigs that divide a chain otherwise (the Daz thigh is 14% shorter than the ASF femur and
+// its shin 9% longer; its chest sits lower on the spine) reach the same foot, hand and neck with
+// other bone angles. Writes the two bones' directions; false where the source chain is degenerate
+// (no reach, or bent with no plane to bend in), which keeps the bones' own directions.
+bool reach_directions(const Eigen::Vector3d& start, const Eigen::Vector3d& middle,
+                      const Eigen::Vector3d& end, int mid_joint, int end_joint,
+                      Eigen::Vector3d* upper, Eigen::Vector3d* lower) {
+  const Eigen::Vector3d reach = end - start;
+  const double source_sum = (middle - start).norm() + (end - middle).norm();
+  if (source_sum < 1e-12 || reach.norm() < 1e-9 * source_sum) return false;
+  const double a = kStandardBoneLength[mid_joint], b = kStandardBoneLength[end_joint];
+  const double c = std::clamp(reach.norm() / source_sum * (a + b), std::abs(a - b) + 1e-9, a + b);
+  const Eigen::Vector3d u = reach.normalized();
+  Eigen::Vector3d w = (middle - start) - (middle - start).dot(u) * u;  // the bend, across u
+  const double cos_upper = std::clamp((a * a + c * c - b * b) / (2 * a * c), -1.0, 1.0);
+  const double sin_upper = std::sqrt(1 - cos_upper * cos_upper);
+  if (w.norm() < 1e-9 * source_sum) {
+    if (sin_upper > 1e-6) return false;  // bent with no plane to bend in
+    w = Eigen::Vector3d::Zero();
+  } else {
+    w.normalize();
+  }
+  const Eigen::Vector3d knee = a * (cos_upper * u + sin_upper * w);
+  *upper = knee / a;
+  *lower = (c * u - knee) / b;
+  return true;
 }
 
 }  // namespace
@@ -107,12 +146,28 @@ JointTrack retarget_joints(const RawClip& clip, const JointMap& map, const Eigen
     const Eigen::Quaterniond r = bind ? clip.rest_rotations[c] : clip.rotation(0, c);
     from_tpose[j] = r.toRotationMatrix().transpose() * up.transpose() * facing;
   }
+  // The hands: the forearm's axis at rest is taken to be the upper arm's (a T-pose's arm is
+  // straight), not the hand joint's direction, which rigs put off the axis (Daz: 17 degrees);
+  // held in the forearm carrier's frame, so its twist does not swing the hand.
+  std::array<Eigen::Vector3d, kJointCount> carried_axis;
+  for (int j : {kLWrist, kRWrist}) {
+    const int c = carriers[j];
+    const Eigen::Quaterniond r = bind ? clip.rest_rotations[c] : clip.rotation(0, c);
+    const int elbow = kJointParent[j];
+    carried_axis[j] =
+        r.inverse() * (up.transpose() * (rest_joints[elbow] - rest_joints[kJointParent[elbow]]));
+  }
   track.xyz.resize((frames - first_frame) * kPoseFloats);
   std::array<Eigen::Matrix3d, kJointCount> rotations;
   rotations[0].setIdentity();
   for (std::size_t f = first_frame; f < frames; ++f) {
     for (int j = 1; j < kJointCount; ++j) {
       rotations[j] = up * clip.rotation(f, carriers[j]).toRotationMatrix() * from_tpose[j];
+    }
+    for (int j : {kLWrist, kRWrist}) {
+      if (all) break;  // every bone onto the T-pose: the hand too
+      const Eigen::Vector3d d = up * (clip.rotation(f, carriers[j]) * carried_axis[j]);
+      if (d.norm() > 1e-12) rotations[j] = swing_from_tpose(j, d);
     }
     const Eigen::Vector3d root = up * clip.position(f, map.index[kRoot]);
     for (int j = 1; j < kJointCount; ++j) {
@@ -121,6 +176,23 @@ JointTrack retarget_joints(const RawClip& clip, const JointMap& map, const Eigen
       const Eigen::Vector3d d =
           up * (clip.position(f, map.index[j]) - clip.position(f, map.index[kJointParent[j]]));
       if (d.norm() > 1e-12) rotations[j] = swing_from_tpose(j, d);
+    }
+    for (const std::array<int, 2>& chain : kReachChains) {
+      if (all) break;
+      const int mid = chain[0], end = chain[1];
+      const Eigen::Vector3d start = up * clip.position(f, map.index[kJointParent[mid]]);
+      const Eigen::Vector3d middle = up * clip.position(f, map.index[mid]);
+      Eigen::Vector3d tip = up * clip.position(f, map.index[end]);
+      if (kPlacedBone[end]) {  // a placed end (the hand) is reached where its bone points
+        const Eigen::Vector3d t(kTPoseDirection[end][0], kTPoseDirection[end][1],
+                                kTPoseDirection[end][2]);
+        tip = middle + (tip - middle).norm() * (rotations[end] * t);
+      }
+      Eigen::Vector3d upper, lower;
+      if (reach_directions(start, middle, tip, mid, end, &upper, &lower)) {
+        rotations[mid] = swing_from_tpose(mid, upper);
+        rotations[end] = swing_from_tpose(end, lower);
+      }
     }
     pose_standard_skeleton(rotations, root, &track.xyz[(f - first_frame) * kPoseFloats]);
   }

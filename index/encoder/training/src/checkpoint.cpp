@@ -26,6 +26,10 @@ std::string options_bytes(const TrainOptions& o) {
     put_u64(out, static_cast<std::uint64_t>(o.budget_segments));
     put_u32(out, static_cast<std::uint32_t>(o.round_segments));
   }
+  if (o.augmentation.enabled()) {  // likewise absent when off
+    put_f64(out, o.augmentation.rest_degrees);
+    put_f64(out, o.augmentation.bone_length);
+  }
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "posetree/core/skeleton16.h"
 #include "posetree/encoder/adam.h"
 #include "posetree/encoder/checkpoint.h"
 #include "posetree/encoder/seeded_random.h"
@@ -130,6 +131,11 @@ Status validate_train_options(const TrainOptions& o) {
   if (o.checkpoint_every < 1) return Error{"--checkpoint-every must be at least 1"};
   if (o.budget_segments < 0) return Error{"--budget-segments must be at least 0"};
   if (o.round_segments < 1) return Error{"the budget's round must be at least one segment"};
+  Status augmentation = validate_rig_augmentation(o.augmentation);
+  if (!augmentation) return augmentation;
+  if (o.augmentation.enabled() && o.config.input_dim != kPoseFloats) {
+    return Error{"rig augmentation needs 16-joint poses (input_dim 48)"};
+  }
   return Ok{};
 }
 
@@ -188,9 +194,16 @@ Result<EncoderModel<float>> train_encoder(const float* poses, std::int64_t frame
   std::vector<GradientWorkspace> ws;
   for (int w = 0; w < o.threads; ++w) ws.emplace_back(o.isa);
   std::vector<std::vector<float>> grads(o.threads, std::vector<float>(state.model.params.size()));
+  std::vector<float> augmented;
   for (int epoch = state.epochs_done; epoch < rounds; ++epoch) {
     const auto start = std::chrono::steady_clock::now();
     const std::vector<Segment> segs = epoch_segments(clips, o, epoch);
+    // The round's rigs depend on (seed, round) only, so a resumed run draws the same ones.
+    const float* round_poses = poses;
+    if (o.augmentation.enabled()) {
+      augment_rigs(poses, clips, o.augmentation, o.seed, epoch, augmented);
+      round_poses = augmented.data();
+    }
     EpochReport report;
     report.epoch = epoch + 1;
     report.epochs = rounds;
@@ -198,7 +211,7 @@ Result<EncoderModel<float>> train_encoder(const float* poses, std::int64_t frame
     for (std::size_t first = 0; first < segs.size(); first += o.batch_segments) {
       const int count =
           static_cast<int>(std::min<std::size_t>(o.batch_segments, segs.size() - first));
-      const LossValue loss = train_step(state.model, poses, clips, segs.data() + first, count, o,
+      const LossValue loss = train_step(state.model, round_poses, clips, segs.data() + first, count, o,
                                         report.lr, ws, grads, state.adam);
       report.reconstruction += loss.reconstruction;
       report.smoothness += loss.smoothness;

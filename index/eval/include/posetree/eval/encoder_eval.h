@@ -50,8 +50,14 @@ struct TakeSplit {
 };
 TakeSplit split_takes(const std::vector<Take>& takes, int every);
 
-// Imports takes (30 fps) into one pose set whose clips are named after the takes.
-Result<PoseSet> import_takes(const std::vector<Take>& takes, double fps = 30);
+// Imports takes (30 fps) into one pose set whose clips are named after the takes, normalized
+// by `normalization` ("directions", "retarget" or "rest"; README, "Rest pose").
+Result<PoseSet> import_takes(const std::vector<Take>& takes, double fps = 30,
+                             std::string_view normalization = "directions");
+
+// About `frames` frames of whole clips spread evenly over the set, in order (for a third of its
+// frames, about every third clip): a rig's training set cut to another's size.
+PoseSet spread_subset(const PoseSet& set, std::int64_t frames);
 
 // A labelled stretch of a take in frames at the import rate, both ends included.
 struct ActionRange {

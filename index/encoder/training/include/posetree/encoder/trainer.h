@@ -10,6 +10,7 @@
 #include "posetree/core/result.h"
 #include "posetree/encoder/isa.h"
 #include "posetree/encoder/model.h"
+#include "posetree/encoder/rig_augmentation.h"
 #include "posetree/encoder/segments.h"
 
 namespace posetree::encoder {
@@ -33,6 +34,8 @@ struct TrainOptions {
   // library: segments x (segment + 2 x context) frames, whatever its size.
   std::int64_t budget_segments = 0;
   int round_segments = 256;
+  // Off by default: each round poses every clip as by another rig (rig_augmentation.h).
+  RigAugmentation augmentation;
   // The kernels' instruction set; a run repeats bit for bit only on the same one.
   Isa isa = selected_isa();
 };
