@@ -148,3 +148,48 @@ TEST_CASE("encoder eval: recall-precision of a ranking worked out by hand", "[en
   rp = recall_precision(d, w, true, {0.5, 1.0});
   CHECK(rp.precision[1] == Approx((2.0 / 3 + 2.0 / 3 + 1) / 3));
 }
+
+TEST_CASE("encoder eval: a subset of whole clips spread over the set, about N frames",
+          "[encoder][eval]") {
+  PoseSet set;
+  for (int k = 0; k < 9; ++k) {
+    set.clips.push_back({"c" + std::to_string(k), "", 100 * k, 100, 30});
+  }
+  set.poses.resize(900 * kPoseFloats);
+  for (std::size_t i = 0; i < set.poses.size(); ++i) set.poses[i] = static_cast<float>(i);
+  const PoseSet third = spread_subset(set, 300);
+  REQUIRE(third.clips.size() == 3);
+  // Every third clip (each kept once the share of the frames seen passes half of it), re-based,
+  // with its own poses.
+  CHECK(third.clips[0].name == "c1");
+  CHECK(third.clips[1].name == "c4");
+  CHECK(third.clips[2].name == "c7");
+  CHECK(third.clips[1].first_frame == 100);
+  CHECK(third.poses[100 * kPoseFloats] == set.poses[400 * kPoseFloats]);
+  CHECK(third.frame_count() == 300);
+  CHECK(spread_subset(set, 5000).clips.size() == 9);
+}
+
+TEST_CASE("encoder eval: the same takes read from another rig's files", "[encoder][eval]") {
+  const std::string dir = test::make_temp_dir("takes-in-rig");
+  test::write_temp_file("takes-in-rig/asf-amc/02/02_01.amc", "");
+  test::write_temp_file("takes-in-rig/asf-amc/02/02_02.amc", "");
+  test::write_temp_file("takes-in-rig/bvh-daz/02/02_01.bvh", "");
+  test::write_temp_file("takes-in-rig/bvh-mb/01_01.bvh", "");
+  const std::vector<Take> takes = {{"01_01", dir + "/asf-amc/01/01_01.amc", 0},
+                                   {"02_01", dir + "/asf-amc/02/02_01.amc", 0},
+                                   {"02_02", dir + "/asf-amc/02/02_02.amc", 0}};
+  const std::vector<Take> daz = takes_in_rig(takes, dir, "daz");
+  REQUIRE(daz.size() == 1);
+  CHECK(daz[0].name == "02_01");
+  CHECK(daz[0].path == dir + "/bvh-daz/02/02_01.bvh");
+  CHECK(daz[0].skip_frames == 1);  // the BVH's added T-pose frame
+  CHECK(take_rig(daz[0]) == "daz");
+  const std::vector<Take> mb = takes_in_rig(takes, dir, "mb");
+  REQUIRE(mb.size() == 1);
+  CHECK(mb[0].path == dir + "/bvh-mb/01_01.bvh");
+  const std::vector<Take> asf = takes_in_rig(daz, dir, "asf");
+  REQUIRE(asf.size() == 1);
+  CHECK(asf[0].path == dir + "/asf-amc/02/02_01.amc");
+  CHECK(asf[0].skip_frames == 0);
+}

@@ -32,9 +32,12 @@ TEST_CASE("shared: 02_01 from ASF/AMC and from the Daz BVH agree once retargeted
   const FormatAgreement r = agree(import_as(dir + "/asf-amc/02/02_01.amc", 0),
                                   import_as(dir + "/bvh-daz/02/02_01.bvh", 1));
   INFO("mean " << r.mean << " max " << r.max);
-  // 3.72 cm, from 9.64 cm keeping directions; the issue's 3 cm is not reached (README: the
-  // Daz file's first frame and a constant 17 degree neck-head offset).
-  CHECK(r.mean < 0.038);
+  // 2.91 cm (the issue's target: under 3 cm), from 9.64 cm keeping directions and 3.72 cm
+  // placing bones alone; the chains' reach takes knees and ankles from 5.5-6.1 cm to 3.3-3.8 cm.
+  CHECK(r.mean < 0.030);
+  for (int j : {kLKnee, kLAnkle, kRKnee, kRAnkle}) CHECK(r.joints[j].mean < 0.040);
+  // The hands on the forearm's axis: 5.2 cm, from 6.2-6.5 cm.
+  for (int j : {kLWrist, kRWrist}) CHECK(r.joints[j].mean < 0.055);
   // Keeping directions, the Daz rest layout shows in every frame (the issue's 9.6 cm).
   const FormatAgreement kept =
       agree(import_as(dir + "/asf-amc/02/02_01.amc", 0, Normalization::kDirections),
@@ -54,8 +57,10 @@ TEST_CASE("shared: 01_01 from ASF/AMC and from the Motionbuilder BVH, retargeted
             import_as(dir + "/bvh-mb/01_01.bvh", 1, Normalization::kDirections));
   INFO("retarget mean " << r.mean << " max " << r.max << "; directions mean " << kept.mean
                         << " max " << kept.max);
-  // Unchanged or better than keeping directions (1.1 cm mean, 3.0 cm worst).
+  // Better than keeping directions (1.07 cm mean, 3.0 cm worst): 0.84 cm, the trunk's reach
+  // bridging the thorax bone the BVH lacks.
   CHECK(r.mean <= kept.mean + 1e-4);
+  CHECK(r.mean < 0.0090);
   CHECK(r.max <= kept.max + 1e-4);
   for (int j : {kLKnee, kLAnkle, kRKnee, kRAnkle}) CHECK(r.joints[j].max < 1e-4);
 }

@@ -38,6 +38,7 @@ struct EvalEncoderArgs {
   std::string training_poses, training_clips;
   bool same_clip = false;
   std::string train_rig = "all", eval_rig = "all";
+  std::string train_as, eval_as;  // the same takes read from this rig's files
   std::int64_t train_frames = 0;  // > 0: an evenly spread subset of the training takes
   std::string normalize = "directions";
   encoder::RigAugmentation augmentation;
@@ -165,6 +166,16 @@ Result<Timing> time_ranking(const EvalEncoderArgs& a, const encoder::EncoderMode
   return t;
 }
 
+// "daz": the takes read from the Daz BVH files; "asf+daz": from the ASF/AMC files, only the
+// takes the Daz BVH folder also has (the same takes in both rigs).
+std::vector<encoder_eval::Take> takes_as(const std::vector<encoder_eval::Take>& takes,
+                                         const std::string& cmu, const std::string& spec) {
+  const std::size_t plus = spec.find('+');
+  if (plus == std::string::npos) return encoder_eval::takes_in_rig(takes, cmu, spec);
+  return encoder_eval::takes_in_rig(encoder_eval::takes_in_rig(takes, cmu, spec.substr(plus + 1)),
+                                    cmu, spec.substr(0, plus));
+}
+
 int fail(const std::string& message) {
   std::fprintf(stderr, "error: %s\n", message.c_str());
   return 1;
@@ -191,6 +202,8 @@ int run(const EvalEncoderArgs& a) {
   // Across rigs: train on one rig's takes and evaluate on another's (the split keeps them apart).
   split.train = encoder_eval::takes_of_rig(split.train, a.train_rig);
   split.held_out = encoder_eval::takes_of_rig(split.held_out, a.eval_rig);
+  if (!a.train_as.empty()) split.train = takes_as(split.train, a.cmu, a.train_as);
+  if (!a.eval_as.empty()) split.held_out = takes_as(split.held_out, a.cmu, a.eval_as);
   if (split.held_out.empty() || split.train.empty()) {
     return fail("--hold-out-every " + std::to_string(a.every) + " leaves no held-out or no " +
                 "training takes among " + std::to_string(takes.value().size()));
@@ -291,6 +304,8 @@ int run(const EvalEncoderArgs& a) {
         {"train_rig", a.train_rig},
         {"eval_rig", a.eval_rig},
         {"normalize", a.normalize},
+        {"train_as", a.train_as},
+        {"eval_as", a.eval_as},
         {"train_takes", names_of(split.train)},
         {"held_out_takes", names_of(split.held_out)},
         {"train_frames", train.value().frame_count()},
@@ -427,6 +442,16 @@ void add_eval_encoder_command(CLI::App& app, int& exit_code) {
                   "Training-time rig noise: per-clip relative bone-length SD (0: off)")
       ->check(CLI::Range(0.0, 0.5))
       ->capture_default_str();
+  const std::vector<std::string> recorded = {"asf",     "daz",    "mb",    "asf+daz",
+                                             "daz+asf", "asf+mb", "mb+asf"};
+  cmd->add_option("--train-as", args->train_as,
+                  "Read the training takes from this rig's files where it has them (asf, daz, "
+                  "mb; asf+daz: from ASF/AMC, only takes the Daz folder has too), leaving out "
+                  "the others: the same takes in another rig")
+      ->check(CLI::IsMember(recorded));
+  cmd->add_option("--eval-as", args->eval_as,
+                  "Read the held-out takes from this rig's files likewise")
+      ->check(CLI::IsMember(recorded));
   cmd->add_flag("--same-clip", args->same_clip,
                 "Rank windows of the query's own take too (default: only other takes)");
   cmd->add_option("--timing-queries", args->timing_queries, "Queries timed for the ranking")

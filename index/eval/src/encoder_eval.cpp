@@ -139,6 +139,29 @@ std::vector<Take> takes_of_rig(const std::vector<Take>& takes, std::string_view 
   return out;
 }
 
+std::vector<Take> takes_in_rig(const std::vector<Take>& takes, const std::string& cmu_dir,
+                               std::string_view rig) {
+  std::vector<Take> out;
+  for (const Take& t : takes) {
+    const std::string subject = t.name.substr(0, t.name.find('_'));
+    const fs::path root(cmu_dir);
+    std::vector<fs::path> candidates;
+    if (rig == "asf") candidates = {root / "asf-amc" / subject / (t.name + ".amc")};
+    // The BVH folders hold subjects' folders (bvh-daz) or the files themselves (bvh-mb).
+    if (rig == "daz" || rig == "mb") {
+      const fs::path dir = root / (rig == "daz" ? "bvh-daz" : "bvh-mb");
+      candidates = {dir / subject / (t.name + ".bvh"), dir / (t.name + ".bvh")};
+    }
+    std::error_code ec;
+    for (const fs::path& p : candidates) {
+      if (!fs::is_regular_file(p, ec)) continue;
+      out.push_back({t.name, p.string(), rig == "asf" ? std::size_t{0} : std::size_t{1}});
+      break;
+    }
+  }
+  return out;
+}
+
 TakeSplit split_takes(const std::vector<Take>& takes, int every) {
   TakeSplit split;
   for (std::size_t k = 0; k < takes.size(); ++k) {

@@ -67,9 +67,8 @@ Status validate_rig_augmentation(const RigAugmentation& a) {
   return Ok{};
 }
 
-void augment_rigs(const float* poses, const std::vector<ClipSpan>& clips,
-                  const RigAugmentation& a, std::uint64_t seed, int round,
-                  std::vector<float>& out) {
+void augment_rigs(const float* poses, const std::vector<ClipSpan>& clips, const RigAugmentation& a,
+                  std::uint64_t seed, int round, std::vector<float>& out) {
   const std::int64_t frames = clips.empty() ? 0 : clips.back().first + clips.back().count;
   out.resize(static_cast<std::size_t>(frames) * kPoseFloats);
   // Its own stream, apart from the segments' (epoch_segments) and the weights' (init_model).

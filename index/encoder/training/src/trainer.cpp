@@ -211,8 +211,8 @@ Result<EncoderModel<float>> train_encoder(const float* poses, std::int64_t frame
     for (std::size_t first = 0; first < segs.size(); first += o.batch_segments) {
       const int count =
           static_cast<int>(std::min<std::size_t>(o.batch_segments, segs.size() - first));
-      const LossValue loss = train_step(state.model, round_poses, clips, segs.data() + first, count, o,
-                                        report.lr, ws, grads, state.adam);
+      const LossValue loss = train_step(state.model, round_poses, clips, segs.data() + first, count,
+                                        o, report.lr, ws, grads, state.adam);
       report.reconstruction += loss.reconstruction;
       report.smoothness += loss.smoothness;
       report.steps += 1;

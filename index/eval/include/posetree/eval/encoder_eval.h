@@ -43,6 +43,12 @@ std::string take_rig(const Take& take);
 // The takes of one rig, in order ("all": every take).
 std::vector<Take> takes_of_rig(const std::vector<Take>& takes, std::string_view rig);
 
+// The same takes recorded in another rig: each take's file in `rig`'s folder of `cmu_dir`
+// ("asf": asf-amc/SUBJECT/NAME.amc, "daz": bvh-daz/SUBJECT/NAME.bvh, "mb": bvh-mb), where one
+// exists; takes without one are left out. Separates the rig from what the takes show.
+std::vector<Take> takes_in_rig(const std::vector<Take>& takes, const std::string& cmu_dir,
+                               std::string_view rig);
+
 // Take k of the sorted list (0-based) is held out when k % every == every - 1.
 struct TakeSplit {
   std::vector<Take> train;

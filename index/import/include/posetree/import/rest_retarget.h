@@ -17,10 +17,10 @@
 namespace posetree {
 
 // How frames become 16-joint poses. kRetarget: the bones that place joints (hips, shoulders,
-// head, hands) through the rest pose, limb and trunk segments by their direction. kRest: every
-// bone through the rest pose (rigs animated relative to their rest, e.g. an A-pose rig retargeted
-// from a T-pose one). kDirections (the default, as the daemon normalizes raw windows): every
-// source bone's direction (the method's original normalization).
+// head, hands) through the rest pose, the two-bone chains (legs, arms, trunk) by their reach.
+// kRest: every bone through the rest pose (rigs animated relative to their rest, e.g. an A-pose rig
+// retargeted from a T-pose one). kDirections (the default, as the daemon normalizes raw windows):
+// every source bone's direction (the method's original normalization).
 enum class Normalization { kRetarget, kRest, kDirections };
 
 // What a rig's rest pose is: its bind pose (BVH OFFSETs, the ASF's directions, FBX/glTF bind
@@ -42,7 +42,7 @@ bool is_placed_bone(int j);
 
 // The mapped joints of every frame from `first_frame` on, retargeted onto the standard skeleton
 // (Y up after `up`; standard bone lengths, the source root's position): the placed bones, or
-// with `all` every bone, through the rest pose; the others along the source's direction.
+// with `all` every bone, through the rest pose; the chains by the source's reach.
 JointTrack retarget_joints(const RawClip& clip, const JointMap& map, const Eigen::Matrix3d& up,
                            std::size_t first_frame, RestPose rest, bool all);
 

@@ -25,7 +25,7 @@ Status validate_rig_augmentation(const RigAugmentation& a);
 // `out` (resized to frames x 48): `poses` with every clip's 15 bones turned and scaled by that
 // clip's draw for (seed, round), rebuilt from the root outward. The same arguments give the same
 // bytes.
-void augment_rigs(const float* poses, const std::vector<ClipSpan>& clips,
-                  const RigAugmentation& a, std::uint64_t seed, int round, std::vector<float>& out);
+void augment_rigs(const float* poses, const std::vector<ClipSpan>& clips, const RigAugmentation& a,
+                  std::uint64_t seed, int round, std::vector<float>& out);
 
 }  // namespace posetree::encoder
