@@ -96,7 +96,11 @@ TEST_CASE("shared: 02_01 from ASF/AMC and from the Daz BVH agree in limb directi
 
 TEST_CASE("shared: invariants on every frame of every shared file", "[shared]") {
   const std::string dir = test::shared_data_or_skip() + "/cmu";
-  Result<ImportReport> report = import_motions({dir}, ImportOptions{});
+  // Both the default and retargeting, whose chains are solved per frame.
+  ImportOptions options;
+  options.normalization = GENERATE(Normalization::kDirections, Normalization::kRetarget);
+  INFO(normalization_name(options.normalization));
+  Result<ImportReport> report = import_motions({dir}, options);
   REQUIRE(report.ok());
   const PoseSet& set = report.value().poses;
   CHECK(set.clips.size() == 28 + 2 + 58 + 4);  // AMC, Motionbuilder BVH, Daz BVH, FBX and GLB
