@@ -146,7 +146,7 @@ JointTrack retarget_joints(const RawClip& clip, const JointMap& map, const Eigen
     const Eigen::Quaterniond r = bind ? clip.rest_rotations[c] : clip.rotation(0, c);
     from_tpose[j] = r.toRotationMatrix().transpose() * up.transpose() * facing;
   }
-  // The hands: the forearm's axis at rest is taken to be the upper arm's (a T-pose's arm is
+  // The hands: the forearm's axis at rest is taken to be the upper arm's (a rest pose's arm is
   // straight), not the hand joint's direction, which rigs put off the axis (Daz: 17 degrees);
   // held in the forearm carrier's frame, so its twist does not swing the hand.
   std::array<Eigen::Vector3d, kJointCount> carried_axis;
