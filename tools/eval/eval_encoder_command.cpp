@@ -38,6 +38,10 @@ struct EvalEncoderArgs {
   std::string training_poses, training_clips;
   bool same_clip = false;
   std::string train_rig = "all", eval_rig = "all";
+  std::string train_as, eval_as;  // the same takes read from this rig's files
+  std::int64_t train_frames = 0;  // > 0: an evenly spread subset of the training takes
+  std::string normalize = "directions";
+  encoder::RigAugmentation augmentation;
   int timing_queries = 3;
   bool json = false;
 };
@@ -69,6 +73,7 @@ Result<ModelInfo> obtain_model(const EvalEncoderArgs& a, const PoseSet& train, d
   o.beta = beta;
   o.seed = a.seed;
   o.threads = a.threads;
+  o.augmentation = a.augmentation;
   apply_training_budget(clip_spans(train.clips), a.preset, a.budget_segments, a.epochs.has_value(),
                         o);
   std::fprintf(stderr,
@@ -93,6 +98,8 @@ Result<ModelInfo> obtain_model(const EvalEncoderArgs& a, const PoseSet& train, d
             {"beta", beta},
             {"seed", o.seed},
             {"threads", o.threads},
+            {"augment_rest_degrees", o.augmentation.rest_degrees},
+            {"augment_bone_length", o.augmentation.bone_length},
             {"train_seconds", clock.seconds()}};
   if (!save.empty()) {
     Status written = encoder::write_model(save, m.model);
@@ -159,6 +166,16 @@ Result<Timing> time_ranking(const EvalEncoderArgs& a, const encoder::EncoderMode
   return t;
 }
 
+// "daz": the takes read from the Daz BVH files; "asf+daz": from the ASF/AMC files, only the
+// takes the Daz BVH folder also has (the same takes in both rigs).
+std::vector<encoder_eval::Take> takes_as(const std::vector<encoder_eval::Take>& takes,
+                                         const std::string& cmu, const std::string& spec) {
+  const std::size_t plus = spec.find('+');
+  if (plus == std::string::npos) return encoder_eval::takes_in_rig(takes, cmu, spec);
+  return encoder_eval::takes_in_rig(encoder_eval::takes_in_rig(takes, cmu, spec.substr(plus + 1)),
+                                    cmu, spec.substr(0, plus));
+}
+
 int fail(const std::string& message) {
   std::fprintf(stderr, "error: %s\n", message.c_str());
   return 1;
@@ -185,6 +202,8 @@ int run(const EvalEncoderArgs& a) {
   // Across rigs: train on one rig's takes and evaluate on another's (the split keeps them apart).
   split.train = encoder_eval::takes_of_rig(split.train, a.train_rig);
   split.held_out = encoder_eval::takes_of_rig(split.held_out, a.eval_rig);
+  if (!a.train_as.empty()) split.train = takes_as(split.train, a.cmu, a.train_as);
+  if (!a.eval_as.empty()) split.held_out = takes_as(split.held_out, a.cmu, a.eval_as);
   if (split.held_out.empty() || split.train.empty()) {
     return fail("--hold-out-every " + std::to_string(a.every) + " leaves no held-out or no " +
                 "training takes among " + std::to_string(takes.value().size()));
@@ -196,11 +215,23 @@ int run(const EvalEncoderArgs& a) {
       encoder_eval::read_description_categories(a.cmu + "/descriptions.csv");
   if (!descriptions) return fail(descriptions.error().message);
 
-  std::fprintf(stderr, "importing %zu training and %zu held-out takes\n", split.train.size(),
-               split.held_out.size());
-  Result<PoseSet> train = encoder_eval::import_takes(split.train);
+  std::fprintf(stderr, "importing %zu training and %zu held-out takes (%s)\n", split.train.size(),
+               split.held_out.size(), a.normalize.c_str());
+  Result<PoseSet> train = encoder_eval::import_takes(split.train, 30, a.normalize);
   if (!train) return fail(train.error().message);
-  Result<PoseSet> held = encoder_eval::import_takes(split.held_out);
+  if (a.train_frames > 0) {
+    train = encoder_eval::spread_subset(train.value(), a.train_frames);
+    std::vector<encoder_eval::Take> kept;
+    for (const ClipRecord& c : train.value().clips) {
+      for (const encoder_eval::Take& t : split.train) {
+        if (t.name == c.name) kept.push_back(t);
+      }
+    }
+    split.train = kept;
+    std::fprintf(stderr, "training subset: %zu takes, %lld frames\n", train.value().clips.size(),
+                 static_cast<long long>(train.value().frame_count()));
+  }
+  Result<PoseSet> held = encoder_eval::import_takes(split.held_out, 30, a.normalize);
   if (!held) return fail(held.error().message);
   if (!a.training_poses.empty() || !a.training_clips.empty()) {
     Status w = write_pose_set(train.value(), a.training_poses, a.training_clips);
@@ -272,6 +303,9 @@ int run(const EvalEncoderArgs& a) {
                      std::to_string(a.every) + " == " + std::to_string(a.every - 1)},
         {"train_rig", a.train_rig},
         {"eval_rig", a.eval_rig},
+        {"normalize", a.normalize},
+        {"train_as", a.train_as},
+        {"eval_as", a.eval_as},
         {"train_takes", names_of(split.train)},
         {"held_out_takes", names_of(split.held_out)},
         {"train_frames", train.value().frame_count()},
@@ -392,6 +426,32 @@ void add_eval_encoder_command(CLI::App& app, int& exit_code) {
                   "Evaluate only on the held-out takes of this rig: all, asf, daz, mb")
       ->check(CLI::IsMember(rigs))
       ->capture_default_str();
+  cmd->add_option("--train-frames", args->train_frames,
+                  "Train on takes spread evenly over the training split, about this many frames "
+                  "(to compare rigs at one data size)")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
+  cmd->add_option("--normalize", args->normalize,
+                  "Import normalization: retarget, rest or directions (README, Rest pose)")
+      ->check(CLI::IsMember({"retarget", "rest", "directions"}))
+      ->capture_default_str();
+  cmd->add_option("--augment-rest", args->augmentation.rest_degrees,
+                  "Training-time rig noise: per-clip bone turns, SD in degrees (0: off)")
+      ->check(CLI::Range(0.0, 45.0))
+      ->capture_default_str();
+  cmd->add_option("--augment-length", args->augmentation.bone_length,
+                  "Training-time rig noise: per-clip relative bone-length SD (0: off)")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  const std::vector<std::string> recorded = {"asf",     "daz",    "mb",    "asf+daz",
+                                             "daz+asf", "asf+mb", "mb+asf"};
+  cmd->add_option("--train-as", args->train_as,
+                  "Read the training takes from this rig's files where it has them (asf, daz, "
+                  "mb; asf+daz: from ASF/AMC, only takes the Daz folder has too), leaving out "
+                  "the others: the same takes in another rig")
+      ->check(CLI::IsMember(recorded));
+  cmd->add_option("--eval-as", args->eval_as,
+                  "Read the held-out takes from this rig's files likewise")
+      ->check(CLI::IsMember(recorded));
   cmd->add_flag("--same-clip", args->same_clip,
                 "Rank windows of the query's own take too (default: only other takes)");
   cmd->add_option("--timing-queries", args->timing_queries, "Queries timed for the ranking")

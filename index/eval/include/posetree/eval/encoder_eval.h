@@ -43,6 +43,12 @@ std::string take_rig(const Take& take);
 // The takes of one rig, in order ("all": every take).
 std::vector<Take> takes_of_rig(const std::vector<Take>& takes, std::string_view rig);
 
+// The same takes recorded in another rig: each take's file in `rig`'s folder of `cmu_dir`
+// ("asf": asf-amc/SUBJECT/NAME.amc, "daz": bvh-daz/SUBJECT/NAME.bvh, "mb": bvh-mb), where one
+// exists; takes without one are left out. Separates the rig from what the takes show.
+std::vector<Take> takes_in_rig(const std::vector<Take>& takes, const std::string& cmu_dir,
+                               std::string_view rig);
+
 // Take k of the sorted list (0-based) is held out when k % every == every - 1.
 struct TakeSplit {
   std::vector<Take> train;
@@ -50,8 +56,14 @@ struct TakeSplit {
 };
 TakeSplit split_takes(const std::vector<Take>& takes, int every);
 
-// Imports takes (30 fps) into one pose set whose clips are named after the takes.
-Result<PoseSet> import_takes(const std::vector<Take>& takes, double fps = 30);
+// Imports takes (30 fps) into one pose set whose clips are named after the takes, normalized
+// by `normalization` ("directions", "retarget" or "rest"; README, "Rest pose").
+Result<PoseSet> import_takes(const std::vector<Take>& takes, double fps = 30,
+                             std::string_view normalization = "directions");
+
+// About `frames` frames of whole clips spread evenly over the set, in order (for a third of its
+// frames, about every third clip): a rig's training set cut to another's size.
+PoseSet spread_subset(const PoseSet& set, std::int64_t frames);
 
 // A labelled stretch of a take in frames at the import rate, both ends included.
 struct ActionRange {
