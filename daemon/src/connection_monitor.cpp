@@ -16,6 +16,7 @@ ConnectionMonitor::ConnectionMonitor(zmq::context_t& context, zmq::socket_t& soc
   if (zmq_socket_monitor(socket.handle(), kMonitorEndpoint,
                          ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_DISCONNECTED) != 0)
     throw zmq::error_t();
+  stats_.monitored.store(true, std::memory_order_release);
   events_.set(zmq::sockopt::linger, 0);
   events_.connect(kMonitorEndpoint);
   thread_ = std::thread([this] { serve(); });
@@ -42,7 +43,10 @@ void ConnectionMonitor::serve() {
     if (event.size() < sizeof(std::uint16_t)) continue;
     std::uint16_t id = 0;
     std::memcpy(&id, event.data(), sizeof id);
-    if (id == ZMQ_EVENT_ACCEPTED) stats_.connections.fetch_add(1, std::memory_order_relaxed);
+    if (id == ZMQ_EVENT_ACCEPTED) {
+      stats_.connections.fetch_add(1, std::memory_order_relaxed);
+      stats_.accepted_total.fetch_add(1, std::memory_order_release);
+    }
     if (id == ZMQ_EVENT_DISCONNECTED) stats_.connections.fetch_sub(1, std::memory_order_relaxed);
     if (id == ZMQ_EVENT_MONITOR_STOPPED) break;
   }

@@ -1,6 +1,8 @@
 #include "zap_handler.h"
 
 #include <array>
+#include <chrono>
+#include <thread>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -68,7 +70,14 @@ void ZapHandler::serve() {
     if (request.size() < kMechanismFrame + 1) continue;
     const std::string mechanism = request[kMechanismFrame].to_string();
     std::string user, refusal;
-    // The connection being handshaken is counted already.
+    // Every handshake follows its connection's accept, but the monitor thread counts accepts on
+    // its own time: wait (briefly) until it has counted this one and every one before it.
+    ++handshakes_;
+    const bool monitored = stats_.monitored.load(std::memory_order_acquire);
+    for (int wait = 0; monitored && wait < 2000 &&
+                       stats_.accepted_total.load(std::memory_order_acquire) < handshakes_;
+         ++wait)
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
     if (stats_.connections.load(std::memory_order_relaxed) >
         static_cast<std::int64_t>(max_connections_)) {
       refusal = "too many connections";

@@ -44,6 +44,7 @@ class ZapHandler {
   zmq::socket_t socket_;
   RequestStats& stats_;
   std::uint32_t max_connections_;
+  std::int64_t handshakes_ = 0;  // ZAP requests seen (each follows one accepted connection)
   mutable std::mutex mutex_;
   std::shared_ptr<const KeySet> keys_;
   std::thread thread_;

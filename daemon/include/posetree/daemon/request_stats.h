@@ -42,6 +42,10 @@ class RequestStats {
   // Levels, not counts: connections open now, and bytes of replies queued but not yet sent
   // (written by the threads that see them change, read by Stats).
   std::atomic<std::int64_t> connections{0};
+  // Connections accepted since the start (after `connections` counted each): the ZAP handler
+  // waits until this covers every handshake it has seen, so its count is never behind.
+  std::atomic<std::int64_t> accepted_total{0};
+  std::atomic<bool> monitored{false};  // a ConnectionMonitor counts these connections
   std::atomic<std::int64_t> queued_reply_bytes{0};
 
   struct Summary {
