@@ -143,8 +143,9 @@ void take_request(FrontEnd& front) {
     return;
   }
   // Its replies fill the kernel's buffers, not ZeroMQ's queue: a flood of small requests would
-  // otherwise be answered until megabytes of replies sit there.
-  if (limits.max_unacked_reply_bytes > 0 &&
+  // otherwise be answered until megabytes of replies sit there. (A replica's one connection is
+  // the broker's, shared by every client: its backlog says nothing of this one.)
+  if (!front.link && limits.max_unacked_reply_bytes > 0 &&
       unacknowledged_bytes(front.frames[count - 1]) >= limits.max_unacked_reply_bytes) {
     drop_reply(front, peer);
     return;
