@@ -44,6 +44,17 @@ void clear_marks(Workspace& ws);
 // are marked), in frame order, at least `min_length` frames long, into ws.spans.
 void collect_spans(const ServedIndex& index, std::uint32_t min_length, Workspace& ws);
 
+// A raw window's frame count, from its `joints` x 3 positions a frame; false (naming
+// window.positions) when they are not a whole number of frames or more than the limit allows.
+bool window_frame_count(const fb::Vector<float>* positions, std::uint32_t joints,
+                        const Limits& limits, Workspace& ws, std::uint32_t& frames,
+                        Outcome& failure);
+
+// `values` (window.`field`, `joints` x 3 a frame) into `out` as doubles, or false naming the
+// frame and joint of the first value not finite.
+bool read_finite_window(const fb::Vector<float>& values, const char* field, std::uint32_t joints,
+                        std::vector<double>& out, Workspace& ws, Outcome& failure);
+
 // A window sent as a source skeleton's joints (WindowQuery.joint_names): mapped to the 16 joints
 // and turned Y up as the importer does, into ws.window_xyz; `frames` is its frame count.
 bool map_skeleton_window(const pr::WindowQuery& query, const Limits& limits, Workspace& ws,

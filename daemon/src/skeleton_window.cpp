@@ -1,7 +1,6 @@
 // A raw window sent as a source skeleton's own joints: validated, then mapped to the 16 joints and
 // turned Y up by the importer's own joint maps (posetree_joint_maps), so that a stream of a rig's
 // joints is read as `posetree-build import` reads that rig's files.
-#include <cmath>
 #include <optional>
 
 #include "handlers.h"
@@ -13,23 +12,6 @@ namespace {
 
 // A skeleton larger than any rig's (Mixamo: 65, CMU ASF: 31; a face rig's few hundred).
 constexpr std::uint32_t kMaxSkeletonJoints = 1024;
-
-// `values` floats of `field` into `out` as doubles, or false naming the first value not finite.
-bool read_finite(const fb::Vector<float>& values, const char* field, std::uint32_t joints,
-                 std::vector<double>& out, Workspace& ws, Outcome& failure) {
-  out.resize(values.size());
-  for (std::uint32_t i = 0; i < values.size(); ++i) {
-    const float v = values.Get(i);
-    if (!std::isfinite(v)) {
-      failure = fail(ws, pr::StatusCode::InvalidArgument,
-                     "knn: window.%s frame %u joint %u is not finite", field, i / (3 * joints),
-                     (i / 3) % joints);
-      return false;
-    }
-    out[i] = v;
-  }
-  return true;
-}
 
 // The skeleton's names and parents into `clip`, or false naming the field at fault.
 bool read_skeleton(const pr::WindowQuery& query, RawClip& clip, Workspace& ws, Outcome& failure) {
@@ -82,21 +64,9 @@ bool map_skeleton_window(const pr::WindowQuery& query, const Limits& limits, Wor
   if (!read_skeleton(query, clip, ws, failure)) return false;
   const auto joints = static_cast<std::uint32_t>(clip.joint_count());
   const fb::Vector<float>* positions = query.positions();
-  const std::uint32_t values = positions ? positions->size() : 0;
-  if (values == 0 || values % (3 * joints) != 0) {
-    failure = fail(ws, pr::StatusCode::InvalidArgument,
-                   "knn: window.positions has %u floats, not a positive multiple of %u (%u joints "
-                   "x 3)",
-                   values, 3 * joints, joints);
+  if (!window_frame_count(positions, joints, limits, ws, frames, failure)) return false;
+  if (!read_finite_window(*positions, "positions", joints, clip.positions, ws, failure))
     return false;
-  }
-  frames = values / (3 * joints);
-  if (frames > limits.max_window_frames) {
-    failure = fail(ws, pr::StatusCode::Oversized, "knn: a window of %u frames, more than %u",
-                   frames, limits.max_window_frames);
-    return false;
-  }
-  if (!read_finite(*positions, "positions", joints, clip.positions, ws, failure)) return false;
   std::vector<double> rest;
   if (const fb::Vector<float>* given = query.rest()) {
     if (given->size() != 3 * joints) {
@@ -105,7 +75,7 @@ bool map_skeleton_window(const pr::WindowQuery& query, const Limits& limits, Wor
                      3 * joints, joints);
       return false;
     }
-    if (!read_finite(*given, "rest", joints, rest, ws, failure)) return false;
+    if (!read_finite_window(*given, "rest", joints, rest, ws, failure)) return false;
   } else {
     rest.assign(clip.positions.begin(), clip.positions.begin() + 3 * joints);  // the first frame
   }

@@ -44,34 +44,47 @@ std::array<double, kPoseFloats> standard_rest_pose() {
 bool read_joint_window(const pr::WindowQuery& query, const Limits& limits, Workspace& ws,
                        std::uint32_t& frames, Outcome& failure) {
   const fb::Vector<float>* positions = query.positions();
+  return window_frame_count(positions, kJointCount, limits, ws, frames, failure) &&
+         read_finite_window(*positions, "positions", kJointCount, ws.window_xyz, ws, failure);
+}
+
+}  // namespace
+
+bool window_frame_count(const fb::Vector<float>* positions, std::uint32_t joints,
+                        const Limits& limits, Workspace& ws, std::uint32_t& frames,
+                        Outcome& failure) {
   const std::uint32_t values = positions ? positions->size() : 0;
-  if (values == 0 || values % kPoseFloats != 0) {
+  if (values == 0 || values % (3 * joints) != 0) {
     failure = fail(ws, pr::StatusCode::InvalidArgument,
-                   "knn: window.positions has %u floats, not a positive multiple of %d (16 x 3)",
-                   values, kPoseFloats);
+                   "knn: window.positions has %u floats, not a positive multiple of %u (%u joints "
+                   "x 3)",
+                   values, 3 * joints, joints);
     return false;
   }
-  frames = values / kPoseFloats;
+  frames = values / (3 * joints);
   if (frames > limits.max_window_frames) {
     failure = fail(ws, pr::StatusCode::Oversized, "knn: a window of %u frames, more than %u",
                    frames, limits.max_window_frames);
     return false;
   }
-  ws.window_xyz.resize(values);
-  for (std::uint32_t i = 0; i < values; ++i) {
-    const float v = positions->Get(i);
-    if (!std::isfinite(v)) {
-      failure =
-          fail(ws, pr::StatusCode::InvalidArgument, "knn: window frame %u joint %u is not finite",
-               i / kPoseFloats, (i % kPoseFloats) / 3);
-      return false;
-    }
-    ws.window_xyz[i] = v;
-  }
   return true;
 }
 
-}  // namespace
+bool read_finite_window(const fb::Vector<float>& values, const char* field, std::uint32_t joints,
+                        std::vector<double>& out, Workspace& ws, Outcome& failure) {
+  out.resize(values.size());
+  for (std::uint32_t i = 0; i < values.size(); ++i) {
+    const float v = values.Get(i);
+    if (!std::isfinite(v)) {
+      failure = fail(ws, pr::StatusCode::InvalidArgument,
+                     "knn: window.%s frame %u joint %u is not finite", field, i / (3 * joints),
+                     (i / 3) % joints);
+      return false;
+    }
+    out[i] = v;
+  }
+  return true;
+}
 
 bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const Limits& limits,
                    Workspace& ws, Outcome& failure) {
