@@ -38,31 +38,43 @@ void flag_neighbourhood(const ServedIndex& index, std::int32_t frame, std::int32
 CandidateOrder::CandidateOrder(const ScoreRange& range, Workspace& ws) : ws_(ws) {
   const std::size_t m = ws.scored.size();
   const Workspace::Scored* s = ws.scored.data();
-  const std::uint32_t lowest = std::min(key_of(range.lowest), key_of(range.highest));
+  lowest_ = std::min(key_of(range.lowest), key_of(range.highest));
   const std::uint32_t highest = key_of(range.highest);
-  int shift = 0;
-  while (((highest - lowest) >> shift) >= kBuckets) ++shift;
-  // end[b] = where bucket b ends in ws.bucketed, once the scatter below has run.
+  while (((highest - lowest_) >> shift_) >= kBuckets) ++shift_;
+  // end[b] = where bucket b ends in ws.bucketed, once every bucket is scattered.
   std::vector<std::uint32_t>& end = ws.histogram;
-  end.assign(kBuckets, 0);
-  for (std::size_t i = 0; i < m; ++i) {
-    const std::uint32_t b = bucket_of(key_of(s[i].distance), lowest, shift, kBuckets);
-    if (b + 1 < kBuckets) ++end[b + 1];
-  }
-  for (std::uint32_t b = 1; b < kBuckets; ++b) end[b] += end[b - 1];
+  end.assign(kBuckets + 1, 0);
+  for (std::size_t i = 0; i < m; ++i)
+    ++end[bucket_of(key_of(s[i].distance), lowest_, shift_, kBuckets) + 1];
+  // end[b + 1] counts bucket b: the nearest buckets that hold kNearest are scattered first.
+  std::uint32_t first = 1;
+  for (std::uint32_t held = end[1]; first < kBuckets && held < kNearest; ++first)
+    held += end[first + 1];
+  for (std::uint32_t b = 1; b <= kBuckets; ++b) end[b] += end[b - 1];
   ws.bucketed.resize(m);
-  for (std::size_t i = 0; i < m; ++i) {
+  scatter(0, first);
+  if (m == 0) bucket_ = kBuckets;
+}
+
+void CandidateOrder::scatter(std::uint32_t from, std::uint32_t to) {
+  // end[b] is where bucket b starts until its candidates are placed, and then where it ends.
+  std::uint32_t* end = ws_.histogram.data();
+  const Workspace::Scored* s = ws_.scored.data();
+  for (std::size_t i = 0, m = ws_.scored.size(); i < m; ++i) {
     const std::uint32_t key = key_of(s[i].distance);
-    Workspace::Scored& slot = ws.bucketed[end[bucket_of(key, lowest, shift, kBuckets)]++];
+    const std::uint32_t b = bucket_of(key, lowest_, shift_, kBuckets);
+    if (b < from || b >= to) continue;
+    Workspace::Scored& slot = ws_.bucketed[end[b]++];
     slot = s[i];
     std::memcpy(&slot.distance, &key, sizeof key);  // NaN became +inf
   }
-  if (m == 0) bucket_ = kBuckets;
+  placed_ = to;
 }
 
 std::pair<const Workspace::Scored*, const Workspace::Scored*> CandidateOrder::next() {
   Workspace::Scored* ordered = ws_.bucketed.data();
   while (bucket_ < kBuckets) {
+    if (bucket_ == placed_) scatter(placed_, kBuckets);
     const std::uint32_t begin = begin_;
     const std::uint32_t end = ws_.histogram[bucket_++];
     begin_ = end;

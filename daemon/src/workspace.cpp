@@ -35,7 +35,7 @@ void Workspace::prepare(const ServedIndex& index, const Limits& limits) {
   pending.reserve(scored.capacity());
   const CodeListsView* lists = index.view().code_lists();
   list_scored.reserve(lists ? lists->list_count : 0);
-  histogram.reserve(detail::CandidateOrder::kBuckets);
+  histogram.reserve(detail::CandidateOrder::kBuckets + 1);
   blocked.assign(frames, 0);
   matches.reserve(limits.max_k);
   match_frames.reserve(limits.max_k);
