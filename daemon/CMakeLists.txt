@@ -7,6 +7,7 @@ target_link_libraries(posetree_request_stats PUBLIC posetree_protocol)
 posetree_warnings(posetree_request_stats)
 
 add_library(posetree_service
+  src/browse_queries.cpp
   src/code_scan.cpp
   src/frame_filter.cpp
   src/knn_lists.cpp
@@ -20,6 +21,7 @@ add_library(posetree_service
   src/served_index.cpp
   src/served_tree.cpp
   src/skeleton_window.cpp
+  src/stats_query.cpp
   src/window_encoding.cpp
   src/workspace.cpp
 )

@@ -64,6 +64,15 @@ bool map_skeleton_window(const pr::WindowQuery& query, const Limits& limits, Wor
 bool encode_window(const ServedIndex& index, const pr::WindowQuery& query, const Limits& limits,
                    Workspace& ws, Outcome& failure);
 
+Outcome handle_info(const ServedIndex& index, const Limits& limits, Workspace& ws);
+Outcome handle_tree(const ServedIndex& index, const pr::TreeRef* ref, Workspace& ws);
+Outcome handle_center(const ServedIndex& index, const pr::CenterViewRequest& request,
+                      Workspace& ws);
+Outcome handle_poses(const ServedIndex& index, const pr::PosesRequest& request,
+                     const Limits& limits, Workspace& ws);
+Outcome handle_clip(const ServedIndex& index, const pr::ClipRequest& request, const Limits& limits,
+                    Workspace& ws);
+Outcome handle_stats(const RequestStats& stats, Workspace& ws);
 Outcome handle_region(const ServedIndex& index, const pr::RegionRequest& request,
                       const Limits& limits, Workspace& ws);
 Outcome handle_knn(const ServedIndex& index, const pr::KnnRequest& request, const Limits& limits,
