@@ -7,9 +7,11 @@ again, sampling the daemon's RSS throughout. Prints one JSON object.
 
 usage: tools/bench/bench_hostile_peers.py BUILD_DIR INDEX [--peers 1000] [--seconds 10]
        [--mode mixed|never-read|flood] [--daemon-args "--tcp-send-buffer 65536 ..."]
+       [--attacker-nice 19]
 Needs pyzmq (Debian's python3-zmq) and an open-files limit above 2 x PEERS (ulimit -n)."""
 import argparse
 import json
+import multiprocessing
 import os
 import resource
 import subprocess
@@ -39,6 +41,50 @@ def bench_knn(build, endpoint, seconds):
     return json.loads(out.stdout)
 
 
+def attack(endpoint, a, stop, connected, sent):
+    """The hostile peers, in a process of their own (at --attacker-nice): half (or all, or none)
+    flood small requests, the others queue Tree requests and never read."""
+    os.nice(a.attacker_nice)
+    context = zmq.Context(io_threads=2)
+    context.setsockopt(zmq.MAX_SOCKETS, 4 * a.peers + 64)
+    peers = []
+    for _ in range(a.peers):
+        s = context.socket(zmq.DEALER)
+        s.setsockopt(zmq.LINGER, 0)
+        s.setsockopt(zmq.RCVHWM, 1)
+        s.setsockopt(zmq.RCVBUF, 4096)
+        s.setsockopt(zmq.SNDHWM, 100000)
+        s.connect(endpoint)
+        peers.append(s)
+    connected.set()
+    tree, small = tree_request(1), [info_request(2), knn_request(3, 0, 10)]
+    flooding = {"mixed": lambda i: i % 2 == 1, "never-read": lambda i: False,
+                "flood": lambda i: True}[a.mode]
+    count = 0
+    for i, s in enumerate(peers):
+        if not flooding(i):
+            for _ in range(a.requests_per_peer):
+                try:
+                    s.send_multipart([b"", tree], zmq.NOBLOCK)
+                    count += 1
+                except zmq.Again:
+                    break
+    while not stop.is_set():
+        for i, s in enumerate(peers):
+            if flooding(i):
+                try:
+                    for r in small:
+                        s.send_multipart([b"", r], zmq.NOBLOCK)
+                        count += 1
+                except zmq.Again:
+                    pass
+        time.sleep(0.001 if a.mode != "never-read" else 0.1)
+    sent.value = count
+    for s in peers:
+        s.close(linger=0)
+    context.term()
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("build")
@@ -49,6 +95,10 @@ def main():
     ap.add_argument("--mode", choices=["mixed", "never-read", "flood"], default="mixed",
                     help="mixed: half never read, half flood; or all of one kind")
     ap.add_argument("--daemon-args", default="", help="extra posetreed options, as one string")
+    ap.add_argument("--attacker-nice", type=int, default=0,
+                    help="the hostile peers' process at this nice value: 19 leaves the daemon "
+                         "and the measured client the CPU first, as on a LAN where the peers "
+                         "are other machines (on one 2-core machine their own loop takes a core)")
     a = ap.parse_args()
     a.daemon_args = a.daemon_args.split()
     soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
@@ -71,43 +121,13 @@ def main():
             result["rss_quiet_kib"] = rss_kib(daemon.pid)
             result["knn_quiet"] = bench_knn(a.build, endpoint, a.seconds)
 
-            context = zmq.Context(io_threads=2)
-            context.setsockopt(zmq.MAX_SOCKETS, 4 * a.peers + 64)
-            peers = []
-            for p in range(a.peers):
-                s = context.socket(zmq.DEALER)
-                s.setsockopt(zmq.LINGER, 0)
-                s.setsockopt(zmq.RCVHWM, 1)
-                s.setsockopt(zmq.RCVBUF, 4096)
-                s.setsockopt(zmq.SNDHWM, 100000)
-                s.connect(endpoint)
-                peers.append(s)
-            stop = threading.Event()
-            sent = [0]
-
-            def hostile():
-                # Never reading: Tree requests queued up front; flooding: requests sent forever.
-                tree, small = tree_request(1), [info_request(2), knn_request(3, 0, 10)]
-                flooding = {"mixed": lambda i: i % 2 == 1, "never-read": lambda i: False,
-                            "flood": lambda i: True}[a.mode]
-                for i, s in enumerate(peers):
-                    if not flooding(i):
-                        for _ in range(a.requests_per_peer):
-                            try:
-                                s.send_multipart([b"", tree], zmq.NOBLOCK)
-                                sent[0] += 1
-                            except zmq.Again:
-                                break
-                while not stop.is_set():
-                    for i, s in enumerate(peers):
-                        if flooding(i):
-                            try:
-                                for r in small:
-                                    s.send_multipart([b"", r], zmq.NOBLOCK)
-                                    sent[0] += 1
-                            except zmq.Again:
-                                pass
-                    time.sleep(0.001 if a.mode != "never-read" else 0.1)
+            stop = multiprocessing.Event()
+            connected = multiprocessing.Event()
+            sent = multiprocessing.Value("q", 0)
+            attacker = multiprocessing.Process(target=attack, args=(
+                endpoint, a, stop, connected, sent))
+            attacker.start()
+            connected.wait(120)
 
             rss = []
             sampler_stop = threading.Event()
@@ -119,17 +139,16 @@ def main():
 
             sampler = threading.Thread(target=sample)
             sampler.start()
-            flooder = threading.Thread(target=hostile)
-            flooder.start()
             time.sleep(3)  # the never-reading peers' queues fill
             result["knn_under_attack"] = bench_knn(a.build, endpoint, a.seconds)
             stop.set()
-            flooder.join()
+            attacker.join()
             stats = subprocess.run([os.path.join(a.build, "tools", "posetree"), "--connect",
                                     endpoint, "--json", "stats"], capture_output=True, text=True)
             sampler_stop.set()
             sampler.join()
-            result["hostile_requests_sent"] = sent[0]
+            result["hostile_requests_sent"] = sent.value
+            result["attacker_nice"] = a.attacker_nice
             result["rss_max_during_kib"] = max(rss)
             result["rss_peak_kib"] = rss_kib(daemon.pid, "VmHWM")
             result["rss_growth_kib"] = max(rss) - result["rss_quiet_kib"]
@@ -137,9 +156,6 @@ def main():
                                       if k != "requests"}
             q, u = result["knn_quiet"]["p99_us"], result["knn_under_attack"]["p99_us"]
             result["knn_p99_ratio"] = u / q if q else None
-            for s in peers:
-                s.close(linger=0)
-            context.term()
             print(json.dumps(result, indent=1))
         finally:
             daemon.terminate()
