@@ -60,8 +60,10 @@ export class CenterView {
     // The nearest rings first (the seed's focus); zoom out for the rest.
     const R = Math.min(counts.length, 4) + 0.6;
     this.canvas.fit(-R, R, -R, R);
-    this.legend.textContent = `centre leaf ${centre}; rings by edge count: ` +
-      counts.map((c) => `${c}: ${byCount.get(c)!.length}`).join(', ');
+    // One line: the ring count and the nearest rings; every ring's count on hover.
+    const rings = counts.map((c) => `${c}: ${byCount.get(c)!.length}`);
+    this.legend.textContent = `centre leaf ${centre}; ${counts.length} rings by edge count: ${rings.join(', ')}`;
+    this.legend.title = this.legend.textContent;
   }
 
   // Poses drawn per ring, keyed by edge count (from what was laid out, not from the reply).

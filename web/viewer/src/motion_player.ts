@@ -4,6 +4,9 @@ import * as THREE from 'three';
 import { kMaxFigures } from './motion_panel';
 import { kBoneColours, kBones } from './skeleton';
 
+// Metres between neighbouring figures on the floor grid.
+const kSpacing = 1.5;
+
 export interface PlayedMotion { label: string; frames: Float32Array; }  // frames x 16 x 3
 
 export class MotionPlayer {
@@ -17,6 +20,7 @@ export class MotionPlayer {
   private last = performance.now();
   private fps = 30;
   private longest = 1;
+  private grid = { width: 0, depth: 0 };  // the figures' floor grid, metres
   private dirty = true;
   framesDrawn = 0;          // for the benchmark and tests
 
@@ -67,7 +71,7 @@ export class MotionPlayer {
       for (const c of kBoneColours) colours.push(...c, ...c);
       g.setAttribute('color', new THREE.Float32BufferAttribute(colours, 3));
       const line = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true }));
-      line.position.set((i % cols) * 1.3, 0, -Math.floor(i / cols) * 1.3);
+      line.position.set((i % cols) * kSpacing, 0, -Math.floor(i / cols) * kSpacing);
       line.frustumCulled = false;
       this.scene.add(line);
       this.figures.push({ line, frames: m.frames, count: m.frames.length / 48 });
@@ -80,12 +84,8 @@ export class MotionPlayer {
     this.longest = Math.max(1, ...this.figures.map((f) => f.count));
     this.scrubber.max = String(this.longest - 1);
     this.frame = 0;
-    const span = (cols - 1) * 1.3;
     const rows = Math.ceil(shown.length / cols);
-    const centre = new THREE.Vector3(span / 2, 0.9, -((rows - 1) * 1.3) / 2);
-    const distance = 4.2 + span * 2.0;
-    this.camera.position.set(centre.x + distance * 0.45, centre.y + distance * 0.3, centre.z + distance * 0.85);
-    this.camera.lookAt(centre);
+    this.grid = { width: (cols - 1) * kSpacing, depth: (rows - 1) * kSpacing };
     this.resize();
     this.dirty = true;
   }
@@ -120,6 +120,25 @@ export class MotionPlayer {
     this.renderer.setSize(r.width, r.height);
     this.camera.aspect = r.width / r.height;
     this.camera.updateProjectionMatrix();
+    this.aim();
     this.dirty = true;
+  }
+
+  // The camera in front of the grid and well above it, so that each row stands higher on screen
+  // than the one before it (a low camera stacked them, labels too), far enough back that every
+  // figure (about 0.8 m wide, 1.9 m tall with its label) fits the pane's width and height.
+  private aim() {
+    const { width, depth } = this.grid;
+    const centre = new THREE.Vector3(width / 2, 0.8, -depth / 2);
+    const direction = new THREE.Vector3(0.18, 0.55, 0.82).normalize();
+    const halfHeight = Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2));
+    const halfWidth = halfHeight * this.camera.aspect;
+    // Seen from above, the grid's depth shows foreshortened by the camera's elevation; the front
+    // row, nearer by half the depth, is the widest on screen.
+    const across = width + 1.0, up = depth * direction.y + 2.2;
+    const distance = 1.1 * Math.max(across / 2 / halfWidth + (depth / 2) * direction.z,
+                                    up / 2 / halfHeight);
+    this.camera.position.copy(centre).addScaledVector(direction, distance);
+    this.camera.lookAt(centre);
   }
 }
