@@ -16,7 +16,8 @@ function(posetree_stage_tests stage)
   add_executable(posetree_${stage}_tests ${ARG_SOURCES})
   target_link_libraries(posetree_${stage}_tests PRIVATE posetree_test_main ${ARG_LINKS})
   posetree_warnings(posetree_${stage}_tests)
-  catch_discover_tests(posetree_${stage}_tests TEST_PREFIX "${stage}/")
+  # A test name that matches no test case (a ';' in it splits the CMake list) fails, not passes.
+  catch_discover_tests(posetree_${stage}_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "${stage}/")
 endfunction()
 
 posetree_stage_tests(core SOURCES core/atomic_file_test.cpp core/npy_test.cpp core/text_input_test.cpp
@@ -75,7 +76,7 @@ add_executable(posetree_shared_tests shared/shared_data_test.cpp shared/shared_e
 target_link_libraries(posetree_shared_tests PRIVATE posetree_test_main posetree_import
   posetree_encoder_train posetree_eval)
 posetree_warnings(posetree_shared_tests)
-catch_discover_tests(posetree_shared_tests TEST_PREFIX "shared/" PROPERTIES SKIP_RETURN_CODE 77)
+catch_discover_tests(posetree_shared_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "shared/" PROPERTIES SKIP_RETURN_CODE 77)
 
 # The command line: exit codes, --json, and that a failed run leaves earlier outputs whole.
 add_test(NAME cli/import COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_import_test.sh
@@ -167,7 +168,7 @@ target_compile_definitions(posetree_daemon_tests PRIVATE
   POSETREE_LEVELS_TEST_INDEX="${POSETREE_LEVELS_TEST_INDEX}")
 add_dependencies(posetree_daemon_tests posetreed posetree-broker)
 posetree_warnings(posetree_daemon_tests)
-catch_discover_tests(posetree_daemon_tests TEST_PREFIX "daemon/"
+catch_discover_tests(posetree_daemon_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "daemon/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
 # posetree_service in process, no daemon: request costs and the KNN handler against brute force.
 add_executable(posetree_service_tests service/request_handling_test.cpp
@@ -179,7 +180,7 @@ target_compile_definitions(posetree_service_tests PRIVATE
   POSETREE_DAEMON_TEST_INDEX="${POSETREE_DAEMON_TEST_INDEX}"
   POSETREE_LEVELS_TEST_INDEX="${POSETREE_LEVELS_TEST_INDEX}")
 posetree_warnings(posetree_service_tests)
-catch_discover_tests(posetree_service_tests TEST_PREFIX "service/"
+catch_discover_tests(posetree_service_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "service/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
 # No heap allocation per request on the hot paths once warm (counts global operator new).
 add_executable(posetree_daemon_allocation_test daemon_allocation_test.cpp)
@@ -242,7 +243,7 @@ endif()
 add_executable(posetree_web_tests web/gateway_test.cpp)
 target_link_libraries(posetree_web_tests PRIVATE posetree_test_main posetree_web_gateway)
 posetree_warnings(posetree_web_tests)
-catch_discover_tests(posetree_web_tests TEST_PREFIX "web/")
+catch_discover_tests(posetree_web_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "web/")
 add_test(NAME web/viewer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_test.sh)
 set_tests_properties(web/viewer PROPERTIES FIXTURES_REQUIRED daemon_index SKIP_RETURN_CODE 77
   TIMEOUT 300

@@ -139,7 +139,7 @@ TEST_CASE("a bind beyond loopback refuses to start without a server key unless -
 }
 
 TEST_CASE(
-    "CURVE: a listed key is answered, an unlisted key and a plain client are not; SIGHUP "
+    "CURVE: a listed key is answered, an unlisted key and a plain client are not, and SIGHUP "
     "reloads the keys") {
   REQUIRE(pc::curve_available());
   const std::string dir = temp_dir();

@@ -53,7 +53,7 @@ TEST_CASE("mirroring adds every clip's mirror: left and right swapped, x negated
   CHECK_FALSE(view.value().mirrored(1));
 }
 
-TEST_CASE("mirroring refuses a clip whose mirror's name is taken; the section refuses bad pairs") {
+TEST_CASE("mirroring refuses a clip whose mirror's name is taken, and the section refuses bad pairs") {
   posetree::PoseSet set = two_clips();
   set.clips[1].name = "01_01~mirror";
   posetree::ClipTags tags;

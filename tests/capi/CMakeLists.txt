@@ -9,7 +9,7 @@ target_link_libraries(posetree_capi_tests PRIVATE posetree_test_main posetree_ca
 target_compile_definitions(posetree_capi_tests PRIVATE
   POSETREE_DAEMON_TEST_INDEX="${POSETREE_DAEMON_TEST_INDEX}")
 posetree_warnings(posetree_capi_tests)
-catch_discover_tests(posetree_capi_tests TEST_PREFIX "capi/"
+catch_discover_tests(posetree_capi_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "capi/"
                      PROPERTIES FIXTURES_REQUIRED daemon_index)
 
 # ASan brings its own malloc, which this test's interposed one would bypass: left out there.

@@ -234,7 +234,7 @@ TEST_CASE("the exemplar limit: 16-bit edge counts hold trees of up to 65536 leav
   CHECK_THAT(encode_contents(c).error().message, Contains("65537 exemplars"));
 }
 
-TEST_CASE("KNN's lists survive the file; lists that do not tile the frames are refused",
+TEST_CASE("KNN's lists survive the file, and lists that do not tile the frames are refused",
           "[index]") {
   IndexContents c = small_contents();  // 38 frames
   CodeLists& l = c.code_lists;
@@ -281,7 +281,7 @@ TEST_CASE("KNN's lists survive the file; lists that do not tile the frames are r
   CHECK_THAT(encode_contents(bad).error().message, Contains("code lists"));
 }
 
-TEST_CASE("the codes' 8-bit copy survives the file; a bound that does not hold is refused",
+TEST_CASE("the codes' 8-bit copy survives the file, and a bound that does not hold is refused",
           "[index]") {
   IndexContents c = small_contents();  // 38 frames, codes (i % 97) / 97
   c.code_lists.frames = 38;

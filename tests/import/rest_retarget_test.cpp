@@ -195,7 +195,7 @@ TEST_CASE("legs and trunk keep their reach when the rig divides them otherwise",
   CHECK(kept_worst > 0.02);
 }
 
-TEST_CASE("an A-pose bind pose in glTF maps onto the T-pose; motion stays", "[retarget]") {
+TEST_CASE("an A-pose bind pose in glTF maps onto the T-pose, and motion stays", "[retarget]") {
   const std::string path = test::source_path("tests/fixtures/apose_tiny.gltf");
   const ImportedClip rest = import_with(path, Normalization::kRest);
   CHECK(rest.skeleton == "auto");

@@ -300,7 +300,7 @@ TEST_CASE("filtered KNN returns the brute-force ranking of the allowed frames") 
   CHECK(empty < 150);     // not every filter kept nothing
 }
 
-TEST_CASE("a filter keeping every frame answers as the exact scan; the 8-bit copy's too") {
+TEST_CASE("a filter keeping every frame answers as the exact scan, and the 8-bit copy's too") {
   const posetree::IndexContents c = tagged_library(23);
   const Index lists = serve(c, true, "filter-all.ptree");
   auto ws = std::make_unique<posetree::daemon::Workspace>();
@@ -419,7 +419,7 @@ TEST_CASE("Region and Recluster keep only the allowed frames") {
   CHECK(clustered == want);
 }
 
-TEST_CASE("Info and Clip flag the mirrors and name each clip's counterpart; Info lists the tags") {
+TEST_CASE("Info and Clip flag the mirrors and name each clip's counterpart, and Info lists the tags") {
   const posetree::IndexContents c = tagged_library(26);
   const Index index = serve(c, false, "filter-info.ptree");
   auto ws = std::make_unique<posetree::daemon::Workspace>();
