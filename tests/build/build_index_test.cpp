@@ -160,3 +160,44 @@ TEST_CASE(
   fewer_leaves.out = dir + "/levels.ptree";
   CHECK(id_of(fewer_leaves) != first);
 }
+
+TEST_CASE(
+    "rig noise trains an encoder of its own, cached apart, and is refused where it cannot act",
+    "[build]") {
+  const std::string dir = test::make_temp_dir("rig-noise");
+  BuildOptions plain = quick(dir, 2000);
+  Result<BuildReport> first = build_index(sample_clips(), plain);
+  REQUIRE(first.ok());
+  CHECK(first.value().cache.at("encoder") == "trained");
+  const std::string plain_bytes = bytes_of(plain.out);
+  BuildOptions noisy = plain;
+  noisy.out = dir + "/noisy.ptree";
+  noisy.augmentation.rest_degrees = 5;
+  noisy.augmentation.bone_length = 0.05;
+  Result<BuildReport> second = build_index(sample_clips(), noisy);
+  REQUIRE(second.ok());
+  CHECK(second.value().cache.at("encoder") == "trained");     // not the plain model's cache entry
+  CHECK(second.value().cache.at("abstraction") == "cached");  // the stages before it are shared
+  const std::string noisy_bytes = bytes_of(noisy.out);
+  CHECK(noisy_bytes != plain_bytes);
+  Result<BuildReport> again = build_index(sample_clips(), noisy);
+  REQUIRE(again.ok());
+  CHECK(again.value().cache.at("encoder") == "cached");
+  CHECK(bytes_of(noisy.out) == noisy_bytes);
+  auto mapped = MappedIndex::open(noisy.out, true);
+  REQUIRE(mapped.ok());
+  Result<IndexView> view = IndexView::from(mapped.value());
+  REQUIRE(view.ok());
+  CHECK_THAT(std::string(view.value().metadata_json()), Contains("\"augment_rest\":5.0"));
+
+  BuildOptions wide = noisy;
+  wide.augmentation.rest_degrees = 50;
+  Result<BuildReport> refused = build_index(sample_clips(), wide);
+  REQUIRE_FALSE(refused.ok());
+  CHECK_THAT(refused.error().message, Contains("--augment-rest"));
+  BuildOptions given = noisy;
+  given.model = dir + "/any.bin";
+  refused = build_index(sample_clips(), given);
+  REQUIRE_FALSE(refused.ok());
+  CHECK_THAT(refused.error().message, Contains("with --model it is given"));
+}

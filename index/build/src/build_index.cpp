@@ -222,6 +222,7 @@ Result<encoder::EncoderModel<float>> cached_encoder(const PoseSet& set, const Bu
   if (a.epochs > 0) o.epochs = a.epochs;
   if (a.hidden > 0) o.config.hidden = a.hidden;
   o.seed = a.seed;
+  o.augmentation = a.augmentation;
   const std::vector<encoder::ClipSpan> spans = clip_spans(set.clips);
   if (apply_training_budget(spans, a.preset, a.budget_segments, a.epochs > 0, o))
     say(a, "  encoder: %lld segment-steps drawn across the library (epochs would take %lld)\n",
@@ -233,9 +234,14 @@ Result<encoder::EncoderModel<float>> cached_encoder(const PoseSet& set, const Bu
   // Epoch-trained keys stay as they were, so earlier caches still hit.
   const std::string budget =
       o.budget_segments > 0 ? " b" + std::to_string(o.budget_segments) : std::string();
+  // Likewise rig noise: in the key only when on.
+  const std::string noise = o.augmentation.enabled()
+                                ? " r" + std::to_string(o.augmentation.rest_degrees) + " l" +
+                                      std::to_string(o.augmentation.bone_length)
+                                : std::string();
   const std::string parameters = clips + a.preset + " e" + std::to_string(o.epochs) + budget +
                                  " h" + std::to_string(o.config.hidden) + " s" +
-                                 std::to_string(o.seed);
+                                 std::to_string(o.seed) + noise;
   const std::string path =
       dir + "/encoder-" + key(parameters, set.poses.data(), set.poses.size() * 4) + ".bin";
   if (Result<encoder::EncoderModel<float>> hit = encoder::read_model(path);
@@ -315,6 +321,10 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   const auto fail = [](const std::string& m) -> Result<BuildReport> { return Error{m}; };
   if (a.preset != "quick" && a.preset != "default")
     return fail("--preset must be quick or default");
+  if (Status s = encoder::validate_rig_augmentation(a.augmentation); !s)
+    return fail(s.error().message);
+  if (a.augmentation.enabled() && !a.model.empty())
+    return fail("--augment-rest and --augment-length train the encoder; with --model it is given");
   const std::string dir = a.cache.empty() ? a.out + ".cache" : a.cache;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -430,16 +440,20 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
       return quantize_codes(c.codes.data(), set.frame_count(), c.code_lists);
     });
   }
-  const nlohmann::json parameters = {{"delta", a.delta},
-                                     {"normalization", normalization_key(a)},
-                                     {"ap", ap_method_name(sparse_k)},
-                                     {"K", a.neighbours},
-                                     {"ratio", a.ratio},
-                                     {"decay", a.decay},
-                                     {"max_quartets", a.max_quartets},
-                                     {"preset", a.preset},
-                                     {"max_leaves", a.max_leaves},
-                                     {"seed", a.seed}};
+  nlohmann::json parameters = {{"delta", a.delta},
+                               {"normalization", normalization_key(a)},
+                               {"ap", ap_method_name(sparse_k)},
+                               {"K", a.neighbours},
+                               {"ratio", a.ratio},
+                               {"decay", a.decay},
+                               {"max_quartets", a.max_quartets},
+                               {"preset", a.preset},
+                               {"max_leaves", a.max_leaves},
+                               {"seed", a.seed}};
+  if (a.augmentation.enabled() && a.model.empty()) {  // absent when off: earlier ids stay
+    parameters["augment_rest"] = a.augmentation.rest_degrees;
+    parameters["augment_length"] = a.augmentation.bone_length;
+  }
   c.metadata_json = nlohmann::json{
       {"tool", "posetree-build"},
       {"tool_version", posetree_version()},

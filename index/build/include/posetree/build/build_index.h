@@ -12,6 +12,7 @@
 #include "posetree/abstraction/rank_exchange.h"
 #include "posetree/build/code_lists_builder.h"
 #include "posetree/core/result.h"
+#include "posetree/encoder/rig_augmentation.h"
 #include "posetree/import/motion_importer.h"
 
 namespace posetree {
@@ -39,9 +40,12 @@ struct BuildOptions {
   int neighbours = 30;  // quartet neighbours K
   int epochs = 0;       // encoder epochs; 0: the preset's
   long long budget_segments = 0;  // encoder segment-steps; 0: epochs, capped by the preset
-  int hidden = 0;                 // encoder LSTM units; 0: the preset's
-  double ratio = 1.2;             // quartet reliability ratio R
-  double decay = 0.95;            // quartet rank decay
+  // Rig noise while the encoder trains (off by default; README "Codes across rigs"): for a
+  // library of several rigs, or one that live performers of other rigs will query.
+  encoder::RigAugmentation augmentation;
+  int hidden = 0;       // encoder LSTM units; 0: the preset's
+  double ratio = 1.2;   // quartet reliability ratio R
+  double decay = 0.95;  // quartet rank decay
   long long max_quartets = 4'000'000;
   unsigned long long seed = 1;  // of every stage
   // More exemplars than this get levels above them (the hierarchy), so that the top tree holds
