@@ -9,6 +9,7 @@
 #include "builder_ranks.h"
 #include "normalization_options.h"
 #include "posetree/build/build_index.h"
+#include "rig_noise_options.h"
 #include "shards_summary.h"
 
 namespace posetree {
@@ -112,14 +113,7 @@ void add_index_command(CLI::App& app, int& exit_code) {
                   "Encoder segment-steps drawn across the library instead of epochs (default: "
                   "epochs, capped at 4096 quick / 32768 default)")
       ->check(CLI::Range(1LL, 1LL << 40));
-  cmd->add_option("--augment-rest", a->augmentation.rest_degrees,
-                  "Rig noise while the encoder trains: each round turns each clip's bones, SD in "
-                  "degrees (0: off; 5 for a library of mixed rigs, README \"Codes across rigs\")")
-      ->check(CLI::Range(0.0, 45.0));
-  cmd->add_option("--augment-length", a->augmentation.bone_length,
-                  "Rig noise while the encoder trains: each round scales each clip's bones, "
-                  "relative SD (0: off; 0.05 with --augment-rest 5)")
-      ->check(CLI::Range(0.0, 0.5));
+  add_rig_noise_options(cmd, a->augmentation);
   cmd->add_option("--hidden", a->hidden, "Encoder LSTM units (default: the preset's)");
   cmd->add_option("--max-leaves", a->max_leaves,
                   "Most leaves of the top tree: more exemplars get levels above them (0: one "

@@ -19,8 +19,9 @@ inline void add_normalization_options(CLI::App* cmd, Normalization& normalizatio
                                                          {"first-frame", RestPose::kFirstFrame}};
   cmd->add_option("--normalize", normalization,
                   "directions (default): every source bone's direction; retarget: hips, "
-                  "shoulders, head and hands placed through the rig's rest pose, limbs and trunk "
-                  "by direction; rest: every bone through the rest pose onto the T-pose")
+                  "shoulders, head and hands placed through the rig's rest pose, the two-bone "
+                  "chains (legs, arms, trunk) by their reach; rest: every bone through the rest "
+                  "pose onto the T-pose")
       ->transform(CLI::CheckedTransformer(kModes, CLI::ignore_case));
   cmd->add_option("--rest", rest,
                   "The rig's rest pose for retargeting: bind (BVH OFFSETs, ASF, FBX/glTF bind "

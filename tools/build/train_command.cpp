@@ -9,6 +9,7 @@
 #include "posetree/encoder/model_file.h"
 #include "posetree/encoder/presets.h"
 #include "posetree/encoder/trainer.h"
+#include "rig_noise_options.h"
 
 namespace posetree {
 namespace {
@@ -116,12 +117,7 @@ void add_train_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1LL, 1LL << 40));
   cmd->add_option("--batch", args->batch, "Segments per Adam step (preset: 4 quick, 16)")
       ->check(CLI::Range(1, 100000));
-  cmd->add_option("--augment-rest", args->augmentation.rest_degrees,
-                  "Rig noise: each round turns each clip's bones, SD in degrees (0: off)")
-      ->check(CLI::Range(0.0, 45.0));
-  cmd->add_option("--augment-length", args->augmentation.bone_length,
-                  "Rig noise: each round scales each clip's bones, relative SD (0: off)")
-      ->check(CLI::Range(0.0, 0.5));
+  add_rig_noise_options(cmd, args->augmentation);
   cmd->add_option("--seed", args->seed, "Seed of weights, segment phases and order")
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "Threads")

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../build/rig_noise_options.h"  // the options posetree-build train takes too
 #include "posetree/core/process_stats.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/dtw.h"
@@ -434,14 +435,7 @@ void add_eval_encoder_command(CLI::App& app, int& exit_code) {
                   "Import normalization: retarget, rest or directions (README, Rest pose)")
       ->check(CLI::IsMember({"retarget", "rest", "directions"}))
       ->capture_default_str();
-  cmd->add_option("--augment-rest", args->augmentation.rest_degrees,
-                  "Training-time rig noise: per-clip bone turns, SD in degrees (0: off)")
-      ->check(CLI::Range(0.0, 45.0))
-      ->capture_default_str();
-  cmd->add_option("--augment-length", args->augmentation.bone_length,
-                  "Training-time rig noise: per-clip relative bone-length SD (0: off)")
-      ->check(CLI::Range(0.0, 0.5))
-      ->capture_default_str();
+  add_rig_noise_options(cmd, args->augmentation);
   const std::vector<std::string> recorded = {"asf",     "daz",    "mb",    "asf+daz",
                                              "daz+asf", "asf+mb", "mb+asf"};
   cmd->add_option("--train-as", args->train_as,

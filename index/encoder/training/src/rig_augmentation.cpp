@@ -58,10 +58,10 @@ void pose_with_rig(const float* src, const RigDraw& d, float* dst) {
 }  // namespace
 
 Status validate_rig_augmentation(const RigAugmentation& a) {
-  if (!std::isfinite(a.rest_degrees) || a.rest_degrees < 0 || a.rest_degrees > 45) {
+  if (!std::isfinite(a.rest_degrees) || a.rest_degrees < 0 || a.rest_degrees > kMaxRestDegrees) {
     return Error{"--augment-rest must be in 0..45 degrees"};
   }
-  if (!std::isfinite(a.bone_length) || a.bone_length < 0 || a.bone_length > 0.5) {
+  if (!std::isfinite(a.bone_length) || a.bone_length < 0 || a.bone_length > kMaxBoneLength) {
     return Error{"--augment-length must be in 0..0.5"};
   }
   return Ok{};

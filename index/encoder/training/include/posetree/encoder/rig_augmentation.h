@@ -19,7 +19,12 @@ struct RigAugmentation {
   bool enabled() const { return rest_degrees > 0 || bone_length > 0; }
 };
 
-// Refuses negative, non-finite or absurd values (over 45 degrees, over 0.5), naming the option.
+// The largest values accepted: beyond them the noise is no longer a plausible other rig.
+constexpr double kMaxRestDegrees = 45;
+constexpr double kMaxBoneLength = 0.5;
+
+// Refuses negative, non-finite or absurd values (over kMaxRestDegrees, over kMaxBoneLength),
+// naming the option.
 Status validate_rig_augmentation(const RigAugmentation& a);
 
 // `out` (resized to frames x 48): `poses` with every clip's 15 bones turned and scaled by that
