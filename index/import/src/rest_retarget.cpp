@@ -164,34 +164,35 @@ JointTrack retarget_joints(const RawClip& clip, const JointMap& map, const Eigen
     for (int j = 1; j < kJointCount; ++j) {
       rotations[j] = up * clip.rotation(f, carriers[j]).toRotationMatrix() * from_tpose[j];
     }
-    for (int j : {kLWrist, kRWrist}) {
-      if (all) break;  // every bone onto the T-pose: the hand too
-      const Eigen::Vector3d d = up * (clip.rotation(f, carriers[j]) * carried_axis[j]);
-      if (d.norm() > 1e-12) rotations[j] = swing_from_tpose(j, d);
-    }
     const Eigen::Vector3d root = up * clip.position(f, map.index[kRoot]);
-    for (int j = 1; j < kJointCount; ++j) {
-      if (all || kPlacedBone[j]) continue;
-      // A limb or trunk segment points where the source's does (a zero one keeps its rotation).
-      const Eigen::Vector3d d =
-          up * (clip.position(f, map.index[j]) - clip.position(f, map.index[kJointParent[j]]));
-      if (d.norm() > 1e-12) rotations[j] = swing_from_tpose(j, d);
-    }
-    for (const std::array<int, 2>& chain : kReachChains) {
-      if (all) break;
-      const int mid = chain[0], end = chain[1];
-      const Eigen::Vector3d start = up * clip.position(f, map.index[kJointParent[mid]]);
-      const Eigen::Vector3d middle = up * clip.position(f, map.index[mid]);
-      Eigen::Vector3d tip = up * clip.position(f, map.index[end]);
-      if (kPlacedBone[end]) {  // a placed end (the hand) is reached where its bone points
-        const Eigen::Vector3d t(kTPoseDirection[end][0], kTPoseDirection[end][1],
-                                kTPoseDirection[end][2]);
-        tip = middle + (tip - middle).norm() * (rotations[end] * t);
+    if (!all) {  // with `all`, every bone onto the T-pose: the hands and chains too
+      for (int j : {kLWrist, kRWrist}) {
+        const Eigen::Vector3d d = up * (clip.rotation(f, carriers[j]) * carried_axis[j]);
+        if (d.norm() > 1e-12) rotations[j] = swing_from_tpose(j, d);
       }
-      Eigen::Vector3d upper, lower;
-      if (reach_directions(start, middle, tip, mid, end, &upper, &lower)) {
-        rotations[mid] = swing_from_tpose(mid, upper);
-        rotations[end] = swing_from_tpose(end, lower);
+      for (int j = 1; j < kJointCount; ++j) {
+        if (kPlacedBone[j]) continue;
+        // A limb or trunk segment points where the source's does (a zero one keeps its
+        // rotation): what a chain keeps where its reach is degenerate.
+        const Eigen::Vector3d d =
+            up * (clip.position(f, map.index[j]) - clip.position(f, map.index[kJointParent[j]]));
+        if (d.norm() > 1e-12) rotations[j] = swing_from_tpose(j, d);
+      }
+      for (const std::array<int, 2>& chain : kReachChains) {
+        const int mid = chain[0], end = chain[1];
+        const Eigen::Vector3d start = up * clip.position(f, map.index[kJointParent[mid]]);
+        const Eigen::Vector3d middle = up * clip.position(f, map.index[mid]);
+        Eigen::Vector3d tip = up * clip.position(f, map.index[end]);
+        if (kPlacedBone[end]) {  // a placed end (the hand) is reached where its bone points
+          const Eigen::Vector3d t(kTPoseDirection[end][0], kTPoseDirection[end][1],
+                                  kTPoseDirection[end][2]);
+          tip = middle + (tip - middle).norm() * (rotations[end] * t);
+        }
+        Eigen::Vector3d upper, lower;
+        if (reach_directions(start, middle, tip, mid, end, &upper, &lower)) {
+          rotations[mid] = swing_from_tpose(mid, upper);
+          rotations[end] = swing_from_tpose(end, lower);
+        }
       }
     }
     pose_standard_skeleton(rotations, root, &track.xyz[(f - first_frame) * kPoseFloats]);
