@@ -58,6 +58,15 @@ std::string bytes_of(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// The metadata JSON of the index at `path`, deep-checked on the way.
+std::string metadata_of(const std::string& path) {
+  auto mapped = MappedIndex::open(path, true);
+  REQUIRE(mapped.ok());
+  Result<IndexView> view = IndexView::from(mapped.value());
+  REQUIRE(view.ok());
+  return std::string(view.value().metadata_json());
+}
+
 }  // namespace
 
 TEST_CASE("a library under --max-leaves builds one level, as with no hierarchy", "[build]") {
@@ -138,11 +147,7 @@ TEST_CASE(
   const std::string dir = test::make_temp_dir("build-id");
   const auto id_of = [](const BuildOptions& o) {
     REQUIRE(build_index(sample_clips(), o).ok());
-    auto mapped = MappedIndex::open(o.out, true);
-    REQUIRE(mapped.ok());
-    Result<IndexView> view = IndexView::from(mapped.value());
-    REQUIRE(view.ok());
-    const std::string metadata(view.value().metadata_json());
+    const std::string metadata = metadata_of(o.out);
     const std::size_t at = metadata.find("\"build_id\":\"");
     REQUIRE(at != std::string::npos);
     return metadata.substr(at + 12, metadata.find('"', at + 12) - at - 12);
@@ -184,11 +189,7 @@ TEST_CASE(
   REQUIRE(again.ok());
   CHECK(again.value().cache.at("encoder") == "cached");
   CHECK(bytes_of(noisy.out) == noisy_bytes);
-  auto mapped = MappedIndex::open(noisy.out, true);
-  REQUIRE(mapped.ok());
-  Result<IndexView> view = IndexView::from(mapped.value());
-  REQUIRE(view.ok());
-  CHECK_THAT(std::string(view.value().metadata_json()), Contains("\"augment_rest\":5.0"));
+  CHECK_THAT(metadata_of(noisy.out), Contains("\"augment_rest\":5.0"));
 
   BuildOptions wide = noisy;
   wide.augmentation.rest_degrees = 50;
