@@ -241,7 +241,11 @@ TEST_CASE(
       worst = std::max(worst, std::chrono::duration<double>(Clock::now() - start).count());
     }
     CHECK(worst < 0.1);
-    // A big reply to a reading client gets Busy while the budget is held, naming the option.
+    // A big reply to a reading client gets Busy while the budget is held, naming the option. The
+    // hostile peers ask again first: what their kernels took since has left room for a reply.
+    for (auto& peer : hostile)
+      for (int i = 0; i < 3; ++i) peer->send(clip);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
     const std::uint64_t queued_now = stats_of(client.stats())->queued_reply_bytes();
     const Reply refused = client.clip(longest);
     INFO("queued before the clip " << queued_now << ", reply status "

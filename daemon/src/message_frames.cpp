@@ -4,9 +4,10 @@
 
 namespace posetree::daemon {
 
-std::size_t receive_message(zmq::socket_t& socket, Frames& frames) {
-  std::size_t count = 0;
-  bool more = true;
+namespace {
+
+// The frames after `frames[0, count)`: a message's parts arrive together, so none waits.
+std::size_t receive_rest(zmq::socket_t& socket, Frames& frames, std::size_t count, bool more) {
   while (more) {
     zmq::message_t& target = count < kMaxFrames ? frames[count] : frames[kMaxFrames - 1];
     if (!socket.recv(target, zmq::recv_flags::none)) return 0;
@@ -14,6 +15,17 @@ std::size_t receive_message(zmq::socket_t& socket, Frames& frames) {
     if (count < kMaxFrames) ++count;
   }
   return count;
+}
+
+}  // namespace
+
+std::size_t receive_message(zmq::socket_t& socket, Frames& frames) {
+  return receive_rest(socket, frames, 0, true);
+}
+
+std::size_t try_receive_message(zmq::socket_t& socket, Frames& frames) {
+  if (!socket.recv(frames[0], zmq::recv_flags::dontwait)) return 0;
+  return receive_rest(socket, frames, 1, frames[0].more());
 }
 
 bool send_without_waiting(zmq::socket_t& router, zmq::message_t* envelope, std::size_t count,

@@ -15,6 +15,10 @@ using Frames = std::array<zmq::message_t, kMaxFrames>;
 // of an absurd message are drained and dropped).
 std::size_t receive_message(zmq::socket_t& socket, Frames& frames);
 
+// As receive_message, but 0 at once when no message waits. Unlike asking ZMQ_EVENTS first, this
+// costs no system call while messages keep coming (ZeroMQ looks at its mailbox every 100th).
+std::size_t try_receive_message(zmq::socket_t& socket, Frames& frames);
+
 // Sends envelope[0, count) and then `payload` to a ROUTER set to ZMQ_ROUTER_MANDATORY, without
 // waiting: false when the peer is gone or its queue of unread replies is full (nothing sent).
 bool send_without_waiting(zmq::socket_t& router, zmq::message_t* envelope, std::size_t count,

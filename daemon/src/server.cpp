@@ -122,8 +122,7 @@ void refuse_busy(FrontEnd& front, std::size_t count, std::uint64_t id, const cha
 // (one client's KNN then costs no hand-over), and when no worker is free (it never queues behind
 // seconds of Recluster); otherwise a free worker takes it. Recluster, raw windows and long lists
 // always go to the pool, so that the front end keeps answering the rest.
-void take_request(FrontEnd& front) {
-  const std::size_t count = receive_message(front.socket, front.frames);
+void take_request(FrontEnd& front, std::size_t count) {
   if (front.link && front.link->take(front.frames, count)) return;  // the broker's heartbeats
   if (count < 2) return;
   const Clock::time_point arrival = Clock::now();
@@ -152,9 +151,12 @@ void take_request(FrontEnd& front) {
   }
   const zmq::message_t& request = front.frames[count - 1];
   const RequestTraits traits = classify_request(request.data(), request.size(), limits);
-  const bool others_wait = (front.socket.get(zmq::sockopt::events) & ZMQ_POLLIN) != 0;
+  // Asked only for a KNN: ZMQ_EVENTS costs two system calls.
+  const auto others_wait = [&] {
+    return (front.socket.get(zmq::sockopt::events) & ZMQ_POLLIN) != 0;
+  };
   const bool knn_here = traits.cost == RequestCost::kMilliseconds &&
-                        ((front.pool.idle() && !others_wait) || !front.pool.has_idle_worker());
+                        ((front.pool.idle() && !others_wait()) || !front.pool.has_idle_worker());
   if (traits.cost == RequestCost::kMicroseconds || knn_here) {
     answer_here(front, count, arrival);
     return;
@@ -179,15 +181,20 @@ void take_request(FrontEnd& front) {
   }
 }
 
-// Takes the requests waiting, a batch at most, before polling again (a poll for every message
-// would add system calls to each request of a flood dropped unread), and stops early for a
-// worker's reply.
+// Takes the requests waiting, a batch at most, before polling again, and stops early for a
+// worker's reply. Each message dropped unread of a flood must cost no system call (ZMQ_EVENTS
+// costs two), or a client's request waits behind a thousand of them: the receive says when none
+// is left, and the back end is asked only while a worker has work, every 8th message.
 void take_requests(FrontEnd& front) {
   constexpr int kBatch = 64;
+  constexpr int kBackendEvery = 8;
   for (int i = 0; i < kBatch; ++i) {
-    take_request(front);
-    if ((front.socket.get(zmq::sockopt::events) & ZMQ_POLLIN) == 0) return;
-    if ((front.pool.backend().get(zmq::sockopt::events) & ZMQ_POLLIN) != 0) return;
+    const std::size_t count = try_receive_message(front.socket, front.frames);
+    if (count == 0) return;
+    take_request(front, count);
+    if (i % kBackendEvery == kBackendEvery - 1 && !front.pool.idle() &&
+        (front.pool.backend().get(zmq::sockopt::events) & ZMQ_POLLIN) != 0)
+      return;
   }
 }
 
