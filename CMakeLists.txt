@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(POSETREE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(POSETREE_FUZZ "Build the libFuzzer targets, with every library instrumented (needs clang)" OFF)
 option(POSETREE_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(POSETREE_BUILD_BENCHMARKS "Build the benchmark executables" OFF)
 # The encoder's kernels also built for AVX2 + FMA, picked by CPUID at run time (x86-64, ELF).

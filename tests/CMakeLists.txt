@@ -89,25 +89,20 @@ endif()
 add_test(NAME cli/abstract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_abstract_test.sh
          $<TARGET_FILE:posetree-build> ${PROJECT_SOURCE_DIR})
 
-# libFuzzer over the motion readers (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DPOSETREE_FUZZ=ON
-option(POSETREE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+# libFuzzer over the readers of untrusted bytes (clang only): cmake -DCMAKE_CXX_COMPILER=clang++
+# -DPOSETREE_FUZZ=ON, which instruments every library (cmake/PosetreeSanitizers.cmake).
 if(POSETREE_FUZZ)
-  add_executable(fuzz_motion_readers fuzz_motion_readers.cpp)
-  target_compile_options(fuzz_motion_readers PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_motion_readers PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_motion_readers PRIVATE posetree_import)
-  posetree_warnings(fuzz_motion_readers)
-  add_executable(fuzz_index_reader fuzz_index_reader.cpp)
-  target_compile_options(fuzz_index_reader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_index_reader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_index_reader PRIVATE posetree_format)
-  posetree_warnings(fuzz_index_reader)
-  add_executable(fuzz_daemon_requests fuzz_daemon_requests.cpp)
-  target_compile_options(fuzz_daemon_requests PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_daemon_requests PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_daemon_requests PRIVATE posetree_service)
+  function(posetree_fuzz_target exe library)
+    add_executable(${exe} ${exe}.cpp)
+    target_compile_options(${exe} PRIVATE -fsanitize=fuzzer)
+    target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(${exe} PRIVATE ${library})
+    posetree_warnings(${exe})
+  endfunction()
+  posetree_fuzz_target(fuzz_motion_readers posetree_import)
+  posetree_fuzz_target(fuzz_index_reader posetree_format)
+  posetree_fuzz_target(fuzz_daemon_requests posetree_service)
   target_compile_definitions(fuzz_daemon_requests PRIVATE POSETREE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  posetree_warnings(fuzz_daemon_requests)
 endif()
 
 # A short fuzzing run of every reader of untrusted bytes, in a clang build of its own.
