@@ -138,8 +138,9 @@ TEST_CASE("off-diagonal median equals the sorted triangle's for odd and even cou
           "[ap][median]") {
   std::mt19937 rng(12);
   std::uniform_real_distribution<float> u(-3.0f, 1.0f);
-  // Triangles of 1, 3, 6, 10, 15, ... entries: odd and even counts.
-  for (std::int64_t n : {2, 3, 4, 5, 6, 7, 8, 40, 101}) {
+  // Triangles of 1, 3, 6, 10, 15, ... entries: odd and even counts; from 129 rows (8,256 entries)
+  // on by radix passes, below by selection.
+  for (std::int64_t n : {2, 3, 4, 5, 6, 7, 8, 40, 101, 127, 128, 129, 130, 363}) {
     check_median(symmetric<float>(n, [&] { return u(rng); }), n);
     check_median(symmetric<double>(n, [&] { return static_cast<double>(u(rng)) / 3; }), n);
   }
@@ -149,10 +150,11 @@ TEST_CASE("off-diagonal median equals the sorted triangle's for odd and even cou
 
 TEST_CASE("off-diagonal median of equal values, zeros and far-apart middles", "[ap][median]") {
   check_median(symmetric<float>(9, [] { return -0.75f; }), 9);
+  check_median(symmetric<float>(400, [] { return -0.75f; }), 400);
   check_median(symmetric<double>(8, [] { return 2.5; }), 8);
   // Only -0 (what pose_similarity gives equal frames) beside negatives: the median is -0's bits.
   std::mt19937 rng(3);
-  for (std::int64_t n : {4, 5, 30}) {
+  for (std::int64_t n : {4, 5, 30, 400}) {
     check_median(symmetric<float>(n, [&] { return rng() % 3 == 0 ? -1.5f : -0.0f; }), n);
     check_median(symmetric<float>(n, [&] { return rng() % 4 == 0 ? -0.0f : -0.125f; }), n);
   }

@@ -83,8 +83,9 @@ void apply(const PolarChunk& chunk, T* s, std::int64_t first, std::int64_t end) 
 
 template <class T>
 void add_noise(T* s, std::int64_t count, std::uint32_t seed, int threads, std::int64_t per_chunk) {
-  per_chunk = std::max<std::int64_t>(per_chunk, 1);
   const std::int64_t pairs = (count + 1) / 2;
+  // No bigger than the matrix needs: a Recluster of a dozen motions drew into 6 MB of fresh pages.
+  per_chunk = std::clamp<std::int64_t>(per_chunk, 1, std::max<std::int64_t>(pairs, 1));
   const std::int64_t chunks = (pairs + per_chunk - 1) / per_chunk;
   if (chunks == 0) return;
   const int workers = static_cast<int>(std::clamp<std::int64_t>(threads, 1, chunks));

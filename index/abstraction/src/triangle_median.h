@@ -1,6 +1,7 @@
 // The exact median of a symmetric matrix's upper triangle by radix selection on the values' bits:
 // a few counting passes over the rows (16-bit digits: two for float, four for double) and no copy
-// of them, so the middle values, and the median, are the ones sorting would give.
+// of them, so the middle values, and the median, are the ones sorting would give. Small triangles
+// (under 8,192 values) copy their keys and select the middle in that order instead.
 #pragma once
 
 #include <algorithm>
@@ -102,6 +103,26 @@ void descend(const std::uint64_t* h, Wanted<K>& w) {
   w.prefix = (w.prefix << kDigitBits) | static_cast<K>(d);
 }
 
+// Below this many values (up to 128 rows) one copy of their keys and nth_element beat the radix
+// passes, each of which clears and scans 2 x 65,536 counts (4 MB for a double's four passes).
+constexpr std::uint64_t kSelectBelow = 8192;
+
+// The two middle keys of the triangle's m values by nth_element, in the radix's order.
+template <class T, class Rows>
+void select_middle(std::int64_t n, std::uint64_t m, Rows& rows, Wanted<KeyOf<T>> (&want)[2]) {
+  std::vector<KeyOf<T>> keys;
+  keys.reserve(m);
+  std::vector<T> scratch;
+  for (std::int64_t i = 0; i < n; ++i) {
+    const T* row = rows(i, scratch);
+    for (std::int64_t k = 0; k < n - 1 - i; ++k) keys.push_back(key_of(row[k]));
+  }
+  const auto upper = keys.begin() + static_cast<std::ptrdiff_t>(want[1].rank);
+  std::nth_element(keys.begin(), upper, keys.end());
+  want[1].prefix = *upper;
+  want[0].prefix = want[0].rank == want[1].rank ? *upper : *std::max_element(keys.begin(), upper);
+}
+
 }  // namespace triangle_radix
 
 // The median of the n(n-1)/2 values right of the diagonal (the mean of the two middle ones when
@@ -117,20 +138,24 @@ double triangle_median(std::int64_t n, int threads, Rows&& rows) {
   Wanted<KeyOf<T>> want[2];
   want[0].rank = m % 2 == 1 ? m / 2 : m / 2 - 1;
   want[1].rank = m / 2;
-  constexpr int kKeyBits = 8 * sizeof(KeyOf<T>);
-  std::vector<std::uint64_t> hist;
-  for (int shift = kKeyBits - kDigitBits; shift >= 0; shift -= kDigitBits) {
-    const bool first = shift == kKeyBits - kDigitBits;
-    const bool apart = want[0].prefix != want[1].prefix;
-    if (first) {
-      count_pass<Filter::kAll, T>(n, threads, rows, shift, want, hist);
-    } else if (apart) {
-      count_pass<Filter::kTwo, T>(n, threads, rows, shift, want, hist);
-    } else {
-      count_pass<Filter::kOne, T>(n, threads, rows, shift, want, hist);
+  if (m < kSelectBelow) {
+    select_middle<T>(n, m, rows, want);
+  } else {
+    constexpr int kKeyBits = 8 * sizeof(KeyOf<T>);
+    std::vector<std::uint64_t> hist;
+    for (int shift = kKeyBits - kDigitBits; shift >= 0; shift -= kDigitBits) {
+      const bool first = shift == kKeyBits - kDigitBits;
+      const bool apart = want[0].prefix != want[1].prefix;
+      if (first) {
+        count_pass<Filter::kAll, T>(n, threads, rows, shift, want, hist);
+      } else if (apart) {
+        count_pass<Filter::kTwo, T>(n, threads, rows, shift, want, hist);
+      } else {
+        count_pass<Filter::kOne, T>(n, threads, rows, shift, want, hist);
+      }
+      descend(hist.data(), want[0]);
+      descend(hist.data() + (apart ? kBuckets : 0), want[1]);
     }
-    descend(hist.data(), want[0]);
-    descend(hist.data() + (apart ? kBuckets : 0), want[1]);
   }
   const double upper = static_cast<double>(value_of<T>(want[1].prefix));
   if (m % 2 == 1) return upper;
