@@ -1,11 +1,28 @@
 // posetreed: serves one index file over ZeroMQ until SIGINT or SIGTERM; SIGHUP reloads it.
+#include <malloc.h>
 #include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 
 #include "posetree/daemon/server.h"
 #include "posetree/protocol/protocol.h"
 
+namespace {
+
+// glibc gives the heap's free top back to the system beyond 128 KiB, so a request whose buffers
+// (a Recluster's matrices, a Tree reply) free the top faulted the same pages in again next time:
+// microseconds each in a VM. Kept up to 8 MiB an arena; blocks up to 4 MiB come from the heap.
+void keep_freed_memory() {
+#if defined(M_TRIM_THRESHOLD) && defined(M_MMAP_THRESHOLD)
+  mallopt(M_TRIM_THRESHOLD, 8 << 20);
+  mallopt(M_MMAP_THRESHOLD, 4 << 20);
+#endif
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  keep_freed_memory();
   posetree::daemon::ServerOptions options;
   options.bind = posetree::protocol::kDefaultEndpoint;
   std::string log_level = "info";
