@@ -156,9 +156,37 @@ try {
   });
   assert.ok(branch >= 0, 'a clickable branch');
   const [bx, by] = await page.evaluate((n) => window.posetreeViewer.treeView.branchPage(n), branch);
+  const treeDraws = () => page.evaluate(() => { const c = window.posetreeViewer.treeView.canvas; return { full: c.layerDraws, box: c.boxDraws }; });
+  const drawsBefore = await treeDraws();
   await page.mouse.click(bx, by);
   await page.waitForFunction((n) => window.posetreeViewer.selection()?.nodes[0] === n, {}, branch);
   await idle();
+  // Selecting it drew only the old and the new selection's corners of the tree's bitmap again,
+  // in the selection's colour, and as a full redraw of the bitmap draws them.
+  const drawsAfter = await treeDraws();
+  assert.equal(drawsAfter.full, drawsBefore.full, 'a selection does not draw the whole tree again');
+  assert.ok(drawsAfter.box > drawsBefore.box, 'it draws the selection\'s box');
+  const redrawn = await page.evaluate(() => {
+    const c = window.posetreeViewer.treeView.canvas, e = c.domElement, g = e.getContext('2d');
+    const boxed = g.getImageData(0, 0, e.width, e.height).data;
+    let orange = 0;
+    for (let i = 0; i < boxed.length; i += 4) orange += Math.abs(boxed[i] - 242) + Math.abs(boxed[i + 1] - 140) + Math.abs(boxed[i + 2] - 13) < 60;
+    c.invalidate();
+    return new Promise((r) => {
+      const wait = () => {
+        if (c.partial || c.layerDraws === 0) { requestAnimationFrame(wait); return; }
+        const full = g.getImageData(0, 0, e.width, e.height).data;
+        let differ = 0;
+        for (let i = 0; i < full.length; i += 4)
+          differ += Math.abs(full[i] - boxed[i]) + Math.abs(full[i + 1] - boxed[i + 1]) + Math.abs(full[i + 2] - boxed[i + 2]) > 24;
+        r({ orange, differ, pixels: full.length / 4 });
+      };
+      requestAnimationFrame(() => requestAnimationFrame(wait));
+    });
+  });
+  assert.ok(redrawn.orange > 20, `the selected branch is drawn in its colour (${redrawn.orange} pixels)`);
+  // (Antialiasing differs in a few pixels, 22 here: a smaller path may be rasterized another way.)
+  assert.ok(redrawn.differ <= 100, `the boxed redraw matches a full one (${redrawn.differ} of ${redrawn.pixels} pixels differ)`);
   const region = ask(['region', String(branch)]);
   const listed = () => page.$$eval('#motions .motion', (rows) => rows.map((r) => ({
     clip: r.dataset.clip, frame: Number(r.dataset.frame), text: r.querySelector('.motion-name').textContent,

@@ -26,9 +26,11 @@ export class PanZoomCanvas {
   private drawn: WorldToPixels | null = null;  // where the bitmap was drawn; null: invalid
   partial = false;  // only the visible middle drawn so far (the margins wait for an idle moment)
   private dirty = true;
+  private dirtyBox: number[] | null = null;  // world x0, y0, x1, y1 to draw again, the rest kept
   private settle = 0;  // the wheel's timer: full detail once it fires
   private drag: { x: number; y: number; moved: boolean } | null = null;
   layerDraws = 0;  // how often the strokes were drawn (the benchmark reports it)
+  boxDraws = 0;  // how often only a part of the bitmap was
   strokeMs = 0;  // the last draw's time: glyphs placed for the zoom and strokes drawn
   onClick: (wx: number, wy: number) => void = () => {};
   onHover: (wx: number, wy: number, px: number, py: number) => void = () => {};
@@ -79,6 +81,15 @@ export class PanZoomCanvas {
   // The content changed: drawn again in full on the next frame.
   invalidate() { this.drawn = null; this.dirty = true; }
 
+  // The content changed only within the world box: that part of the bitmap is drawn again on the
+  // next frame, the rest kept (a selected branch re-strokes its corner, not 5,000 glyphs, whose
+  // raster on a software GPU held the motion view's frames back for a second).
+  invalidateBox(x0: number, y0: number, x1: number, y1: number) {
+    const b = this.dirtyBox;
+    this.dirtyBox = b ? [Math.min(b[0], x0), Math.min(b[1], y0), Math.max(b[2], x1), Math.max(b[3], y1)] : [x0, y0, x1, y1];
+    this.dirty = true;
+  }
+
   // Zooms about the view's centre, drawn in full on the next frame (as a settled wheel is).
   setZoom(zoom: number) { this.zoom = zoom; this.invalidate(); }
 
@@ -95,7 +106,21 @@ export class PanZoomCanvas {
       Math.abs(v.x - d.x) * d.scale > v.width / 2 || Math.abs(v.y - d.y) * d.scale > v.height / 2;
     if (stale) this.drawBitmap(v, d === null);
     else if (this.partial) this.drawBitmap(v, false);
+    else if (this.dirtyBox) this.drawBox(d!, this.dirtyBox);
+    this.dirtyBox = null;
     this.place(v);
+  }
+
+  // Draws the strokes again within the world box `b` of the bitmap drawn at `d`: the box in whole
+  // pixels, widened by the widest line and its antialiasing, so nothing it changed lies outside.
+  private drawBox(d: WorldToPixels, b: number[]) {
+    const dpr = window.devicePixelRatio, pad = Math.ceil(4 * dpr);
+    const px = (wx: number) => d.width / 2 + (wx - d.x) * d.scale, py = (wy: number) => d.height / 2 - (wy - d.y) * d.scale;
+    const x0 = Math.max(0, Math.floor(px(b[0])) - pad), x1 = Math.min(d.width, Math.ceil(px(b[2])) + pad);
+    const y0 = Math.max(0, Math.floor(py(b[3])) - pad), y1 = Math.min(d.height, Math.ceil(py(b[1])) + pad);
+    if (x1 <= x0 || y1 <= y0) return;
+    strokeAll(this.g, this.strokes, d, this.background, dpr, [x0, y0, x1 - x0, y1 - y0]);
+    ++this.boxDraws;
   }
 
   // Draws the strokes into the bitmap centred on the view: all of it, or (new content) only the

@@ -74,7 +74,7 @@ export class TreeView {
       this.leafXY[2 * l] = L[2 * l]; this.leafXY[2 * l + 1] = L[2 * l + 1];
       this.dirXY[2 * l] = dx / norm; this.dirXY[2 * l + 1] = dy / norm;
       glyphSegments(unit, 0, poses, l * 48, 0, 0, kGlyphFill);
-      this.unitBoxes.set(boxOf(unit, 0), 4 * l);
+      this.unitBoxes.set(boxOf(unit, 0, kGlyphFloats), 4 * l);
     }
     this.poses = poses;
     this.glyphZoom = NaN;
@@ -127,7 +127,7 @@ export class TreeView {
   // Each drawn glyph's box (x0, y0, x1, y1 in world units), from its segments.
   glyphBoxes(): number[][] {
     const boxes: number[][] = [];
-    for (let g = 0; g < this.glyphs.length; g += kGlyphFloats) boxes.push(boxOf(this.glyphs, g));
+    for (let g = 0; g < this.glyphs.length; g += kGlyphFloats) boxes.push(boxOf(this.glyphs, g, g + kGlyphFloats));
     return boxes;
   }
 
@@ -212,18 +212,20 @@ export class TreeView {
       const p = t.parent[n];
       if (inside[n] && p >= 0) segments.push(L[2 * n], L[2 * n + 1], L[2 * p], L[2 * p + 1]);
     }
+    // Only where the old and the new selection lie is drawn again.
+    const before = this.highlight?.segments.length ? boxOf(this.highlight.segments) : null;
     this.highlight = { segments, ...kSelected };
     this.restroke();
-    this.canvas.invalidate();
+    for (const b of [before, segments.length ? boxOf(segments) : null]) if (b) this.canvas.invalidateBox(b[0], b[1], b[2], b[3]);
   }
 }
 
-// The box (x0, y0, x1, y1) of the glyph's segments at `at`.
-function boxOf(glyphs: Float32Array, at: number): number[] {
+// The box (x0, y0, x1, y1) of the points x, y in p[from, to).
+function boxOf(p: ArrayLike<number>, from = 0, to = p.length): number[] {
   const b = [Infinity, Infinity, -Infinity, -Infinity];
-  for (let k = at; k < at + kGlyphFloats; k += 2) {
-    b[0] = Math.min(b[0], glyphs[k]); b[1] = Math.min(b[1], glyphs[k + 1]);
-    b[2] = Math.max(b[2], glyphs[k]); b[3] = Math.max(b[3], glyphs[k + 1]);
+  for (let k = from; k < to; k += 2) {
+    b[0] = Math.min(b[0], p[k]); b[1] = Math.min(b[1], p[k + 1]);
+    b[2] = Math.max(b[2], p[k]); b[3] = Math.max(b[3], p[k + 1]);
   }
   return b;
 }
