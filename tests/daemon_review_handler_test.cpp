@@ -287,3 +287,40 @@ TEST_CASE("an allocation that fails inside a handler is an Internal reply, not a
   CHECK(a.message == "request: out of memory while answering");
   CHECK(answer(*index, bodiless(pr::RequestBody::InfoRequest)).status == pr::StatusCode::Ok);
 }
+
+TEST_CASE("a request at any address gets the answer it gets on an 8-byte boundary") {
+  // ZeroMQ's zero-copy receive and C API callers hand over bytes wherever they lie; FlatBuffers
+  // reads scalars in place (the fuzzer's UBSan found a misaligned load in GetRoot).
+  const auto index = load(kTinyIndex);
+  fb::FlatBufferBuilder b;
+  std::vector<pr::FrameRef> motions;
+  for (std::uint32_t i = 0; i < 9; ++i) motions.emplace_back(i % 3, 5 * i);
+  const auto list = b.CreateVectorOfStructs(motions);
+  pr::ReclusterRequestBuilder r(b);
+  r.add_motions(list);
+  r.add_preference_factor(0.7);  // a double: the request's widest scalar
+  const auto body = r.Finish();
+  b.Finish(pr::CreateRequest(b, 42, 1, pr::RequestBody::ReclusterRequest, body.Union(), 900),
+           pr::kRequestIdentifier);
+  static RequestStats stats;
+  Workspace ws;
+  const auto reply_at = [&](const std::uint8_t* bytes) {
+    const HandledRequest handled =
+        posetree::daemon::handle_request(*index, bytes, b.GetSize(), Limits{}, stats, ws);
+    return std::vector<std::uint8_t>(handled.data, handled.data + handled.size);
+  };
+  const std::vector<std::uint8_t> want = reply_at(b.GetBufferPointer());
+  REQUIRE(fb::GetRoot<pr::Response>(want.data())->status() == pr::StatusCode::Ok);
+  std::vector<std::uint64_t> room(b.GetSize() / 8 + 2);
+  for (std::size_t offset = 1; offset < 8; ++offset) {
+    auto* at = reinterpret_cast<std::uint8_t*>(room.data()) + offset;
+    std::memcpy(at, b.GetBufferPointer(), b.GetSize());
+    CAPTURE(offset);
+    CHECK(reply_at(at) == want);
+    const posetree::daemon::RequestTraits traits =
+        posetree::daemon::classify_request(at, b.GetSize(), Limits{});
+    CHECK(traits.id == 42);
+    CHECK(traits.timeout_ms == 900);
+    CHECK(traits.cost == posetree::daemon::RequestCost::kUnbounded);
+  }
+}

@@ -28,6 +28,12 @@ if [ -z "${POSETREE_FUZZ_NO_BODILESS_SEEDS:-}" ]; then
     printf "\\x00\\x05\\x04\\x0$q" > "$corpus/requests/empty_query$q"
   done
 fi
+# Each finding of the long runs, fixed, runs first as it was found (tests/fixtures/fuzz-findings).
+for findings in "$src"/tests/fixtures/fuzz-findings/*/; do
+  exe=$(basename "$findings")
+  echo "replaying $exe's findings: $(ls "$findings" | tr '\n' ' ')"
+  "$build/tests/$exe" "$findings"* > "$corpus/$exe.findings.log" 2>&1 || { tail -40 "$corpus/$exe.findings.log"; exit 1; }
+done
 for target in fuzz_motion_readers:motion fuzz_index_reader:index fuzz_daemon_requests:requests; do
   exe=${target%%:*}
   dir=${target##*:}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdarg>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -132,6 +133,18 @@ const pr::Request* verified_request(const std::uint8_t* bytes, std::size_t size)
   return fb::GetRoot<pr::Request>(bytes);
 }
 
+// FlatBuffers reads scalars where they lie, so a request must start on an 8-byte boundary (its
+// widest scalar): ZeroMQ's zero-copy receive leaves a large message wherever it lay in the
+// stream, and a caller's buffer may sit anywhere. Elsewhere it is read from a copy in `copy`;
+// misaligned loads are undefined behaviour, and a fault on strict-alignment CPUs.
+const std::uint8_t* aligned(const void* data, std::size_t size, std::vector<std::uint64_t>& copy) {
+  if (reinterpret_cast<std::uintptr_t>(data) % alignof(std::uint64_t) == 0)
+    return static_cast<const std::uint8_t*>(data);
+  copy.resize((size + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t));
+  if (size > 0) std::memcpy(copy.data(), data, size);
+  return reinterpret_cast<const std::uint8_t*>(copy.data());
+}
+
 }  // namespace
 }  // namespace detail
 
@@ -140,7 +153,8 @@ RequestTraits classify_request(const void* data, std::size_t size, const Limits&
   constexpr std::size_t kSmallRequest = 64 * 1024;
   RequestTraits traits;
   if (size > limits.max_message_bytes) return traits;  // refused unread
-  const pr::Request* request = verified_request(static_cast<const std::uint8_t*>(data), size);
+  thread_local std::vector<std::uint64_t> copy;
+  const pr::Request* request = verified_request(aligned(data, size, copy), size);
   if (request == nullptr) return traits;
   traits.id = request->id();
   traits.timeout_ms = request->timeout_ms();
@@ -225,12 +239,11 @@ HandledRequest handle_request(const ServedIndex& index, const void* data, std::s
   HandledRequest handled;
   std::uint64_t id = 0;
   Outcome outcome;
-  const auto* bytes = static_cast<const std::uint8_t*>(data);
   if (size > limits.max_message_bytes) {
     outcome = fail(ws, pr::StatusCode::Oversized, "request: %zu bytes, more than the limit %zu",
                    size, limits.max_message_bytes);
   } else {
-    const pr::Request* request = verified_request(bytes, size);
+    const pr::Request* request = verified_request(aligned(data, size, ws.aligned_request), size);
     if (request == nullptr) {
       outcome = fail(ws, pr::StatusCode::Malformed,
                      "request: %zu bytes that are not a verifiable posetree request (PTQ1)", size);

@@ -79,6 +79,8 @@ struct Workspace {
   // Recluster
   std::vector<protocol::FrameRef> motions;
   std::vector<std::int64_t> motion_frames;
+  // A request that does not start on an 8-byte boundary, copied to one (words, so aligned)
+  std::vector<std::uint64_t> aligned_request;
 
   // Sizes every buffer for `index` (call after each load or reload).
   void prepare(const ServedIndex& index, const Limits& limits);
