@@ -18,6 +18,7 @@
 #include "front_end_security.h"
 #include "message_frames.h"
 #include "posetree/core/atomic_file.h"
+#include "posetree/protocol/aligned_message.h"
 #include "posetree/protocol/protocol.h"
 #include "replica_protocol.h"
 #include "replica_set.h"
@@ -134,7 +135,8 @@ bool sender_authorized(const std::shared_ptr<const daemon::KeySet>& keys, zmq::m
 // The request's id and the client's timeout, when it is a verifiable request (else the replica
 // answers Malformed with the field at fault, and ours use id 0).
 void read_request(const zmq::message_t& payload, std::uint64_t& id, std::uint32_t& timeout_ms) {
-  const auto* bytes = static_cast<const std::uint8_t*>(payload.data());
+  thread_local std::vector<std::uint64_t> copy;
+  const auto* bytes = pr::aligned_message(payload.data(), payload.size(), copy);
   fb::Verifier verifier(bytes, payload.size(), 16, 1u << 20);
   if (payload.size() < 8 || !fb::BufferHasIdentifier(bytes, pr::kRequestIdentifier) ||
       !verifier.VerifyBuffer<pr::Request>(pr::kRequestIdentifier))

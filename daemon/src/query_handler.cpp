@@ -9,6 +9,7 @@
 #include <new>
 
 #include "handlers.h"
+#include "posetree/protocol/aligned_message.h"
 
 namespace posetree::daemon {
 
@@ -133,18 +134,6 @@ const pr::Request* verified_request(const std::uint8_t* bytes, std::size_t size)
   return fb::GetRoot<pr::Request>(bytes);
 }
 
-// FlatBuffers reads scalars where they lie, so a request must start on an 8-byte boundary (its
-// widest scalar): ZeroMQ's zero-copy receive leaves a large message wherever it lay in the
-// stream, and a caller's buffer may sit anywhere. Elsewhere it is read from a copy in `copy`;
-// misaligned loads are undefined behaviour, and a fault on strict-alignment CPUs.
-const std::uint8_t* aligned(const void* data, std::size_t size, std::vector<std::uint64_t>& copy) {
-  if (reinterpret_cast<std::uintptr_t>(data) % alignof(std::uint64_t) == 0)
-    return static_cast<const std::uint8_t*>(data);
-  copy.resize((size + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t));
-  if (size > 0) std::memcpy(copy.data(), data, size);
-  return reinterpret_cast<const std::uint8_t*>(copy.data());
-}
-
 }  // namespace
 }  // namespace detail
 
@@ -154,7 +143,7 @@ RequestTraits classify_request(const void* data, std::size_t size, const Limits&
   RequestTraits traits;
   if (size > limits.max_message_bytes) return traits;  // refused unread
   thread_local std::vector<std::uint64_t> copy;
-  const pr::Request* request = verified_request(aligned(data, size, copy), size);
+  const pr::Request* request = verified_request(protocol::aligned_message(data, size, copy), size);
   if (request == nullptr) return traits;
   traits.id = request->id();
   traits.timeout_ms = request->timeout_ms();
@@ -243,7 +232,8 @@ HandledRequest handle_request(const ServedIndex& index, const void* data, std::s
     outcome = fail(ws, pr::StatusCode::Oversized, "request: %zu bytes, more than the limit %zu",
                    size, limits.max_message_bytes);
   } else {
-    const pr::Request* request = verified_request(aligned(data, size, ws.aligned_request), size);
+    const pr::Request* request =
+        verified_request(protocol::aligned_message(data, size, ws.aligned_request), size);
     if (request == nullptr) {
       outcome = fail(ws, pr::StatusCode::Malformed,
                      "request: %zu bytes that are not a verifiable posetree request (PTQ1)", size);

@@ -2,6 +2,10 @@
 
 #include <flatbuffers/flatbuffers.h>
 
+#include <vector>
+
+#include "posetree/protocol/aligned_message.h"
+
 namespace posetree::web {
 
 namespace pr = posetree::protocol;
@@ -68,13 +72,15 @@ bool is_slow(const pr::Request& request) {
 
 }  // namespace
 
-RequestCheck check_request(const std::uint8_t* data, std::size_t size,
+RequestCheck check_request(const std::uint8_t* bytes, std::size_t size,
                            const GatewayLimits& limits) {
   if (size > limits.max_message_bytes)
     return refuse(0, pr::StatusCode::Oversized,
                   "a request of " + std::to_string(size) +
                       " bytes is above the daemon's max_message_bytes " +
                       std::to_string(limits.max_message_bytes));
+  thread_local std::vector<std::uint64_t> copy;
+  const std::uint8_t* data = pr::aligned_message(bytes, size, copy);
   // The daemon's own verifier bounds (daemon/src/query_handler.cpp).
   flatbuffers::Verifier verifier(data, size, /*max_depth=*/16, /*max_tables=*/1u << 20);
   if (size < 8 || !flatbuffers::BufferHasIdentifier(data, pr::kRequestIdentifier) ||
