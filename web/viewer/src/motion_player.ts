@@ -126,7 +126,7 @@ export class MotionPlayer {
 
   // The camera in front of the grid and well above it, so that each row stands higher on screen
   // than the one before it (a low camera stacked them, labels too), far enough back that every
-  // figure (about 0.8 m wide, 1.9 m tall with its label) fits the pane's width and height.
+  // figure (about 0.8 m wide, its label up to 1.8 m, and 1.9 m tall with it) fits the pane.
   private aim() {
     const { width, depth } = this.grid;
     const centre = new THREE.Vector3(width / 2, 0.8, -depth / 2);
@@ -135,7 +135,7 @@ export class MotionPlayer {
     const halfWidth = halfHeight * this.camera.aspect;
     // Seen from above, the grid's depth shows foreshortened by the camera's elevation; the front
     // row, nearer by half the depth, is the widest on screen.
-    const across = width + 1.0, up = depth * direction.y + 2.2;
+    const across = width + 1.8, up = depth * direction.y + 2.2;
     const distance = 1.1 * Math.max(across / 2 / halfWidth + (depth / 2) * direction.z,
                                     up / 2 / halfHeight);
     this.camera.position.copy(centre).addScaledVector(direction, distance);
