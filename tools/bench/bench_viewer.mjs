@@ -40,8 +40,10 @@ const result = { index, chromium: (await browser.version()), renderer: '', first
 // One fresh page to its first drawn tree view: the time, and where it went (the page's own loading
 // until DOMContentLoaded; the script's marks: its start, the views made, Info's reply; then the
 // Tree and Poses round trips and the first draw).
+// Each in a browser context of its own, as a new visitor's (no cache, and a renderer process of
+// its own: in a shared one the page before's teardown held the next page's parser for ~1 s).
 async function firstView(url) {
-  const page = await browser.newPage();
+  const page = await (await browser.createBrowserContext()).newPage();
   await page.goto(url);
   try {
     await page.waitForFunction(() => window.posetreeViewer?.firstTreeMs > 0, { timeout: 300000 });
@@ -51,6 +53,11 @@ async function firstView(url) {
   const ms = +(await page.evaluate(() => window.posetreeViewer.firstTreeMs)).toFixed(1);
   const parts = await page.evaluate(() => ({
     loaded_ms: +performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd.toFixed(1),
+    // Where a slow page's load went: the document's request and response, the script's fetch.
+    ...Object.fromEntries(['requestStart', 'responseStart', 'responseEnd', 'domInteractive']
+      .map((k) => [`html_${k}_ms`, +performance.getEntriesByType('navigation')[0][k].toFixed(1)])),
+    ...Object.fromEntries(performance.getEntriesByType('resource').filter((e) => /viewer\.(js|css)$/.test(e.name))
+      .flatMap((e) => [[`${e.name.split('/').pop()}_start_ms`, +e.startTime.toFixed(1)], [`${e.name.split('/').pop()}_end_ms`, +e.responseEnd.toFixed(1)]])),
     ...Object.fromEntries(performance.getEntriesByType('mark').map((m) => [`${m.name}_at_ms`, +m.startTime.toFixed(1)])),
     ...Object.fromEntries(Object.entries(window.posetreeViewer.treeTimes).map(([k, v]) => [k, +v.toFixed(1)])) }));
   return { page, ms, parts };
@@ -93,12 +100,13 @@ try {
       const before = await firstView(baseline.url);
       result.baseline_first_view_ms.push(before.ms);
       result.baseline_first_view_parts = before.parts;
-      await before.page.close();
+      await before.page.browserContext().close();
     }
     const { page, ms, parts } = await firstView(gateway.url);
     result.first_view_ms.push(ms);
     result.first_view_parts = parts;
-    if (r < runs - 1) await page.close();
+    (result.first_view_parts_each ??= []).push(parts);
+    if (r < runs - 1) await page.browserContext().close();
     else {
       result.leaves = await page.evaluate(() => window.posetreeViewer.tree().leafCount);
       // Once the tree's bitmap has its margins too (drawn when the page is first idle after the
