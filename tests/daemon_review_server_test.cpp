@@ -187,22 +187,26 @@ TEST_CASE("Stats latency counts the time a request waited for a worker") {
   DaemonProcess daemon(kTinyIndex, log_path("queue-time"), 1);
   REQUIRE(daemon.running());
   Client client(daemon.endpoint(), 60000);
-  const auto recluster_p99 = [&] {
+  // Recluster's p50 or p99 latency so far.
+  const auto recluster_latency = [&](bool p99) {
     const pr::StatsResponse* s = stats_of(client.stats());
     for (const auto* row : *s->requests())
-      if (row->type()->str() == "recluster") return row->p99_us();
+      if (row->type()->str() == "recluster") return p99 ? row->p99_us() : row->p50_us();
     return 0.0;
   };
   std::vector<std::unique_ptr<RawPeer>> peers;
   for (int p = 0; p < 3; ++p) peers.push_back(std::make_unique<RawPeer>(daemon.endpoint()));
-  // One Recluster alone: its latency is one run.
-  peers[0]->send(long_recluster(1, 1000, 200));
-  REQUIRE(peers[0]->receive(60000).ok());
-  const double alone = recluster_p99();
+  // Three Reclusters one after another: the median is one run (one slow run on a busy machine
+  // does not move it, as it moved a single one).
+  for (std::uint64_t r = 0; r < 3; ++r) {
+    peers[0]->send(long_recluster(r + 1, 1000, 200));
+    REQUIRE(peers[0]->receive(60000).ok());
+  }
+  const double alone = recluster_latency(false);
   // Three at once on one worker: the last waits for two runs before its own.
-  for (std::uint64_t p = 0; p < 3; ++p) peers[p]->send(long_recluster(p + 2, 1000, 200));
+  for (std::uint64_t p = 0; p < 3; ++p) peers[p]->send(long_recluster(p + 4, 1000, 200));
   for (auto& peer : peers) REQUIRE(peer->receive(60000).ok());
-  const double queued = recluster_p99();
+  const double queued = recluster_latency(true);
   INFO("one run alone " << alone << " us; the slowest of three queued " << queued << " us");
   CHECK(alone > 0);
   CHECK(queued > 1.8 * alone);
