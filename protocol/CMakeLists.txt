@@ -21,6 +21,7 @@ target_link_libraries(posetree_protocol INTERFACE flatbuffers::flatbuffers)
 set_target_properties(posetree_protocol PROPERTIES EXPORT_NAME protocol)
 install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/include/posetree/protocol/protocol.h
               ${CMAKE_CURRENT_SOURCE_DIR}/include/posetree/protocol/aligned_message.h
+              ${CMAKE_CURRENT_SOURCE_DIR}/include/posetree/protocol/verified_request.h
               ${POSETREE_PROTOCOL_GEN}/posetree_generated.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/posetree/protocol)
 install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/posetree.fbs DESTINATION ${CMAKE_INSTALL_DATADIR}/posetree)

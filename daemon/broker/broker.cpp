@@ -18,8 +18,8 @@
 #include "front_end_security.h"
 #include "message_frames.h"
 #include "posetree/core/atomic_file.h"
-#include "posetree/protocol/aligned_message.h"
 #include "posetree/protocol/protocol.h"
+#include "posetree/protocol/verified_request.h"
 #include "replica_protocol.h"
 #include "replica_set.h"
 #include "request_table.h"
@@ -136,12 +136,8 @@ bool sender_authorized(const std::shared_ptr<const daemon::KeySet>& keys, zmq::m
 // answers Malformed with the field at fault, and ours use id 0).
 void read_request(const zmq::message_t& payload, std::uint64_t& id, std::uint32_t& timeout_ms) {
   thread_local std::vector<std::uint64_t> copy;
-  const auto* bytes = pr::aligned_message(payload.data(), payload.size(), copy);
-  fb::Verifier verifier(bytes, payload.size(), 16, 1u << 20);
-  if (payload.size() < 8 || !fb::BufferHasIdentifier(bytes, pr::kRequestIdentifier) ||
-      !verifier.VerifyBuffer<pr::Request>(pr::kRequestIdentifier))
-    return;
-  const pr::Request* request = fb::GetRoot<pr::Request>(bytes);
+  const pr::Request* request = pr::verified_request(payload.data(), payload.size(), copy);
+  if (request == nullptr) return;
   id = request->id();
   timeout_ms = request->timeout_ms();
 }

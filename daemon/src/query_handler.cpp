@@ -9,7 +9,7 @@
 #include <new>
 
 #include "handlers.h"
-#include "posetree/protocol/aligned_message.h"
+#include "posetree/protocol/verified_request.h"
 
 namespace posetree::daemon {
 
@@ -124,16 +124,6 @@ Outcome dispatch_safely(const ServedIndex& index, const pr::Request& request, co
   }
 }
 
-// The request in `bytes`, or nullptr when it is not one this daemon can read.
-const pr::Request* verified_request(const std::uint8_t* bytes, std::size_t size) {
-  // Bounds on depth and table count keep the verifier's own work bounded.
-  fb::Verifier verifier(bytes, size, /*max_depth=*/16, /*max_tables=*/1u << 20);
-  if (size < 8 || !fb::BufferHasIdentifier(bytes, protocol::kRequestIdentifier) ||
-      !verifier.VerifyBuffer<pr::Request>(protocol::kRequestIdentifier))
-    return nullptr;
-  return fb::GetRoot<pr::Request>(bytes);
-}
-
 }  // namespace
 }  // namespace detail
 
@@ -143,7 +133,7 @@ RequestTraits classify_request(const void* data, std::size_t size, const Limits&
   RequestTraits traits;
   if (size > limits.max_message_bytes) return traits;  // refused unread
   thread_local std::vector<std::uint64_t> copy;
-  const pr::Request* request = verified_request(protocol::aligned_message(data, size, copy), size);
+  const pr::Request* request = protocol::verified_request(data, size, copy);
   if (request == nullptr) return traits;
   traits.id = request->id();
   traits.timeout_ms = request->timeout_ms();
@@ -232,8 +222,7 @@ HandledRequest handle_request(const ServedIndex& index, const void* data, std::s
     outcome = fail(ws, pr::StatusCode::Oversized, "request: %zu bytes, more than the limit %zu",
                    size, limits.max_message_bytes);
   } else {
-    const pr::Request* request =
-        verified_request(protocol::aligned_message(data, size, ws.aligned_request), size);
+    const pr::Request* request = protocol::verified_request(data, size, ws.aligned_request);
     if (request == nullptr) {
       outcome = fail(ws, pr::StatusCode::Malformed,
                      "request: %zu bytes that are not a verifiable posetree request (PTQ1)", size);

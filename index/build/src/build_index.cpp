@@ -401,7 +401,7 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
                                {"preset", a.preset},
                                {"max_leaves", a.max_leaves},
                                {"seed", a.seed}};
-  if (a.augmentation.enabled() && a.model.empty()) {  // absent when off: earlier ids stay
+  if (a.augmentation.enabled()) {  // absent when off: earlier ids stay (refused with --model)
     parameters["augment_rest"] = a.augmentation.rest_degrees;
     parameters["augment_length"] = a.augmentation.bone_length;
   }

@@ -1,10 +1,9 @@
 #include "request_check.h"
 
-#include <flatbuffers/flatbuffers.h>
-
+#include <string>
 #include <vector>
 
-#include "posetree/protocol/aligned_message.h"
+#include "posetree/protocol/verified_request.h"
 
 namespace posetree::web {
 
@@ -80,15 +79,13 @@ RequestCheck check_request(const std::uint8_t* bytes, std::size_t size,
                       " bytes is above the daemon's max_message_bytes " +
                       std::to_string(limits.max_message_bytes));
   thread_local std::vector<std::uint64_t> copy;
-  const std::uint8_t* data = pr::aligned_message(bytes, size, copy);
-  // The daemon's own verifier bounds (daemon/src/query_handler.cpp).
-  flatbuffers::Verifier verifier(data, size, /*max_depth=*/16, /*max_tables=*/1u << 20);
-  if (size < 8 || !flatbuffers::BufferHasIdentifier(data, pr::kRequestIdentifier) ||
-      !verifier.VerifyBuffer<pr::Request>(pr::kRequestIdentifier))
+  // The daemon's own reading: its Verifier bounds, identifier and alignment.
+  const pr::Request* verified = pr::verified_request(bytes, size, copy);
+  if (verified == nullptr)
     return refuse(0, pr::StatusCode::Malformed,
                   "a frame of " + std::to_string(size) +
                       " bytes is not a verifiable posetree request (identifier PTQ1)");
-  const pr::Request& request = *flatbuffers::GetRoot<pr::Request>(data);
+  const pr::Request& request = *verified;
   if (request.id() == 0)
     return refuse(0, pr::StatusCode::InvalidArgument,
                   "request id 0 is reserved for replies to unreadable frames");
