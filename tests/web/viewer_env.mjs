@@ -58,10 +58,14 @@ export function cli(posetree, endpoint, args) {
 }
 
 // Chromium without a GPU: WebGL on SwiftShader (software).
+// Without the omnibox popup's WebUI: headless Chromium loads it for every window (every browser
+// context) it opens, and its ~1.4 s of script parsing took one of this machine's two cores while
+// the page under test loaded. A person's browser has it loaded before they open the viewer.
 export async function launch(puppeteer, chromium, width = 1400, height = 900) {
   const browser = await puppeteer.launch({
     executablePath: chromium, headless: true,
     args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist',
+           '--disable-features=PreloadTopChromeWebUI,WebUIOmniboxPopup,WebUIOmniboxAimPopup',
            `--window-size=${width},${height}`],
     defaultViewport: { width, height },
   });

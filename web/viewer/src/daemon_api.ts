@@ -56,6 +56,16 @@ function frameRefs(b: flatbuffers.Builder, start: (n: number) => void, motions: 
   return b.endVector();
 }
 
+// A vector of structs of `words` 4-byte fields each (Edge, Point, FrameRef), copied at once from
+// its first element's position: an accessor object per element made the 5,000-leaf tree's
+// 27,000 elements a garbage collection on the way to the first view. FlatBuffers is little-endian,
+// as every browser's typed arrays are.
+function structWords(first: { bb: flatbuffers.ByteBuffer | null; bb_pos: number } | null, count: number,
+                     words: number): ArrayBuffer {
+  if (!first || !first.bb || count === 0) return new ArrayBuffer(0);
+  return first.bb.bytes().slice(first.bb_pos, first.bb_pos + 4 * words * count).buffer;
+}
+
 export class DaemonApi {
   constructor(readonly socket: ProtocolSocket) {}
 
@@ -83,12 +93,12 @@ export class DaemonApi {
     });
     const t = r.response.body(new TreeResponse()) as TreeResponse;
     const nodes = t.nodeCount(), leaves = t.leafCount();
-    const edges = new Int32Array(t.edgesLength() * 2);
-    for (let e = 0; e < t.edgesLength(); ++e) { const ed = t.edges(e)!; edges[2 * e] = ed.a(); edges[2 * e + 1] = ed.b(); }
-    const layout = new Float32Array(nodes * 2);
-    for (let n = 0; n < t.layoutLength(); ++n) { const p = t.layout(n)!; layout[2 * n] = p.x(); layout[2 * n + 1] = p.y(); }
+    const edges = new Int32Array(structWords(t.edges(0), t.edgesLength(), 2));
+    const layout = new Float32Array(structWords(t.layout(0), t.layoutLength(), 2));
+    if (layout.length < 2 * nodes) throw new Error(`tree: ${layout.length / 2} layout points for ${nodes} nodes`);
+    const exemplars = new Uint32Array(structWords(t.leafExemplars(0), t.leafExemplarsLength(), 2));
     const leafClips = new Uint32Array(leaves), leafFrames = new Uint32Array(leaves);
-    for (let l = 0; l < leaves; ++l) { const f = t.leafExemplars(l)!; leafClips[l] = f.clip(); leafFrames[l] = f.frame(); }
+    for (let l = 0; l < leaves; ++l) { leafClips[l] = exemplars[2 * l]; leafFrames[l] = exemplars[2 * l + 1]; }
     const counts = new Float64Array(leaves);
     for (let l = 0; l < t.leafFramesLength(); ++l) counts[l] = Number(t.leafFrames(l));
     return { ms: r.ms, value: { ref, leafCount: leaves, nodeCount: nodes, edges, layout,
