@@ -1,6 +1,7 @@
 // Live streams against posetreed: a take of the index streamed frame by frame matches itself (as
-// 16-joint frames, or as its skeleton's raw joints, which the daemon maps), a slow consumer holds
-// one window waiting (older ones dropped and counted), and a stall starts the window afresh.
+// 16-joint frames, or as its skeleton's raw joints, which the daemon maps), asks in flight at once
+// each get their own answer, a slow consumer holds max_in_flight asks and one window waiting
+// (older ones dropped and counted), and a stall starts the window afresh.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -98,10 +99,50 @@ TEST_CASE("a streamed take of the index matches itself, every window answered") 
   CHECK(own >= answers * 8 / 10);
 }
 
+TEST_CASE("asks in flight at once are each answered with their own window's matches") {
+  Stage stage("stream-pipelined");
+  const Take& take = stage.take;
+  stage.options.every = 5;
+  stage.options.knn.k = 3;
+  stage.options.max_in_flight = 3;
+  LiveStream stream(stage.client, stage.options, take.window_frames, take.fps);
+  int own = 0, answers = 0;
+  std::size_t most_in_flight = 0;
+  std::vector<std::uint64_t> frames;
+  const auto on_match = [&](const StreamMatch& m, const std::string& error) {
+    REQUIRE(error.empty());
+    ++answers;
+    frames.push_back(m.frame);
+    const auto* best = m.knn->matches()->Get(0);
+    const int sent = std::min(take.window_frames, static_cast<int>(m.frame) + 1);
+    const int centre = static_cast<int>(m.frame) - (sent - 1) + sent / 2;
+    if (best->clip() == 2 && std::abs(static_cast<int>(best->frame()) - centre) <= 3) ++own;
+  };
+  const auto frame_count = static_cast<int>(take.positions.size() / 48);
+  for (int f = 0; f < frame_count; ++f) {
+    stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
+    most_in_flight = std::max(most_in_flight, stream.in_flight());
+    // Polled only every 15 frames: three asks (every 5th frame) go out before any reply is taken.
+    if (f % 15 == 14)
+      while (stream.awaiting()) stream.poll(1000, on_match);
+  }
+  while (stream.awaiting()) stream.poll(1000, on_match);
+  CHECK(most_in_flight == 3);
+  CHECK(stream.counters().dropped == 0);
+  CHECK(stream.counters().answered == stream.counters().asked);
+  // Each frame answered once, whatever order the two workers answered in.
+  std::sort(frames.begin(), frames.end());
+  CHECK(std::adjacent_find(frames.begin(), frames.end()) == frames.end());
+  CHECK(frames.size() == stream.counters().asked);
+  // Matched to their own windows: a reply given to another ask's frame would miss its centre.
+  CHECK(own >= answers * 8 / 10);
+}
+
 TEST_CASE("a stream that is not polled keeps one window waiting, and a stall restarts it") {
   Stage stage("stream-slow");
   const Take& take = stage.take;
   stage.options.stall_seconds = 0.2;
+  stage.options.max_in_flight = 1;
   LiveStream stream(stage.client, stage.options, take.window_frames, take.fps);
   for (int f = 0; f < 50; ++f) stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
   // Frames 0..29 warm the window, 30 went at once, 31..49 each replaced the one waiting before
@@ -124,6 +165,29 @@ TEST_CASE("a stream that is not polled keeps one window waiting, and a stall res
   while (stream.awaiting()) stream.poll(1000, collect);
   CHECK(answered == std::vector<std::uint64_t>{30, 49, 80});
   CHECK(stream.counters().answered == 3);
+}
+
+TEST_CASE("a stream sends up to max_in_flight asks unpolled, then keeps one waiting") {
+  Stage stage("stream-unpolled");
+  const Take& take = stage.take;
+  stage.options.max_in_flight = 3;
+  LiveStream stream(stage.client, stage.options, take.window_frames, take.fps);
+  for (int f = 0; f < 50; ++f) stream.push(&take.positions[static_cast<std::size_t>(f) * 48]);
+  // Frames 0..29 warm the window, 30, 31 and 32 went at once, 33..49 each replaced the one
+  // waiting before it: 16 dropped, 49 waits.
+  CHECK(stream.counters().warming == 30);
+  CHECK(stream.counters().asked == 3);
+  CHECK(stream.in_flight() == 3);
+  CHECK(stream.counters().dropped == 16);
+  std::vector<std::uint64_t> answered;
+  while (stream.awaiting())
+    stream.poll(1000, [&](const StreamMatch& m, const std::string& error) {
+      REQUIRE(error.empty());
+      answered.push_back(m.frame);
+    });
+  std::sort(answered.begin(), answered.end());
+  CHECK(answered == std::vector<std::uint64_t>{30, 31, 32, 49});
+  CHECK(stream.counters().answered == 4);
 }
 
 namespace {

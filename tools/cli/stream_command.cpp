@@ -22,6 +22,7 @@ struct StreamArgs {
   double rate = 120;
   int every = 1;
   int streams = 1;
+  int in_flight = posetree::client::StreamOptions().max_in_flight;
   bool quiet = false;
   bool raw_joints = false;  // send the file's own skeleton, for the daemon to map
   bool rate_given = false;
@@ -58,6 +59,7 @@ void replay(const Common& common, const StreamArgs& args, const ClipTable& clips
   posetree::client::StreamOptions options;
   options.rate = args.rate;
   options.every = args.every;
+  options.max_in_flight = args.in_flight;
   options.knn = args.knn;
   options.timeout_ms = common.timeout_ms;
   options.skeleton = take.skeleton;
@@ -196,6 +198,7 @@ int run_stream(const Common& common, StreamArgs& args) {
                         {"streams", args.streams},
                         {"rate", args.rate},
                         {"every", args.every},
+                        {"in_flight", args.in_flight},
                         {"frames", total.frames},
                         {"asked", total.asked},
                         {"answered", total.answered},
@@ -243,6 +246,11 @@ void add_stream_command(CLI::App& app, const Common& common, int& exit_code) {
   stream->add_flag("--raw-joints", args.raw_joints,
                    "Send the file's own skeleton and frames (its rate), mapped by the daemon");
   stream->add_option("--every", args.every, "Ask every N frames")->capture_default_str();
+  stream
+      ->add_option("--in-flight", args.in_flight,
+                   "Asks outstanding at once; beyond them one waits and newer ones replace it")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
   stream->add_option("-k", args.knn.k, "Matches per answer")->capture_default_str();
   stream->add_option("--min-gap", args.knn.min_gap, "Frames between matches of one clip");
   stream->add_option("--streams", args.streams, "Replay it this many times at once")

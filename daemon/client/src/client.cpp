@@ -155,7 +155,7 @@ Reply Client::exchange(std::uint64_t id, std::chrono::steady_clock::time_point d
 }
 
 std::optional<Reply> Client::receive(std::uint64_t id,
-                                     std::chrono::steady_clock::time_point deadline) {
+                                     std::chrono::steady_clock::time_point deadline, bool any) {
   using Clock = std::chrono::steady_clock;
   for (;;) {
     const auto left =
@@ -180,8 +180,10 @@ std::optional<Reply> Client::receive(std::uint64_t id,
     const auto* bytes = static_cast<const std::uint8_t*>(payload.data());
     Reply reply = Reply::from_bytes(std::vector<std::uint8_t>(bytes, bytes + payload.size()));
     // Replies to unreadable requests carry id 0. Only one request is ever outstanding on this
-    // socket (it is replaced after a timeout), so such a reply answers this one.
-    if (reply.response() != nullptr && reply.response()->id() != id && reply.response()->id() != 0)
+    // socket (it is replaced after a timeout), so such a reply answers this one; with `any`,
+    // the caller that keeps several outstanding tells.
+    if (!any && reply.response() != nullptr && reply.response()->id() != id &&
+        reply.response()->id() != 0)
       continue;
     return reply;
   }
@@ -203,6 +205,15 @@ bool Client::send_built() {
 std::optional<Reply> Client::take_reply(std::uint64_t id, int wait_ms) {
   try {
     return receive(id, std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms));
+  } catch (const zmq::error_t& e) {
+    reconnect();
+    return Reply::failure(std::string("receive failed: ") + e.what());
+  }
+}
+
+std::optional<Reply> Client::take_any_reply(int wait_ms) {
+  try {
+    return receive(0, std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms), true);
   } catch (const zmq::error_t& e) {
     reconnect();
     return Reply::failure(std::string("receive failed: ") + e.what());

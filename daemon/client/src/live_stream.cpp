@@ -9,6 +9,8 @@ LiveStream::LiveStream(Client& client, const StreamOptions& options, int window_
                        double index_fps)
     : client_(client), options_(options) {
   options_.every = std::max(options_.every, 1);
+  options_.max_in_flight = std::max(options_.max_in_flight, 1);
+  in_flight_.reserve(static_cast<std::size_t>(options_.max_in_flight));
   const double ratio = options_.rate / index_fps;
   // A whole multiple of the index's rate: every step-th frame is exactly what the daemon's
   // resampling would take, at a step-th of the bytes. Any other rate goes as it is.
@@ -46,7 +48,7 @@ void LiveStream::push(const float* positions) {
     return;
   }
   if ((frame - since_ - warm_) % static_cast<std::uint64_t>(options_.every) != 0) return;
-  if (!awaiting()) {
+  if (in_flight_.size() < static_cast<std::size_t>(options_.max_in_flight)) {
     send(frame, now);
     return;
   }
@@ -69,29 +71,44 @@ void LiveStream::send(std::uint64_t frame, Clock::time_point pushed) {
   }
   const double fps = step_ > 0 ? options_.rate / step_ : options_.rate;
   ++counters_.asked;
-  in_flight_id_ = client_.send_knn_window(window_floats_.data(),
-                                          static_cast<std::size_t>(count) * frame_floats_,
-                                          static_cast<float>(fps), options_.knn, options_.skeleton);
-  in_flight_frame_ = frame;
-  in_flight_pushed_ = pushed;
-  in_flight_sent_ = Clock::now();
-  if (in_flight_id_ == 0) ++counters_.failed;
+  Ask ask;
+  ask.id = client_.send_knn_window(window_floats_.data(),
+                                   static_cast<std::size_t>(count) * frame_floats_,
+                                   static_cast<float>(fps), options_.knn, options_.skeleton);
+  ask.frame = frame;
+  ask.pushed = pushed;
+  ask.sent = Clock::now();
+  if (ask.id == 0)
+    ++counters_.failed;
+  else
+    in_flight_.push_back(ask);
+}
+
+const LiveStream::Ask* LiveStream::ask_of(const Reply& reply) const {
+  const std::uint64_t id = reply.response() != nullptr ? reply.response()->id() : 0;
+  if (id == 0) return &in_flight_.front();
+  for (const Ask& ask : in_flight_)
+    if (ask.id == id) return &ask;
+  return nullptr;
 }
 
 void LiveStream::poll(
     int wait_ms,
     const std::function<void(const StreamMatch&, const std::string& error)>& on_match) {
   if (!awaiting()) return;
+  // The oldest ask's timeout bounds the wait.
   const auto waited =
-      std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - in_flight_sent_);
+      std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - in_flight_.front().sent);
   const int left = options_.timeout_ms - static_cast<int>(waited.count());
-  std::optional<Reply> reply =
-      client_.take_reply(in_flight_id_, std::clamp(wait_ms, 0, std::max(left, 0)));
-  StreamMatch match;
-  match.frame = in_flight_frame_;
+  std::optional<Reply> reply = client_.take_any_reply(std::clamp(wait_ms, 0, std::max(left, 0)));
   if (reply) {
+    const Ask* ask = ask_of(*reply);
+    if (ask == nullptr) return;  // answers no awaited ask
+    StreamMatch match;
+    match.frame = ask->frame;
     match.latency_ms =
-        std::chrono::duration<double, std::milli>(Clock::now() - in_flight_pushed_).count();
+        std::chrono::duration<double, std::milli>(Clock::now() - ask->pushed).count();
+    in_flight_.erase(in_flight_.begin() + (ask - in_flight_.data()));
     if (reply->ok()) {
       ++counters_.answered;
       match.knn = reply->body<protocol::KnnResponse>();
@@ -103,11 +120,16 @@ void LiveStream::poll(
   } else if (left > wait_ms) {
     return;  // not yet
   } else {
-    client_.abandon();  // its reply, if it ever comes, goes to the old connection
-    ++counters_.failed;
-    on_match(match, "no reply within " + std::to_string(options_.timeout_ms) + " ms");
+    client_.abandon();  // the replies, if they ever come, go to the old connection
+    const std::string error = "no reply within " + std::to_string(options_.timeout_ms) + " ms";
+    for (const Ask& ask : in_flight_) {
+      ++counters_.failed;
+      StreamMatch match;
+      match.frame = ask.frame;
+      on_match(match, error);
+    }
+    in_flight_.clear();
   }
-  in_flight_id_ = 0;
   if (waiting_) {
     waiting_ = false;
     send(waiting_frame_, waiting_pushed_);

@@ -14,10 +14,14 @@
 namespace posetree::client {
 
 struct StreamOptions {
-  double rate = 120;           // frames per second the stream delivers
-  int every = 1;               // ask for the latest window's matches every this many frames
-  KnnOptions knn;              // k, gap, scope, filter of each ask
-  int timeout_ms = 1000;       // a reply later than this is given up (the connection replaced)
+  double rate = 120;      // frames per second the stream delivers
+  int every = 1;          // ask for the latest window's matches every this many frames
+  KnnOptions knn;         // k, gap, scope, filter of each ask
+  int timeout_ms = 1000;  // a reply later than this is given up (the connection replaced)
+  // Asks outstanding at once. A due frame is sent while fewer are, so a reply late by up to this
+  // many asks (a daemon or client descheduled for a few frame periods) costs no frame; beyond
+  // it one more waits, and a newer due frame replaces it (dropped). Each holds a window's request.
+  int max_in_flight = 4;
   double stall_seconds = 0.5;  // a gap between frames longer than this starts the window afresh
   // The first ask after a (re)start waits until the window holds this share of its frames: a
   // shorter one is mostly a standing pose, which matches other takes' standing poses.
@@ -52,19 +56,28 @@ class LiveStream {
 
   // A frame of 16 x 3 joint positions (Y up), or of the skeleton's joints, as it arrives. When one
   // is due, its window (the last window_frames frames at the index's rate, or all since the
-  // (re)start while fewer) is sent at once if no reply is awaited, or else waits, replacing
-  // (dropping) an older one waiting.
+  // (re)start while fewer) is sent at once if fewer than max_in_flight asks await replies, or
+  // else waits, replacing (dropping) an older one waiting.
   void push(const float* positions);
-  // Waits at most `wait_ms` for the awaited reply and reports it to `on_match` (errors too:
-  // the callback's knn is then null and `error` says why); sends the waiting window after it.
+  // Waits at most `wait_ms` for a reply to an awaited ask and reports it to `on_match` (errors
+  // too: the callback's knn is then null and `error` says why); sends the waiting window after
+  // it. With several asks outstanding their answers may come out of frame order.
   void poll(int wait_ms,
             const std::function<void(const StreamMatch&, const std::string& error)>& on_match);
-  bool awaiting() const { return in_flight_id_ != 0; }
+  bool awaiting() const { return !in_flight_.empty(); }
+  std::size_t in_flight() const { return in_flight_.size(); }
   const StreamCounters& counters() const { return counters_; }
 
  private:
   using Clock = std::chrono::steady_clock;
+  struct Ask {
+    std::uint64_t id = 0, frame = 0;
+    Clock::time_point pushed, sent;
+  };
   void send(std::uint64_t frame, Clock::time_point pushed);
+  // The awaited ask `reply` answers: by its id, else (a reply to unreadable bytes, id 0) the
+  // oldest; nullptr when it answers none of them.
+  const Ask* ask_of(const Reply& reply) const;
 
   Client& client_;
   StreamOptions options_;
@@ -77,8 +90,7 @@ class LiveStream {
   std::vector<float> window_floats_;
   std::uint64_t pushed_ = 0, since_ = 0;  // frames pushed; the first since the last stall
   Clock::time_point last_push_;
-  std::uint64_t in_flight_id_ = 0, in_flight_frame_ = 0;
-  Clock::time_point in_flight_pushed_, in_flight_sent_;
+  std::vector<Ask> in_flight_;  // in the order sent; capacity max_in_flight, reserved once
   bool waiting_ = false;
   std::uint64_t waiting_frame_ = 0;
   Clock::time_point waiting_pushed_;
