@@ -22,6 +22,8 @@ using tcp = net::ip::tcp;
 void accept_next(tcp::acceptor& acceptor, posetree::web::GatewayConfig& config) {
   acceptor.async_accept([&acceptor, &config](boost::system::error_code ec, tcp::socket socket) {
     if (ec) return;  // the acceptor closed: stopping
+    // Without Nagle: a small reply's last segment waited for the browser's delayed ACK (Info's
+    // round trip took 44 ms instead of 1).
     boost::system::error_code ignored;
     socket.set_option(tcp::no_delay(true), ignored);
     std::make_shared<posetree::web::HttpSession>(std::move(socket), config)->start();

@@ -97,6 +97,7 @@ export class DaemonApi {
     const layout = new Float32Array(structWords(t.layout(0), t.layoutLength(), 2));
     if (layout.length < 2 * nodes) throw new Error(`tree: ${layout.length / 2} layout points for ${nodes} nodes`);
     const exemplars = new Uint32Array(structWords(t.leafExemplars(0), t.leafExemplarsLength(), 2));
+    if (exemplars.length < 2 * leaves) throw new Error(`tree: ${exemplars.length / 2} leaf exemplars for ${leaves} leaves`);
     const leafClips = new Uint32Array(leaves), leafFrames = new Uint32Array(leaves);
     for (let l = 0; l < leaves; ++l) { leafClips[l] = exemplars[2 * l]; leafFrames[l] = exemplars[2 * l + 1]; }
     const counts = new Float64Array(leaves);
