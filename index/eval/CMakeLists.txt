@@ -5,6 +5,7 @@ add_library(posetree_eval
   src/cluster_agreement.cpp
   src/davies_bouldin.cpp
   src/encoder_eval.cpp
+  src/encoder_eval_inputs.cpp
   src/format_agreement.cpp
   src/hierarchical_kmeans.cpp
   src/kmeans.cpp
