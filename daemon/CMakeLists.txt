@@ -47,7 +47,7 @@ target_link_libraries(posetree_front_end PUBLIC posetree_request_stats posetree_
                       cppzmq spdlog::spdlog)
 posetree_warnings(posetree_front_end)
 
-add_executable(posetreed src/posetreed_main.cpp src/server.cpp src/index_reloader.cpp src/worker_pool.cpp src/peer_table.cpp src/peer_socket.cpp
+add_executable(posetreed src/posetreed_main.cpp src/server.cpp src/front_end.cpp src/index_reloader.cpp src/worker_pool.cpp src/peer_table.cpp src/peer_socket.cpp
                src/index_lease.cpp src/reply_budget.cpp src/replica_link.cpp)
 target_link_libraries(posetreed PRIVATE posetree_service posetree_front_end posetree_client cppzmq
                       spdlog::spdlog CLI11::CLI11)
