@@ -54,7 +54,7 @@ target_link_libraries(posetreed PRIVATE posetree_service posetree_front_end pose
 posetree_warnings(posetreed)
 
 # posetree-broker: the replicas' load balancer; no index code at all (just the front end's).
-add_library(posetree_broker STATIC broker/broker.cpp broker/replica_set.cpp broker/request_table.cpp)
+add_library(posetree_broker STATIC broker/broker.cpp broker/broker_routing.cpp broker/replica_set.cpp broker/request_table.cpp)
 target_include_directories(posetree_broker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/broker)
 target_link_libraries(posetree_broker PUBLIC posetree_front_end posetree_protocol)
 posetree_warnings(posetree_broker)
