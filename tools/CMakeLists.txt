@@ -1,6 +1,7 @@
 # The programs, a folder each, every one a thin shell over library calls; all land in build/tools/.
 # build/: posetree-build (one file per command); eval/: posetree-eval; cli/: posetree, over the
-# daemon's client library (one file per command family); bench/: benchmarks and posetree-bench.
+# daemon's client library (one file per command family); bench/: benchmarks and posetree-bench;
+# common/: what more than one program's command line shares.
 add_executable(posetree-build
   build/posetree_build.cpp
   build/builder_ranks.cpp
@@ -23,6 +24,7 @@ if(POSETREE_WITH_MPI)
   target_link_libraries(posetree-build PRIVATE posetree_distributed)
   target_compile_definitions(posetree-build PRIVATE POSETREE_WITH_MPI=1)
 endif()
+target_include_directories(posetree-build PRIVATE common)
 posetree_warnings(posetree-build)
 
 if(POSETREE_BUILD_BENCHMARKS)
@@ -93,6 +95,7 @@ add_executable(posetree-eval eval/posetree_eval.cpp eval/eval_abstraction_comman
   eval/eval_tree_command.cpp eval/eval_encoder_command.cpp eval/eval_agreement_command.cpp)
 target_link_libraries(posetree-eval PRIVATE posetree_import posetree_abstraction posetree_tree
                       posetree_eval posetree_encoder_train CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_include_directories(posetree-eval PRIVATE common)
 posetree_warnings(posetree-eval)
 
 # posetree: the command line over the daemon's client library.

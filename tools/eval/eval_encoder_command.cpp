@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../build/rig_noise_options.h"  // the options posetree-build train takes too
+#include "rig_noise_options.h"  // the options posetree-build train takes too
 #include "posetree/core/process_stats.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/dtw.h"
