@@ -9,7 +9,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "rig_noise_options.h"  // the options posetree-build train takes too
 #include "posetree/core/process_stats.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/dtw.h"
@@ -17,6 +16,7 @@
 #include "posetree/encoder/presets.h"
 #include "posetree/encoder/trainer.h"
 #include "posetree/eval/encoder_eval.h"
+#include "rig_noise_options.h"  // the options posetree-build train takes too
 
 namespace posetree {
 namespace {
