@@ -1,6 +1,7 @@
 #include "broker_routing.h"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -192,7 +193,6 @@ void take_client_request(Broker& b) {
   b.requests.enqueue(std::move(request));
 }
 
-// A replica's message: control, or a reply [replica, client, tag, delimiters..., response].
 void take_replica_message(Broker& b) {
   const std::size_t count = daemon::receive_message(b.backend, b.frames);
   if (count < 2) return;
@@ -230,7 +230,6 @@ void take_replica_message(Broker& b) {
   drain(b, now);
 }
 
-// Heartbeats out, silent replicas dropped, waits that ran out answered, lost work forgotten.
 void keep_time(Broker& b, Clock::time_point now) {
   if (now >= b.next_heartbeat) {
     b.next_heartbeat = now + milliseconds(b.options.heartbeat_ms);

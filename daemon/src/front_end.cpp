@@ -164,7 +164,6 @@ void take_requests(FrontEnd& front) {
   }
 }
 
-// Forwards one worker's reply to its client; drops the queued work whose clients gave up.
 void take_worker_message(FrontEnd& front) {
   std::vector<zmq::message_t> answer;
   std::vector<WorkerPool::Job> expired;

@@ -155,7 +155,7 @@ Reply Client::exchange(std::uint64_t id, std::chrono::steady_clock::time_point d
 }
 
 std::optional<Reply> Client::receive(std::uint64_t id,
-                                     std::chrono::steady_clock::time_point deadline, bool any) {
+                                     std::chrono::steady_clock::time_point deadline) {
   using Clock = std::chrono::steady_clock;
   for (;;) {
     const auto left =
@@ -180,9 +180,9 @@ std::optional<Reply> Client::receive(std::uint64_t id,
     const auto* bytes = static_cast<const std::uint8_t*>(payload.data());
     Reply reply = Reply::from_bytes(std::vector<std::uint8_t>(bytes, bytes + payload.size()));
     // Replies to unreadable requests carry id 0. Only one request is ever outstanding on this
-    // socket (it is replaced after a timeout), so such a reply answers this one; with `any`,
-    // the caller that keeps several outstanding tells.
-    if (!any && reply.response() != nullptr && reply.response()->id() != id &&
+    // socket (it is replaced after a timeout), so such a reply answers this one; with
+    // kAnyReply, the caller that keeps several outstanding tells.
+    if (id != kAnyReply && reply.response() != nullptr && reply.response()->id() != id &&
         reply.response()->id() != 0)
       continue;
     return reply;
@@ -205,15 +205,6 @@ bool Client::send_built() {
 std::optional<Reply> Client::take_reply(std::uint64_t id, int wait_ms) {
   try {
     return receive(id, std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms));
-  } catch (const zmq::error_t& e) {
-    reconnect();
-    return Reply::failure(std::string("receive failed: ") + e.what());
-  }
-}
-
-std::optional<Reply> Client::take_any_reply(int wait_ms) {
-  try {
-    return receive(0, std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms), true);
   } catch (const zmq::error_t& e) {
     reconnect();
     return Reply::failure(std::string("receive failed: ") + e.what());

@@ -100,7 +100,8 @@ void LiveStream::poll(
   const auto waited =
       std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - in_flight_.front().sent);
   const int left = options_.timeout_ms - static_cast<int>(waited.count());
-  std::optional<Reply> reply = client_.take_any_reply(std::clamp(wait_ms, 0, std::max(left, 0)));
+  std::optional<Reply> reply =
+      client_.take_reply(Client::kAnyReply, std::clamp(wait_ms, 0, std::max(left, 0)));
   if (reply) {
     const Ask* ask = ask_of(*reply);
     if (ask == nullptr) return;  // answers no awaited ask

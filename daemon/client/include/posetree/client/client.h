@@ -138,13 +138,13 @@ class Client {
   // Without waiting (a live stream keeps requests outstanding while frames arrive): sends a
   // KNN of `floats` raw window values and returns its id, or 0 when it could not be sent (the
   // connection is then replaced); take_reply waits at most `wait_ms` for that id's reply
-  // (nullopt: none yet), take_any_reply for the next reply whatever its id (the caller matches
-  // it; with several outstanding, the daemon's workers may answer them out of order); abandon
-  // replaces the connection, so a late reply never arrives.
+  // (nullopt: none yet), or with kAnyReply for the next reply whatever its id (the caller
+  // matches it; with several outstanding, the daemon's workers may answer them out of order);
+  // abandon replaces the connection, so a late reply never arrives.
+  static constexpr std::uint64_t kAnyReply = ~std::uint64_t{0};  // ids count up from 1
   std::uint64_t send_knn_window(const float* positions, std::size_t floats, float fps,
                                 const KnnOptions& options, const SourceSkeleton& skeleton = {});
   std::optional<Reply> take_reply(std::uint64_t id, int wait_ms);
-  std::optional<Reply> take_any_reply(int wait_ms);
   void abandon() { reconnect(); }
 
  private:
@@ -155,9 +155,8 @@ class Client {
   // Finishes it only, returning its id.
   std::uint64_t finish(protocol::RequestBody type, flatbuffers::Offset<void> body);
   Reply exchange(std::uint64_t id, std::chrono::steady_clock::time_point deadline, int wait_ms);
-  // The reply with `id` (or id 0; any id when `any`) by `deadline`; nullopt when none came.
-  std::optional<Reply> receive(std::uint64_t id, std::chrono::steady_clock::time_point deadline,
-                               bool any = false);
+  // The reply with `id` (or id 0; any id for kAnyReply) by `deadline`; nullopt when none came.
+  std::optional<Reply> receive(std::uint64_t id, std::chrono::steady_clock::time_point deadline);
   // Sends the finished request in builder_; false (the connection replaced) when it could not.
   bool send_built();
   // A fresh socket to endpoint_ (Lazy Pirate): nothing queued on the old one is ever sent.
