@@ -199,9 +199,13 @@ TEST_CASE("a window is bounded by its length after resampling, not before") {
   CHECK(answer(*index, window(31, 1.0f)).status == pr::StatusCode::Oversized);  // 901 frames
   CHECK(answer(*index, window(30, 1.0f)).status == pr::StatusCode::Ok);         // 871 frames
   CHECK(answer(*index, window(900, 30.0f)).status == pr::StatusCode::Ok);
-  // A raw window is encoded, so it never runs on the front end.
+  // A stream's window costs a KNN's order, so the front end may answer it as it answers a KNN;
+  // a window over 64 KiB always goes to the pool.
   const fb::FlatBufferBuilder w = window(61, 30.0f);
   CHECK(posetree::daemon::request_cost(w.GetBufferPointer(), w.GetSize(), Limits{}) ==
+        posetree::daemon::RequestCost::kMilliseconds);
+  const fb::FlatBufferBuilder large = window(400, 30.0f);  // 76.8 KB of positions
+  CHECK(posetree::daemon::request_cost(large.GetBufferPointer(), large.GetSize(), Limits{}) ==
         posetree::daemon::RequestCost::kUnbounded);
 }
 

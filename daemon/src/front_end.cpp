@@ -82,10 +82,11 @@ void refuse_busy(FrontEnd& front, std::size_t count, std::uint64_t id, const cha
 }
 
 // The front end's share of the work. Requests that take microseconds are answered on the spot,
-// two socket hops shorter. A KNN request is too while the pool is idle and nothing else waits
-// (one client's KNN then costs no hand-over), and when no worker is free (it never queues behind
-// seconds of Recluster); otherwise a free worker takes it. Recluster, raw windows and long lists
-// always go to the pool, so that the front end keeps answering the rest.
+// two socket hops shorter. A KNN request (a stream's raw window too) is too while the pool is
+// idle and nothing else waits (one client's KNN then costs no hand-over), and when no worker is
+// free (it never queues behind seconds of Recluster); otherwise a free worker takes it.
+// Recluster and long messages always go to the pool, so that the front end keeps answering the
+// rest.
 void take_request(FrontEnd& front, std::size_t count) {
   if (front.link && front.link->take(front.frames, count)) return;  // the broker's heartbeats
   if (count < 2) return;

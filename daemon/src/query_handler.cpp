@@ -142,13 +142,11 @@ RequestTraits classify_request(const void* data, std::size_t size, const Limits&
     return traits;
   }
   switch (request->body_type()) {
-    case pr::RequestBody::KnnRequest: {
-      // A raw window is resampled, normalized and encoded: never on the front end.
-      const pr::KnnRequest* knn = request->body_as_KnnRequest();
-      const bool window = knn != nullptr && knn->query_type() == pr::KnnQuery::WindowQuery;
-      traits.cost = window ? RequestCost::kUnbounded : RequestCost::kMilliseconds;
+    case pr::RequestBody::KnnRequest:
+      // A raw window under 64 KiB costs a KNN's order: it is at most max_window_frames at the
+      // index's rate, and only the centre frame's segment is encoded.
+      traits.cost = RequestCost::kMilliseconds;
       break;
-    }
     case pr::RequestBody::ReclusterRequest:
       traits.cost = RequestCost::kUnbounded;
       break;

@@ -103,7 +103,11 @@ void replay(const Common& common, const StreamArgs& args, const ClipTable& clips
     for (Clock::time_point now = Clock::now(); now < due; now = Clock::now()) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(due - now);
       if (stream.awaiting()) {
-        stream.poll(static_cast<int>(left.count()), report);
+        // Rounded up: a wait of 0 in the last millisecond before the frame would spin, taking
+        // a core from the daemon just when its answers are late. A reply still ends the wait.
+        stream.poll(
+            static_cast<int>(std::chrono::ceil<std::chrono::milliseconds>(due - now).count()),
+            report);
       } else if (left.count() > 0) {
         std::this_thread::sleep_for(left);
       } else {

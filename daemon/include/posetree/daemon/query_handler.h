@@ -99,7 +99,7 @@ struct HandledRequest {
 // How long a request can take to answer, which decides the thread that answers it.
 enum class RequestCost {
   kMicroseconds,  // the front end answers it at once (errors included)
-  kMilliseconds,  // KNN: the front end answers it only while the worker pool is idle
+  kMilliseconds,  // KNN (a raw window too): the front end answers it only while the pool is idle
   kUnbounded,     // Recluster, or any message over 64 KiB (a long list): always the pool
 };
 RequestCost request_cost(const void* data, std::size_t size, const Limits& limits);
