@@ -190,15 +190,6 @@ TEST_CASE(
   CHECK(again.value().cache.at("encoder") == "cached");
   CHECK(bytes_of(noisy.out) == noisy_bytes);
   CHECK_THAT(metadata_of(noisy.out), Contains("\"augment_rest\":5.0"));
-  CHECK_THAT(metadata_of(noisy.out), !Contains("augment_denoise"));
-  BuildOptions denoising = noisy;  // another model again: the same noise, clean targets
-  denoising.out = dir + "/denoising.ptree";
-  denoising.augmentation.denoise = true;
-  Result<BuildReport> third = build_index(sample_clips(), denoising);
-  REQUIRE(third.ok());
-  CHECK(third.value().cache.at("encoder") == "trained");
-  CHECK(bytes_of(denoising.out) != noisy_bytes);
-  CHECK_THAT(metadata_of(denoising.out), Contains("\"augment_denoise\":true"));
 
   BuildOptions wide = noisy;
   wide.augmentation.rest_degrees = 50;

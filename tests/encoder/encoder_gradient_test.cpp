@@ -29,22 +29,25 @@ struct GradFixture {
   std::vector<float> poses = test::synthetic_motion(15, 3, 5);
   std::vector<Segment> segs = cut_segments(clips, config.segment, config.context, {1, 0, 0});
   GradientWorkspace ws;
-  std::vector<float> targets;  // the windows to reconstruct; empty: the poses themselves
 
   double loss(double beta) {
     std::vector<double> grad(model.params.size(), 0.0);
     return gradient(beta, grad);
   }
-  double gradient(double beta, std::vector<double>& grad) { return terms(beta, grad).total(beta); }
-  LossValue terms(double beta, std::vector<double>& grad) {
+  double gradient(double beta, std::vector<double>& grad) {
     const StepCounts counts =
         count_step(segs.data(), static_cast<int>(segs.size()), config.output_dim());
     return step_gradient(model, poses.data(), clips, segs.data(), static_cast<int>(segs.size()),
-                         counts, beta, grad, ws, targets.empty() ? nullptr : targets.data());
+                         counts, beta, grad, ws)
+        .total(beta);
   }
 };
 
-void check_against_finite_differences(GradFixture& fx) {
+}  // namespace
+
+TEST_CASE("backpropagation through time matches finite differences for every block",
+          "[encoder][gradient]") {
+  GradFixture fx(each_isa());
   REQUIRE(fx.segs.size() >= 4);
   const double beta = 0.7;
   std::vector<double> grad(fx.model.params.size(), 0.0);
@@ -80,31 +83,6 @@ void check_against_finite_differences(GradFixture& fx) {
     worst_overall = std::max(worst_overall, worst);
   }
   CHECK(worst_overall < 1e-5);
-}
-
-}  // namespace
-
-TEST_CASE("backpropagation through time matches finite differences for every block",
-          "[encoder][gradient]") {
-  GradFixture fx(each_isa());
-  check_against_finite_differences(fx);
-}
-
-TEST_CASE("a denoising step codes the poses and reconstructs the targets", "[encoder][gradient]") {
-  GradFixture fx(each_isa());
-  std::vector<double> grad(fx.model.params.size(), 0.0);
-  const LossValue plain = fx.terms(0.7, grad);
-  fx.targets = fx.poses;
-  const LossValue same = fx.terms(0.7, grad);
-  CHECK(same.reconstruction == plain.reconstruction);
-  CHECK(same.smoothness == plain.smoothness);
-  // Other targets: another motion of the same frames. The codes still come from the poses, so
-  // the smoothness term, which sees codes only, is unchanged to the bit.
-  fx.targets = test::synthetic_motion(15, 3, 9);
-  const LossValue other = fx.terms(0.7, grad);
-  CHECK(other.smoothness == plain.smoothness);
-  CHECK(std::abs(other.reconstruction - plain.reconstruction) > 1e-3 * plain.reconstruction);
-  check_against_finite_differences(fx);
 }
 
 TEST_CASE("the gradient is not trivially zero and beta reaches the LSTM weights",

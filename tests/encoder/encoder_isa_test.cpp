@@ -234,8 +234,8 @@ TEST_CASE("a step's gradient does not depend on where the buffers lie", "[encode
                            << " mod 64, gradient " << offset << " floats past a line");
         std::vector<float> storage;
         float* g = placed(storage, p, offset);
-        k.gradient_float(ws.state(), m, s.poses.data(), s.poses.data(), s.clips.data(),
-                         s.segs.data(), s.n, s.counts, 0.5, g);
+        k.gradient_float(ws.state(), m, s.poses.data(), s.clips.data(), s.segs.data(), s.n,
+                         s.counts, 0.5, g);
         std::vector<float> got(g, g + p);
         if (first.empty()) first = got;
         REQUIRE(std::memcmp(got.data(), first.data(), p * 4) == 0);

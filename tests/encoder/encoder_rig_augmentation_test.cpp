@@ -115,14 +115,6 @@ TEST_CASE("augmented training repeats for a seed, differs from plain training an
   CHECK(a.value().params != plain.value().params);
   // The input normalization comes from the unaugmented poses.
   CHECK(a.value().input_mean == plain.value().input_mean);
-  // Denoising (the clean poses as targets) is training of its own, as repeatable.
-  o.augmentation.denoise = true;
-  Result<EncoderModel<float>> d1 = train(o);
-  Result<EncoderModel<float>> d2 = train(o);
-  REQUIRE((d1.ok() && d2.ok()));
-  CHECK(d1.value().params == d2.value().params);
-  CHECK(d1.value().params != a.value().params);
-  o.augmentation.denoise = false;
 
   const std::string dir = test::make_temp_dir("encoder-augment-resume");
   o.checkpoint_path = dir + "/full.ckpt";
@@ -152,9 +144,6 @@ TEST_CASE("rig augmentation refuses bad values and non-pose inputs", "[encoder][
              Contains("--augment-rest"));
   CHECK_THAT(validate_rig_augmentation({0.0, 0.9}).error().message, Contains("--augment-length"));
   CHECK(validate_rig_augmentation({3.0, 0.05}).ok());
-  CHECK_THAT(validate_rig_augmentation({0.0, 0.0, true}).error().message,
-             Contains("--augment-denoise needs rig noise"));
-  CHECK(validate_rig_augmentation({3.0, 0.0, true}).ok());
   TrainOptions o;
   o.config.input_dim = 6;
   o.augmentation = RigAugmentation{3.0, 0.0};

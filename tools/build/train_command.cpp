@@ -64,9 +64,8 @@ int run_train(const TrainArgs& a) {
                o.config.decoder_width, o.beta, length.c_str(), o.batch_segments,
                static_cast<unsigned long long>(o.seed), o.threads, encoder::isa_name(o.isa));
   if (o.augmentation.enabled()) {
-    std::fprintf(stderr, "rig noise each round: bone turns SD %g degrees, bone lengths SD %g%s\n",
-                 o.augmentation.rest_degrees, o.augmentation.bone_length,
-                 o.augmentation.denoise ? ", reconstructing the clean poses" : "");
+    std::fprintf(stderr, "rig noise each round: bone turns SD %g degrees, bone lengths SD %g\n",
+                 o.augmentation.rest_degrees, o.augmentation.bone_length);
   }
   Result<encoder::EncoderModel<float>> model = encoder::train_encoder(
       s.poses.data(), s.frame_count(), clip_spans(s.clips), o, [](const encoder::EpochReport& r) {

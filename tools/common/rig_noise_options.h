@@ -19,9 +19,6 @@ inline void add_rig_noise_options(CLI::App* cmd, encoder::RigAugmentation& noise
                   "relative SD (0: off; 0.05 with --augment-rest 5)")
       ->check(CLI::Range(0.0, encoder::kMaxBoneLength))
       ->capture_default_str();
-  cmd->add_flag("--augment-denoise", noise.denoise,
-                "With rig noise: reconstruct each window's clean poses from the noisy ones, so the "
-                "codes themselves set the rig aside");
 }
 
 }  // namespace posetree

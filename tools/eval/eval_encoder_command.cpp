@@ -101,7 +101,6 @@ Result<ModelInfo> obtain_model(const EvalEncoderArgs& a, const PoseSet& train, d
             {"threads", o.threads},
             {"augment_rest_degrees", o.augmentation.rest_degrees},
             {"augment_bone_length", o.augmentation.bone_length},
-            {"augment_denoise", o.augmentation.denoise},
             {"train_seconds", clock.seconds()}};
   if (!save.empty()) {
     Status written = encoder::write_model(save, m.model);

@@ -7,7 +7,7 @@
 # then the mean and spread of cross - same and how many seeds keep it within 0.05, and beside it
 # how far two seeds' same-rig figures lie apart (the retraining noise any gap is measured in).
 # BUDGET_SEGMENTS (default 1024) sets each model's training budget; EXTRA adds options to both
-# runs of a pair and TAG names the run's files apart (EXTRA=--augment-denoise TAG=d).
+# runs of a pair and TAG names the run's files apart (EXTRA="--hidden 96" TAG=h96).
 set -euo pipefail
 eval_tool=$1
 work=$2

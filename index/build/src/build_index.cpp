@@ -404,7 +404,6 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   if (a.augmentation.enabled()) {  // absent when off: earlier ids stay (refused with --model)
     parameters["augment_rest"] = a.augmentation.rest_degrees;
     parameters["augment_length"] = a.augmentation.bone_length;
-    if (a.augmentation.denoise) parameters["augment_denoise"] = true;
   }
   c.metadata_json = nlohmann::json{
       {"tool", "posetree-build"},

@@ -33,8 +33,7 @@ Result<encoder::EncoderModel<float>> encoder_stage(const PoseSet& set, const Bui
   // Likewise rig noise: in the key only when on.
   const std::string noise = o.augmentation.enabled()
                                 ? " r" + std::to_string(o.augmentation.rest_degrees) + " l" +
-                                      std::to_string(o.augmentation.bone_length) +
-                                      (o.augmentation.denoise ? " d" : "")
+                                      std::to_string(o.augmentation.bone_length)
                                 : std::string();
   const std::string parameters = clips + a.preset + " e" + std::to_string(o.epochs) + budget +
                                  " h" + std::to_string(o.config.hidden) + " s" +

@@ -29,7 +29,6 @@ std::string options_bytes(const TrainOptions& o) {
   if (o.augmentation.enabled()) {  // likewise absent when off
     put_f64(out, o.augmentation.rest_degrees);
     put_f64(out, o.augmentation.bone_length);
-    if (o.augmentation.denoise) put_u32(out, 1);  // likewise
   }
   return out;
 }

@@ -64,9 +64,6 @@ Status validate_rig_augmentation(const RigAugmentation& a) {
   if (!std::isfinite(a.bone_length) || a.bone_length < 0 || a.bone_length > kMaxBoneLength) {
     return Error{"--augment-length must be in 0..0.5"};
   }
-  if (a.denoise && !a.enabled()) {
-    return Error{"--augment-denoise needs rig noise (--augment-rest or --augment-length)"};
-  }
   return Ok{};
 }
 

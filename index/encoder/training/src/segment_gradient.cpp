@@ -6,9 +6,9 @@ namespace posetree::encoder {
 inline namespace POSETREE_ENCODER_ISA {
 
 template <class S>
-LossValue segment_gradient(const EncoderModel<S>& model, const float* poses, const float* targets,
-                           const ClipSpan* clips, const Segment* segs, int count,
-                           const StepCounts& counts, double beta, S* grad, StepWorkspace<S>& ws) {
+LossValue segment_gradient(const EncoderModel<S>& model, const float* poses, const ClipSpan* clips,
+                           const Segment* segs, int count, const StepCounts& counts, double beta,
+                           S* grad, StepWorkspace<S>& ws) {
   const int D = model.config.input_dim;
   const int K = model.config.context;
   std::vector<const float*> seqs;
@@ -40,7 +40,7 @@ LossValue segment_gradient(const EncoderModel<S>& model, const float* poses, con
         const std::int64_t src = std::clamp(f + j, clip.first, clip.first + clip.count - 1);
         for (int d = 0; d < D; ++d) {
           y((j + K) * D + d, m) =
-              (static_cast<S>(targets[src * D + d]) - model.input_mean[d]) * inv_scale;
+              (static_cast<S>(poses[src * D + d]) - model.input_mean[d]) * inv_scale;
         }
       }
     }
@@ -51,10 +51,10 @@ LossValue segment_gradient(const EncoderModel<S>& model, const float* poses, con
   return accumulate_gradient(model, ws.tape, ws.targets, grad, ws.scratch);
 }
 
-template LossValue segment_gradient<float>(const EncoderModel<float>&, const float*, const float*,
+template LossValue segment_gradient<float>(const EncoderModel<float>&, const float*,
                                            const ClipSpan*, const Segment*, int, const StepCounts&,
                                            double, float*, StepWorkspace<float>&);
-template LossValue segment_gradient<double>(const EncoderModel<double>&, const float*, const float*,
+template LossValue segment_gradient<double>(const EncoderModel<double>&, const float*,
                                             const ClipSpan*, const Segment*, int, const StepCounts&,
                                             double, double*, StepWorkspace<double>&);
 

@@ -36,21 +36,21 @@ void* GradientWorkspace::state() {
 LossValue step_gradient(const EncoderModel<float>& model, const float* poses,
                         const std::vector<ClipSpan>& clips, const Segment* segs, int count,
                         const StepCounts& counts, double beta, std::vector<float>& grad,
-                        GradientWorkspace& workspace, const float* targets) {
+                        GradientWorkspace& workspace) {
   assert(grad.size() == model.params.size());
   return train_kernels(workspace.isa())
-      .gradient_float(workspace.state(), model, poses, targets ? targets : poses, clips.data(),
-                      segs, count, counts, beta, grad.data());
+      .gradient_float(workspace.state(), model, poses, clips.data(), segs, count, counts, beta,
+                      grad.data());
 }
 
 LossValue step_gradient(const EncoderModel<double>& model, const float* poses,
                         const std::vector<ClipSpan>& clips, const Segment* segs, int count,
                         const StepCounts& counts, double beta, std::vector<double>& grad,
-                        GradientWorkspace& workspace, const float* targets) {
+                        GradientWorkspace& workspace) {
   assert(grad.size() == model.params.size());
   return train_kernels(workspace.isa())
-      .gradient_double(workspace.state(), model, poses, targets ? targets : poses, clips.data(),
-                       segs, count, counts, beta, grad.data());
+      .gradient_double(workspace.state(), model, poses, clips.data(), segs, count, counts, beta,
+                       grad.data());
 }
 
 }  // namespace posetree::encoder

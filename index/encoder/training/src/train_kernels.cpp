@@ -22,16 +22,16 @@ void destroy_state(void* state) {
 }
 
 LossValue gradient_float(void* state, const EncoderModel<float>& model, const float* poses,
-                         const float* targets, const ClipSpan* clips, const Segment* segs,
-                         int count, const StepCounts& counts, double beta, float* grad) {
-  return segment_gradient(model, poses, targets, clips, segs, count, counts, beta, grad,
+                         const ClipSpan* clips, const Segment* segs, int count,
+                         const StepCounts& counts, double beta, float* grad) {
+  return segment_gradient(model, poses, clips, segs, count, counts, beta, grad,
                           static_cast<TrainState*>(state)->single);
 }
 
 LossValue gradient_double(void* state, const EncoderModel<double>& model, const float* poses,
-                          const float* targets, const ClipSpan* clips, const Segment* segs,
-                          int count, const StepCounts& counts, double beta, double* grad) {
-  return segment_gradient(model, poses, targets, clips, segs, count, counts, beta, grad,
+                          const ClipSpan* clips, const Segment* segs, int count,
+                          const StepCounts& counts, double beta, double* grad) {
+  return segment_gradient(model, poses, clips, segs, count, counts, beta, grad,
                           static_cast<TrainState*>(state)->twice);
 }
 

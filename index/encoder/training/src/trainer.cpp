@@ -81,7 +81,7 @@ namespace {
 
 // One Adam step over segs[0..count): the threads split the segments, their gradients are summed
 // in a fixed order so the result does not depend on timing.
-LossValue train_step(EncoderModel<float>& model, const float* poses, const float* targets,
+LossValue train_step(EncoderModel<float>& model, const float* poses,
                      const std::vector<ClipSpan>& clips, const Segment* segs, int count,
                      const TrainOptions& o, double lr, std::vector<GradientWorkspace>& ws,
                      std::vector<std::vector<float>>& grads, AdamState& adam) {
@@ -95,7 +95,7 @@ LossValue train_step(EncoderModel<float>& model, const float* poses, const float
       const int begin = count * w / n;
       const int end = count * (w + 1) / n;
       losses[w] = step_gradient(model, poses, clips, segs + begin, end - begin, counts, o.beta,
-                                grads[w], ws[w], targets);
+                                grads[w], ws[w]);
     });
   }
   for (std::thread& t : workers) t.join();
@@ -211,9 +211,8 @@ Result<EncoderModel<float>> train_encoder(const float* poses, std::int64_t frame
     for (std::size_t first = 0; first < segs.size(); first += o.batch_segments) {
       const int count =
           static_cast<int>(std::min<std::size_t>(o.batch_segments, segs.size() - first));
-      const LossValue loss =
-          train_step(state.model, round_poses, o.augmentation.denoise ? poses : round_poses, clips,
-                     segs.data() + first, count, o, report.lr, ws, grads, state.adam);
+      const LossValue loss = train_step(state.model, round_poses, clips, segs.data() + first, count,
+                                        o, report.lr, ws, grads, state.adam);
       report.reconstruction += loss.reconstruction;
       report.smoothness += loss.smoothness;
       report.steps += 1;

@@ -16,9 +16,6 @@ namespace posetree::encoder {
 struct RigAugmentation {
   double rest_degrees = 0;
   double bone_length = 0;
-  // Reconstruct the clean poses from the noisy ones (a denoising auto-encoder), so that the
-  // codes, not only the decoder, must set the rig aside. Needs noise to act on.
-  bool denoise = false;
   bool enabled() const { return rest_degrees > 0 || bone_length > 0; }
 };
 
@@ -27,7 +24,7 @@ constexpr double kMaxRestDegrees = 45;
 constexpr double kMaxBoneLength = 0.5;
 
 // Refuses negative, non-finite or absurd values (over kMaxRestDegrees, over kMaxBoneLength),
-// and denoising without noise, naming the option.
+// naming the option.
 Status validate_rig_augmentation(const RigAugmentation& a);
 
 // `out` (resized to frames x 48): `poses` with every clip's 15 bones turned and scaled by that

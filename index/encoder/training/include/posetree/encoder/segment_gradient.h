@@ -21,13 +21,12 @@ struct StepWorkspace {
 
 // Adds the gradient over segs[0..count) to `grad` and returns their share of the loss. Windows
 // are cut from `poses` (input_dim floats a frame) around each coded frame, repeating the clip's
-// end frames where the window runs past them; the windows to reconstruct from `targets` (the
-// same frames, `poses` itself unless training denoises).
+// end frames where the window runs past them.
 // `clips` is indexed by Segment::clip; `grad` holds model.params.size() values.
 template <class S>
-LossValue segment_gradient(const EncoderModel<S>& model, const float* poses, const float* targets,
-                           const ClipSpan* clips, const Segment* segs, int count,
-                           const StepCounts& counts, double beta, S* grad, StepWorkspace<S>& ws);
+LossValue segment_gradient(const EncoderModel<S>& model, const float* poses, const ClipSpan* clips,
+                           const Segment* segs, int count, const StepCounts& counts, double beta,
+                           S* grad, StepWorkspace<S>& ws);
 
 }  // namespace POSETREE_ENCODER_ISA
 }  // namespace posetree::encoder

@@ -30,13 +30,12 @@ struct TrainKernels {
   void* (*create)();       // a workspace (tapes, scratch) of this build, owned by this build
   void (*destroy)(void*);  // frees what create made
   LossValue (*gradient_float)(void* workspace, const EncoderModel<float>& model, const float* poses,
-                              const float* targets, const ClipSpan* clips, const Segment* segs,
-                              int count, const StepCounts& counts, double beta, float* grad);
+                              const ClipSpan* clips, const Segment* segs, int count,
+                              const StepCounts& counts, double beta, float* grad);
   // The same in double, for the gradient check.
   LossValue (*gradient_double)(void* workspace, const EncoderModel<double>& model,
-                               const float* poses, const float* targets, const ClipSpan* clips,
-                               const Segment* segs, int count, const StepCounts& counts,
-                               double beta, double* grad);
+                               const float* poses, const ClipSpan* clips, const Segment* segs,
+                               int count, const StepCounts& counts, double beta, double* grad);
 };
 
 // The table of `isa` (which must be available).
@@ -58,17 +57,15 @@ class GradientWorkspace {
 
 // Adds the gradient over segs[0..count) to `grad` and returns their share of the loss. Windows
 // are cut from `poses` (input_dim floats a frame) around each coded frame, repeating the clip's
-// end frames where the window runs past them. The windows reconstructed are cut from `targets`
-// (the same frames; null: `poses` itself), so that a denoising step codes noisy poses and
-// reconstructs clean ones. Float trains; double is for the gradient check.
+// end frames where the window runs past them. Float trains; double is for the gradient check.
 LossValue step_gradient(const EncoderModel<float>& model, const float* poses,
                         const std::vector<ClipSpan>& clips, const Segment* segs, int count,
                         const StepCounts& counts, double beta, std::vector<float>& grad,
-                        GradientWorkspace& workspace, const float* targets = nullptr);
+                        GradientWorkspace& workspace);
 LossValue step_gradient(const EncoderModel<double>& model, const float* poses,
                         const std::vector<ClipSpan>& clips, const Segment* segs, int count,
                         const StepCounts& counts, double beta, std::vector<double>& grad,
-                        GradientWorkspace& workspace, const float* targets = nullptr);
+                        GradientWorkspace& workspace);
 
 }  // namespace posetree::encoder
 
