@@ -7,7 +7,10 @@ again, sampling the daemon's RSS throughout. Prints one JSON object.
 
 usage: tools/bench/bench_hostile_peers.py BUILD_DIR INDEX [--peers 1000] [--seconds 10]
        [--mode mixed|never-read|flood] [--daemon-args "--tcp-send-buffer 65536 ..."]
-       [--attacker-nice 19]
+       [--attacker-nice 19] [--keys unlisted|plain|listed]
+--keys runs the daemon with CURVE and --authorized-keys (the measured client's key listed):
+the hostile peers then have keys of their own that are not listed, no CURVE at all, or keys that
+are listed (misbehaving clients of the studio itself).
 Needs pyzmq (Debian's python3-zmq) and an open-files limit above 2 x PEERS (ulimit -n)."""
 import argparse
 import json
@@ -34,22 +37,52 @@ def rss_kib(pid, key="VmRSS"):
     return 0
 
 
-def bench_knn(build, endpoint, seconds):
+def bench_knn(build, endpoint, seconds, key_args):
     out = subprocess.run([os.path.join(build, "tools", "posetree-bench"), "--connect", endpoint,
                           "--request", "knn", "--clients", "1", "--seconds", str(seconds),
-                          "--json"], check=True, capture_output=True, text=True)
+                          "--json", *key_args], check=True, capture_output=True, text=True)
     return json.loads(out.stdout)
 
 
-def attack(endpoint, a, stop, connected, sent):
+def public_key(path):
+    """The Z85 key of a `posetree keygen` file's public-key line."""
+    for line in open(path):
+        if line.startswith("public-key"):
+            return line.split('"')[1]
+    raise ValueError(path + ": no public-key line")
+
+
+def make_keys(build, work, a):
+    """Server and client key pairs; the daemon's and the measured client's options; and the
+    hostile peers' (server public, own key pairs or None), as --keys asks."""
+    for name in ("server", "client"):
+        subprocess.run([os.path.join(build, "tools", "posetree"), "keygen", "--out",
+                        os.path.join(work, name)], check=True, capture_output=True)
+    listed = os.path.join(work, "authorized")
+    hostile = [zmq.curve_keypair() for _ in range(a.peers)] if a.keys != "plain" else None
+    with open(listed, "w") as f:
+        f.write(public_key(os.path.join(work, "client.pub")) + "\n")
+        if a.keys == "listed":
+            f.writelines(pub.decode() + "\n" for pub, _ in hostile)
+    daemon = ["--curve-server-key", os.path.join(work, "server.key"), "--authorized-keys", listed]
+    client = ["--curve-server-public", os.path.join(work, "server.pub"), "--curve-key",
+              os.path.join(work, "client.key")]
+    return daemon, client, (public_key(os.path.join(work, "server.pub")), hostile)
+
+
+def attack(endpoint, a, stop, connected, sent, curve):
     """The hostile peers, in a process of their own (at --attacker-nice): half (or all, or none)
     flood small requests, the others queue Tree requests and never read."""
     os.nice(a.attacker_nice)
     context = zmq.Context(io_threads=2)
     context.setsockopt(zmq.MAX_SOCKETS, 4 * a.peers + 64)
     peers = []
-    for _ in range(a.peers):
+    for i in range(a.peers):
         s = context.socket(zmq.DEALER)
+        if curve and curve[1]:
+            s.setsockopt_string(zmq.CURVE_SERVERKEY, curve[0])
+            s.setsockopt(zmq.CURVE_PUBLICKEY, curve[1][i][0])
+            s.setsockopt(zmq.CURVE_SECRETKEY, curve[1][i][1])
         s.setsockopt(zmq.LINGER, 0)
         s.setsockopt(zmq.RCVHWM, 1)
         s.setsockopt(zmq.RCVBUF, 4096)
@@ -95,6 +128,8 @@ def main():
     ap.add_argument("--mode", choices=["mixed", "never-read", "flood"], default="mixed",
                     help="mixed: half never read, half flood; or all of one kind")
     ap.add_argument("--daemon-args", default="", help="extra posetreed options, as one string")
+    ap.add_argument("--keys", choices=["unlisted", "plain", "listed"],
+                    help="CURVE on, the measured client's key listed; the hostile peers' keys")
     ap.add_argument("--attacker-nice", type=int, default=0,
                     help="the hostile peers' process at this nice value: 19 leaves the daemon "
                          "and the measured client the CPU first, as on a LAN where the peers "
@@ -105,9 +140,10 @@ def main():
     resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
     with tempfile.TemporaryDirectory() as work:
         ready = os.path.join(work, "endpoint")
+        daemon_keys, client_keys, curve = make_keys(a.build, work, a) if a.keys else ([], [], None)
         daemon = subprocess.Popen([os.path.join(a.build, "daemon", "posetreed"), "--index", a.index,
                                    "--bind", "tcp://127.0.0.1:*", "--ready-file", ready,
-                                   *a.daemon_args],
+                                   *daemon_keys, *a.daemon_args],
                                   stdout=subprocess.DEVNULL, stderr=open(work + "/log", "w"))
         try:
             for _ in range(300):
@@ -116,16 +152,16 @@ def main():
                 time.sleep(0.1)
             endpoint = open(ready).read().strip()
             result = {"peers": a.peers, "mode": a.mode, "index": a.index,
-                      "daemon_args": a.daemon_args}
-            bench_knn(a.build, endpoint, 2)  # warm-up
+                      "daemon_args": a.daemon_args, "keys": a.keys}
+            bench_knn(a.build, endpoint, 2, client_keys)  # warm-up
             result["rss_quiet_kib"] = rss_kib(daemon.pid)
-            result["knn_quiet"] = bench_knn(a.build, endpoint, a.seconds)
+            result["knn_quiet"] = bench_knn(a.build, endpoint, a.seconds, client_keys)
 
             stop = multiprocessing.Event()
             connected = multiprocessing.Event()
             sent = multiprocessing.Value("q", 0)
             attacker = multiprocessing.Process(target=attack, args=(
-                endpoint, a, stop, connected, sent))
+                endpoint, a, stop, connected, sent, curve))
             attacker.start()
             connected.wait(120)
 
@@ -140,11 +176,12 @@ def main():
             sampler = threading.Thread(target=sample)
             sampler.start()
             time.sleep(3)  # the never-reading peers' queues fill
-            result["knn_under_attack"] = bench_knn(a.build, endpoint, a.seconds)
+            result["knn_under_attack"] = bench_knn(a.build, endpoint, a.seconds, client_keys)
             stop.set()
             attacker.join()
             stats = subprocess.run([os.path.join(a.build, "tools", "posetree"), "--connect",
-                                    endpoint, "--json", "stats"], capture_output=True, text=True)
+                                    endpoint, "--json", *client_keys, "stats"],
+                                   capture_output=True, text=True)
             sampler_stop.set()
             sampler.join()
             result["hostile_requests_sent"] = sent.value
