@@ -161,6 +161,12 @@ try {
   await page.mouse.click(bx, by);
   await page.waitForFunction((n) => window.posetreeViewer.selection()?.nodes[0] === n, {}, branch);
   await idle();
+  // The bitmap is drawn again on the next animation frame, which a loaded machine may hold back
+  // past the Region's answer: wait for a draw of either kind, then check which it was.
+  await page.waitForFunction((before) => {
+    const c = window.posetreeViewer.treeView.canvas;
+    return c.boxDraws > before.box || c.layerDraws > before.full;
+  }, { timeout: 60000 }, drawsBefore);
   // Selecting it drew only the old and the new selection's corners of the tree's bitmap again,
   // in the selection's colour, and as a full redraw of the bitmap draws them.
   const drawsAfter = await treeDraws();
