@@ -92,7 +92,8 @@ if(POSETREE_BUILD_BENCHMARKS)
 endif()
 
 add_executable(posetree-eval eval/posetree_eval.cpp eval/eval_abstraction_command.cpp
-  eval/eval_tree_command.cpp eval/eval_encoder_command.cpp eval/eval_agreement_command.cpp)
+  eval/eval_tree_command.cpp eval/eval_encoder_command.cpp eval/encoder_eval_report.cpp
+  eval/eval_agreement_command.cpp)
 target_link_libraries(posetree-eval PRIVATE posetree_import posetree_abstraction posetree_tree
                       posetree_eval posetree_encoder_train CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(posetree-eval PRIVATE common)

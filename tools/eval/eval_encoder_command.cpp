@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "encoder_eval_report.h"
 #include "posetree/core/process_stats.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/dtw.h"
@@ -46,12 +47,6 @@ struct EvalEncoderArgs {
   int timing_queries = 3;
   bool json = false;
 };
-
-// Seed figures (section 4.3, Figures 23 and 24).
-constexpr double kSeedSpearman = 0.908;
-constexpr double kSeedPrecisionDtw = 0.8689;  // at recall 0.55
-constexpr double kSeedPrecisionEls = 0.8222;
-constexpr double kSeedPrecisionBeta0 = 0.7598;
 
 struct ModelInfo {
   encoder::EncoderModel<float> model;
@@ -110,21 +105,17 @@ Result<ModelInfo> obtain_model(const EvalEncoderArgs& a, const PoseSet& train, d
   return m;
 }
 
-struct Timing {
-  double dtw = 0, els = 0, els_index = 0;
-  int others = 0, queries = 0;
-};
-
 // Ranks query windows against the others by DTW (one thread, as the seed's fastDTW timing) and by
 // ELS: the query window encoded alone plus distances to the others' stored codes, then a sort.
-Result<Timing> time_ranking(const EvalEncoderArgs& a, const encoder::EncoderModel<float>& model,
-                            const PoseSet& set, const std::vector<float>& codes,
-                            const std::vector<Window>& windows) {
+Result<RankingTiming> time_ranking(const EvalEncoderArgs& a,
+                                   const encoder::EncoderModel<float>& model, const PoseSet& set,
+                                   const std::vector<float>& codes,
+                                   const std::vector<Window>& windows) {
   const int context = model.config.context;
   const int frames = 2 * context + 1;
   const int c = model.config.code_dim;
   const int n = static_cast<int>(windows.size());
-  Timing t;
+  RankingTiming t;
   t.others = n - 1;
   std::vector<std::pair<double, int>> order;
   for (int k = 0; k < a.timing_queries && k < n; ++k) {
@@ -186,13 +177,6 @@ std::vector<std::string> names_of(const std::vector<encoder_eval::Take>& takes) 
   std::vector<std::string> out;
   for (const encoder_eval::Take& t : takes) out.push_back(t.name);
   return out;
-}
-
-double precision_at(const encoder_eval::RecallPrecision& rp, double recall) {
-  for (std::size_t i = 0; i < rp.recall.size(); ++i) {
-    if (std::abs(rp.recall[i] - recall) < 1e-9) return rp.precision[i];
-  }
-  return std::nan("");
 }
 
 int run(const EvalEncoderArgs& a) {
@@ -290,90 +274,43 @@ int run(const EvalEncoderArgs& a) {
   const encoder_eval::RecallPrecision rp_els0 =
       encoder_eval::recall_precision(d_els0, windows, a.same_clip, levels);
 
-  Result<Timing> timing = time_ranking(a, els.value().model, held.value(), codes.value(), windows);
+  Result<RankingTiming> timing =
+      time_ranking(a, els.value().model, held.value(), codes.value(), windows);
   if (!timing) return fail(timing.error().message);
-  const Timing& t = timing.value();
 
-  const auto curve = [](const encoder_eval::RecallPrecision& rp) {
-    return nlohmann::json{{"precision", rp.precision},
-                          {"mean_average_precision", rp.mean_average_precision}};
-  };
-  nlohmann::json out = {
-      {"split",
-       {{"rule", "distinct takes sorted by name; take k held out when k % " +
-                     std::to_string(a.every) + " == " + std::to_string(a.every - 1)},
-        {"train_rig", a.train_rig},
-        {"eval_rig", a.eval_rig},
-        {"normalize", a.normalize},
-        {"train_as", a.train_as},
-        {"eval_as", a.eval_as},
-        {"train_takes", names_of(split.train)},
-        {"held_out_takes", names_of(split.held_out)},
-        {"train_frames", train.value().frame_count()},
-        {"held_out_frames", held.value().frame_count()}}},
-      {"windows", n},
-      {"window_frames", 2 * context + 1},
-      {"labels", label_counts},
-      {"models", {{"els", els.value().info}, {"els_beta0", beta0.value().info}}},
-      {"spearman",
-       {{"els_dtw", rho},
-        {"els_beta0_dtw", rho0},
-        {"pairs", u_dtw.size()},
-        {"seed", kSeedSpearman}}},
-      {"recall_precision",
-       {{"queries", rp_els.queries},
-        {"same_clip_candidates", a.same_clip},
-        {"recall", levels},
-        {"dtw", curve(rp_dtw)},
-        {"els", curve(rp_els)},
-        {"els_beta0", curve(rp_els0)},
-        {"seed_at_recall_0.55",
-         {{"dtw", kSeedPrecisionDtw},
-          {"els", kSeedPrecisionEls},
-          {"els_beta0", kSeedPrecisionBeta0}}}}},
-      {"ranking",
-       {{"others", t.others},
-        {"queries", t.queries},
-        {"dtw_seconds", t.dtw},
-        {"els_seconds", t.els},
-        {"els_seconds_codes_stored", t.els_index},
-        {"seed", {{"fastdtw_seconds", 14.7}, {"els_seconds_below", 0.1}}}}},
-      {"dtw_matrix_seconds", dtw_matrix_seconds},
-      {"seconds", clock.seconds()},
-      {"peak_rss_mib", peak_rss_mib()}};
+  EncoderEvalReport r;
+  r.every = a.every;
+  r.train_rig = a.train_rig;
+  r.eval_rig = a.eval_rig;
+  r.normalize = a.normalize;
+  r.train_as = a.train_as;
+  r.eval_as = a.eval_as;
+  r.train_takes = names_of(split.train);
+  r.held_out_takes = names_of(split.held_out);
+  r.train_frames = train.value().frame_count();
+  r.held_out_frames = held.value().frame_count();
+  r.windows = n;
+  r.context = context;
+  r.label_counts = label_counts;
+  r.els_model = els.value().info;
+  r.beta0_model = beta0.value().info;
+  r.spearman = rho;
+  r.spearman_beta0 = rho0;
+  r.pairs = u_dtw.size();
+  r.same_clip = a.same_clip;
+  r.recall_levels = levels;
+  r.dtw = rp_dtw;
+  r.els = rp_els;
+  r.els_beta0 = rp_els0;
+  r.timing = timing.value();
+  r.dtw_matrix_seconds = dtw_matrix_seconds;
+  r.seconds = clock.seconds();
+  r.peak_rss_mib = peak_rss_mib();
   if (a.json) {
-    std::cout << out.dump(2) << "\n";
-    return 0;
+    std::cout << report_json(r).dump(2) << "\n";
+  } else {
+    print_report(r);
   }
-  std::printf("split: %zu training takes (%lld frames), %zu held out (%lld frames): every %dth\n",
-              split.train.size(), static_cast<long long>(train.value().frame_count()),
-              split.held_out.size(), static_cast<long long>(held.value().frame_count()), a.every);
-  std::printf("held out:");
-  for (const std::string& s : names_of(split.held_out)) std::printf(" %s", s.c_str());
-  std::printf("\n%d windows of %d frames; labels:", n, 2 * context + 1);
-  for (const auto& [label, count] : label_counts) std::printf(" %s %d,", label.c_str(), count);
-  std::printf("\n\nSpearman vs DTW over %zu pairs: ELS %.3f, ELS beta=0 %.3f (seed: ELS %.3f)\n\n",
-              u_dtw.size(), rho, rho0, kSeedSpearman);
-  std::printf("recall-precision, %d queries (candidates %s):\n", rp_els.queries,
-              a.same_clip ? "all other windows" : "windows of other takes");
-  std::printf("%7s %7s %7s %9s\n", "recall", "DTW", "ELS", "ELS b=0");
-  for (std::size_t i = 1; i < levels.size(); i += 2) {
-    std::printf("%7.2f %7.3f %7.3f %9.3f\n", levels[i], rp_dtw.precision[i], rp_els.precision[i],
-                rp_els0.precision[i]);
-    if (std::abs(levels[i] - 0.5) < 1e-9) {
-      std::printf("%7.2f %7.3f %7.3f %9.3f   (seed: %.4f %.4f %.4f)\n", 0.55,
-                  precision_at(rp_dtw, 0.55), precision_at(rp_els, 0.55),
-                  precision_at(rp_els0, 0.55), kSeedPrecisionDtw, kSeedPrecisionEls,
-                  kSeedPrecisionBeta0);
-    }
-  }
-  std::printf("%7s %7.3f %7.3f %9.3f\n\n", "mAP", rp_dtw.mean_average_precision,
-              rp_els.mean_average_precision, rp_els0.mean_average_precision);
-  std::printf(
-      "rank one window against %d (mean of %d, one thread): DTW %.3f s, ELS %.5f s (window "
-      "encoded %.5f s + distances and sort %.6f s); seed: fastDTW 14.7 s, ELS < 0.1 s\n",
-      t.others, t.queries, t.dtw, t.els, t.els - t.els_index, t.els_index);
-  std::printf("total %.0f s, peak memory %.0f MiB\n", clock.seconds(), peak_rss_mib());
   return 0;
 }
 
