@@ -193,6 +193,68 @@ TEST_CASE(
 }
 
 TEST_CASE(
+    "a keyed client that leaves its replies unread is disconnected and its key refused for a "
+    "while, and neither a reading client nor a plain one is") {
+  REQUIRE(pc::curve_available());
+  const std::string dir = temp_dir();
+  const pc::CurveKeyFile server = make_keys(dir + "/server");
+  const pc::CurveKeyFile alice = make_keys(dir + "/alice");
+  const pc::CurveKeyFile mallory = make_keys(dir + "/mallory");
+  const std::string authorized = dir + "/authorized";
+  std::ofstream(authorized) << alice.public_key << "\n" << mallory.public_key << "\n";
+  const std::vector<std::string> limits = {
+      "--disconnect-unread-after", "0.5", "--ban-seconds", "30", "--max-queued-replies", "4"};
+  std::vector<std::string> keyed = {
+      "--bind",  "tcp://0.0.0.0:*", "--curve-server-key", dir + "/server.key", "--authorized-keys",
+      authorized};
+  keyed.insert(keyed.end(), limits.begin(), limits.end());
+  DaemonProcess daemon(kTinyIndex, dir + "/unread.log", 2, keyed);
+  REQUIRE(daemon.running());
+  const std::string endpoint =
+      "tcp://127.0.0.1" + daemon.endpoint().substr(daemon.endpoint().rfind(':'));
+  Client reader(endpoint, 3000, client_keys(server, alice));
+  REQUIRE(reader.info().ok());
+  const pc::CurveClientKeys mallory_keys = client_keys(server, mallory);
+  {
+    RawPeer never_reads(endpoint, 1, &mallory_keys);
+    // 1.5 s of requests, one each 5 ms, while the reader keeps reading its own.
+    for (int i = 0; i < 300; ++i) {
+      never_reads.send(info_request(100 + i));
+      if (i % 20 == 0) REQUIRE(reader.info().ok());
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const pr::StatsResponse* s = stats_of(reader.stats());
+    CHECK(s->disconnected_peers() == 1);
+    CHECK(s->dropped_replies() > 0);
+  }
+  // Mallory's key is refused at its next handshakes; the reader is answered as before.
+  Client again(endpoint, 700, client_keys(server, mallory));
+  CHECK(again.info().response() == nullptr);
+  const pr::StatsResponse* after = stats_of(reader.stats());
+  CHECK(after->refused_auth() >= 1);
+  CHECK(after->disconnected_peers() == 1);
+  CHECK(read_text(dir + "/unread.log").find("disconnected client key " + mallory.public_key) !=
+        std::string::npos);
+  CHECK(daemon.stop() == 0);
+
+  // Without a key a client would come back as another: it is only dropped, never disconnected.
+  DaemonProcess plain(kTinyIndex, dir + "/plain.log", 2, limits);
+  REQUIRE(plain.running());
+  Client plain_reader(plain.endpoint(), 3000);
+  RawPeer plain_never_reads(plain.endpoint(), 1);
+  for (int i = 0; i < 300; ++i) {
+    plain_never_reads.send(info_request(100 + i));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const pr::StatsResponse* p = stats_of(plain_reader.stats());
+  CHECK(p->dropped_replies() > 0);
+  CHECK(p->disconnected_peers() == 0);
+  CHECK(p->connections() >= 2);
+  CHECK(plain.stop() == 0);
+}
+
+TEST_CASE(
     "50 clients that never read hold at most the reply byte budget, counted, and a reading "
     "client is still answered") {
   const std::string dir = temp_dir();

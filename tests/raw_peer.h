@@ -11,6 +11,7 @@
 #include <zmq.hpp>
 
 #include "posetree/client/client.h"
+#include "posetree/client/curve_keys.h"
 
 namespace posetree::test {
 
@@ -18,7 +19,13 @@ struct RawPeer {
   zmq::context_t context;
   zmq::socket_t socket{context, zmq::socket_type::dealer};
   // `rcvhwm` replies (and a 4 KiB kernel buffer) queue on its side while it does not read.
-  explicit RawPeer(const std::string& endpoint, int rcvhwm = 1000) {
+  explicit RawPeer(const std::string& endpoint, int rcvhwm = 1000,
+                   const client::CurveClientKeys* keys = nullptr) {
+    if (keys) {  // CURVE, as a keyed client connects
+      socket.set(zmq::sockopt::curve_serverkey, keys->server_public_key);
+      socket.set(zmq::sockopt::curve_publickey, keys->public_key);
+      socket.set(zmq::sockopt::curve_secretkey, keys->secret_key);
+    }
     socket.set(zmq::sockopt::linger, 0);
     socket.set(zmq::sockopt::rcvhwm, rcvhwm);
     socket.set(zmq::sockopt::rcvbuf, 4096);

@@ -1,5 +1,7 @@
 #include "front_end.h"
 
+#include <sys/socket.h>
+
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -54,6 +56,32 @@ void reply(FrontEnd& front, zmq::message_t* envelope, std::size_t count, const v
     drop_reply(front, peer);
 }
 
+// A client with a CURVE key that has left its replies unread for --disconnect-unread-after is
+// disconnected and its key refused at handshakes for --ban-seconds: each of its requests, dropped
+// or not, would wait its turn in ROUTER's fair queue ahead of every other client's. libzmq gives
+// no way to close one ROUTER connection, so its socket is shut down (ZMQ_SRCFD) and libzmq closes
+// it. Once only: the ban keeps a later message from shutting down a descriptor reused since.
+void disconnect_if_unread(FrontEnd& front, const std::string& peer, zmq::message_t& request,
+                          Clock::time_point now) {
+  const Limits& limits = front.shared.limits;
+  if (front.zap == nullptr || front.link || !(limits.disconnect_unread_seconds > 0)) return;
+  if (front.peers.unread_for(peer, now) <
+      std::chrono::duration<double>(limits.disconnect_unread_seconds))
+    return;
+  const char* user = zmq_msg_gets(request.handle(), "User-Id");
+  if (user == nullptr || *user == '\0') return;  // without a key it would come back as another
+  if (front.zap->banned(user, now)) return;
+  front.zap->ban(user, now + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(limits.ban_seconds)));
+  const int fd = zmq_msg_get(request.handle(), ZMQ_SRCFD);
+  if (fd >= 0) ::shutdown(fd, SHUT_RDWR);
+  front.shared.stats.count(Event::kDisconnected);
+  spdlog::warn(
+      "disconnected client key {}: its replies went unread for {} s; its key is refused "
+      "for {} s (--disconnect-unread-after, --ban-seconds)",
+      user, limits.disconnect_unread_seconds, limits.ban_seconds);
+}
+
 // With a list of client keys, a request must come from a key still on it: a key removed at a
 // reload loses the connection it opened before.
 bool sender_authorized(const FrontEnd& front, zmq::message_t& request) {
@@ -104,6 +132,8 @@ void take_request(FrontEnd& front, std::size_t count) {
                       static_cast<std::int32_t>(limits.max_queued_replies);
   if (unread || front.peers.stalled(peer, arrival)) {
     front.shared.stats.count(Event::kDroppedReply);  // its reply could not be queued either
+    if (unread) front.peers.replies_unread(peer, arrival);
+    disconnect_if_unread(front, peer, front.frames[count - 1], arrival);
     return;
   }
   // Its replies fill the kernel's buffers, not ZeroMQ's queue: a flood of small requests would
@@ -112,6 +142,7 @@ void take_request(FrontEnd& front, std::size_t count) {
   if (!front.link && limits.max_unacked_reply_bytes > 0 &&
       unacknowledged_bytes(front.frames[count - 1]) >= limits.max_unacked_reply_bytes) {
     drop_reply(front, peer);
+    disconnect_if_unread(front, peer, front.frames[count - 1], arrival);
     return;
   }
   const zmq::message_t& request = front.frames[count - 1];

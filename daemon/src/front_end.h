@@ -14,6 +14,7 @@
 #include "reply_budget.h"
 #include "server_state.h"
 #include "worker_pool.h"
+#include "zap_handler.h"
 
 namespace posetree::daemon {
 
@@ -27,7 +28,8 @@ struct FrontEnd {
   PeerTable peers;
   Workspace ws;
   Frames frames;
-  ReplicaLink* link;  // null unless a replica behind posetree-broker
+  ReplicaLink* link;          // null unless a replica behind posetree-broker
+  ZapHandler* zap = nullptr;  // refuses the keys of clients disconnected for not reading
 };
 
 // Takes the requests waiting, a batch at most, and stops early for a worker's reply.

@@ -21,11 +21,26 @@ void PeerTable::reply_dropped(const std::string& peer, Clock::time_point now) {
                   ? Clock::duration(kFirstStall)
                   : std::min<Clock::duration>(2 * p.backoff, kLongestStall);
   p.stalled_until = now + p.backoff;
+  if (p.unread_since == Clock::time_point{}) p.unread_since = now;
 }
 
 void PeerTable::reply_queued(const std::string& peer) {
   const auto it = peers_.find(peer);
-  if (it != peers_.end()) it->second.backoff = Clock::duration{};
+  if (it == peers_.end()) return;
+  it->second.backoff = Clock::duration{};
+  it->second.unread_since = Clock::time_point{};
+}
+
+void PeerTable::replies_unread(const std::string& peer, Clock::time_point now) {
+  Peer& p = peers_[peer];
+  if (p.unread_since == Clock::time_point{}) p.unread_since = now;
+}
+
+PeerTable::Clock::duration PeerTable::unread_for(const std::string& peer,
+                                                 Clock::time_point now) const {
+  const auto it = peers_.find(peer);
+  if (it == peers_.end() || it->second.unread_since == Clock::time_point{}) return {};
+  return now - it->second.unread_since;
 }
 
 bool PeerTable::admit(const std::string& peer, unsigned limit) {

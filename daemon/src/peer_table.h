@@ -22,6 +22,11 @@ class PeerTable {
   void reply_dropped(const std::string& peer, Clock::time_point now);
   // A reply to `peer` was queued: it reads again.
   void reply_queued(const std::string& peer);
+  // `peer` has as many replies unread as may queue: its requests are dropped unanswered.
+  void replies_unread(const std::string& peer, Clock::time_point now);
+  // How long `peer`'s replies have been dropped or left unread without one queued since (zero if
+  // it reads).
+  Clock::duration unread_for(const std::string& peer, Clock::time_point now) const;
   // Counts one more of `peer`'s requests with the workers; false (and nothing counted) at `limit`.
   bool admit(const std::string& peer, unsigned limit);
   // One of `peer`'s requests with the workers is done (answered or dropped).
@@ -37,6 +42,7 @@ class PeerTable {
     unsigned in_flight = 0;
     Clock::time_point stalled_until{};
     Clock::duration backoff{};
+    Clock::time_point unread_since{};  // the first reply dropped since one was queued
     std::shared_ptr<QueuedBytes> queued = std::make_shared<QueuedBytes>();
   };
   std::unordered_map<std::string, Peer> peers_;

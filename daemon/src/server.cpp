@@ -202,6 +202,7 @@ int run_server(const ServerOptions& options) {
                  {},
                  {},
                  link.get()};
+  front.zap = &zap;
   Reloader reloader(reload_fd);
   bool reload_again = false;  // a SIGHUP came while a reload was running
   auto last_sweep = Clock::now();

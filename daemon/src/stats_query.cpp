@@ -43,15 +43,15 @@ Outcome handle_stats(const RequestStats& stats, Workspace& ws) {
   }
   const auto list = b.CreateVector(rows, kRequestTypes);
   using Event = RequestStats::Event;
-  return done(
-      pr::ResponseBody::StatsResponse,
-      pr::CreateStatsResponse(
-          b, stats.uptime_s(), list, stats.reloads(), proc_status_kib("VmRSS"),
-          proc_status_kib("VmHWM"), stats.events(Event::kBusy), stats.events(Event::kExpired),
-          stats.events(Event::kDroppedReply), stats.events(Event::kReloadRefused),
-          stats.events(Event::kDetachedCopy), level(stats.connections),
-          stats.events(Event::kRefusedConnection), stats.events(Event::kRefusedAuth),
-          level(stats.queued_reply_bytes), stats.events(Event::kRefusedReplyBytes)));
+  return done(pr::ResponseBody::StatsResponse,
+              pr::CreateStatsResponse(
+                  b, stats.uptime_s(), list, stats.reloads(), proc_status_kib("VmRSS"),
+                  proc_status_kib("VmHWM"), stats.events(Event::kBusy),
+                  stats.events(Event::kExpired), stats.events(Event::kDroppedReply),
+                  stats.events(Event::kReloadRefused), stats.events(Event::kDetachedCopy),
+                  level(stats.connections), stats.events(Event::kRefusedConnection),
+                  stats.events(Event::kRefusedAuth), level(stats.queued_reply_bytes),
+                  stats.events(Event::kRefusedReplyBytes), stats.events(Event::kDisconnected)));
 }
 
 }  // namespace posetree::daemon::detail

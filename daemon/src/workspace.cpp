@@ -68,7 +68,9 @@ std::string limits_json(const Limits& limits) {
                         {"max_unread_requests", limits.max_unread_requests},
                         {"max_connections", limits.max_connections},
                         {"tcp_send_buffer_bytes", limits.tcp_send_buffer_bytes},
-                        {"max_unacked_reply_bytes", limits.max_unacked_reply_bytes}}
+                        {"max_unacked_reply_bytes", limits.max_unacked_reply_bytes},
+                        {"disconnect_unread_seconds", limits.disconnect_unread_seconds},
+                        {"ban_seconds", limits.ban_seconds}}
       .dump();
 }
 

@@ -48,6 +48,20 @@ std::shared_ptr<const KeySet> ZapHandler::authorized() const {
   return keys_;
 }
 
+void ZapHandler::ban(const std::string& key, std::chrono::steady_clock::time_point until) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto now = std::chrono::steady_clock::now();
+  for (auto it = banned_.begin(); it != banned_.end();)  // forget the bans served
+    it = it->second <= now ? banned_.erase(it) : std::next(it);
+  banned_[key] = until;
+}
+
+bool ZapHandler::banned(const std::string& key, std::chrono::steady_clock::time_point now) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = banned_.find(key);
+  return it != banned_.end() && now < it->second;
+}
+
 void ZapHandler::join() {
   if (thread_.joinable()) thread_.join();
 }
@@ -90,6 +104,9 @@ void ZapHandler::serve() {
         stats_.count(Event::kRefusedAuth);
         spdlog::info("refused CURVE client {} from {}: key not in the authorized keys", user,
                      request[3].to_string());
+      } else if (banned(user, std::chrono::steady_clock::now())) {
+        refusal = "client key refused for a while: it left its replies unread";
+        stats_.count(Event::kRefusedAuth);
       }
     }
     const bool ok = refusal.empty();

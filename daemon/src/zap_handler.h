@@ -1,12 +1,15 @@
 // The daemon's ZAP handler (ZeroMQ's authentication protocol, RFC 27): every new connection's
 // handshake asks it, on a thread of its own. It closes connections beyond the cap and, with
-// CURVE and an authorized-keys file, those whose client key is not listed.
+// CURVE and an authorized-keys file, those whose client key is not listed, and any key banned
+// for a while.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <unordered_map>
 #include <unordered_set>
 
 #include <zmq.hpp>
@@ -35,6 +38,9 @@ class ZapHandler {
   void authorize(std::shared_ptr<const KeySet> keys);
   // The keys now authorized (null: any), for the front end's check of established connections.
   std::shared_ptr<const KeySet> authorized() const;
+  // Refuses `key`'s handshakes until `until` (a client disconnected for not reading).
+  void ban(const std::string& key, std::chrono::steady_clock::time_point until);
+  bool banned(const std::string& key, std::chrono::steady_clock::time_point now) const;
   // Waits for the thread (after the context's shutdown()).
   void join();
 
@@ -47,6 +53,7 @@ class ZapHandler {
   std::int64_t handshakes_ = 0;  // ZAP requests seen (each follows one accepted connection)
   mutable std::mutex mutex_;
   std::shared_ptr<const KeySet> keys_;
+  std::unordered_map<std::string, std::chrono::steady_clock::time_point> banned_;  // until when
   std::thread thread_;
 };
 

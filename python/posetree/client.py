@@ -308,4 +308,5 @@ class Client:
                 "dropped_replies": r.DroppedReplies(), "connections": r.Connections(),
                 "refused_connections": r.RefusedConnections(), "refused_auth": r.RefusedAuth(),
                 "queued_reply_bytes": r.QueuedReplyBytes(),
-                "refused_reply_bytes": r.RefusedReplyBytes()}
+                "refused_reply_bytes": r.RefusedReplyBytes(),
+                "disconnected_peers": r.DisconnectedPeers()}

@@ -232,6 +232,7 @@ int run_stats(Client& client, const Common& common) {
            {"refused_auth", s->refused_auth()},
            {"queued_reply_bytes", s->queued_reply_bytes()},
            {"refused_reply_bytes", s->refused_reply_bytes()},
+           {"disconnected_peers", s->disconnected_peers()},
            {"requests", rows}});
     return 0;
   }
@@ -251,11 +252,12 @@ int run_stats(Client& client, const Common& common) {
       static_cast<unsigned long long>(s->reload_refused()),
       static_cast<unsigned long long>(s->detached_copies()));
   std::printf(
-      "  connections %llu (refused %llu, keys refused %llu), unsent reply bytes %llu (replies "
-      "refused for bytes %llu)\n",
+      "  connections %llu (refused %llu, keys refused %llu, disconnected for not reading %llu), "
+      "unsent reply bytes %llu (replies refused for bytes %llu)\n",
       static_cast<unsigned long long>(s->connections()),
       static_cast<unsigned long long>(s->refused_connections()),
       static_cast<unsigned long long>(s->refused_auth()),
+      static_cast<unsigned long long>(s->disconnected_peers()),
       static_cast<unsigned long long>(s->queued_reply_bytes()),
       static_cast<unsigned long long>(s->refused_reply_bytes()));
   return 0;
