@@ -7,7 +7,7 @@ again, sampling the daemon's RSS throughout. Prints one JSON object.
 
 usage: tools/bench/bench_hostile_peers.py BUILD_DIR INDEX [--peers 1000] [--seconds 10]
        [--mode mixed|never-read|flood] [--daemon-args "--tcp-send-buffer 65536 ..."]
-       [--attacker-nice 19] [--keys unlisted|plain|listed]
+       [--attacker-nice 19] [--keys unlisted|plain|listed] [--wait 3]
 --keys runs the daemon with CURVE and --authorized-keys (the measured client's key listed):
 the hostile peers then have keys of their own that are not listed, no CURVE at all, or keys that
 are listed (misbehaving clients of the studio itself).
@@ -128,6 +128,8 @@ def main():
     ap.add_argument("--mode", choices=["mixed", "never-read", "flood"], default="mixed",
                     help="mixed: half never read, half flood; or all of one kind")
     ap.add_argument("--daemon-args", default="", help="extra posetreed options, as one string")
+    ap.add_argument("--wait", type=float, default=3,
+                    help="seconds between the attack's start and the measurement")
     ap.add_argument("--keys", choices=["unlisted", "plain", "listed"],
                     help="CURVE on, the measured client's key listed; the hostile peers' keys")
     ap.add_argument("--attacker-nice", type=int, default=0,
@@ -175,7 +177,7 @@ def main():
 
             sampler = threading.Thread(target=sample)
             sampler.start()
-            time.sleep(3)  # the never-reading peers' queues fill
+            time.sleep(a.wait)  # the never-reading peers' queues fill
             result["knn_under_attack"] = bench_knn(a.build, endpoint, a.seconds, client_keys)
             stop.set()
             attacker.join()
