@@ -57,6 +57,11 @@ pc::CurveClientKeys client_keys(const pc::CurveKeyFile& server, const pc::CurveK
   return {server.public_key, own.public_key, own.secret_key};
 }
 
+// A daemon bound to every interface, reached over loopback on the port it picked.
+std::string loopback_endpoint(const DaemonProcess& daemon) {
+  return "tcp://127.0.0.1" + daemon.endpoint().substr(daemon.endpoint().rfind(':'));
+}
+
 const pr::StatsResponse* stats_of(const Reply& reply) {
   REQUIRE(reply.ok());
   return reply.body<pr::StatsResponse>();
@@ -152,8 +157,7 @@ TEST_CASE(
                        {"--bind", "tcp://0.0.0.0:*", "--curve-server-key", dir + "/server.key",
                         "--authorized-keys", authorized});
   REQUIRE(daemon.running());
-  const std::string endpoint =
-      "tcp://127.0.0.1" + daemon.endpoint().substr(daemon.endpoint().rfind(':'));
+  const std::string endpoint = loopback_endpoint(daemon);
 
   Client listed(endpoint, 3000, client_keys(server, alice));
   REQUIRE(listed.info().ok());
@@ -210,8 +214,7 @@ TEST_CASE(
   keyed.insert(keyed.end(), limits.begin(), limits.end());
   DaemonProcess daemon(kTinyIndex, dir + "/unread.log", 2, keyed);
   REQUIRE(daemon.running());
-  const std::string endpoint =
-      "tcp://127.0.0.1" + daemon.endpoint().substr(daemon.endpoint().rfind(':'));
+  const std::string endpoint = loopback_endpoint(daemon);
   Client reader(endpoint, 3000, client_keys(server, alice));
   REQUIRE(reader.info().ok());
   const pc::CurveClientKeys mallory_keys = client_keys(server, mallory);

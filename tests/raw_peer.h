@@ -21,11 +21,7 @@ struct RawPeer {
   // `rcvhwm` replies (and a 4 KiB kernel buffer) queue on its side while it does not read.
   explicit RawPeer(const std::string& endpoint, int rcvhwm = 1000,
                    const client::CurveClientKeys* keys = nullptr) {
-    if (keys) {  // CURVE, as a keyed client connects
-      socket.set(zmq::sockopt::curve_serverkey, keys->server_public_key);
-      socket.set(zmq::sockopt::curve_publickey, keys->public_key);
-      socket.set(zmq::sockopt::curve_secretkey, keys->secret_key);
-    }
+    if (keys) client::use_curve_client_keys(socket, *keys);  // CURVE, as a keyed client connects
     socket.set(zmq::sockopt::linger, 0);
     socket.set(zmq::sockopt::rcvhwm, rcvhwm);
     socket.set(zmq::sockopt::rcvbuf, 4096);

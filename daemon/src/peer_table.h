@@ -42,7 +42,8 @@ class PeerTable {
     unsigned in_flight = 0;
     Clock::time_point stalled_until{};
     Clock::duration backoff{};
-    Clock::time_point unread_since{};  // the first reply dropped since one was queued
+    Clock::time_point
+        unread_since{};  // the first reply dropped or left unread since one was queued
     std::shared_ptr<QueuedBytes> queued = std::make_shared<QueuedBytes>();
   };
   std::unordered_map<std::string, Peer> peers_;

@@ -59,11 +59,7 @@ ReplicaLink::ReplicaLink(zmq::socket_t& socket, const Shared& shared, ReplicaSet
     : socket_(socket), shared_(shared), settings_(std::move(settings)) {
   socket_.set(zmq::sockopt::sndhwm, kLinkHighWaterMark);
   socket_.set(zmq::sockopt::rcvhwm, kLinkHighWaterMark);
-  if (settings_.curve) {
-    socket_.set(zmq::sockopt::curve_serverkey, settings_.curve->server_public_key);
-    socket_.set(zmq::sockopt::curve_publickey, settings_.curve->public_key);
-    socket_.set(zmq::sockopt::curve_secretkey, settings_.curve->secret_key);
-  }
+  if (settings_.curve) client::use_curve_client_keys(socket_, *settings_.curve);
   socket_.connect(settings_.broker);
   const Clock::time_point now = Clock::now();
   last_heard_ = now;

@@ -75,11 +75,7 @@ void Client::reconnect() {
   // parked to run when a daemon that was down comes back.
   socket_->set(zmq::sockopt::immediate, 1);
   socket_->set(zmq::sockopt::sndtimeo, attempt_ms(timeout_ms_, attempts_));
-  if (curve_) {
-    socket_->set(zmq::sockopt::curve_serverkey, curve_->server_public_key);
-    socket_->set(zmq::sockopt::curve_publickey, curve_->public_key);
-    socket_->set(zmq::sockopt::curve_secretkey, curve_->secret_key);
-  }
+  if (curve_) use_curve_client_keys(*socket_, *curve_);
   socket_->connect(endpoint_);
 }
 

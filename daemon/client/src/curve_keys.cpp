@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include <zmq.h>
+#include <zmq.hpp>
 
 namespace posetree::client {
 namespace {
@@ -158,6 +159,12 @@ CurveClientKeys read_curve_client_keys(const std::string& server_public_file,
   keys.public_key = own.public_key;
   keys.secret_key = own.secret_key;
   return keys;
+}
+
+void use_curve_client_keys(zmq::socket_t& socket, const CurveClientKeys& keys) {
+  socket.set(zmq::sockopt::curve_serverkey, keys.server_public_key);
+  socket.set(zmq::sockopt::curve_publickey, keys.public_key);
+  socket.set(zmq::sockopt::curve_secretkey, keys.secret_key);
 }
 
 }  // namespace posetree::client

@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+namespace zmq {
+class socket_t;
+}
+
 namespace posetree::client {
 
 // A key file's contents, or why it could not be read (the message names the file and line).
@@ -48,5 +52,8 @@ struct CurveClientKeys {
 // Reads the daemon's public-key file and the client's key-pair file; error set on failure.
 CurveClientKeys read_curve_client_keys(const std::string& server_public_file,
                                        const std::string& client_key_file, std::string& error);
+
+// Makes `socket` (before it connects) a CURVE client of the peer whose public key `keys` holds.
+void use_curve_client_keys(zmq::socket_t& socket, const CurveClientKeys& keys);
 
 }  // namespace posetree::client
