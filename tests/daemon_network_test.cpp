@@ -16,6 +16,7 @@
 #include <zmq.hpp>
 
 #include "daemon_process.h"
+#include "network_test_support.h"
 #include "posetree/client/client.h"
 #include "posetree/client/curve_keys.h"
 #include "raw_peer.h"
@@ -26,6 +27,7 @@ namespace {
 namespace fb = flatbuffers;
 namespace pr = posetree::protocol;
 namespace pc = posetree::client;
+using namespace posetree::test::network;
 using Clock = std::chrono::steady_clock;
 using pc::Client;
 using pc::Reply;
@@ -36,54 +38,6 @@ constexpr const char* kTinyIndex = POSETREE_DAEMON_TEST_INDEX;
 
 std::string temp_dir() {
   return posetree::test::make_temp_dir("daemon-network");
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// A fresh key pair written as PREFIX.key and PREFIX.pub.
-pc::CurveKeyFile make_keys(const std::string& prefix) {
-  pc::CurveKeyFile keys = pc::generate_curve_key_pair();
-  REQUIRE(keys.ok());
-  REQUIRE(pc::write_curve_key_files(keys, prefix).empty());
-  return keys;
-}
-
-pc::CurveClientKeys client_keys(const pc::CurveKeyFile& server, const pc::CurveKeyFile& own) {
-  return {server.public_key, own.public_key, own.secret_key};
-}
-
-// A daemon bound to every interface, reached over loopback on the port it picked.
-std::string loopback_endpoint(const DaemonProcess& daemon) {
-  return "tcp://127.0.0.1" + daemon.endpoint().substr(daemon.endpoint().rfind(':'));
-}
-
-const pr::StatsResponse* stats_of(const Reply& reply) {
-  REQUIRE(reply.ok());
-  return reply.body<pr::StatsResponse>();
-}
-
-std::vector<std::uint8_t> request_bytes(
-    std::uint64_t id, pr::RequestBody type,
-    const std::function<fb::Offset<void>(fb::FlatBufferBuilder&)>& body) {
-  fb::FlatBufferBuilder b;
-  const auto payload = body(b);
-  pr::RequestBuilder r(b);
-  r.add_id(id);
-  r.add_version(1);
-  r.add_body_type(type);
-  r.add_body(payload);
-  b.Finish(r.Finish(), pr::kRequestIdentifier);
-  return {b.GetBufferPointer(), b.GetBufferPointer() + b.GetSize()};
-}
-
-std::vector<std::uint8_t> info_request(std::uint64_t id) {
-  return request_bytes(id, pr::RequestBody::InfoRequest,
-                       [](fb::FlatBufferBuilder& b) { return pr::CreateInfoRequest(b).Union(); });
 }
 
 }  // namespace
@@ -194,67 +148,6 @@ TEST_CASE(
   CHECK(read_text(dir + "/curve.log").find("keeping the previous authorized keys") !=
         std::string::npos);
   CHECK(daemon.stop() == 0);
-}
-
-TEST_CASE(
-    "a keyed client that leaves its replies unread is disconnected and its key refused for a "
-    "while, and neither a reading client nor a plain one is") {
-  REQUIRE(pc::curve_available());
-  const std::string dir = temp_dir();
-  const pc::CurveKeyFile server = make_keys(dir + "/server");
-  const pc::CurveKeyFile alice = make_keys(dir + "/alice");
-  const pc::CurveKeyFile mallory = make_keys(dir + "/mallory");
-  const std::string authorized = dir + "/authorized";
-  std::ofstream(authorized) << alice.public_key << "\n" << mallory.public_key << "\n";
-  const std::vector<std::string> limits = {
-      "--disconnect-unread-after", "0.5", "--ban-seconds", "30", "--max-queued-replies", "4"};
-  std::vector<std::string> keyed = {
-      "--bind",  "tcp://0.0.0.0:*", "--curve-server-key", dir + "/server.key", "--authorized-keys",
-      authorized};
-  keyed.insert(keyed.end(), limits.begin(), limits.end());
-  DaemonProcess daemon(kTinyIndex, dir + "/unread.log", 2, keyed);
-  REQUIRE(daemon.running());
-  const std::string endpoint = loopback_endpoint(daemon);
-  Client reader(endpoint, 3000, client_keys(server, alice));
-  REQUIRE(reader.info().ok());
-  const pc::CurveClientKeys mallory_keys = client_keys(server, mallory);
-  {
-    RawPeer never_reads(endpoint, 1, &mallory_keys);
-    // 1.5 s of requests, one each 5 ms, while the reader keeps reading its own.
-    for (int i = 0; i < 300; ++i) {
-      never_reads.send(info_request(100 + i));
-      if (i % 20 == 0) REQUIRE(reader.info().ok());
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    const pr::StatsResponse* s = stats_of(reader.stats());
-    CHECK(s->disconnected_peers() == 1);
-    CHECK(s->dropped_replies() > 0);
-  }
-  // Mallory's key is refused at its next handshakes; the reader is answered as before.
-  Client again(endpoint, 700, client_keys(server, mallory));
-  CHECK(again.info().response() == nullptr);
-  const pr::StatsResponse* after = stats_of(reader.stats());
-  CHECK(after->refused_auth() >= 1);
-  CHECK(after->disconnected_peers() == 1);
-  CHECK(read_text(dir + "/unread.log").find("disconnected client key " + mallory.public_key) !=
-        std::string::npos);
-  CHECK(daemon.stop() == 0);
-
-  // Without a key a client would come back as another: it is only dropped, never disconnected.
-  DaemonProcess plain(kTinyIndex, dir + "/plain.log", 2, limits);
-  REQUIRE(plain.running());
-  Client plain_reader(plain.endpoint(), 3000);
-  RawPeer plain_never_reads(plain.endpoint(), 1);
-  for (int i = 0; i < 300; ++i) {
-    plain_never_reads.send(info_request(100 + i));
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  const pr::StatsResponse* p = stats_of(plain_reader.stats());
-  CHECK(p->dropped_replies() > 0);
-  CHECK(p->disconnected_peers() == 0);
-  CHECK(p->connections() >= 2);
-  CHECK(plain.stop() == 0);
 }
 
 TEST_CASE(

@@ -18,6 +18,7 @@
 #include <zmq.hpp>
 
 #include "daemon_process.h"
+#include "network_test_support.h"
 #include "posetree/client/client.h"
 #include "raw_peer.h"
 #include "test_support.h"
@@ -31,6 +32,8 @@ using posetree::client::Client;
 using posetree::client::Reply;
 using posetree::test::DaemonProcess;
 using posetree::test::RawPeer;
+using posetree::test::network::request_bytes;
+using posetree::test::network::stats_of;
 
 constexpr const char* kTinyIndex = POSETREE_DAEMON_TEST_INDEX;
 
@@ -40,28 +43,6 @@ std::string log_path(const std::string& name) {
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-const pr::StatsResponse* stats_of(const Reply& reply) {
-  REQUIRE(reply.ok());
-  return reply.body<pr::StatsResponse>();
-}
-
-// A finished request as bytes, for raw sockets.
-std::vector<std::uint8_t> request_bytes(
-    std::uint64_t id, pr::RequestBody type,
-    const std::function<fb::Offset<void>(fb::FlatBufferBuilder&)>& body,
-    std::uint32_t timeout_ms = 0) {
-  fb::FlatBufferBuilder b;
-  const auto payload = body(b);
-  pr::RequestBuilder r(b);
-  r.add_id(id);
-  r.add_version(1);
-  r.add_body_type(type);
-  r.add_body(payload);
-  r.add_timeout_ms(timeout_ms);
-  b.Finish(r.Finish(), pr::kRequestIdentifier);
-  return {b.GetBufferPointer(), b.GetBufferPointer() + b.GetSize()};
 }
 
 // A Recluster of `m` motions (repeats of the tiny index's frames) that never stops early.

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -56,11 +57,13 @@ void reply(FrontEnd& front, zmq::message_t* envelope, std::size_t count, const v
     drop_reply(front, peer);
 }
 
-// A client with a CURVE key that has left its replies unread for --disconnect-unread-after is
-// disconnected and its key refused at handshakes for --ban-seconds: each of its requests, dropped
-// or not, would wait its turn in ROUTER's fair queue ahead of every other client's. libzmq gives
-// no way to close one ROUTER connection, so its socket is shut down (ZMQ_SRCFD) and libzmq closes
-// it. Once only: the ban keeps a later message from shutting down a descriptor reused since.
+// A client with a CURVE key (or a plain one from another machine) that has left its replies unread
+// for --disconnect-unread-after is disconnected, and its key (its address) refused at handshakes
+// for
+// --ban-seconds: each of its requests, dropped or not, would wait its turn in ROUTER's fair queue
+// ahead of every other client's. libzmq gives no way to close one ROUTER connection, so its socket
+// is shut down (ZMQ_SRCFD) and libzmq closes it; once a connection, as its last requests still
+// come after. A plain client on loopback is only dropped: every local process shares its address.
 void disconnect_if_unread(FrontEnd& front, const std::string& peer, zmq::message_t& request,
                           Clock::time_point now) {
   const Limits& limits = front.shared.limits;
@@ -69,17 +72,20 @@ void disconnect_if_unread(FrontEnd& front, const std::string& peer, zmq::message
       std::chrono::duration<double>(limits.disconnect_unread_seconds))
     return;
   const char* user = zmq_msg_gets(request.handle(), "User-Id");
-  if (user == nullptr || *user == '\0') return;  // without a key it would come back as another
-  if (front.zap->banned(user, now)) return;
-  front.zap->ban(user, now + std::chrono::duration_cast<Clock::duration>(
-                                 std::chrono::duration<double>(limits.ban_seconds)));
-  const int fd = zmq_msg_get(request.handle(), ZMQ_SRCFD);
+  if (user == nullptr || *user == '\0') return;  // without a key or address it would come back
+  if (!front.peers.mark_disconnected(peer)) return;
+  const int fd = sender_descriptor(request);
   if (fd >= 0) ::shutdown(fd, SHUT_RDWR);
   front.shared.stats.count(Event::kDisconnected);
+  if (front.zap->banned(user, now)) return;  // logged with its first connection
+  front.zap->ban(user, now + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(limits.ban_seconds)));
+  const bool address = std::strncmp(user, kAddressUser, std::strlen(kAddressUser)) == 0;
   spdlog::warn(
-      "disconnected client key {}: its replies went unread for {} s; its key is refused "
-      "for {} s (--disconnect-unread-after, --ban-seconds)",
-      user, limits.disconnect_unread_seconds, limits.ban_seconds);
+      "disconnected client {} {}: its replies went unread for {} s; it is refused for {} s "
+      "(--disconnect-unread-after, --ban-seconds)",
+      address ? "address" : "key", address ? user + std::strlen(kAddressUser) : user,
+      limits.disconnect_unread_seconds, limits.ban_seconds);
 }
 
 // With a list of client keys, a request must come from a key still on it: a key removed at a

@@ -1,7 +1,11 @@
 #include "peer_socket.h"
 
 #include <linux/sockios.h>
+#include <netdb.h>
 #include <sys/ioctl.h>
+#include <sys/socket.h>
+
+#include <cstring>
 
 namespace posetree::daemon {
 
@@ -13,6 +17,21 @@ std::int64_t unacknowledged_bytes(const zmq::message_t& frame) {
   int queued = 0;
   if (ioctl(fd, SIOCOUTQ, &queued) != 0) return -1;
   return queued;
+}
+
+int sender_descriptor(const zmq::message_t& frame) {
+  zmq_msg_t* handle = const_cast<zmq_msg_t*>(frame.handle());
+  const int fd = zmq_msg_get(handle, ZMQ_SRCFD);
+  const char* address = zmq_msg_gets(handle, "Peer-Address");  // libzmq's getnameinfo of it
+  if (fd < 0 || address == nullptr) return -1;
+  sockaddr_storage peer{};
+  socklen_t size = sizeof peer;
+  if (getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &size) != 0) return -1;
+  char host[NI_MAXHOST];
+  if (getnameinfo(reinterpret_cast<sockaddr*>(&peer), size, host, sizeof host, nullptr, 0,
+                  NI_NUMERICHOST) != 0)
+    return -1;
+  return std::strcmp(host, address) == 0 ? fd : -1;
 }
 
 }  // namespace posetree::daemon

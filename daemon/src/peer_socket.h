@@ -14,4 +14,9 @@ namespace posetree::daemon {
 // frame received from the wire: the ROUTER's routing-id frame carries no descriptor.
 std::int64_t unacknowledged_bytes(const zmq::message_t& frame);
 
+// The descriptor of the connection `frame` came from (ZMQ_SRCFD), or -1 when unknown or when the
+// descriptor's peer is no longer the frame's sender's address (its connection closed and the number
+// went to another): a descriptor to shut down must be the sender's.
+int sender_descriptor(const zmq::message_t& frame);
+
 }  // namespace posetree::daemon

@@ -43,6 +43,13 @@ PeerTable::Clock::duration PeerTable::unread_for(const std::string& peer,
   return now - it->second.unread_since;
 }
 
+bool PeerTable::mark_disconnected(const std::string& peer) {
+  Peer& p = peers_[peer];
+  if (p.disconnected) return false;
+  p.disconnected = true;
+  return true;
+}
+
 bool PeerTable::admit(const std::string& peer, unsigned limit) {
   Peer& p = peers_[peer];
   if (p.in_flight >= limit) return false;

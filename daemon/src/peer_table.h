@@ -27,6 +27,9 @@ class PeerTable {
   // How long `peer`'s replies have been dropped or left unread without one queued since (zero if
   // it reads).
   Clock::duration unread_for(const std::string& peer, Clock::time_point now) const;
+  // Marks `peer`'s connection as shut down; false if it was already (its last requests still
+  // arrive after it).
+  bool mark_disconnected(const std::string& peer);
   // Counts one more of `peer`'s requests with the workers; false (and nothing counted) at `limit`.
   bool admit(const std::string& peer, unsigned limit);
   // One of `peer`'s requests with the workers is done (answered or dropped).
@@ -44,6 +47,7 @@ class PeerTable {
     Clock::duration backoff{};
     Clock::time_point
         unread_since{};  // the first reply dropped or left unread since one was queued
+    bool disconnected = false;
     std::shared_ptr<QueuedBytes> queued = std::make_shared<QueuedBytes>();
   };
   std::unordered_map<std::string, Peer> peers_;

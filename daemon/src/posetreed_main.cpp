@@ -81,13 +81,15 @@ int main(int argc, char** argv) {
                  "reading and its requests are dropped (0: no check)")
       ->capture_default_str();
   app.add_option("--disconnect-unread-after", options.limits.disconnect_unread_seconds,
-                 "Seconds a client with a CURVE key may leave its replies unread before it is "
-                 "disconnected and its key refused for --ban-seconds (0: never)")
+                 "Seconds a client with a CURVE key (or a plain one from another machine) may "
+                 "leave its replies unread before it is disconnected and its key (its address) "
+                 "refused for --ban-seconds (0: never)")
       ->check(CLI::Range(0.0, 86400.0))
       ->capture_default_str();
   app.add_option("--ban-seconds", options.limits.ban_seconds,
-                 "How long the key of a client disconnected for not reading is refused")
-      ->check(CLI::Range(0.0, 86400.0 * 30))
+                 "How long the key (or address) of a client disconnected for not reading is "
+                 "refused (at least 1 s: a shorter ban lets it straight back in)")
+      ->check(CLI::Range(1.0, 86400.0 * 30))
       ->capture_default_str();
   app.add_option("--front-end-cpu", options.front_end_cpu,
                  "Run the main loop and ZeroMQ's I/O thread on this CPU (the workers on any): "

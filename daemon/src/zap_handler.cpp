@@ -17,6 +17,11 @@ using Event = RequestStats::Event;
 constexpr std::size_t kMechanismFrame = 5;
 constexpr std::size_t kCredentialFrame = 6;
 
+// Every process on this machine connects from a loopback address, so one cannot stand for a peer.
+bool loopback_address(const std::string& address) {
+  return address.rfind("127.", 0) == 0 || address == "::1" || address.rfind("::ffff:127.", 0) == 0;
+}
+
 std::string z85_of(const zmq::message_t& key) {
   if (key.size() != 32) return {};
   std::array<char, 41> text{};
@@ -106,6 +111,13 @@ void ZapHandler::serve() {
                      request[3].to_string());
       } else if (banned(user, std::chrono::steady_clock::now())) {
         refusal = "client key refused for a while: it left its replies unread";
+        stats_.count(Event::kRefusedAuth);
+      }
+    } else if (mechanism == "NULL" && !loopback_address(request[3].to_string())) {
+      // A plain client from another machine is known by its address (an --insecure daemon).
+      user = kAddressUser + request[3].to_string();
+      if (banned(user, std::chrono::steady_clock::now())) {
+        refusal = "address refused for a while: a client from it left its replies unread";
         stats_.count(Event::kRefusedAuth);
       }
     }

@@ -1,7 +1,7 @@
 // The daemon's ZAP handler (ZeroMQ's authentication protocol, RFC 27): every new connection's
 // handshake asks it, on a thread of its own. It closes connections beyond the cap and, with
-// CURVE and an authorized-keys file, those whose client key is not listed, and any key banned
-// for a while.
+// CURVE and an authorized-keys file, those whose client key is not listed, and any key (or a plain
+// client's non-loopback address) banned for a while.
 #pragma once
 
 #include <chrono>
@@ -25,6 +25,10 @@ using KeySet = std::unordered_set<std::string>;
 // too.
 inline constexpr const char* kZapDomain = "posetree";
 
+// The User-Id the handler gives a plain (NULL) client from a non-loopback address: this prefix and
+// the address. A CURVE client's User-Id is its public key (Z85).
+inline constexpr const char* kAddressUser = "address:";
+
 class ZapHandler {
  public:
   // Binds inproc://zeromq.zap.01 in `context` (before the front end binds: a CURVE handshake
@@ -38,7 +42,8 @@ class ZapHandler {
   void authorize(std::shared_ptr<const KeySet> keys);
   // The keys now authorized (null: any), for the front end's check of established connections.
   std::shared_ptr<const KeySet> authorized() const;
-  // Refuses `key`'s handshakes until `until` (a client disconnected for not reading).
+  // Refuses the handshakes of `key` (a User-Id: a public key, or kAddressUser and an address) until
+  // `until` (a client disconnected for not reading).
   void ban(const std::string& key, std::chrono::steady_clock::time_point until);
   bool banned(const std::string& key, std::chrono::steady_clock::time_point now) const;
   // Waits for the thread (after the context's shutdown()).

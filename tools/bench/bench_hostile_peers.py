@@ -7,10 +7,13 @@ again, sampling the daemon's RSS throughout. Prints one JSON object.
 
 usage: tools/bench/bench_hostile_peers.py BUILD_DIR INDEX [--peers 1000] [--seconds 10]
        [--mode mixed|never-read|flood] [--daemon-args "--tcp-send-buffer 65536 ..."]
-       [--attacker-nice 19] [--keys unlisted|plain|listed] [--wait 3]
+       [--attacker-nice 19] [--keys unlisted|plain|listed] [--wait 3] [--hostile-address IP]
 --keys runs the daemon with CURVE and --authorized-keys (the measured client's key listed):
 the hostile peers then have keys of their own that are not listed, no CURVE at all, or keys that
-are listed (misbehaving clients of the studio itself).
+are listed (misbehaving clients of the studio itself). --hostile-address binds the daemon to
+every interface (--insecure without --keys) and sends the hostile peers to IP, an address of this
+machine beyond loopback, so that the daemon sees them come from it as from another machine; the
+measured client stays on loopback.
 Needs pyzmq (Debian's python3-zmq) and an open-files limit above 2 x PEERS (ulimit -n)."""
 import argparse
 import json
@@ -136,6 +139,8 @@ def main():
                     help="the hostile peers' process at this nice value: 19 leaves the daemon "
                          "and the measured client the CPU first, as on a LAN where the peers "
                          "are other machines (on one 2-core machine their own loop takes a core)")
+    ap.add_argument("--hostile-address",
+                    help="the hostile peers connect to this address of the machine (not loopback)")
     a = ap.parse_args()
     a.daemon_args = a.daemon_args.split()
     soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
@@ -143,18 +148,24 @@ def main():
     with tempfile.TemporaryDirectory() as work:
         ready = os.path.join(work, "endpoint")
         daemon_keys, client_keys, curve = make_keys(a.build, work, a) if a.keys else ([], [], None)
+        bind = ["--bind", "tcp://127.0.0.1:*"]
+        if a.hostile_address:
+            bind = ["--bind", "tcp://0.0.0.0:*"] + ([] if a.keys else ["--insecure"])
         daemon = subprocess.Popen([os.path.join(a.build, "daemon", "posetreed"), "--index", a.index,
-                                   "--bind", "tcp://127.0.0.1:*", "--ready-file", ready,
-                                   *daemon_keys, *a.daemon_args],
+                                   *bind, "--ready-file", ready, *daemon_keys, *a.daemon_args],
                                   stdout=subprocess.DEVNULL, stderr=open(work + "/log", "w"))
         try:
             for _ in range(300):
                 if os.path.exists(ready) and os.path.getsize(ready) > 0:
                     break
                 time.sleep(0.1)
-            endpoint = open(ready).read().strip()
+            endpoint = open(ready).read().strip().replace("0.0.0.0", "127.0.0.1")
+            hostile_endpoint = endpoint
+            if a.hostile_address:
+                hostile_endpoint = endpoint.replace("127.0.0.1", a.hostile_address)
             result = {"peers": a.peers, "mode": a.mode, "index": a.index,
-                      "daemon_args": a.daemon_args, "keys": a.keys}
+                      "daemon_args": a.daemon_args, "keys": a.keys,
+                      "hostile_address": a.hostile_address}
             bench_knn(a.build, endpoint, 2, client_keys)  # warm-up
             result["rss_quiet_kib"] = rss_kib(daemon.pid)
             result["knn_quiet"] = bench_knn(a.build, endpoint, a.seconds, client_keys)
@@ -163,7 +174,7 @@ def main():
             connected = multiprocessing.Event()
             sent = multiprocessing.Value("q", 0)
             attacker = multiprocessing.Process(target=attack, args=(
-                endpoint, a, stop, connected, sent, curve))
+                hostile_endpoint, a, stop, connected, sent, curve))
             attacker.start()
             connected.wait(120)
 
