@@ -1,6 +1,7 @@
 # The whole offline job as a library call (build_index): every stage, the stage cache keys, the
 # dense/sparse AP choice and the index's metadata. posetree-build's `index` is a shell over it.
-add_library(posetree_build src/build_index.cpp src/clip_tags_file.cpp src/code_lists_builder.cpp
+add_library(posetree_build src/abstraction_stage.cpp src/build_index.cpp src/build_ranks.cpp
+            src/tree_stage.cpp src/clip_tags_file.cpp src/code_lists_builder.cpp
             src/code_quantizer.cpp src/encoder_stage.cpp src/hierarchy_stage.cpp
             src/mirrored_clips.cpp src/stage_cache.cpp)
 target_include_directories(posetree_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

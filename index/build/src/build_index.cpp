@@ -6,24 +6,23 @@
 
 #include <nlohmann/json.hpp>
 
+#include "abstraction_stage.h"
+#include "build_ranks.h"
 #include "encoder_stage.h"
 #include "hierarchy_stage.h"
 #include "posetree/abstraction/affinity_propagation.h"
-#include "posetree/abstraction/sparse_affinity_propagation.h"
 #include "posetree/build/clip_tags_file.h"
 #include "posetree/build/code_quantizer.h"
 #include "posetree/build/mirrored_clips.h"
 #include "posetree/core/atomic_file.h"
-#include "posetree/core/crc32.h"
-#include "posetree/core/npy.h"
 #include "posetree/core/process_stats.h"
 #include "posetree/encoder/codes.h"
 #include "posetree/encoder/model_file.h"
 #include "posetree/encoder/presets.h"
 #include "posetree/format/index_contents.h"
-#include "posetree/tree/quartet_maxcut.h"
 #include "posetree/tree/tree_progress.h"
 #include "stage_cache.h"
+#include "tree_stage.h"
 
 namespace posetree {
 
@@ -33,7 +32,12 @@ const char* posetree_version() {
 
 namespace {
 
-using build_detail::key;
+using build_detail::all_ok;
+using build_detail::ap_method;
+using build_detail::ap_method_name;
+using build_detail::clip_starts;
+using build_detail::normalization_key;
+using build_detail::ranks_of;
 using build_detail::say;
 
 // Each stage's wall time and peak resident memory (its own where /proc allows resetting the
@@ -54,164 +58,6 @@ auto timed(const char* stage, const BuildOptions& a, BuildReport& log, F&& f) {
   return result;
 }
 
-LocalExchange alone;
-
-RankExchange& ranks_of(const BuildOptions& a) {
-  return a.exchange ? *a.exchange : alone;
-}
-
-// Whether every rank is fine: the ranks that wait here (while rank 0 alone runs a stage) wait
-// in a barrier that sleeps, then all learn whether any failed, so none waits for a failed one.
-bool all_ok(RankExchange& ex, bool ok) {
-  ex.barrier();
-  std::int64_t failed = ok ? 0 : 1;
-  ex.sum(&failed, 1);
-  return failed == 0;
-}
-
-// The first frame of every clip: where rank boundaries may fall.
-std::vector<std::int64_t> clip_starts(const PoseSet& set) {
-  std::vector<std::int64_t> starts;
-  for (const ClipRecord& c : set.clips) starts.push_back(c.first_frame);
-  return starts;
-}
-
-// How AP runs: 0 for dense, else the K of sparse AP.
-Result<int> ap_method(std::int64_t n, const BuildOptions& a) {
-  if (a.sparse > 0) return a.sparse;
-  if (ranks_of(a).ranks() > 1)
-    return Error{"over " + std::to_string(ranks_of(a).ranks()) +
-                 " ranks AP runs sparse: give --sparse K (64 is what one process chooses for "
-                 "large libraries), and the same K to a one-process build for the same file"};
-  if (a.dense) {
-    if (dense_ap_fits(n)) return 0;
-    char text[160];
-    std::snprintf(text, sizeof text,
-                  "--dense: dense AP on %lld poses needs %.1f GiB, more than 80 %% of this "
-                  "machine's memory; use --sparse K",
-                  static_cast<long long>(n),
-                  static_cast<double>(dense_ap_bytes(n, ApMessages::kDouble)) / (1 << 30));
-    return Error{text};
-  }
-  return automatic_sparse_k(n);
-}
-
-std::string ap_method_name(int sparse_k) {
-  return sparse_k > 0 ? "sparse K=" + std::to_string(sparse_k) : "dense";
-}
-
-Result<ApResult> abstraction(const PoseSet& set, const BuildOptions& a, int sparse_k) {
-  ApOptions options;
-  options.delta = a.delta;
-  options.exchange = a.exchange;
-  options.clip_starts = clip_starts(set);
-  const std::int64_t n = set.frame_count();
-  // Progress: the sparse graph's rows, then AP's iterations (at most every 3 s), stage lines.
-  TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
-  if (a.progress) {
-    options.stage = [&a](const std::string& line) { say(a, "  %s\n", line.c_str()); };
-    options.graph_progress = [&printer](std::int64_t done, std::int64_t total) {
-      printer({"ap: neighbour graph rows", done, total});
-    };
-    options.progress = [&printer, &options](const ApProgress& p) {
-      printer({"ap: iterations (at most)", p.iteration, options.max_iter});
-    };
-  }
-  if (sparse_k == 0) {
-    say(a, "dense AP on %lld poses\n", static_cast<long long>(n));
-    return abstract_poses(set.poses.data(), n, options, "poses");
-  }
-  say(a, "sparse AP on %lld poses over %d nearest poses each\n", static_cast<long long>(n),
-      sparse_k);
-  return abstract_poses_sparse(set.poses.data(), n, sparse_k, options, "poses");
-}
-
-// How the poses were normalized, for cache keys and metadata: "normalize=retarget rest=bind", ...
-// (given --poses, the options say how that import was made; import's defaults are these).
-std::string normalization_key(const BuildOptions& a) {
-  return "normalize=" + std::string(normalization_name(a.normalization)) +
-         (a.normalization != Normalization::kDirections
-              ? " rest=" + std::string(rest_pose_name(a.rest))
-              : std::string());
-}
-
-// AP labels from the cache when the poses and parameters are unchanged.
-// The key holds the AP method: dense and sparse (or two K) give different labellings.
-Result<ApResult> cached_abstraction(const PoseSet& set, const BuildOptions& a, int sparse_k,
-                                    const std::string& dir,
-                                    std::map<std::string, std::string>& cache_log) {
-  // The poses' bytes already differ between normalizations; the mode is named too, so that no
-  // cached stage of one is ever read for the other.
-  // Sparse labels made before its noise became a hash of each edge (for ranks) are not reused.
-  const std::string noise = sparse_k > 0 ? " noise=edge-hash" : "";
-  const std::string k = key("ap delta=" + std::to_string(a.delta) + " " + ap_method_name(sparse_k) +
-                                noise + " " + normalization_key(a),
-                            set.poses.data(), set.poses.size() * 4);
-  const std::string path = dir + "/ap-" + k + ".npy";
-  Result<NpyArray<std::int64_t>> hit = build_detail::cache_entry_intact(path)
-                                           ? read_npy_i64(path)
-                                           : Result<NpyArray<std::int64_t>>(Error{"not sealed"});
-  // A cache file is trusted only if it is a valid labelling: in range, exemplars label themselves.
-  const auto valid = [](const std::vector<std::int64_t>& labels) {
-    const auto n = static_cast<std::int64_t>(labels.size());
-    return std::all_of(labels.begin(), labels.end(),
-                       [&](std::int64_t l) { return l >= 0 && l < n && labels[l] == l; });
-  };
-  const bool usable =
-      hit && hit.value().data.size() == set.poses.size() / kPoseFloats && valid(hit.value().data);
-  if (all_ok(ranks_of(a), usable)) {
-    cache_log["abstraction"] = "cached";
-    ApResult r;
-    r.labels = hit.value().data;
-    r.exemplars = r.labels;
-    std::sort(r.exemplars.begin(), r.exemplars.end());
-    r.exemplars.erase(std::unique(r.exemplars.begin(), r.exemplars.end()), r.exemplars.end());
-    return r;
-  }
-  Result<ApResult> r = abstraction(set, a, sparse_k);
-  if (!r) return r;
-  cache_log["abstraction"] = "computed";
-  if (ranks_of(a).rank() != 0) return r;  // rank 0 keeps the cache
-  const std::int64_t n = static_cast<std::int64_t>(r.value().labels.size());
-  if (Status s = write_npy_i64(path, {n}, r.value().labels.data()); !s) return s.error();
-  if (Status s = build_detail::seal_cache_entry(path); !s) return s.error();
-  return r;
-}
-
-// The tree over the exemplars from the cache when their poses and the tree's parameters are
-// unchanged (a rerun after the encoder stage failed, or after a change of encoder options,
-// repeats neither quartets nor wQMC). Stored as its edges, so the numbering is exactly kept.
-Result<UnrootedTree> cached_tree(const IndexContents& c, const BuildOptions& a,
-                                 const std::string& dir,
-                                 std::map<std::string, std::string>& cache_log) {
-  const std::vector<float> poses = build_detail::exemplar_poses(c);
-  const std::string parameters = "tree K=" + std::to_string(a.neighbours) +
-                                 " R=" + std::to_string(a.ratio) + " d=" + std::to_string(a.decay) +
-                                 " q=" + std::to_string(a.max_quartets) +
-                                 " s=" + std::to_string(a.seed);
-  const std::string path =
-      dir + "/tree-" + key(parameters, poses.data(), poses.size() * 4) + ".npy";
-  const auto k = static_cast<int>(c.exemplars.size());
-  std::optional<UnrootedTree> hit;
-  if (build_detail::cache_entry_intact(path)) hit = build_detail::read_cached_tree(path, k);
-  if (hit) {
-    cache_log["tree"] = "cached";
-    return std::move(*hit);
-  }
-  std::vector<const float*> ex;
-  for (std::int64_t f : c.exemplars) ex.push_back(&c.poses[f * kPoseFloats]);
-  QuartetOptions qo = build_detail::quartet_options(a);
-  MaxCutOptions mo;
-  mo.seed = a.seed;
-  TreeProgressPrinter printer([&a](const std::string& line) { say(a, "%s", line.c_str()); });
-  if (a.progress) qo.progress = mo.progress = printer.callback();
-  UnrootedTree tree = quartet_maxcut_tree(k, pose_quartets(ex, qo, nullptr), mo);
-  if (Status s = build_detail::write_cached_tree(path, tree); !s) return s.error();
-  if (Status s = build_detail::seal_cache_entry(path); !s) return s.error();
-  cache_log["tree"] = "computed";
-  return tree;
-}
-
 // Exemplars per level, level 0 first.
 std::vector<std::size_t> level_sizes(const IndexContents& c) {
   std::vector<std::size_t> sizes = {c.exemplars.size()};
@@ -229,7 +75,7 @@ Status tree_stages(IndexContents& c, bool levels, std::int64_t k, const BuildOpt
                  [&] { return build_detail::hierarchy_stage(c, a, dir, built.cache); });
   }
   Result<UnrootedTree> tree =
-      timed("tree", a, built, [&] { return cached_tree(c, a, dir, built.cache); });
+      timed("tree", a, built, [&] { return build_detail::tree_stage(c, a, dir, built.cache); });
   if (!tree) return tree.error();
   c.tree = std::move(tree.value());
   return Ok{};
@@ -320,8 +166,9 @@ Result<BuildReport> build_index(const std::vector<std::string>& inputs, const Bu
   const Result<int> method = ap_method(set.frame_count(), a);
   if (!method) return fail(method.error().message);
   const int sparse_k = method.value();
-  Result<ApResult> ap = timed("abstraction", a, built,
-                              [&] { return cached_abstraction(set, a, sparse_k, dir, cache_log); });
+  Result<ApResult> ap = timed("abstraction", a, built, [&] {
+    return build_detail::abstraction_stage(set, a, sparse_k, dir, cache_log);
+  });
   if (!ap) return fail(ap.error().message);
   IndexContents c;
   c.clips = set.clips;
