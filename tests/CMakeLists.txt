@@ -168,7 +168,8 @@ catch_discover_tests(posetree_daemon_tests EXTRA_ARGS --warn NoTests TEST_PREFIX
 # posetree_service in process, no daemon: request costs and the KNN handler against brute force.
 add_executable(posetree_service_tests service/request_handling_test.cpp
                service/knn_lists_test.cpp service/hierarchy_requests_test.cpp
-               service/knn_filter_test.cpp service/served_contents.cpp)
+               service/knn_filter_test.cpp service/filter_scopes_test.cpp
+               service/filter_fixtures.cpp service/served_contents.cpp)
 target_link_libraries(posetree_service_tests PRIVATE posetree_test_main posetree_client
                       posetree_service posetree_build)
 target_compile_definitions(posetree_service_tests PRIVATE
