@@ -1,7 +1,8 @@
 # The C API (libposetree.so) on the tiny index that daemon/tiny-index builds: its answers against
 # the daemon's handler, its failures, many threads on one handle, no allocation per query, the
 # example program, and the installed package from a separate build.
-add_executable(posetree_capi_tests capi_support.cpp capi_answers_test.cpp capi_errors_test.cpp
+add_executable(posetree_capi_tests capi_support.cpp capi_browse_answers_test.cpp
+               capi_search_answers_test.cpp capi_errors_test.cpp
                capi_threads_test.cpp ../service/served_contents.cpp)
 target_include_directories(posetree_capi_tests PRIVATE ../service)
 target_link_libraries(posetree_capi_tests PRIVATE posetree_test_main posetree_capi posetree_service
