@@ -1,9 +1,12 @@
 // posetreed's disconnect of clients that leave their replies unread (issue 18): a CURVE client
-// loses its connection and its key for a while, a plain client from another machine its connection
-// and its address; a plain local client, and every client that reads, keep theirs.
+// loses its connection and its key for a while, a plain client from another machine (or a local
+// process on ipc://) its connection and its address; a plain client over TCP loopback, and every
+// client that reads, keep theirs.
 #include <ifaddrs.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <memory>
@@ -172,5 +175,44 @@ TEST_CASE(
   CHECK(log.find("disconnected client address " + address + ":") != std::string::npos);
   CHECK(log.find("disconnected client address", log.find("disconnected client address") + 1) ==
         std::string::npos);  // one line for the address, not one a connection
+  CHECK(daemon.stop() == 0);
+}
+
+TEST_CASE(
+    "a local process on ipc:// that leaves its replies unread is disconnected and refused for a "
+    "while, and another process is let in") {
+  const std::string dir = temp_dir();
+  const std::string endpoint = "ipc://" + dir + "/posetreed.sock";
+  std::vector<std::string> args = {"--bind", endpoint};
+  args.insert(args.end(), kLimits.begin(), kLimits.end());
+  DaemonProcess daemon(kTinyIndex, dir + "/ipc.log", 2, args);
+  REQUIRE(daemon.running());
+  Client reader(endpoint, 3000);
+  REQUIRE(reader.info().ok());
+  {
+    RawPeer never_reads(endpoint, 1);
+    send_without_reading(never_reads, &reader);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    CHECK(stats_of(reader.stats())->disconnected_peers() == 1);
+  }
+  // This process is refused at its next handshakes (its reader, connected before, is answered);
+  // another process is not.
+  Client again(endpoint, 700);
+  CHECK(again.info().response() == nullptr);
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    Client other(endpoint, 3000);
+    _exit(other.info().ok() ? 0 : 1);
+  }
+  int status = -1;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  CHECK((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+  const pr::StatsResponse* after = stats_of(reader.stats());
+  CHECK(after->refused_auth() >= 1);
+  CHECK(after->disconnected_peers() == 1);
+  CHECK(read_text(dir + "/ipc.log")
+            .find("disconnected client address localhost:" + std::to_string(getuid()) + ":") !=
+        std::string::npos);
   CHECK(daemon.stop() == 0);
 }

@@ -57,13 +57,13 @@ void reply(FrontEnd& front, zmq::message_t* envelope, std::size_t count, const v
     drop_reply(front, peer);
 }
 
-// A client with a CURVE key (or a plain one from another machine) that has left its replies unread
-// for --disconnect-unread-after is disconnected, and its key (its address) refused at handshakes
-// for
-// --ban-seconds: each of its requests, dropped or not, would wait its turn in ROUTER's fair queue
-// ahead of every other client's. libzmq gives no way to close one ROUTER connection, so its socket
-// is shut down (ZMQ_SRCFD) and libzmq closes it; once a connection, as its last requests still
-// come after. A plain client on loopback is only dropped: every local process shares its address.
+// A client with a CURVE key (or a plain one whose address names it: from another machine, or a
+// local process on ipc://) that has left its replies unread for --disconnect-unread-after is
+// disconnected, and its key (its address) refused at handshakes for --ban-seconds: each of its
+// requests, dropped or not, would wait its turn in ROUTER's fair queue ahead of every other
+// client's. libzmq gives no way to close one ROUTER connection, so its socket is shut down
+// (ZMQ_SRCFD) and libzmq closes it; once a connection, as its last requests still come after. A
+// plain client over TCP loopback is only dropped: every local process shares its address.
 void disconnect_if_unread(FrontEnd& front, const std::string& peer, zmq::message_t& request,
                           Clock::time_point now) {
   const Limits& limits = front.shared.limits;

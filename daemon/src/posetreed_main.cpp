@@ -80,10 +80,11 @@ int main(int argc, char** argv) {
                  "Reply bytes a client's kernel may leave unacknowledged; beyond, it is not "
                  "reading and its requests are dropped (0: no check)")
       ->capture_default_str();
-  app.add_option("--disconnect-unread-after", options.limits.disconnect_unread_seconds,
-                 "Seconds a client with a CURVE key (or a plain one from another machine) may "
-                 "leave its replies unread before it is disconnected and its key (its address) "
-                 "refused for --ban-seconds (0: never)")
+  app.add_option(
+         "--disconnect-unread-after", options.limits.disconnect_unread_seconds,
+         "Seconds a client with a CURVE key (or a plain one from another machine or on ipc://) may "
+         "leave its replies unread before it is disconnected and its key (its address) "
+         "refused for --ban-seconds (0: never)")
       ->check(CLI::Range(0.0, 86400.0))
       ->capture_default_str();
   app.add_option("--ban-seconds", options.limits.ban_seconds,

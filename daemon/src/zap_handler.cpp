@@ -17,9 +17,12 @@ using Event = RequestStats::Event;
 constexpr std::size_t kMechanismFrame = 5;
 constexpr std::size_t kCredentialFrame = 6;
 
-// Every process on this machine connects from a loopback address, so one cannot stand for a peer.
-bool loopback_address(const std::string& address) {
-  return address.rfind("127.", 0) == 0 || address == "::1" || address.rfind("::ffff:127.", 0) == 0;
+// Whether a plain client's address names it: every process on this machine connects over TCP from a
+// loopback address, so that one cannot; an ipc peer's ends in its ":uid:gid:pid" (libzmq's
+// SO_PEERCRED), which does.
+bool names_its_client(const std::string& address) {
+  return !address.empty() && address.rfind("127.", 0) != 0 && address != "::1" &&
+         address.rfind("::ffff:127.", 0) != 0;
 }
 
 std::string z85_of(const zmq::message_t& key) {
@@ -113,8 +116,9 @@ void ZapHandler::serve() {
         refusal = "client key refused for a while: it left its replies unread";
         stats_.count(Event::kRefusedAuth);
       }
-    } else if (mechanism == "NULL" && !loopback_address(request[3].to_string())) {
-      // A plain client from another machine is known by its address (an --insecure daemon).
+    } else if (mechanism == "NULL" && names_its_client(request[3].to_string())) {
+      // A plain client from another machine (an --insecure bind), or a local process on ipc://,
+      // is known by its address.
       user = kAddressUser + request[3].to_string();
       if (banned(user, std::chrono::steady_clock::now())) {
         refusal = "address refused for a while: a client from it left its replies unread";

@@ -1,7 +1,7 @@
 // The daemon's ZAP handler (ZeroMQ's authentication protocol, RFC 27): every new connection's
 // handshake asks it, on a thread of its own. It closes connections beyond the cap and, with
 // CURVE and an authorized-keys file, those whose client key is not listed, and any key (or a plain
-// client's non-loopback address) banned for a while.
+// client's address, beyond loopback or an ipc peer's process) banned for a while.
 #pragma once
 
 #include <chrono>
@@ -25,8 +25,9 @@ using KeySet = std::unordered_set<std::string>;
 // too.
 inline constexpr const char* kZapDomain = "posetree";
 
-// The User-Id the handler gives a plain (NULL) client from a non-loopback address: this prefix and
-// the address. A CURVE client's User-Id is its public key (Z85).
+// The User-Id the handler gives a plain (NULL) client whose address names it (one beyond loopback,
+// or an ipc peer's "localhost:uid:gid:pid"): this prefix and the address. A CURVE client's User-Id
+// is its public key (Z85).
 inline constexpr const char* kAddressUser = "address:";
 
 class ZapHandler {

@@ -7,13 +7,14 @@ again, sampling the daemon's RSS throughout. Prints one JSON object.
 
 usage: tools/bench/bench_hostile_peers.py BUILD_DIR INDEX [--peers 1000] [--seconds 10]
        [--mode mixed|never-read|flood] [--daemon-args "--tcp-send-buffer 65536 ..."]
-       [--attacker-nice 19] [--keys unlisted|plain|listed] [--wait 3] [--hostile-address IP]
+       [--attacker-nice 19] [--keys unlisted|plain|listed] [--wait 3] [--hostile-address IP | --ipc]
 --keys runs the daemon with CURVE and --authorized-keys (the measured client's key listed):
 the hostile peers then have keys of their own that are not listed, no CURVE at all, or keys that
 are listed (misbehaving clients of the studio itself). --hostile-address binds the daemon to
 every interface (--insecure without --keys) and sends the hostile peers to IP, an address of this
 machine beyond loopback, so that the daemon sees them come from it as from another machine; the
-measured client stays on loopback.
+measured client stays on loopback. --ipc binds the daemon to an ipc:// endpoint only, for the
+measured client and the hostile peers (each process known to the daemon by its uid:gid:pid).
 Needs pyzmq (Debian's python3-zmq) and an open-files limit above 2 x PEERS (ulimit -n)."""
 import argparse
 import json
@@ -141,6 +142,8 @@ def main():
                          "are other machines (on one 2-core machine their own loop takes a core)")
     ap.add_argument("--hostile-address",
                     help="the hostile peers connect to this address of the machine (not loopback)")
+    ap.add_argument("--ipc", action="store_true",
+                    help="bind ipc:// instead of TCP loopback (both clients connect there)")
     a = ap.parse_args()
     a.daemon_args = a.daemon_args.split()
     soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
@@ -151,6 +154,8 @@ def main():
         bind = ["--bind", "tcp://127.0.0.1:*"]
         if a.hostile_address:
             bind = ["--bind", "tcp://0.0.0.0:*"] + ([] if a.keys else ["--insecure"])
+        elif a.ipc:
+            bind = ["--bind", "ipc://" + os.path.join(work, "posetreed.sock")]
         daemon = subprocess.Popen([os.path.join(a.build, "daemon", "posetreed"), "--index", a.index,
                                    *bind, "--ready-file", ready, *daemon_keys, *a.daemon_args],
                                   stdout=subprocess.DEVNULL, stderr=open(work + "/log", "w"))
@@ -165,7 +170,7 @@ def main():
                 hostile_endpoint = endpoint.replace("127.0.0.1", a.hostile_address)
             result = {"peers": a.peers, "mode": a.mode, "index": a.index,
                       "daemon_args": a.daemon_args, "keys": a.keys,
-                      "hostile_address": a.hostile_address}
+                      "hostile_address": a.hostile_address, "ipc": a.ipc}
             bench_knn(a.build, endpoint, 2, client_keys)  # warm-up
             result["rss_quiet_kib"] = rss_kib(daemon.pid)
             result["knn_quiet"] = bench_knn(a.build, endpoint, a.seconds, client_keys)

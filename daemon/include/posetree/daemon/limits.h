@@ -37,10 +37,11 @@ struct Limits {
   // reading (its receive window is shut): its requests are dropped unread while it stays so, as
   // when ZeroMQ's queue for it is full. 0: no such check.
   std::uint32_t max_unacked_reply_bytes = 64u << 10;
-  // A client with a CURVE key, or a plain one from a non-loopback address, whose replies have gone
-  // unread this long (seconds) is disconnected and its key (address) refused at handshakes for
-  // ban_seconds: inside ROUTER's fair queue even its dropped requests delay every other client's.
-  // A plain local client would reconnect as someone new, so it is only dropped. 0: never.
+  // A client with a CURVE key, or a plain one whose address names it (beyond loopback, or an ipc
+  // peer's process), whose replies have gone unread this long (seconds) is disconnected and its
+  // key (address) refused at handshakes for ban_seconds: inside ROUTER's fair queue even its
+  // dropped requests delay every other client's. A plain client over TCP loopback would reconnect
+  // as someone new, so it is only dropped. 0: never.
   double disconnect_unread_seconds = 10;
   double ban_seconds = 300;
 };
