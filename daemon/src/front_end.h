@@ -29,7 +29,7 @@ struct FrontEnd {
   Workspace ws;
   Frames frames;
   ReplicaLink* link;          // null unless a replica behind posetree-broker
-  ZapHandler* zap = nullptr;  // refuses the keys of clients disconnected for not reading
+  ZapHandler* zap = nullptr;  // refuses the keys (addresses) of clients disconnected unread
 };
 
 // Takes the requests waiting, a batch at most, and stops early for a worker's reply.

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "loopback_host.h"
+
 namespace posetree::daemon {
 
 bool is_loopback_endpoint(const std::string& endpoint) {
@@ -12,7 +14,7 @@ bool is_loopback_endpoint(const std::string& endpoint) {
     host = host.substr(semicolon + 1);  // "source;destination": the bind is the destination
   if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
     host = host.substr(1, host.size() - 2);
-  return host.rfind("127.", 0) == 0 || host == "::1" || host == "localhost" || host == "lo";
+  return is_loopback_host(host);
 }
 
 Result<client::CurveKeyFile> front_end_keys(const ServerOptions& options) {

@@ -7,6 +7,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "loopback_host.h"
+
 namespace posetree::daemon {
 namespace {
 
@@ -18,11 +20,10 @@ constexpr std::size_t kMechanismFrame = 5;
 constexpr std::size_t kCredentialFrame = 6;
 
 // Whether a plain client's address names it: every process on this machine connects over TCP from a
-// loopback address, so that one cannot; an ipc peer's ends in its ":uid:gid:pid" (libzmq's
-// SO_PEERCRED), which does.
+// loopback address (an IPv4-mapped one on a dual-stack socket), so that one cannot; an ipc peer's
+// ends in its ":uid:gid:pid" (libzmq's SO_PEERCRED), which does.
 bool names_its_client(const std::string& address) {
-  return !address.empty() && address.rfind("127.", 0) != 0 && address != "::1" &&
-         address.rfind("::ffff:127.", 0) != 0;
+  return !address.empty() && !is_loopback_host(address) && address.rfind("::ffff:127.", 0) != 0;
 }
 
 std::string z85_of(const zmq::message_t& key) {

@@ -30,7 +30,7 @@ class RequestStats {
     kRefusedConnection,  // closed at the handshake: the connection cap
     kRefusedAuth,        // a handshake or a request whose key is not authorized
     kRefusedReplyBytes,  // a reply beyond its client's or the daemon's budget of unsent bytes
-    kDisconnected,       // a keyed client disconnected for leaving its replies unread
+    kDisconnected,       // a connection of a keyed (or addressed) client left unread, shut down
     kCount
   };
   void count(Event event) {
