@@ -71,6 +71,18 @@ assert a["spearman"] == b["spearman"], (a["spearman"], b["spearman"])
 assert a["recall_precision"] == b["recall_precision"]
 PY
 
+# --train-exclude leaves out training takes by name prefix (subject 1's here); held out unchanged.
+"$eval_tool" encoder "${tiny[@]}" --train-exclude 01_ --json > "$tmp/no1.json" 2> "$tmp/err3.txt" \
+  || fail "eval with --train-exclude failed: $(cat "$tmp/err3.txt")"
+python3 - "$tmp/no1.json" <<'PY' || fail "--train-exclude: $(cat "$tmp/no1.json")"
+import json, sys
+s = json.load(open(sys.argv[1]))["split"]
+assert s["train_takes"] == ["06_01", "08_01"], s["train_takes"]
+assert s["held_out_takes"] == ["01_02", "01_04", "05_01", "07_01", "09_01"], s["held_out_takes"]
+PY
+if "$eval_tool" encoder "${tiny[@]}" --train-exclude 0 2> "$tmp/e5"; then fail "no training takes accepted"; fi
+grep -q "no training takes" "$tmp/e5" || fail "empty training message: $(cat "$tmp/e5")"
+
 # Refusals: exit 1 with the file and line, or the folder, named.
 cp "$tmp/cmu/action-annotations-24fps.csv" "$tmp/good.csv"
 sed -i 's/2 - 99/2 to 99/' "$tmp/cmu/action-annotations-24fps.csv"

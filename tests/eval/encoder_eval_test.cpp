@@ -193,3 +193,13 @@ TEST_CASE("encoder eval: the same takes read from another rig's files", "[encode
   CHECK(asf[0].path == dir + "/asf-amc/02/02_01.amc");
   CHECK(asf[0].skip_frames == 0);
 }
+
+TEST_CASE("encoder eval: takes left out by name prefix, the rest in order", "[encoder][eval]") {
+  const std::vector<Take> takes = {{"01_01", "a", 0}, {"01_10", "b", 0}, {"02_01", "c", 0},
+                                   {"10_01", "d", 0}, {"13_41", "e", 0}};
+  std::vector<std::string> names;
+  for (const Take& t : takes_without_prefixes(takes, {"01_", "13"})) names.push_back(t.name);
+  CHECK(names == std::vector<std::string>{"02_01", "10_01"});
+  CHECK(takes_without_prefixes(takes, {}).size() == takes.size());
+  CHECK(takes_without_prefixes(takes, {""}).empty());  // every name starts with ""
+}

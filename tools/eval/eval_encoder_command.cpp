@@ -42,6 +42,7 @@ struct EvalEncoderArgs {
   std::string train_rig = "all", eval_rig = "all";
   std::string train_as, eval_as;  // the same takes read from this rig's files
   std::int64_t train_frames = 0;  // > 0: an evenly spread subset of the training takes
+  std::vector<std::string> train_exclude;  // name prefixes of training takes left out
   std::string normalize = "directions";
   encoder::RigAugmentation augmentation;
   int timing_queries = 3;
@@ -188,10 +189,12 @@ int run(const EvalEncoderArgs& a) {
   split.train = encoder_eval::takes_of_rig(split.train, a.train_rig);
   split.held_out = encoder_eval::takes_of_rig(split.held_out, a.eval_rig);
   if (!a.train_as.empty()) split.train = takes_as(split.train, a.cmu, a.train_as);
+  split.train = encoder_eval::takes_without_prefixes(split.train, a.train_exclude);
   if (!a.eval_as.empty()) split.held_out = takes_as(split.held_out, a.cmu, a.eval_as);
   if (split.held_out.empty() || split.train.empty()) {
-    return fail("--hold-out-every " + std::to_string(a.every) + " leaves no held-out or no " +
-                "training takes among " + std::to_string(takes.value().size()));
+    return fail("--hold-out-every " + std::to_string(a.every) +
+                " with the rig and --train-exclude options leaves no held-out or no training "
+                "takes among " + std::to_string(takes.value().size()));
   }
   Result<std::map<std::string, std::vector<encoder_eval::ActionRange>>> actions =
       encoder_eval::read_action_annotations(a.cmu + "/action-annotations-24fps.csv");
@@ -368,6 +371,9 @@ void add_eval_encoder_command(CLI::App& app, int& exit_code) {
                   "Train on takes spread evenly over the training split, about this many frames "
                   "(to compare rigs at one data size)")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
+  cmd->add_option("--train-exclude", args->train_exclude,
+                  "Leave out the training takes whose name starts with this (01_: CMU subject 1; "
+                  "repeatable), to change the content while the rig stays");
   cmd->add_option("--normalize", args->normalize,
                   "Import normalization: retarget, rest or directions (README, Rest pose)")
       ->check(CLI::IsMember({"retarget", "rest", "directions"}))

@@ -136,6 +136,18 @@ std::vector<Take> takes_of_rig(const std::vector<Take>& takes, std::string_view 
   return out;
 }
 
+std::vector<Take> takes_without_prefixes(const std::vector<Take>& takes,
+                                         const std::vector<std::string>& prefixes) {
+  std::vector<Take> out;
+  for (const Take& t : takes) {
+    const bool excluded = std::any_of(prefixes.begin(), prefixes.end(), [&](const std::string& p) {
+      return t.name.compare(0, p.size(), p) == 0;
+    });
+    if (!excluded) out.push_back(t);
+  }
+  return out;
+}
+
 std::vector<Take> takes_in_rig(const std::vector<Take>& takes, const std::string& cmu_dir,
                                std::string_view rig) {
   std::vector<Take> out;

@@ -43,6 +43,11 @@ std::string take_rig(const Take& take);
 // The takes of one rig, in order ("all": every take).
 std::vector<Take> takes_of_rig(const std::vector<Take>& takes, std::string_view rig);
 
+// The takes whose name starts with none of `prefixes` ("01_": CMU subject 1), in order, so a
+// training set can leave out content (subject 1's playground climbs) while the rig stays.
+std::vector<Take> takes_without_prefixes(const std::vector<Take>& takes,
+                                         const std::vector<std::string>& prefixes);
+
 // The same takes recorded in another rig: each take's file in `rig`'s folder of `cmu_dir`
 // ("asf": asf-amc/SUBJECT/NAME.amc, "daz": bvh-daz/SUBJECT/NAME.bvh, "mb": bvh-mb), where one
 // exists; takes without one are left out. Separates the rig from what the takes show.
