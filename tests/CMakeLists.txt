@@ -149,7 +149,7 @@ add_test(NAME daemon/levels-index
                  --preset quick --epochs 5 --knn-lists-min-frames 1 --max-leaves 12
                  --out ${POSETREE_LEVELS_TEST_INDEX})
 set_tests_properties(daemon/levels-index PROPERTIES FIXTURES_SETUP daemon_index)
-add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_process.cpp
+add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_robustness_test.cpp daemon_process.cpp
                daemon_review_handler_test.cpp daemon_review_server_test.cpp
                daemon_network_test.cpp daemon_disconnect_test.cpp daemon_broker_test.cpp daemon_replica_set_test.cpp
                daemon_live_stream_test.cpp live_stream_order_test.cpp)

@@ -195,8 +195,11 @@ TEST_CASE("encoder eval: the same takes read from another rig's files", "[encode
 }
 
 TEST_CASE("encoder eval: takes left out by name prefix, the rest in order", "[encoder][eval]") {
-  const std::vector<Take> takes = {{"01_01", "a", 0}, {"01_10", "b", 0}, {"02_01", "c", 0},
-                                   {"10_01", "d", 0}, {"13_41", "e", 0}};
+  const std::vector<Take> takes = {{"01_01", "a", 0},
+                                   {"01_10", "b", 0},
+                                   {"02_01", "c", 0},
+                                   {"10_01", "d", 0},
+                                   {"13_41", "e", 0}};
   std::vector<std::string> names;
   for (const Take& t : takes_without_prefixes(takes, {"01_", "13"})) names.push_back(t.name);
   CHECK(names == std::vector<std::string>{"02_01", "10_01"});

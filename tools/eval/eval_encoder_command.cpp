@@ -40,8 +40,8 @@ struct EvalEncoderArgs {
   std::string training_poses, training_clips;
   bool same_clip = false;
   std::string train_rig = "all", eval_rig = "all";
-  std::string train_as, eval_as;  // the same takes read from this rig's files
-  std::int64_t train_frames = 0;  // > 0: an evenly spread subset of the training takes
+  std::string train_as, eval_as;           // the same takes read from this rig's files
+  std::int64_t train_frames = 0;           // > 0: an evenly spread subset of the training takes
   std::vector<std::string> train_exclude;  // name prefixes of training takes left out
   std::string normalize = "directions";
   encoder::RigAugmentation augmentation;
@@ -194,7 +194,8 @@ int run(const EvalEncoderArgs& a) {
   if (split.held_out.empty() || split.train.empty()) {
     return fail("--hold-out-every " + std::to_string(a.every) +
                 " with the rig and --train-exclude options leaves no held-out or no training "
-                "takes among " + std::to_string(takes.value().size()));
+                "takes among " +
+                std::to_string(takes.value().size()));
   }
   Result<std::map<std::string, std::vector<encoder_eval::ActionRange>>> actions =
       encoder_eval::read_action_annotations(a.cmu + "/action-annotations-24fps.csv");
