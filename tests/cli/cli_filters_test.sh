@@ -67,16 +67,34 @@ if q knn --clip 07_01 --frame 20 --exclude 07_01:40 > "$work/out" 2>&1; then fai
 grep -q "is not CLIP:START-END" "$work/out" || fail "bad range: $(cat "$work/out")"
 
 # The take replayed at 120 fps, every 8th frame: each ask answered (or replaced while one waited).
-q stream --file "${takes[0]}" --rate 120 --every 8 --quiet > "$work/stream.json" 2> "$work/stream.err" ||
-  fail "stream: $(cat "$work/stream.err")"
-python3 - "$work/stream.json" <<'PY' || fail "stream summary: $(cat "$work/stream.json")"
-import json, math, sys
+q stream --file "${takes[0]}" --rate 120 --every 8 --quiet --answers-csv "$work/answers.csv" \
+  > "$work/stream.json" 2> "$work/stream.err" || fail "stream: $(cat "$work/stream.err")"
+python3 - "$work/stream.json" "$work/answers.csv" <<'PY' || fail "stream summary: $(cat "$work/stream.json")"
+import csv, json, math, statistics, sys
 s = json.load(open(sys.argv[1]))
 assert s["frames"] > 300 and s["failed"] == 0, s
 assert s["warming"] == 120, s  # half the encoder's window: 1 s at 120 fps
 assert s["asked"] + s["dropped"] == math.ceil((s["frames"] - s["warming"]) / 8), s
 assert s["answered"] == s["asked"] and s["p50_ms"] > 0, s
+# --answers-csv: a row per answer, in arrival order (answers may overtake each other, so the
+# frames are checked as a set), asks 8 frames apart from frame 120 on, and the same latencies
+# the summary's p50 comes from.
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) == s["answered"], (len(rows), s)
+frames = sorted(int(r["frame"]) for r in rows)
+arrived = [float(r["arrived_s"]) for r in rows]
+assert frames[0] >= 120 and all(b > a and (b - a) % 8 == 0 for a, b in zip(frames, frames[1:])), frames[:5]
+assert all(b >= a for a, b in zip(arrived, arrived[1:])), "arrivals out of order"
+assert arrived[-1] - arrived[0] > 0.5 * (frames[-1] - frames[0]) / 120, (arrived[0], arrived[-1])
+lat = sorted(float(r["latency_ms"]) for r in rows)
+assert abs(lat[len(lat) // 2] - s["p50_ms"]) < 1e-3, (lat[len(lat) // 2], s["p50_ms"])
+assert {r["stream"] for r in rows} == {"0"}
 PY
+if q stream --file "${takes[0]}" --every 8 --quiet --answers-csv "$work/no/such/dir/a.csv" > "$work/out" 2>&1; then
+  fail "an unwritable --answers-csv was accepted"
+fi
+grep -q -- "--answers-csv $work/no/such/dir/a.csv: cannot be written" "$work/out" ||
+  fail "answers-csv message: $(cat "$work/out")"
 # The same take as its skeleton's own joints (the Daz BVH's, at the file's 120 fps), mapped to
 # the 16 by the daemon: the same frames, every ask answered, and the take found as often as the
 # imported frames find it.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -26,16 +27,25 @@ struct StreamArgs {
   bool quiet = false;
   bool raw_joints = false;  // send the file's own skeleton, for the daemon to map
   bool rate_given = false;
+  std::string answers_csv;  // non-empty: every answer's arrival, frame and latency written here
   posetree::client::KnnOptions knn;
   FilterArgs filter;
+};
+
+// One answer as --answers-csv writes it.
+struct AnswerTime {
+  double arrived_s = 0;  // steady clock (CLOCK_MONOTONIC, as `perf record -k mono` stamps)
+  std::uint64_t frame = 0;
+  double latency_ms = 0;
 };
 
 // What one replay saw.
 struct Replay {
   posetree::client::StreamCounters counters;
   std::vector<double> latencies_ms;
-  std::uint64_t own_best = 0;  // answers whose best match is a clip named as the take
-  std::string first_best;      // the first answer's best clip
+  std::vector<AnswerTime> answers;  // kept only for --answers-csv
+  std::uint64_t own_best = 0;       // answers whose best match is a clip named as the take
+  std::string first_best;           // the first answer's best clip
   std::string error;
 };
 
@@ -70,6 +80,11 @@ void replay(const Common& common, const StreamArgs& args, const ClipTable& clips
       return;
     }
     out.latencies_ms.push_back(m.latency_ms);
+    if (!args.answers_csv.empty()) {
+      const std::chrono::duration<double> arrived =
+          std::chrono::steady_clock::now().time_since_epoch();
+      out.answers.push_back({arrived.count(), m.frame, m.latency_ms});
+    }
     const auto* matches = m.knn->matches();
     if (matches->size() > 0) {
       const std::string best = clips.name(matches->Get(0)->clip());
@@ -172,6 +187,16 @@ int run_stream(const Common& common, StreamArgs& args) {
   Take take;
   if (!read_take(args, take)) return 1;
   const std::string name = std::filesystem::path(args.file).stem().string();
+  // Opened before the replay, so a path that cannot be written costs no run.
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> answers(nullptr, std::fclose);
+  if (!args.answers_csv.empty()) {
+    answers.reset(std::fopen(args.answers_csv.c_str(), "w"));
+    if (!answers) {
+      std::fprintf(stderr, "posetree: --answers-csv %s: cannot be written\n",
+                   args.answers_csv.c_str());
+      return 1;
+    }
+  }
   std::vector<Replay> replays(static_cast<std::size_t>(args.streams));
   std::mutex print_lock;
   std::vector<std::thread> threads;
@@ -179,6 +204,18 @@ int run_stream(const Common& common, StreamArgs& args) {
     threads.emplace_back(
         [&, s] { replay(common, args, clips, take, name, s, print_lock, replays[s]); });
   for (std::thread& t : threads) t.join();
+  if (answers) {
+    std::fprintf(answers.get(), "arrived_s,stream,frame,latency_ms\n");
+    for (std::size_t s = 0; s < replays.size(); ++s) {
+      for (const AnswerTime& a : replays[s].answers)
+        std::fprintf(answers.get(), "%.6f,%zu,%llu,%.4f\n", a.arrived_s, s,
+                     static_cast<unsigned long long>(a.frame), a.latency_ms);
+    }
+    if (std::fflush(answers.get()) != 0) {
+      std::fprintf(stderr, "posetree: --answers-csv %s: write failed\n", args.answers_csv.c_str());
+      return 1;
+    }
+  }
   posetree::client::StreamCounters total;
   std::vector<double> latencies;
   std::uint64_t own = 0;
@@ -260,6 +297,9 @@ void add_stream_command(CLI::App& app, const Common& common, int& exit_code) {
   stream->add_option("--streams", args.streams, "Replay it this many times at once")
       ->capture_default_str();
   stream->add_flag("--quiet", args.quiet, "Only the summary (stderr, or --json)");
+  stream->add_option("--answers-csv", args.answers_csv,
+                     "Write every answer's arrival (CLOCK_MONOTONIC seconds), stream, frame and "
+                     "latency here, to line slow answers up with a trace");
   add_filter_options(stream, args.filter);
   stream->callback([&] { exit_code = run_stream(common, args); });
 }
