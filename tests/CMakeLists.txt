@@ -151,7 +151,7 @@ add_test(NAME daemon/levels-index
 set_tests_properties(daemon/levels-index PROPERTIES FIXTURES_SETUP daemon_index)
 add_executable(posetree_daemon_tests daemon_integration_test.cpp daemon_robustness_test.cpp daemon_process.cpp
                daemon_review_handler_test.cpp daemon_review_server_test.cpp
-               daemon_network_test.cpp daemon_disconnect_test.cpp daemon_broker_test.cpp daemon_replica_set_test.cpp
+               daemon_network_test.cpp daemon_disconnect_test.cpp daemon_broker_test.cpp daemon_broker_failover_test.cpp broker_test_support.cpp daemon_replica_set_test.cpp
                daemon_live_stream_test.cpp live_stream_order_test.cpp)
 target_link_libraries(posetree_daemon_tests PRIVATE posetree_test_main posetree_client posetree_service
                       posetree_broker
