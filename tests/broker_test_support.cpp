@@ -1,13 +1,12 @@
 #include "broker_test_support.h"
 
 #include <chrono>
-#include <fstream>
 #include <functional>
-#include <sstream>
 #include <thread>
 
 #include <catch2/catch.hpp>
 
+#include "network_test_support.h"
 #include "test_support.h"
 
 namespace posetree::test {
@@ -16,15 +15,9 @@ namespace {
 namespace pr = protocol;
 namespace pc = client;
 using Clock = std::chrono::steady_clock;
+using network::read_text;
 
 }  // namespace
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Waits up to `ms` for `pattern` to appear in the file; returns the first match (empty: none).
 std::smatch wait_for_log(const std::string& path, const std::string& pattern, int ms,

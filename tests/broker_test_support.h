@@ -14,8 +14,6 @@
 
 namespace posetree::test {
 
-std::string read_text(const std::string& path);
-
 // Waits up to `ms` for `pattern` to appear in the file; returns the first match (empty: none).
 std::smatch wait_for_log(const std::string& path, const std::string& pattern, int ms,
                          std::string& text);

@@ -14,6 +14,7 @@
 
 #include "broker_test_support.h"
 #include "daemon_process.h"
+#include "network_test_support.h"
 #include "posetree/client/client.h"
 #include "posetree/client/curve_keys.h"
 #include "test_support.h"
@@ -27,11 +28,11 @@ using pc::Client;
 using pc::Reply;
 using posetree::test::DaemonProcess;
 using posetree::test::knn_served;
-using posetree::test::read_text;
 using posetree::test::ReplicaSet;
 using posetree::test::require_same_answers;
 using posetree::test::wait_for_count;
 using posetree::test::wait_for_log;
+using posetree::test::network::read_text;
 
 constexpr const char* kTinyIndex = POSETREE_DAEMON_TEST_INDEX;
 constexpr const char* kLevelsIndex = POSETREE_LEVELS_TEST_INDEX;
